@@ -1,0 +1,52 @@
+# penumbra: the library a host links. penumbra_standalone: the headless device helper for tools,
+# samples and tests (the only part that links the Vulkan loader).
+add_library(penumbra
+  src/result.cpp
+  src/vulkan_functions.cpp
+  src/context.cpp
+  src/resources.cpp
+  src/timing.cpp
+  src/graph.cpp
+  src/graph_execute.cpp
+  src/graph_debug.cpp
+  src/shaders.cpp
+  src/scene.cpp
+  src/forward.cpp
+)
+add_library(penumbra::penumbra ALIAS penumbra)
+target_compile_features(penumbra PUBLIC cxx_std_23)
+target_compile_definitions(penumbra PUBLIC VK_NO_PROTOTYPES GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS)
+target_include_directories(penumbra
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(penumbra PUBLIC Vulkan::Headers glm::glm)
+add_dependencies(penumbra penumbra_shaders)
+set_target_properties(penumbra PROPERTIES POSITION_INDEPENDENT_CODE ON)
+penumbra_set_warnings(penumbra)
+
+add_library(penumbra_standalone src/standalone.cpp)
+add_library(penumbra::standalone ALIAS penumbra_standalone)
+target_link_libraries(penumbra_standalone PUBLIC penumbra PRIVATE Vulkan::Vulkan)
+# standalone.cpp calls the loader directly, so it needs the prototypes back.
+set_source_files_properties(src/standalone.cpp PROPERTIES COMPILE_OPTIONS "-UVK_NO_PROTOTYPES")
+set_target_properties(penumbra_standalone PROPERTIES POSITION_INDEPENDENT_CODE ON)
+penumbra_set_warnings(penumbra_standalone)
+
+# ---- Install: headers, the GLSL include, targets, config and version files ----
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/penumbra DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_common.glsl
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/penumbra/glsl)
+install(TARGETS penumbra penumbra_standalone EXPORT penumbraTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set_target_properties(penumbra_standalone PROPERTIES EXPORT_NAME standalone)
+install(EXPORT penumbraTargets NAMESPACE penumbra:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/penumbra)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/penumbraConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/penumbraConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/penumbra)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/penumbraConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/penumbraConfig.cmake ${PROJECT_BINARY_DIR}/penumbraConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/penumbra)

@@ -1,0 +1,72 @@
+// penumbra/standalone.h: a headless Vulkan 1.3 device for tools, samples and tests, made through
+// one small helper. Library code never uses this; a host embeds Penumbra with its own device
+// (context.h).
+//
+// Device choice: the first physical device whose name contains $PENUMBRA_DEVICE, or else the
+// first one with Vulkan 1.3 and the required features. Lavapipe works.
+// Validation: with `validate` (or PENUMBRA_VALIDATE=1) it enables VK_LAYER_KHRONOS_validation
+// through a debug messenger; every warning or error is printed and counted, and tests fail on any.
+//
+// Ownership: StandaloneDevice owns its instance, device, queue, command pool and messenger and
+// destroys them in its destructor (after vkDeviceWaitIdle).
+// Threads: one thread at a time.
+// Failure: create() returns Errc::NoDevice, Errc::MissingFeature (naming the layer or feature)
+// or Errc::VulkanCall.
+#pragma once
+
+#include <penumbra/context.h>
+
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace penumbra {
+
+struct StandaloneOptions {
+    bool validate = false;              // also turned on by PENUMBRA_VALIDATE=1
+    bool synchronizationValidation = false;
+    std::string deviceName;             // substring; empty: $PENUMBRA_DEVICE, else the first
+    bool echoMessages = true;           // print validation messages to stderr as they arrive
+};
+
+class StandaloneDevice {
+public:
+    static Result<std::unique_ptr<StandaloneDevice>> create(const StandaloneOptions& options = {});
+    ~StandaloneDevice();
+    StandaloneDevice(const StandaloneDevice&) = delete;
+    StandaloneDevice& operator=(const StandaloneDevice&) = delete;
+
+    Context& context() { return *context_; }
+    const Context& context() const { return *context_; }
+
+    // Records `record` into a fresh primary command buffer, submits it and waits for it.
+    Result<void> submitAndWait(const std::function<void(VkCommandBuffer)>& record);
+
+    // Validation messages (warnings and errors) seen so far; thread-safe.
+    std::vector<std::string> validationMessages() const;
+    size_t validationMessageCount() const;
+    void clearValidationMessages();
+    bool validationEnabled() const { return validate_; }
+
+private:
+    StandaloneDevice() = default;
+    static VKAPI_ATTR VkBool32 VKAPI_CALL onMessage(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                    VkDebugUtilsMessageTypeFlagsEXT types,
+                                                    const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                                    void* user);
+    VkInstance instance_ = VK_NULL_HANDLE;
+    VkDevice device_ = VK_NULL_HANDLE;
+    VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+    VkCommandPool pool_ = VK_NULL_HANDLE;
+    VkFence fence_ = VK_NULL_HANDLE;
+    PFN_vkDestroyDebugUtilsMessengerEXT destroyMessenger_ = nullptr;
+    std::unique_ptr<Context> context_;
+    bool validate_ = false;
+    bool echo_ = true;
+    mutable std::mutex mutex_;
+    std::vector<std::string> messages_;
+};
+
+}  // namespace penumbra

@@ -1,0 +1,156 @@
+#include <penumbra/context.h>
+
+#include <cstring>
+
+namespace penumbra {
+
+namespace {
+
+constexpr const char* kRequiredExtensions[] = {VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME};
+
+// What the host says it enabled, read from its VkPhysicalDeviceFeatures2 chain.
+struct EnabledFeatures {
+    bool dynamicRendering = false;
+    bool synchronization2 = false;
+    bool depthClamp = false;
+    bool depthBiasClamp = false;
+    bool samplerAnisotropy = false;
+};
+
+EnabledFeatures readEnabledFeatures(const VkPhysicalDeviceFeatures2* chain) {
+    EnabledFeatures f;
+    if (!chain) return f;
+    f.depthClamp = chain->features.depthClamp;
+    f.depthBiasClamp = chain->features.depthBiasClamp;
+    f.samplerAnisotropy = chain->features.samplerAnisotropy;
+    for (auto* next = static_cast<const VkBaseInStructure*>(chain->pNext); next; next = next->pNext) {
+        if (next->sType == VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES) {
+            auto* v13 = reinterpret_cast<const VkPhysicalDeviceVulkan13Features*>(next);
+            f.dynamicRendering |= v13->dynamicRendering == VK_TRUE;
+            f.synchronization2 |= v13->synchronization2 == VK_TRUE;
+        } else if (next->sType == VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES) {
+            f.dynamicRendering |=
+                reinterpret_cast<const VkPhysicalDeviceDynamicRenderingFeatures*>(next)->dynamicRendering;
+        } else if (next->sType == VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SYNCHRONIZATION_2_FEATURES) {
+            f.synchronization2 |=
+                reinterpret_cast<const VkPhysicalDeviceSynchronization2Features*>(next)->synchronization2;
+        }
+    }
+    return f;
+}
+
+FormatCaps queryFormat(const VulkanFunctions& vk, VkPhysicalDevice gpu, VkFormat format) {
+    VkFormatProperties props{};
+    vk.vkGetPhysicalDeviceFormatProperties(gpu, format, &props);
+    const VkFormatFeatureFlags f = props.optimalTilingFeatures;
+    FormatCaps caps;
+    caps.format = format;
+    caps.attachment = (f & (VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT |
+                            VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT)) != 0;
+    caps.sampled = (f & VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT) != 0;
+    caps.linearFilter = (f & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT) != 0;
+    caps.transferSrc = (f & VK_FORMAT_FEATURE_TRANSFER_SRC_BIT) != 0;
+    caps.storage = (f & VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT) != 0;
+    return caps;
+}
+
+}  // namespace
+
+std::span<const char* const> requiredDeviceExtensions() { return kRequiredExtensions; }
+
+const FormatCaps* Capabilities::find(VkFormat format) const {
+    for (const FormatCaps* caps : {&d32, &d16, &rgba8, &rgba16f})
+        if (caps->format == format) return caps;
+    return nullptr;
+}
+
+Result<std::unique_ptr<Context>> Context::create(const ContextCreateInfo& info) {
+    if (!info.instance || !info.physicalDevice || !info.device || !info.getInstanceProcAddr)
+        return makeError(Errc::InvalidArgument,
+                         "ContextCreateInfo needs instance, physicalDevice, device and "
+                         "getInstanceProcAddr");
+    std::unique_ptr<Context> ctx(new Context());
+    ctx->info_ = info;
+    if (auto r = ctx->vk_.loadInstance(info.getInstanceProcAddr, info.instance); !r)
+        return std::unexpected(r.error());
+    if (auto r = ctx->vk_.loadDevice(info.instance, info.device); !r) return std::unexpected(r.error());
+    const VulkanFunctions& vk = ctx->vk_;
+
+    VkPhysicalDeviceProperties props{};
+    vk.vkGetPhysicalDeviceProperties(info.physicalDevice, &props);
+    vk.vkGetPhysicalDeviceMemoryProperties(info.physicalDevice, &ctx->memory_);
+    Capabilities& caps = ctx->caps_;
+    caps.deviceName = props.deviceName;
+    caps.apiVersion = props.apiVersion;
+    caps.limits = props.limits;
+
+    uint32_t familyCount = 0;
+    vk.vkGetPhysicalDeviceQueueFamilyProperties(info.physicalDevice, &familyCount, nullptr);
+    std::vector<VkQueueFamilyProperties> families(familyCount);
+    vk.vkGetPhysicalDeviceQueueFamilyProperties(info.physicalDevice, &familyCount, families.data());
+
+    std::string missing;
+    auto need = [&](bool ok, const char* what) {
+        if (!ok) missing += std::string(missing.empty() ? "" : ", ") + what;
+    };
+    need(VK_API_VERSION_MAJOR(props.apiVersion) > 1 || VK_API_VERSION_MINOR(props.apiVersion) >= 3,
+         "Vulkan 1.3");
+    need(info.queueFamily < familyCount, "a valid queue family index");
+    if (info.queueFamily < familyCount) {
+        need((families[info.queueFamily].queueFlags & VK_QUEUE_GRAPHICS_BIT) != 0,
+             "a graphics queue family");
+        if (families[info.queueFamily].timestampValidBits > 0)
+            caps.timestampPeriodNs = props.limits.timestampPeriod;
+    }
+
+    const EnabledFeatures enabled = readEnabledFeatures(info.enabledFeatures);
+    need(enabled.dynamicRendering, "feature dynamicRendering (enabled by the host)");
+    need(enabled.synchronization2, "feature synchronization2 (enabled by the host)");
+    caps.depthClamp = enabled.depthClamp;
+    caps.depthBiasClamp = enabled.depthBiasClamp;
+    caps.samplerAnisotropy = enabled.samplerAnisotropy;
+    for (const char* ext : kRequiredExtensions) {
+        bool found = false;
+        for (const char* e : info.enabledDeviceExtensions) found |= std::strcmp(e, ext) == 0;
+        if (!found) need(false, ext);
+    }
+    caps.pushDescriptors = vk.vkCmdPushDescriptorSetKHR != nullptr;
+
+    caps.d32 = queryFormat(vk, info.physicalDevice, VK_FORMAT_D32_SFLOAT);
+    caps.d16 = queryFormat(vk, info.physicalDevice, VK_FORMAT_D16_UNORM);
+    caps.rgba8 = queryFormat(vk, info.physicalDevice, VK_FORMAT_R8G8B8A8_UNORM);
+    caps.rgba16f = queryFormat(vk, info.physicalDevice, VK_FORMAT_R16G16B16A16_SFLOAT);
+    need(caps.d32.attachment || caps.d16.attachment, "a depth attachment format (D32_SFLOAT or D16_UNORM)");
+    need(caps.d32.sampled || caps.d16.sampled, "a sampled depth format");
+    need(caps.rgba8.attachment, "R8G8B8A8_UNORM colour attachments");
+
+    if (!missing.empty())
+        return makeError(Errc::MissingFeature,
+                         "device '" + caps.deviceName + "' lacks what Penumbra needs: " + missing);
+    return ctx;
+}
+
+void Context::setName(VkObjectType type, uint64_t handle, const char* name) const {
+    if (!info_.debugUtils || !vk_.vkSetDebugUtilsObjectNameEXT || handle == 0) return;
+    VkDebugUtilsObjectNameInfoEXT nameInfo{VK_STRUCTURE_TYPE_DEBUG_UTILS_OBJECT_NAME_INFO_EXT};
+    nameInfo.objectType = type;
+    nameInfo.objectHandle = handle;
+    nameInfo.pObjectName = name;
+    vk_.vkSetDebugUtilsObjectNameEXT(info_.device, &nameInfo);
+}
+
+Result<uint32_t> Context::findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags required,
+                                         VkMemoryPropertyFlags preferred) const {
+    uint32_t fallback = ~0u;
+    for (uint32_t i = 0; i < memory_.memoryTypeCount; ++i) {
+        if (!(typeBits & (1u << i))) continue;
+        const VkMemoryPropertyFlags flags = memory_.memoryTypes[i].propertyFlags;
+        if ((flags & required) != required) continue;
+        if ((flags & preferred) == preferred) return i;
+        if (fallback == ~0u) fallback = i;
+    }
+    if (fallback != ~0u) return fallback;
+    return makeError(Errc::MissingFeature, "no memory type with the required properties");
+}
+
+}  // namespace penumbra

@@ -1,0 +1,15 @@
+// Internal: the SPIR-V compiled at build time from shaders/ and embedded here.
+#pragma once
+
+#include <penumbra/context.h>
+
+#include <span>
+
+namespace penumbra::shaders {
+
+enum class Id { LitVert, LitFrag, LitShadowedFrag, DepthVert };
+
+std::span<const uint32_t> spirv(Id id);
+Result<VkShaderModule> createModule(const Context& ctx, Id id, const char* name);
+
+}  // namespace penumbra::shaders

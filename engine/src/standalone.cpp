@@ -1,0 +1,301 @@
+// Standalone headless device for tools, samples and tests. The only file that calls the Vulkan
+// loader directly; library code goes through the host's vkGetInstanceProcAddr.
+#include <penumbra/standalone.h>
+
+#include <vulkan/vulkan.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+namespace penumbra {
+
+namespace {
+
+constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+
+bool envFlag(const char* name) {
+    const char* v = std::getenv(name);
+    return v && *v && std::strcmp(v, "0") != 0;
+}
+
+bool hasLayer(const char* name) {
+    uint32_t count = 0;
+    vkEnumerateInstanceLayerProperties(&count, nullptr);
+    std::vector<VkLayerProperties> layers(count);
+    vkEnumerateInstanceLayerProperties(&count, layers.data());
+    for (const auto& l : layers)
+        if (std::strcmp(l.layerName, name) == 0) return true;
+    return false;
+}
+
+bool hasInstanceExtension(const char* name) {
+    uint32_t count = 0;
+    vkEnumerateInstanceExtensionProperties(nullptr, &count, nullptr);
+    std::vector<VkExtensionProperties> exts(count);
+    vkEnumerateInstanceExtensionProperties(nullptr, &count, exts.data());
+    for (const auto& e : exts)
+        if (std::strcmp(e.extensionName, name) == 0) return true;
+    return false;
+}
+
+bool hasDeviceExtension(VkPhysicalDevice gpu, const char* name) {
+    uint32_t count = 0;
+    vkEnumerateDeviceExtensionProperties(gpu, nullptr, &count, nullptr);
+    std::vector<VkExtensionProperties> exts(count);
+    vkEnumerateDeviceExtensionProperties(gpu, nullptr, &count, exts.data());
+    for (const auto& e : exts)
+        if (std::strcmp(e.extensionName, name) == 0) return true;
+    return false;
+}
+
+// Why `gpu` cannot run Penumbra, or empty when it can.
+std::string unsuitable(VkPhysicalDevice gpu, uint32_t& family) {
+    VkPhysicalDeviceProperties props{};
+    vkGetPhysicalDeviceProperties(gpu, &props);
+    if (VK_API_VERSION_MINOR(props.apiVersion) < 3 && VK_API_VERSION_MAJOR(props.apiVersion) == 1)
+        return "no Vulkan 1.3";
+    VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v13};
+    vkGetPhysicalDeviceFeatures2(gpu, &f2);
+    if (!v13.dynamicRendering) return "no dynamicRendering";
+    if (!v13.synchronization2) return "no synchronization2";
+    for (const char* ext : requiredDeviceExtensions())
+        if (!hasDeviceExtension(gpu, ext)) return std::string("no ") + ext;
+    uint32_t count = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(gpu, &count, nullptr);
+    std::vector<VkQueueFamilyProperties> families(count);
+    vkGetPhysicalDeviceQueueFamilyProperties(gpu, &count, families.data());
+    for (uint32_t i = 0; i < count; ++i) {
+        if (families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT) {
+            family = i;
+            return {};
+        }
+    }
+    return "no graphics queue";
+}
+
+}  // namespace
+
+VKAPI_ATTR VkBool32 VKAPI_CALL StandaloneDevice::onMessage(
+    VkDebugUtilsMessageSeverityFlagBitsEXT severity, VkDebugUtilsMessageTypeFlagsEXT types,
+    const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
+    auto* self = static_cast<StandaloneDevice*>(user);
+    const bool counted = (severity & (VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
+                                      VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT)) &&
+                         (types & (VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                                   VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT));
+    if (!counted) return VK_FALSE;
+    std::string text = (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) ? "error: " : "warning: ";
+    text += data->pMessage ? data->pMessage : "(no message)";
+    if (self->echo_) std::fprintf(stderr, "[validation] %s\n", text.c_str());
+    std::lock_guard lock(self->mutex_);
+    self->messages_.push_back(std::move(text));
+    return VK_FALSE;
+}
+
+Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const StandaloneOptions& options) {
+    std::unique_ptr<StandaloneDevice> self(new StandaloneDevice());
+    self->validate_ = options.validate || envFlag("PENUMBRA_VALIDATE");
+    self->echo_ = options.echoMessages;
+
+    uint32_t loaderVersion = 0;
+    vkEnumerateInstanceVersion(&loaderVersion);
+    if (VK_API_VERSION_MINOR(loaderVersion) < 3 && VK_API_VERSION_MAJOR(loaderVersion) == 1)
+        return makeError(Errc::MissingFeature, "the Vulkan loader is older than 1.3");
+
+    std::vector<const char*> layers, extensions;
+    const bool debugUtils = hasInstanceExtension(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    if (debugUtils) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    if (self->validate_) {
+        if (!hasLayer(kValidationLayer))
+            return makeError(Errc::MissingFeature,
+                             std::string(kValidationLayer) +
+                                 " is not installed (Debian: vulkan-validationlayers)");
+        if (!debugUtils)
+            return makeError(Errc::MissingFeature, "validation needs VK_EXT_debug_utils");
+        layers.push_back(kValidationLayer);
+    }
+
+    VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+    app.pApplicationName = "penumbra";
+    app.pEngineName = "penumbra";
+    app.apiVersion = VK_API_VERSION_1_3;
+
+    VkDebugUtilsMessengerCreateInfoEXT messengerInfo{
+        VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+    messengerInfo.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
+                                    VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    messengerInfo.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                                VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                                VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    messengerInfo.pfnUserCallback = &StandaloneDevice::onMessage;
+    messengerInfo.pUserData = self.get();
+
+    const VkValidationFeatureEnableEXT syncEnable =
+        VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT;
+    VkValidationFeaturesEXT validationFeatures{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+    validationFeatures.enabledValidationFeatureCount = 1;
+    validationFeatures.pEnabledValidationFeatures = &syncEnable;
+    if (self->validate_ && options.synchronizationValidation) messengerInfo.pNext = &validationFeatures;
+
+    VkInstanceCreateInfo instanceInfo{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+    instanceInfo.pApplicationInfo = &app;
+    instanceInfo.enabledLayerCount = static_cast<uint32_t>(layers.size());
+    instanceInfo.ppEnabledLayerNames = layers.data();
+    instanceInfo.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
+    instanceInfo.ppEnabledExtensionNames = extensions.data();
+    if (self->validate_) instanceInfo.pNext = &messengerInfo;
+    if (VkResult r = vkCreateInstance(&instanceInfo, nullptr, &self->instance_); r != VK_SUCCESS)
+        return vulkanError(r, "vkCreateInstance");
+
+    if (self->validate_) {
+        auto createMessenger = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(self->instance_, "vkCreateDebugUtilsMessengerEXT"));
+        self->destroyMessenger_ = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(self->instance_, "vkDestroyDebugUtilsMessengerEXT"));
+        messengerInfo.pNext = nullptr;
+        if (VkResult r = createMessenger(self->instance_, &messengerInfo, nullptr, &self->messenger_);
+            r != VK_SUCCESS)
+            return vulkanError(r, "vkCreateDebugUtilsMessengerEXT");
+    }
+
+    // Pick the device: $PENUMBRA_DEVICE or options.deviceName as a name substring, else the first
+    // suitable one.
+    std::string wanted = options.deviceName;
+    if (wanted.empty() && std::getenv("PENUMBRA_DEVICE")) wanted = std::getenv("PENUMBRA_DEVICE");
+    uint32_t count = 0;
+    vkEnumeratePhysicalDevices(self->instance_, &count, nullptr);
+    std::vector<VkPhysicalDevice> gpus(count);
+    vkEnumeratePhysicalDevices(self->instance_, &count, gpus.data());
+    VkPhysicalDevice gpu = VK_NULL_HANDLE;
+    uint32_t family = 0;
+    std::string rejected;
+    for (VkPhysicalDevice candidate : gpus) {
+        VkPhysicalDeviceProperties props{};
+        vkGetPhysicalDeviceProperties(candidate, &props);
+        if (!wanted.empty() && !std::strstr(props.deviceName, wanted.c_str())) {
+            rejected += std::string(" '") + props.deviceName + "' (name does not match)";
+            continue;
+        }
+        if (std::string why = unsuitable(candidate, family); !why.empty()) {
+            rejected += std::string(" '") + props.deviceName + "' (" + why + ")";
+            continue;
+        }
+        gpu = candidate;
+        break;
+    }
+    if (!gpu)
+        return makeError(Errc::NoDevice,
+                         "no suitable Vulkan device" +
+                             (wanted.empty() ? std::string() : " named like '" + wanted + "'") +
+                             (rejected.empty() ? std::string(": none found") : ":" + rejected));
+
+    VkPhysicalDeviceFeatures supported{};
+    vkGetPhysicalDeviceFeatures(gpu, &supported);
+    VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    v13.dynamicRendering = VK_TRUE;
+    v13.synchronization2 = VK_TRUE;
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v13};
+    features.features.depthClamp = supported.depthClamp;
+    features.features.depthBiasClamp = supported.depthBiasClamp;
+    features.features.samplerAnisotropy = supported.samplerAnisotropy;
+
+    const float priority = 1.0f;
+    VkDeviceQueueCreateInfo queueInfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+    queueInfo.queueFamilyIndex = family;
+    queueInfo.queueCount = 1;
+    queueInfo.pQueuePriorities = &priority;
+    std::span<const char* const> deviceExtensions = requiredDeviceExtensions();
+    VkDeviceCreateInfo deviceInfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
+    deviceInfo.queueCreateInfoCount = 1;
+    deviceInfo.pQueueCreateInfos = &queueInfo;
+    deviceInfo.enabledExtensionCount = static_cast<uint32_t>(deviceExtensions.size());
+    deviceInfo.ppEnabledExtensionNames = deviceExtensions.data();
+    if (VkResult r = vkCreateDevice(gpu, &deviceInfo, nullptr, &self->device_); r != VK_SUCCESS)
+        return vulkanError(r, "vkCreateDevice");
+    VkQueue queue = VK_NULL_HANDLE;
+    vkGetDeviceQueue(self->device_, family, 0, &queue);
+
+    ContextCreateInfo ctxInfo;
+    ctxInfo.instance = self->instance_;
+    ctxInfo.physicalDevice = gpu;
+    ctxInfo.device = self->device_;
+    ctxInfo.queueFamily = family;
+    ctxInfo.queue = queue;
+    ctxInfo.getInstanceProcAddr = vkGetInstanceProcAddr;
+    ctxInfo.enabledFeatures = &features;
+    ctxInfo.enabledDeviceExtensions = deviceExtensions;
+    ctxInfo.debugUtils = debugUtils;
+    auto ctx = Context::create(ctxInfo);
+    if (!ctx) return std::unexpected(ctx.error());
+    self->context_ = std::move(*ctx);
+
+    const VulkanFunctions& vk = self->context_->vk();
+    VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    poolInfo.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
+    poolInfo.queueFamilyIndex = family;
+    if (VkResult r = vk.vkCreateCommandPool(self->device_, &poolInfo, nullptr, &self->pool_); r != VK_SUCCESS)
+        return vulkanError(r, "vkCreateCommandPool");
+    VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    if (VkResult r = vk.vkCreateFence(self->device_, &fenceInfo, nullptr, &self->fence_); r != VK_SUCCESS)
+        return vulkanError(r, "vkCreateFence");
+    return self;
+}
+
+StandaloneDevice::~StandaloneDevice() {
+    if (device_) {
+        const VulkanFunctions& vk = context_->vk();
+        vk.vkDeviceWaitIdle(device_);
+        if (fence_) vk.vkDestroyFence(device_, fence_, nullptr);
+        if (pool_) vk.vkDestroyCommandPool(device_, pool_, nullptr);
+        context_.reset();
+        vkDestroyDevice(device_, nullptr);
+    }
+    if (messenger_ && destroyMessenger_) destroyMessenger_(instance_, messenger_, nullptr);
+    if (instance_) vkDestroyInstance(instance_, nullptr);
+}
+
+Result<void> StandaloneDevice::submitAndWait(const std::function<void(VkCommandBuffer)>& record) {
+    const VulkanFunctions& vk = context_->vk();
+    VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    alloc.commandPool = pool_;
+    alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    alloc.commandBufferCount = 1;
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    if (VkResult r = vk.vkAllocateCommandBuffers(device_, &alloc, &cmd); r != VK_SUCCESS)
+        return vulkanError(r, "vkAllocateCommandBuffers");
+    VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    vk.vkBeginCommandBuffer(cmd, &begin);
+    record(cmd);
+    VkResult r = vk.vkEndCommandBuffer(cmd);
+    if (r == VK_SUCCESS) {
+        VkCommandBufferSubmitInfo cmdInfo{VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO};
+        cmdInfo.commandBuffer = cmd;
+        VkSubmitInfo2 submit{VK_STRUCTURE_TYPE_SUBMIT_INFO_2};
+        submit.commandBufferInfoCount = 1;
+        submit.pCommandBufferInfos = &cmdInfo;
+        r = vk.vkQueueSubmit2(context_->queue(), 1, &submit, fence_);
+        if (r == VK_SUCCESS) r = vk.vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX);
+        vk.vkResetFences(device_, 1, &fence_);
+    }
+    vk.vkFreeCommandBuffers(device_, pool_, 1, &cmd);
+    if (r != VK_SUCCESS) return vulkanError(r, "submitting a command buffer");
+    return {};
+}
+
+std::vector<std::string> StandaloneDevice::validationMessages() const {
+    std::lock_guard lock(mutex_);
+    return messages_;
+}
+size_t StandaloneDevice::validationMessageCount() const {
+    std::lock_guard lock(mutex_);
+    return messages_.size();
+}
+void StandaloneDevice::clearValidationMessages() {
+    std::lock_guard lock(mutex_);
+    messages_.clear();
+}
+
+}  // namespace penumbra

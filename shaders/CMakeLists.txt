@@ -1,0 +1,14 @@
+# Every shader is compiled at build time and embedded into the library (engine/src/shaders.cpp).
+set(PENUMBRA_SHADER_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/lit.vert
+  ${CMAKE_CURRENT_SOURCE_DIR}/lit.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/lit_shadowed.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/depth.vert
+)
+penumbra_compile_shaders(
+  OUT_HEADERS spv_headers
+  INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/engine/include
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_common.glsl ${CMAKE_CURRENT_SOURCE_DIR}/lit.frag.glsl
+          ${PROJECT_SOURCE_DIR}/engine/include/penumbra/shader_interface.h
+  SOURCES ${PENUMBRA_SHADER_SOURCES})
+add_custom_target(penumbra_shaders DEPENDS ${spv_headers})
