@@ -258,13 +258,12 @@ void RenderGraph::addDependency(PassId before, PassId after) {
 bool RenderGraph::Impl::checkHandle(uint32_t pass, uint32_t index, uint32_t epochOf, bool image,
                                     const char* what) {
     const std::string passText = "pass " + quoted(passes[pass].name);
-    if (index == kInvalidIndex || index >= resources.size()) {
-        declarationErrors.push_back(passText + " " + what + " an invalid handle");
+    if (index != kInvalidIndex && epochOf != epoch) {
+        declarationErrors.push_back(passText + " " + what + " a handle from an earlier frame");
         return false;
     }
-    if (epochOf != epoch) {
-        declarationErrors.push_back(passText + " " + what + " a handle from an earlier frame (" +
-                                    quoted(resources[index].name) + ")");
+    if (index == kInvalidIndex || index >= resources.size()) {
+        declarationErrors.push_back(passText + " " + what + " an invalid handle");
         return false;
     }
     if (resources[index].image != image) {
@@ -431,7 +430,9 @@ void RenderGraph::Impl::validate(std::vector<std::string>& errors, const Compile
             const UseRecord& u = p.uses[i];
             const ResourceNode& r = resources[u.resource];
             const std::string where = "pass " + quoted(p.name) + " uses " + quoted(r.name) + " as " + useName(u);
-            const bool readsContents = !u.write || u.readsPrevious;
+            // Storage writes to a fresh resource are how compute fills it; only reads and
+            // load-op attachments need earlier contents.
+            const bool readsContents = !u.write || (u.attachment && u.readsPrevious);
             const bool initialValid = r.imported && (r.image ? r.importedImage.initial.layout !=
                                                                    VK_IMAGE_LAYOUT_UNDEFINED
                                                              : true);

@@ -91,7 +91,7 @@ Result<void> RenderGraph::Impl::bindPhysical(const CompiledGraph& planned) {
             ? vk.vkBindImageMemory(ctx->device(), physical.images[p.resource], physical.blocks[p.block], p.offset)
             : vk.vkBindBufferMemory(ctx->device(), physical.buffers[p.resource], physical.blocks[p.block], p.offset);
         if (r != VK_SUCCESS) return vulkanError(r, "binding memory of " + node.name);
-        if (!node.image) continue;
+        if (!node.image || !(planned.imageUsage[p.resource] & kViewUsage)) continue;
         const TransientImageDesc& d = node.image_;
         auto view = createImageView(*ctx, physical.images[p.resource], d.format, defaultViewType(d), 0,
                                     d.layers, d.mips, node.name);

@@ -216,6 +216,8 @@ Result<Image> createImage(const Context& ctx, const ImageDesc& desc, const std::
         destroyImage(ctx, img);
         return vulkanError(r, "vkBindImageMemory(" + name + ")");
     }
+    // Images used only for transfers cannot have views (VUID-VkImageViewCreateInfo-image-04441).
+    if (!(desc.usage & kViewUsage)) return img;
     const VkImageViewType type = desc.cube ? (desc.layers > 6 ? VK_IMAGE_VIEW_TYPE_CUBE_ARRAY
                                                               : VK_IMAGE_VIEW_TYPE_CUBE)
                                  : desc.layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY

@@ -120,7 +120,7 @@ Scene cubeOnPlane() {
     s.instances.push_back({0, glm::mat4(1.0f), {0.8f, 0.8f, 0.8f, 1}, true});
     s.instances.push_back({1, glm::translate(glm::mat4(1.0f), glm::vec3(0, 0.5f, 0)), {0.9f, 0.5f, 0.3f, 1}, true});
     Light sun = defaultSun();
-    sun.direction = glm::normalize(glm::vec3(-0.3f, -1.0f, -0.5f));
+    sun.direction = glm::normalize(glm::vec3(0.3f, -1.0f, 0.5f));
     s.lights.push_back(sun);
     Camera cam;
     cam.position = {2.5, 2.0, 3.0};

@@ -27,6 +27,10 @@ double median(std::vector<double> v) {
 }  // namespace
 
 Result<RenderResult> Offscreen::render(const Scene& scene, const RenderRequest& req) {
+    return renderOffscreen(*device_, scene, req);
+}
+
+Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, const RenderRequest& req) {
     if (req.width == 0 || req.height == 0 || req.width > 16384 || req.height > 16384)
         return makeError(Errc::InvalidArgument, "image size " + std::to_string(req.width) + "x" +
                                                     std::to_string(req.height) + " is outside 1..16384");
@@ -36,7 +40,7 @@ Result<RenderResult> Offscreen::render(const Scene& scene, const RenderRequest& 
     if (req.camera >= scene.cameras.size())
         return makeError(Errc::InvalidArgument, "camera index " + std::to_string(req.camera) + " is out of range (scene '" +
                                                     scene.name + "' has " + std::to_string(scene.cameras.size()) + ")");
-    const Context& ctx = device_->context();
+    const Context& ctx = dev.context();
     const VkFormat colorFormat = VK_FORMAT_R8G8B8A8_UNORM;
     auto renderer = ForwardRenderer::create(ctx, {colorFormat, VK_FORMAT_D32_SFLOAT, 2});
     if (!renderer) return std::unexpected(renderer.error());
@@ -60,7 +64,7 @@ Result<RenderResult> Offscreen::render(const Scene& scene, const RenderRequest& 
         }
     } cleanup{ctx, *target, *readback};
 
-    if (auto up = device_->submitAndWait([&](VkCommandBuffer cmd) { (void)(*renderer)->upload(cmd, scene); }); !up)
+    if (auto up = dev.submitAndWait([&](VkCommandBuffer cmd) { (void)(*renderer)->upload(cmd, scene); }); !up)
         return std::unexpected(up.error());
     (*renderer)->releaseUploads();
 
@@ -90,7 +94,7 @@ Result<RenderResult> Offscreen::render(const Scene& scene, const RenderRequest& 
         result.clipFromWorld = out.clipFromWorld;
         if (auto c = graph.compile(); !c) return std::unexpected(c.error());
         Result<void> recorded;
-        auto submitted = device_->submitAndWait([&](VkCommandBuffer cmd) {
+        auto submitted = dev.submitAndWait([&](VkCommandBuffer cmd) {
             recorded = graph.execute(cmd);
             if (recorded && f + 1 == std::max(req.frames, 1u))
                 recordImageReadback(ctx, cmd, target->image, colorFormat, req.width, req.height, 0, *readback);

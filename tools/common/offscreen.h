@@ -45,6 +45,9 @@ private:
     std::unique_ptr<StandaloneDevice> device_;
 };
 
+// Renders `scene` on `device` (tests pass their own validated device).
+Result<RenderResult> renderOffscreen(StandaloneDevice& device, const Scene& scene, const RenderRequest& request);
+
 // Linear RGB -> sRGB-encoded 8-bit, for PNG previews.
 Rgba8Image encodeSrgb(const Rgba8Image& linear);
 

@@ -41,9 +41,16 @@ struct ImageDesc {
     VkImageUsageFlags usage = 0;
 };
 
+// Usage bits that allow an image view; images with none of them (transfer only) get no view.
+inline constexpr VkImageUsageFlags kViewUsage =
+    VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT |
+    VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_INPUT_ATTACHMENT_BIT |
+    VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT;
+
 struct Image {
     VkImage image = VK_NULL_HANDLE;
-    VkImageView view = VK_NULL_HANDLE;  // 2D, 2D array or cube, all mips and layers
+    VkImageView view = VK_NULL_HANDLE;  // 2D, 2D array or cube, all mips and layers; null if the
+                                        // usage allows no view
     VkDeviceMemory memory = VK_NULL_HANDLE;
     ImageDesc desc{};
 };

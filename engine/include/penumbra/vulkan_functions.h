@@ -97,7 +97,8 @@ namespace penumbra {
     X(vkCmdCopyBufferToImage)           \
     X(vkCmdCopyImageToBuffer)           \
     X(vkCmdFillBuffer)                  \
-    X(vkCmdClearColorImage)
+    X(vkCmdClearColorImage)             \
+    X(vkCmdCopyImage)
 
 // Optional entry points: null when the extension is not enabled.
 #define PENUMBRA_VK_OPTIONAL_DEVICE_FUNCTIONS(X) \

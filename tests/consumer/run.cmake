@@ -1,0 +1,15 @@
+# cmake -DPREFIX=... -DSRC=... -DBIN=... -DGENERATOR=... -P run.cmake
+file(REMOVE_RECURSE ${BIN})
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${SRC} -B ${BIN} -G ${GENERATOR} -DCMAKE_PREFIX_PATH=${PREFIX}
+                RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "configuring the consumer failed")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} --build ${BIN} RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "building the consumer failed")
+endif()
+execute_process(COMMAND ${BIN}/consumer RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "running the consumer failed")
+endif()
