@@ -91,7 +91,9 @@ Result<std::unique_ptr<Context>> Context::create(const ContextCreateInfo& info) 
 
     std::string missing;
     auto need = [&](bool ok, const char* what) {
-        if (!ok) missing += std::string(missing.empty() ? "" : ", ") + what;
+        if (ok) return;
+        if (!missing.empty()) missing += ", ";
+        missing += what;
     };
     need(VK_API_VERSION_MAJOR(props.apiVersion) > 1 || VK_API_VERSION_MINOR(props.apiVersion) >= 3,
          "Vulkan 1.3");

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <queue>
+#include <type_traits>
 #include <sstream>
 
 namespace penumbra {
@@ -33,8 +34,15 @@ struct Hasher {
         auto* c = static_cast<const unsigned char*>(p);
         for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
     }
+    // Only for types without padding: padding bytes are indeterminate.
     template <class T>
-    void value(const T& v) { bytes(&v, sizeof v); }
+    void value(const T& v) {
+        static_assert(std::has_unique_object_representations_v<T> || std::is_floating_point_v<T>,
+                      "hash members one by one");
+        bytes(&v, sizeof v);
+    }
+    void value(bool v) { value(static_cast<uint8_t>(v)); }
+    void state(const ResourceState& s) { value(s.layout); value(s.stages); value(s.access); }
     void text(const std::string& s) { value(s.size()); bytes(s.data(), s.size()); }
 };
 
@@ -393,10 +401,10 @@ uint64_t RenderGraph::Impl::hashDeclarations() const {
             const auto& d = r.importedImage;
             h.value(d.image); h.value(d.view); h.value(d.format); h.value(d.width);
             h.value(d.height); h.value(d.layers); h.value(d.mips); h.value(d.usage);
-            h.value(d.initial); h.value(d.final);
+            h.state(d.initial); h.state(d.final);
         } else if (r.imported) {
             const auto& d = r.importedBuffer;
-            h.value(d.buffer); h.value(d.size); h.value(d.usage); h.value(d.initial); h.value(d.final);
+            h.value(d.buffer); h.value(d.size); h.value(d.usage); h.state(d.initial); h.state(d.final);
         } else if (r.image) {
             const auto& d = r.image_;
             h.value(d.format); h.value(d.width); h.value(d.height); h.value(d.layers);
@@ -418,7 +426,10 @@ uint64_t RenderGraph::Impl::hashDeclarations() const {
             h.value(u.att.store);
         }
     }
-    for (const auto& d : dependencies) h.value(d);
+    for (const auto& [before, after] : dependencies) {
+        h.value(before);
+        h.value(after);
+    }
     return h.h;
 }
 
@@ -554,7 +565,10 @@ void RenderGraph::Impl::orderPasses(CompiledGraph& out, std::vector<std::string>
     if (out.order.size() != aliveCount) {
         std::string names;
         for (uint32_t p = 0; p < n; ++p)
-            if (out.alive[p] && indegree[p] > 0) names += (names.empty() ? "" : ", ") + quoted(passes[p].name);
+            if (out.alive[p] && indegree[p] > 0) {
+                if (!names.empty()) names += ", ";
+                names += quoted(passes[p].name);
+            }
         errors.push_back("a cycle runs through passes " + names);
     }
 }

@@ -43,7 +43,10 @@ std::string stageNames(VkPipelineStageFlags2 stages) {
     };
     std::string out;
     for (const auto& [bit, name] : names)
-        if (stages & bit) out += (out.empty() ? "" : "|") + std::string(name);
+        if (stages & bit) {
+            if (!out.empty()) out += '|';
+            out += name;
+        }
     return out.empty() ? "OTHER" : out;
 }
 
@@ -70,7 +73,10 @@ std::string accessNames(VkAccessFlags2 access) {
     };
     std::string out;
     for (const auto& [bit, name] : names)
-        if (access & bit) out += (out.empty() ? "" : "|") + std::string(name);
+        if (access & bit) {
+            if (!out.empty()) out += '|';
+            out += name;
+        }
     return out.empty() ? "OTHER" : out;
 }
 

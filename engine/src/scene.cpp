@@ -139,7 +139,10 @@ Result<Scene> builtinScene(const std::string& name) {
     if (name == "default") return defaultScene();
     if (name == "cube_on_plane") return cubeOnPlane();
     std::string known;
-    for (const std::string& n : builtinSceneNames()) known += (known.empty() ? "" : ", ") + n;
+    for (const std::string& n : builtinSceneNames()) {
+        if (!known.empty()) known += ", ";
+        known += n;
+    }
     return makeError(Errc::InvalidArgument, "unknown built-in scene '" + name + "' (known: " + known + ")");
 }
 
