@@ -42,16 +42,8 @@ Result<std::vector<MemoryRequirements>> RenderGraph::Impl::createPhysical(Compil
         VkMemoryRequirements req{};
         if (node.image) {
             const TransientImageDesc& d = node.image_;
-            VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
-            info.flags = d.cube ? VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT : 0;
-            info.imageType = VK_IMAGE_TYPE_2D;
-            info.format = d.format;
-            info.extent = {d.width, d.height, 1};
-            info.mipLevels = d.mips;
-            info.arrayLayers = d.layers;
-            info.samples = VK_SAMPLE_COUNT_1_BIT;
-            info.tiling = VK_IMAGE_TILING_OPTIMAL;
-            info.usage = planned.imageUsage[r];
+            const VkImageCreateInfo info =
+                imageCreateInfo({d.format, d.width, d.height, d.layers, d.mips, d.cube, planned.imageUsage[r]});
             if (VkResult res = vk.vkCreateImage(ctx->device(), &info, nullptr, &physical.images[r]); res != VK_SUCCESS)
                 return vulkanError(res, "vkCreateImage(" + node.name + ")");
             ctx->setName(physical.images[r], VK_OBJECT_TYPE_IMAGE, node.name);

@@ -176,6 +176,21 @@ Result<VkImageView> createImageView(const Context& ctx, VkImage image, VkFormat 
     return view;
 }
 
+VkImageCreateInfo imageCreateInfo(const ImageDesc& desc) {
+    VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+    info.flags = desc.cube ? VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT : 0;
+    info.imageType = VK_IMAGE_TYPE_2D;
+    info.format = desc.format;
+    info.extent = {desc.width, desc.height, 1};
+    info.mipLevels = desc.mips;
+    info.arrayLayers = desc.layers;
+    info.samples = VK_SAMPLE_COUNT_1_BIT;
+    info.tiling = VK_IMAGE_TILING_OPTIMAL;
+    info.usage = desc.usage;
+    info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    return info;
+}
+
 Result<Image> createImage(const Context& ctx, const ImageDesc& desc, const std::string& name) {
     if (desc.width == 0 || desc.height == 0 || desc.layers == 0 || desc.mips == 0)
         return makeError(Errc::InvalidArgument, "image '" + name + "' has a zero dimension");
@@ -189,17 +204,7 @@ Result<Image> createImage(const Context& ctx, const ImageDesc& desc, const std::
     const VulkanFunctions& vk = ctx.vk();
     Image img;
     img.desc = desc;
-    VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
-    info.flags = desc.cube ? VK_IMAGE_CREATE_CUBE_COMPATIBLE_BIT : 0;
-    info.imageType = VK_IMAGE_TYPE_2D;
-    info.format = desc.format;
-    info.extent = {desc.width, desc.height, 1};
-    info.mipLevels = desc.mips;
-    info.arrayLayers = desc.layers;
-    info.samples = VK_SAMPLE_COUNT_1_BIT;
-    info.tiling = VK_IMAGE_TILING_OPTIMAL;
-    info.usage = desc.usage;
-    info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    const VkImageCreateInfo info = imageCreateInfo(desc);
     if (VkResult r = vk.vkCreateImage(ctx.device(), &info, nullptr, &img.image); r != VK_SUCCESS)
         return vulkanError(r, "vkCreateImage(" + name + ")");
     ctx.setName(img.image, VK_OBJECT_TYPE_IMAGE, name);

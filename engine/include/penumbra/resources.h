@@ -65,6 +65,9 @@ Result<void> flushBuffer(const Context& ctx, const Buffer& buffer);
 Result<void> invalidateBuffer(const Context& ctx, const Buffer& buffer);
 
 Result<Image> createImage(const Context& ctx, const ImageDesc& desc, const std::string& name);
+// The VkImageCreateInfo createImage() uses (2D, optimal tiling, one sample, cube-compatible when
+// desc.cube): for callers that bind memory themselves, like the render graph's aliasing.
+VkImageCreateInfo imageCreateInfo(const ImageDesc& desc);
 void destroyImage(const Context& ctx, Image& image);
 
 // A view of `layerCount` layers from `baseLayer` (2D when one layer, else 2D array, or cube when
