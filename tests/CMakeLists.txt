@@ -6,14 +6,23 @@ include(GoogleTest)
 add_executable(penumbra_cpu_tests cpu/graph_test.cpp cpu/scene_test.cpp)
 target_link_libraries(penumbra_cpu_tests PRIVATE penumbra::penumbra GTest::gtest_main)
 penumbra_set_warnings(penumbra_cpu_tests)
-gtest_discover_tests(penumbra_cpu_tests PROPERTIES LABELS "cpu;graph" DISCOVERY_TIMEOUT 60)
+# gtest_add_tests scans the sources at configure time, so each test gets its own labels.
+gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/graph_test.cpp TEST_LIST cpu_graph_tests)
+gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/scene_test.cpp TEST_LIST cpu_scene_tests)
+set_tests_properties(${cpu_graph_tests} PROPERTIES LABELS "cpu;graph")
+set_tests_properties(${cpu_scene_tests} PROPERTIES LABELS "cpu;scene")
 
 add_executable(penumbra_gpu_tests gpu/gpu_fixture.cpp gpu/foundation_test.cpp gpu/graph_gpu_test.cpp
                gpu/first_picture_test.cpp)
 target_link_libraries(penumbra_gpu_tests PRIVATE penumbra_toolkit GTest::gtest)
 penumbra_set_warnings(penumbra_gpu_tests)
-gtest_discover_tests(penumbra_gpu_tests PROPERTIES LABELS "gpu;graph" ENVIRONMENT "PENUMBRA_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/out"
-                     DISCOVERY_TIMEOUT 60)
+set(gpu_env "PENUMBRA_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/out")
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/foundation_test.cpp TEST_LIST gpu_foundation_tests)
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/graph_gpu_test.cpp TEST_LIST gpu_graph_tests)
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/first_picture_test.cpp TEST_LIST gpu_shadow_tests)
+set_tests_properties(${gpu_foundation_tests} PROPERTIES LABELS "gpu" ENVIRONMENT "${gpu_env}")
+set_tests_properties(${gpu_graph_tests} PROPERTIES LABELS "gpu;graph" ENVIRONMENT "${gpu_env}")
+set_tests_properties(${gpu_shadow_tests} PROPERTIES LABELS "gpu;shadow" ENVIRONMENT "${gpu_env}")
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/out)
 
 # The viewer as a user runs it, with validation: must exit 0 with zero messages.

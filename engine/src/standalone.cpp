@@ -97,6 +97,11 @@ VKAPI_ATTR VkBool32 VKAPI_CALL StandaloneDevice::onMessage(
 Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const StandaloneOptions& options) {
     std::unique_ptr<StandaloneDevice> self(new StandaloneDevice());
     self->validate_ = options.validate || envFlag("PENUMBRA_VALIDATE");
+#ifndef NDEBUG
+    // Debug builds validate whenever the layer is installed (PENUMBRA_VALIDATE=0 turns it off).
+    const char* env = std::getenv("PENUMBRA_VALIDATE");
+    if (!(env && std::strcmp(env, "0") == 0) && hasLayer(kValidationLayer)) self->validate_ = true;
+#endif
     self->echo_ = options.echoMessages;
 
     uint32_t loaderVersion = 0;

@@ -4,7 +4,8 @@
 //
 // Device choice: the first physical device whose name contains $PENUMBRA_DEVICE, or else the
 // first one with Vulkan 1.3 and the required features. Lavapipe works.
-// Validation: with `validate` (or PENUMBRA_VALIDATE=1) it enables VK_LAYER_KHRONOS_validation
+// Validation: with `validate`, PENUMBRA_VALIDATE=1, or in a Debug build (unless
+// PENUMBRA_VALIDATE=0) it enables VK_LAYER_KHRONOS_validation
 // through a debug messenger; every warning or error is printed and counted, and tests fail on any.
 //
 // Ownership: StandaloneDevice owns its instance, device, queue, command pool and messenger and
