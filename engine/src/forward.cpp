@@ -220,6 +220,12 @@ Result<void> ForwardRenderer::init(const ForwardRendererInfo& info) {
                             MemoryUsage::Upload, "penumbra.forward.uniforms");
     if (!ubo) return std::unexpected(ubo.error());
     uniforms_ = *ubo;
+    // Light-pass pipelines for every depth format the device can render, made up front so that
+    // addPasses() never creates Vulkan objects.
+    for (const FormatCaps* caps : {&ctx_.caps().d32, &ctx_.caps().d16}) {
+        if (!caps->attachment) continue;
+        if (auto pipe = depthPipeline(caps->format); !pipe) return std::unexpected(pipe.error());
+    }
     return {};
 }
 
@@ -350,9 +356,10 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
     const VkDescriptorBufferInfo uboInfo{uniforms_.buffer, VkDeviceSize(slot) * uniformStride_, sizeof(FrameUniforms)};
 
     if (shadows) {
-        auto pipe = depthPipeline(settings.format);
-        PENUMBRA_CHECK(pipe.has_value(), "depth pipeline: " + (pipe ? std::string() : pipe.error().describe()));
-        const VkPipeline depthPipe = *pipe;
+        const auto pipe = depthPipes_.find(settings.format);
+        PENUMBRA_CHECK(pipe != depthPipes_.end(), std::string("ShadowSettings::format ") + formatName(settings.format) +
+                                                      " is not a depth format this device can render");
+        const VkPipeline depthPipe = pipe->second;
         struct ShadowData { ImageHandle map; };
         const auto& shadow = graph.addPass<ShadowData>(
             "shadow.directional",

@@ -64,8 +64,10 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         }
     } cleanup{ctx, *target, *readback};
 
-    if (auto up = dev.submitAndWait([&](VkCommandBuffer cmd) { (void)(*renderer)->upload(cmd, scene); }); !up)
+    Result<void> uploaded;
+    if (auto up = dev.submitAndWait([&](VkCommandBuffer cmd) { uploaded = (*renderer)->upload(cmd, scene); }); !up)
         return std::unexpected(up.error());
+    if (!uploaded) return std::unexpected(uploaded.error());
     (*renderer)->releaseUploads();
 
     GraphOptions graphOptions;
