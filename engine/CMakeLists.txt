@@ -7,6 +7,7 @@ add_library(penumbra
   src/resources.cpp
   src/timing.cpp
   src/graph.cpp
+  src/graph_uses.cpp
   src/graph_execute.cpp
   src/graph_debug.cpp
   src/shaders.cpp
