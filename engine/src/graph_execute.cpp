@@ -146,14 +146,11 @@ VkImageView RenderGraph::Impl::attachmentView(uint32_t r, const AttachmentOption
 namespace {
 
 void recordBatch(const RenderGraph::Impl& g, VkCommandBuffer cmd, const BarrierBatch& batch) {
-    VkMemoryBarrier2 memory[8];
+    std::vector<VkMemoryBarrier2> memory;
     std::vector<VkImageMemoryBarrier2> images;
     std::vector<VkBufferMemoryBarrier2> buffers;
-    const auto memoryCount = static_cast<uint32_t>(std::min<size_t>(batch.memory.size(), 8));
-    for (uint32_t i = 0; i < memoryCount; ++i) {
-        const MemoryBarrier& m = batch.memory[i];
-        memory[i] = {VK_STRUCTURE_TYPE_MEMORY_BARRIER_2, nullptr, m.srcStages, m.srcAccess, m.dstStages, m.dstAccess};
-    }
+    for (const MemoryBarrier& m : batch.memory)
+        memory.push_back({VK_STRUCTURE_TYPE_MEMORY_BARRIER_2, nullptr, m.srcStages, m.srcAccess, m.dstStages, m.dstAccess});
     for (const ImageBarrier& b : batch.images) {
         const ResourceNode& node = g.resources[b.resource];
         VkImageMemoryBarrier2 v{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
@@ -180,8 +177,8 @@ void recordBatch(const RenderGraph::Impl& g, VkCommandBuffer cmd, const BarrierB
         buffers.push_back(v);
     }
     VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    dep.memoryBarrierCount = memoryCount;
-    dep.pMemoryBarriers = memory;
+    dep.memoryBarrierCount = static_cast<uint32_t>(memory.size());
+    dep.pMemoryBarriers = memory.data();
     dep.imageMemoryBarrierCount = static_cast<uint32_t>(images.size());
     dep.pImageMemoryBarriers = images.data();
     dep.bufferMemoryBarrierCount = static_cast<uint32_t>(buffers.size());
