@@ -7,6 +7,7 @@ option(PENUMBRA_BUILD_TOOLS "Build penumbra-view and the other tools" ${PROJECT_
 option(PENUMBRA_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(PENUMBRA_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${PROJECT_IS_TOP_LEVEL})
 option(PENUMBRA_WERROR "Treat warnings as errors" OFF)
+option(PENUMBRA_GLTF "Build penumbra::gltf, the glTF loader (needs tinygltf)" ON)
 option(PENUMBRA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 if(PROJECT_IS_TOP_LEVEL)
@@ -24,6 +25,9 @@ include(PenumbraShaders)
 
 find_package(Vulkan 1.3 REQUIRED)
 find_package(glm REQUIRED CONFIG)
+if(PENUMBRA_GLTF)
+  find_package(TinyGLTF REQUIRED CONFIG)
+endif()
 
 add_subdirectory(shaders)
 add_subdirectory(engine)

@@ -12,7 +12,9 @@ add_library(penumbra
   src/graph_debug.cpp
   src/shaders.cpp
   src/scene.cpp
+  src/scene_builtin.cpp
   src/forward.cpp
+  src/forward_pipelines.cpp
 )
 add_library(penumbra::penumbra ALIAS penumbra)
 target_compile_features(penumbra PUBLIC cxx_std_23)
@@ -33,13 +35,23 @@ set_source_files_properties(src/standalone.cpp PROPERTIES COMPILE_OPTIONS "-UVK_
 set_target_properties(penumbra_standalone PROPERTIES POSITION_INDEPENDENT_CODE ON)
 penumbra_set_warnings(penumbra_standalone)
 
+# penumbra_gltf: glTF input for tools, samples and hosts that want it; the core never links tinygltf.
+if(PENUMBRA_GLTF)
+  add_library(penumbra_gltf src/gltf.cpp)
+  add_library(penumbra::gltf ALIAS penumbra_gltf)
+  target_link_libraries(penumbra_gltf PUBLIC penumbra PRIVATE TinyGLTF::TinyGLTF)
+  set_target_properties(penumbra_gltf PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME gltf)
+  penumbra_set_warnings(penumbra_gltf)
+  set(penumbra_gltf_target penumbra_gltf)
+endif()
+
 # ---- Install: headers, the GLSL include, targets, config and version files ----
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/penumbra DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_common.glsl
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/penumbra/glsl)
-install(TARGETS penumbra penumbra_standalone EXPORT penumbraTargets
+install(TARGETS penumbra penumbra_standalone ${penumbra_gltf_target} EXPORT penumbraTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
