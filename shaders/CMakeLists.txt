@@ -3,7 +3,11 @@ set(PENUMBRA_SHADER_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/lit.vert
   ${CMAKE_CURRENT_SOURCE_DIR}/lit.frag
   ${CMAKE_CURRENT_SOURCE_DIR}/lit_shadowed.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/lit_aov.frag
+  ${CMAKE_CURRENT_SOURCE_DIR}/lit_shadowed_aov.frag
   ${CMAKE_CURRENT_SOURCE_DIR}/depth.vert
+  ${CMAKE_CURRENT_SOURCE_DIR}/depth_masked.vert
+  ${CMAKE_CURRENT_SOURCE_DIR}/depth_masked.frag
 )
 penumbra_compile_shaders(
   OUT_HEADERS spv_headers

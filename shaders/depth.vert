@@ -1,5 +1,5 @@
 #version 460
-// Depth-only light pass: positions in, no fragment shader.
+// Depth-only light pass: positions in (binding 0 only), no fragment shader.
 #extension GL_GOOGLE_include_directive : require
 #include "penumbra/shader_interface.h"
 
@@ -7,6 +7,7 @@ layout(location = PENUMBRA_LOCATION_POSITION) in vec3 osPosition;
 
 layout(push_constant) uniform Draw {
     mat4 lightClipFromObject;
+    vec4 material;  // unused here (depth_masked reads it)
 } draw;
 
 void main() {

@@ -1,32 +1,53 @@
-// Attached shadows only: albedo x (ambient + light x max(N.L, 0)). With PENUMBRA_SHADOWED the
-// direct term is also multiplied by cast-shadow visibility from the shadow map.
+// The main pass: albedo x (ambient + light x attenuation x max(N.L, 0) x visibility).
+// N.L gives the attached shadows; with PENUMBRA_SHADOWED, visibility from the shadow map gives the
+// cast ones. With PENUMBRA_AOV the pass also writes what it saw per pixel (contracts/aov.md):
+// camera-relative P with coverage, and the geometric normal with the visibility V it used.
 #extension GL_GOOGLE_include_directive : require
 #include "penumbra_common.glsl"
 
 layout(push_constant) uniform Draw {
     mat4 worldFromObject;
     vec4 baseColor;
+    vec4 material;  // x: alpha cutoff, y: PENUMBRA_ALPHA_*, z: texture set (-1: none)
 } draw;
 
+layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_BASE_COLOR) uniform sampler2D baseColorMap;
 #ifdef PENUMBRA_SHADOWED
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_MAP) uniform sampler2DShadow shadowMap;
 #endif
 
 layout(location = 0) in vec3 wsPosition;
 layout(location = 1) in vec3 wsNormal;
+layout(location = 2) in vec2 texCoord;
 layout(location = 0) out vec4 outColor;
+#ifdef PENUMBRA_AOV
+layout(location = 1) out vec4 outPosition;  // xyz: camera-relative P, w: 1 (coverage)
+layout(location = 2) out vec4 outNormalV;   // xyz: geometric N facing the camera, w: V
+#endif
 
 void main() {
+    vec4 albedo = draw.baseColor;
+    if (draw.material.z > -0.5) albedo *= texture(baseColorMap, texCoord);
+    int alphaMode = int(draw.material.y);
+    if (alphaMode == PENUMBRA_ALPHA_MASK && albedo.a < draw.material.x) discard;
+    if (alphaMode != PENUMBRA_ALPHA_BLEND) albedo.a = 1.0;
+
     vec3 n = normalize(wsNormal);
     if (!gl_FrontFacing) n = -n;  // double-sided surfaces light their back faces too
-    vec3 l = -frame.wsLightDir.xyz;
+    vec3 l = penumbraToLight(wsPosition);
     float ndotl = max(dot(n, l), 0.0);
+    // Geometric normal facing the camera (at the origin of camera-relative space).
+    vec3 ng = normalize(cross(dFdx(wsPosition), dFdy(wsPosition)));
+    if (dot(ng, -wsPosition) < 0.0) ng = -ng;
     float visibility = 1.0;
 #ifdef PENUMBRA_SHADOWED
-    if (ndotl > 0.0) visibility = penumbraShadowVisibility(shadowMap, wsPosition, n);
-    visibility = mix(1.0, visibility, frame.shadowParams.x);
+    if (ndotl > 0.0 || dot(ng, l) > 0.0) visibility = penumbraShadowVisibility(shadowMap, wsPosition, n);
 #endif
-    vec3 direct = frame.lightColor.rgb * ndotl * visibility;
-    vec3 color = draw.baseColor.rgb * (frame.ambient.rgb + direct);
-    outColor = vec4(color, draw.baseColor.a);
+    float shaded = mix(1.0, visibility, frame.shadowParams.x);
+    vec3 direct = frame.lightColor.rgb * penumbraAttenuation(wsPosition) * ndotl * shaded;
+    outColor = vec4(albedo.rgb * (frame.ambient.rgb + direct), albedo.a);
+#ifdef PENUMBRA_AOV
+    outPosition = vec4(wsPosition, 1.0);
+    outNormalV = vec4(ng, dot(ng, l) > 0.0 ? visibility : 0.0);
+#endif
 }

@@ -15,6 +15,7 @@ struct EnabledFeatures {
     bool depthClamp = false;
     bool depthBiasClamp = false;
     bool samplerAnisotropy = false;
+    bool independentBlend = false;
 };
 
 EnabledFeatures readEnabledFeatures(const VkPhysicalDeviceFeatures2* chain) {
@@ -23,6 +24,7 @@ EnabledFeatures readEnabledFeatures(const VkPhysicalDeviceFeatures2* chain) {
     f.depthClamp = chain->features.depthClamp;
     f.depthBiasClamp = chain->features.depthBiasClamp;
     f.samplerAnisotropy = chain->features.samplerAnisotropy;
+    f.independentBlend = chain->features.independentBlend;
     for (auto* next = static_cast<const VkBaseInStructure*>(chain->pNext); next; next = next->pNext) {
         if (next->sType == VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES) {
             auto* v13 = reinterpret_cast<const VkPhysicalDeviceVulkan13Features*>(next);
@@ -111,6 +113,7 @@ Result<std::unique_ptr<Context>> Context::create(const ContextCreateInfo& info) 
     caps.depthClamp = enabled.depthClamp;
     caps.depthBiasClamp = enabled.depthBiasClamp;
     caps.samplerAnisotropy = enabled.samplerAnisotropy;
+    caps.independentBlend = enabled.independentBlend;
     for (const char* ext : kRequiredExtensions) {
         bool found = false;
         for (const char* e : info.enabledDeviceExtensions) found |= std::strcmp(e, ext) == 0;

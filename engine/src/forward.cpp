@@ -1,13 +1,19 @@
 #include <penumbra/forward.h>
 #include <penumbra/shader_interface.h>
 
+#include "forward_internal.h"
 #include "shaders.h"
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstring>
 
 namespace penumbra {
+
+using namespace forward;
 
 namespace {
 
@@ -15,8 +21,10 @@ namespace {
 struct FrameUniforms {
     glm::mat4 clipFromWorld;
     glm::mat4 lightClipFromWorld;
-    glm::vec4 wsLightDir;
+    glm::vec4 lightDirection;
+    glm::vec4 lightPosition;
     glm::vec4 lightColor;
+    glm::vec4 spotCones;
     glm::vec4 ambient;
     glm::vec4 shadowParams;
     glm::vec4 shadowColor;
@@ -25,139 +33,64 @@ struct FrameUniforms {
 struct DrawPush {
     glm::mat4 worldFromObject;
     glm::vec4 baseColor;
+    glm::vec4 material;
 };
 static_assert(sizeof(DrawPush) == PENUMBRA_PUSH_CONSTANT_BYTES);
 
-struct Vertex {
-    glm::vec3 position;
-    glm::vec3 normal;
+struct DepthPush {
+    glm::mat4 lightClipFromObject;
+    glm::vec4 material;
 };
+static_assert(sizeof(DepthPush) == PENUMBRA_DEPTH_PUSH_CONSTANT_BYTES);
 
-struct PipelineDesc {
-    VkPipelineLayout layout = VK_NULL_HANDLE;
-    VkShaderModule vert = VK_NULL_HANDLE, frag = VK_NULL_HANDLE;
-    VkFormat color = VK_FORMAT_UNDEFINED, depth = VK_FORMAT_UNDEFINED;
-    bool depthBias = false, depthClamp = false, normals = true;
-};
-
-Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, const std::string& name) {
-    VkPipelineShaderStageCreateInfo stages[2]{};
-    stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, d.vert, "main", nullptr};
-    stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, d.frag, "main", nullptr};
-    const VkVertexInputBindingDescription binding{0, sizeof(Vertex), VK_VERTEX_INPUT_RATE_VERTEX};
-    const VkVertexInputAttributeDescription attrs[2] = {
-        {PENUMBRA_LOCATION_POSITION, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, position)},
-        {PENUMBRA_LOCATION_NORMAL, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Vertex, normal)}};
-    VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    vertexInput.vertexBindingDescriptionCount = 1;
-    vertexInput.pVertexBindingDescriptions = &binding;
-    vertexInput.vertexAttributeDescriptionCount = d.normals ? 2 : 1;
-    vertexInput.pVertexAttributeDescriptions = attrs;
-    VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
-    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
-    VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
-    viewport.viewportCount = 1;
-    viewport.scissorCount = 1;
-    VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
-    raster.depthClampEnable = d.depthClamp;
-    raster.polygonMode = VK_POLYGON_MODE_FILL;
-    raster.cullMode = VK_CULL_MODE_NONE;
-    raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
-    raster.depthBiasEnable = d.depthBias;
-    raster.lineWidth = 1.0f;
-    VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-    multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
-    VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-    depth.depthTestEnable = VK_TRUE;
-    depth.depthWriteEnable = VK_TRUE;
-    depth.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
-    VkPipelineColorBlendAttachmentState blendAttachment{};
-    blendAttachment.colorWriteMask = 0xf;
-    VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
-    blend.attachmentCount = d.color != VK_FORMAT_UNDEFINED ? 1 : 0;
-    blend.pAttachments = &blendAttachment;
-    const VkDynamicState dynamics[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
-                                       VK_DYNAMIC_STATE_DEPTH_BIAS};
-    VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-    dynamic.dynamicStateCount = d.depthBias ? 3 : 2;
-    dynamic.pDynamicStates = dynamics;
-    VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
-    rendering.colorAttachmentCount = d.color != VK_FORMAT_UNDEFINED ? 1 : 0;
-    rendering.pColorAttachmentFormats = &d.color;
-    rendering.depthAttachmentFormat = d.depth;
-    VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
-    info.stageCount = d.frag ? 2 : 1;
-    info.pStages = stages;
-    info.pVertexInputState = &vertexInput;
-    info.pInputAssemblyState = &assembly;
-    info.pViewportState = &viewport;
-    info.pRasterizationState = &raster;
-    info.pMultisampleState = &multisample;
-    info.pDepthStencilState = &depth;
-    info.pColorBlendState = &blend;
-    info.pDynamicState = &dynamic;
-    info.layout = d.layout;
-    VkPipeline pipeline = VK_NULL_HANDLE;
-    if (VkResult r = ctx.vk().vkCreateGraphicsPipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
-        r != VK_SUCCESS)
-        return vulkanError(r, "vkCreateGraphicsPipelines(" + name + ")");
-    ctx.setName(pipeline, VK_OBJECT_TYPE_PIPELINE, name);
-    return pipeline;
+void setViewport(const VulkanFunctions& vk, VkCommandBuffer cmd, VkExtent2D area) {
+    const VkViewport viewport{0, 0, float(area.width), float(area.height), 0.0f, 1.0f};
+    const VkRect2D scissor{{0, 0}, area};
+    vk.vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vk.vkCmdSetScissor(cmd, 0, 1, &scissor);
 }
 
-Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool shadowMap, const char* name) {
-    const VkDescriptorSetLayoutBinding bindings[2] = {
-        {PENUMBRA_BINDING_FRAME_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
-         VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
-        {PENUMBRA_BINDING_SHADOW_MAP, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr}};
-    VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    info.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
-    info.bindingCount = shadowMap ? 2 : 1;
-    info.pBindings = bindings;
-    VkDescriptorSetLayout layout = VK_NULL_HANDLE;
-    if (VkResult r = ctx.vk().vkCreateDescriptorSetLayout(ctx.device(), &info, nullptr, &layout); r != VK_SUCCESS)
-        return vulkanError(r, std::string("vkCreateDescriptorSetLayout(") + name + ")");
-    ctx.setName(layout, VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, name);
-    return layout;
+// sRGB <-> linear, for mip generation in linear light.
+float srgbToLinear(uint8_t c) {
+    const float s = c / 255.0f;
+    return s <= 0.04045f ? s / 12.92f : std::pow((s + 0.055f) / 1.055f, 2.4f);
+}
+uint8_t linearToSrgb(float l) {
+    const float s = l <= 0.0031308f ? 12.92f * l : 1.055f * std::pow(l, 1.0f / 2.4f) - 0.055f;
+    return static_cast<uint8_t>(std::lround(std::clamp(s, 0.0f, 1.0f) * 255.0f));
 }
 
-Result<VkPipelineLayout> createLayout(const Context& ctx, VkDescriptorSetLayout set, uint32_t pushBytes,
-                                      VkShaderStageFlags pushStages, const char* name) {
-    VkPushConstantRange range{pushStages, 0, pushBytes};
-    VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    info.setLayoutCount = set ? 1 : 0;
-    info.pSetLayouts = &set;
-    info.pushConstantRangeCount = 1;
-    info.pPushConstantRanges = &range;
-    VkPipelineLayout layout = VK_NULL_HANDLE;
-    if (VkResult r = ctx.vk().vkCreatePipelineLayout(ctx.device(), &info, nullptr, &layout); r != VK_SUCCESS)
-        return vulkanError(r, std::string("vkCreatePipelineLayout(") + name + ")");
-    ctx.setName(layout, VK_OBJECT_TYPE_PIPELINE_LAYOUT, name);
-    return layout;
-}
-
-Result<VkSampler> createShadowSampler(const Context& ctx, bool linear, const char* name) {
-    VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
-    info.magFilter = info.minFilter = linear ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
-    info.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
-    info.addressModeU = info.addressModeV = info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-    info.compareEnable = VK_TRUE;
-    info.compareOp = VK_COMPARE_OP_LESS_OR_EQUAL;  // lit when the receiver is not behind the map
-    info.maxLod = 0.0f;
-    VkSampler sampler = VK_NULL_HANDLE;
-    if (VkResult r = ctx.vk().vkCreateSampler(ctx.device(), &info, nullptr, &sampler); r != VK_SUCCESS)
-        return vulkanError(r, std::string("vkCreateSampler(") + name + ")");
-    ctx.setName(sampler, VK_OBJECT_TYPE_SAMPLER, name);
-    return sampler;
-}
-
-template <class T>
-T take(Result<T>&& r, Error& err) {
-    if (!r) {
-        if (err.message.empty()) err = r.error();
-        return T{};
+// The full mip chain of an RGBA8 texture, box-filtered (colour in linear light), packed.
+std::vector<uint8_t> buildMips(const Texture& t, uint32_t& levels) {
+    std::vector<uint8_t> out(t.rgba);
+    std::array<float, 256> decode{};
+    for (int i = 0; i < 256; ++i) decode[size_t(i)] = t.srgb ? srgbToLinear(uint8_t(i)) : float(i) / 255.0f;
+    uint32_t w = t.width, h = t.height;
+    size_t prev = 0;
+    levels = 1;
+    while (w > 1 || h > 1) {
+        const uint32_t nw = std::max(w / 2, 1u), nh = std::max(h / 2, 1u);
+        const size_t base = out.size();
+        out.resize(base + size_t(nw) * nh * 4);
+        for (uint32_t y = 0; y < nh; ++y)
+            for (uint32_t x = 0; x < nw; ++x)
+                for (int c = 0; c < 4; ++c) {
+                    float sum = 0;
+                    for (uint32_t k = 0; k < 4; ++k) {
+                        const uint32_t sx = std::min(2 * x + (k & 1), w - 1), sy = std::min(2 * y + (k >> 1), h - 1);
+                        const uint8_t v = out[prev + (size_t(sy) * w + sx) * 4 + size_t(c)];
+                        sum += c == 3 ? v / 255.0f : decode[v];
+                    }
+                    const float avg = sum / 4;
+                    out[base + (size_t(y) * nw + x) * 4 + size_t(c)] =
+                        c == 3 || !t.srgb ? uint8_t(std::lround(std::clamp(avg, 0.0f, 1.0f) * 255.0f)) : linearToSrgb(avg);
+                }
+        prev = base;
+        w = nw;
+        h = nh;
+        ++levels;
     }
-    return *r;
+    return out;
 }
 
 }  // namespace
@@ -189,29 +122,43 @@ Result<std::unique_ptr<ForwardRenderer>> ForwardRenderer::create(const Context& 
 Result<void> ForwardRenderer::init(const ForwardRendererInfo& info) {
     info_ = info;
     PENUMBRA_CHECK(info.framesInFlight >= 1, "ForwardRendererInfo::framesInFlight must be at least 1");
+    if (info.aov && !ctx_.caps().independentBlend)
+        return makeError(Errc::MissingFeature, "ForwardRendererInfo::aov needs the independentBlend feature (enabled by the host)");
     Error err;
-    setLayoutLit_ = take(createSetLayout(ctx_, false, "penumbra.forward.set"), err);
-    setLayoutShadowed_ = take(createSetLayout(ctx_, true, "penumbra.forward.set.shadowed"), err);
+    setLayoutLit_ = take(createSetLayout(ctx_, true, false, "penumbra.forward.set"), err);
+    setLayoutShadowed_ = take(createSetLayout(ctx_, true, true, "penumbra.forward.set.shadowed"), err);
+    setLayoutDepth_ = take(createSetLayout(ctx_, false, false, "penumbra.depth.set"), err);
     const VkShaderStageFlags both = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
     layoutLit_ = take(createLayout(ctx_, setLayoutLit_, sizeof(DrawPush), both, "penumbra.forward.layout"), err);
     layoutShadowed_ = take(createLayout(ctx_, setLayoutShadowed_, sizeof(DrawPush), both, "penumbra.forward.layout.shadowed"), err);
-    layoutDepth_ = take(createLayout(ctx_, VK_NULL_HANDLE, sizeof(glm::mat4), VK_SHADER_STAGE_VERTEX_BIT, "penumbra.depth.layout"), err);
+    layoutDepth_ = take(createLayout(ctx_, setLayoutDepth_, sizeof(DepthPush), both, "penumbra.depth.layout"), err);
     shadowSamplerLinear_ = take(createShadowSampler(ctx_, true, "penumbra.shadow.sampler.linear"), err);
     shadowSamplerNearest_ = take(createShadowSampler(ctx_, false, "penumbra.shadow.sampler.nearest"), err);
+    textureSampler_ = take(createTextureSampler(ctx_, "penumbra.texture.sampler"), err);
     if (!err.message.empty()) return std::unexpected(err);
 
-    VkShaderModule vert = take(shaders::createModule(ctx_, shaders::Id::LitVert, "lit.vert"), err);
-    VkShaderModule frag = take(shaders::createModule(ctx_, shaders::Id::LitFrag, "lit.frag"), err);
-    VkShaderModule fragShadowed = take(shaders::createModule(ctx_, shaders::Id::LitShadowedFrag, "lit_shadowed.frag"), err);
-    if (err.message.empty()) {
-        PipelineDesc d{layoutLit_, vert, frag, info.colorFormat, info.depthFormat};
-        pipeLit_ = take(createPipeline(ctx_, d, "penumbra.forward.lit"), err);
-        d.layout = layoutShadowed_;
-        d.frag = fragShadowed;
-        pipeShadowed_ = take(createPipeline(ctx_, d, "penumbra.forward.shadowed"), err);
+    using shaders::Id;
+    VkShaderModule vert = take(shaders::createModule(ctx_, Id::LitVert, "lit.vert"), err);
+    const Id fragIds[2][2] = {{Id::LitFrag, Id::LitShadowedFrag}, {Id::LitAovFrag, Id::LitShadowedAovFrag}};
+    for (int aov = 0; aov < (info.aov ? 2 : 1) && err.message.empty(); ++aov) {
+        for (int shadowed = 0; shadowed < 2 && err.message.empty(); ++shadowed) {
+            VkShaderModule frag = take(shaders::createModule(ctx_, fragIds[aov][shadowed], "lit.frag"), err);
+            if (!frag) break;
+            PipelineDesc d;
+            d.layout = shadowed ? layoutShadowed_ : layoutLit_;
+            d.vert = vert;
+            d.frag = frag;
+            d.colorCount = aov ? 3 : 1;
+            d.color = info.colorFormat;
+            d.depth = info.depthFormat;
+            const std::string name = std::string("penumbra.forward") + (shadowed ? ".shadowed" : "") + (aov ? ".aov" : "");
+            main_[aov][shadowed].opaque = take(createPipeline(ctx_, d, name), err);
+            d.blend = true;
+            main_[aov][shadowed].blend = take(createPipeline(ctx_, d, name + ".blend"), err);
+            ctx_.vk().vkDestroyShaderModule(ctx_.device(), frag, nullptr);
+        }
     }
-    for (VkShaderModule m : {vert, frag, fragShadowed})
-        if (m) ctx_.vk().vkDestroyShaderModule(ctx_.device(), m, nullptr);
+    if (vert) ctx_.vk().vkDestroyShaderModule(ctx_.device(), vert, nullptr);
     if (!err.message.empty()) return std::unexpected(err);
 
     const auto align = static_cast<uint32_t>(ctx_.caps().limits.minUniformBufferOffsetAlignment);
@@ -224,74 +171,133 @@ Result<void> ForwardRenderer::init(const ForwardRendererInfo& info) {
     // addPasses() never creates Vulkan objects.
     for (const FormatCaps* caps : {&ctx_.caps().d32, &ctx_.caps().d16}) {
         if (!caps->attachment) continue;
-        if (auto pipe = depthPipeline(caps->format); !pipe) return std::unexpected(pipe.error());
+        if (auto ok = createDepthPipelines(caps->format); !ok) return ok;
     }
     return {};
 }
 
-Result<VkPipeline> ForwardRenderer::depthPipeline(VkFormat format) {
-    if (auto it = depthPipes_.find(format); it != depthPipes_.end()) return it->second;
-    auto vert = shaders::createModule(ctx_, shaders::Id::DepthVert, "depth.vert");
-    if (!vert) return std::unexpected(vert.error());
-    PipelineDesc d{layoutDepth_, *vert, VK_NULL_HANDLE, VK_FORMAT_UNDEFINED, format};
-    d.depthBias = true;
-    d.depthClamp = ctx_.caps().depthClamp;  // pancaking: casters in front of the near plane still cast
-    d.normals = false;
-    auto pipe = createPipeline(ctx_, d, std::string("penumbra.depth.") + formatName(format));
-    ctx_.vk().vkDestroyShaderModule(ctx_.device(), *vert, nullptr);
-    if (!pipe) return std::unexpected(pipe.error());
-    depthPipes_[format] = *pipe;
-    return *pipe;
+Result<void> ForwardRenderer::createDepthPipelines(VkFormat format) {
+    Error err;
+    VkShaderModule vert = take(shaders::createModule(ctx_, shaders::Id::DepthVert, "depth.vert"), err);
+    VkShaderModule maskedVert = take(shaders::createModule(ctx_, shaders::Id::DepthMaskedVert, "depth_masked.vert"), err);
+    VkShaderModule maskedFrag = take(shaders::createModule(ctx_, shaders::Id::DepthMaskedFrag, "depth_masked.frag"), err);
+    std::pair<VkPipeline, VkPipeline> pipes{};
+    if (err.message.empty()) {
+        PipelineDesc d;
+        d.layout = layoutDepth_;
+        d.vert = vert;
+        d.depth = format;
+        d.depthBias = true;
+        d.depthClamp = ctx_.caps().depthClamp;  // pancaking: casters in front of the near plane still cast
+        d.attributes = false;                   // positions only
+        pipes.first = take(createPipeline(ctx_, d, std::string("penumbra.depth.") + formatName(format)), err);
+        d.vert = maskedVert;
+        d.frag = maskedFrag;
+        d.attributes = true;
+        d.uvOnly = true;
+        pipes.second = take(createPipeline(ctx_, d, std::string("penumbra.depth.masked.") + formatName(format)), err);
+    }
+    for (VkShaderModule m : {vert, maskedVert, maskedFrag})
+        if (m) ctx_.vk().vkDestroyShaderModule(ctx_.device(), m, nullptr);
+    depthPipes_[format] = pipes;
+    if (!err.message.empty()) return std::unexpected(err);
+    return {};
 }
 
 ForwardRenderer::~ForwardRenderer() {
     const VulkanFunctions& vk = ctx_.vk();
     const VkDevice dev = ctx_.device();
     releaseUploads();
-    destroyBuffer(ctx_, vertices_);
-    destroyBuffer(ctx_, indices_);
-    destroyBuffer(ctx_, uniforms_);
-    for (auto& [f, p] : depthPipes_) vk.vkDestroyPipeline(dev, p, nullptr);
-    for (VkPipeline p : {pipeLit_, pipeShadowed_}) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
+    for (Buffer* b : {&positions_, &attributes_, &indices_, &uniforms_}) destroyBuffer(ctx_, *b);
+    for (Image& t : textures_) destroyImage(ctx_, t);
+    destroyImage(ctx_, white_);
+    for (auto& [f, p] : depthPipes_)
+        for (VkPipeline pipe : {p.first, p.second}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
+    for (auto& row : main_)
+        for (MainPipelines& m : row)
+            for (VkPipeline p : {m.opaque, m.blend}) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
     for (VkPipelineLayout l : {layoutLit_, layoutShadowed_, layoutDepth_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
-    for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_}) if (l) vk.vkDestroyDescriptorSetLayout(dev, l, nullptr);
-    for (VkSampler s : {shadowSamplerLinear_, shadowSamplerNearest_}) if (s) vk.vkDestroySampler(dev, s, nullptr);
+    for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_, setLayoutDepth_})
+        if (l) vk.vkDestroyDescriptorSetLayout(dev, l, nullptr);
+    for (VkSampler s : {shadowSamplerLinear_, shadowSamplerNearest_, textureSampler_}) if (s) vk.vkDestroySampler(dev, s, nullptr);
+}
+
+Result<void> ForwardRenderer::uploadTextures(VkCommandBuffer cmd, const Scene& scene) {
+    for (Image& t : textures_) destroyImage(ctx_, t);
+    textures_.clear();
+    textureBytes_ = 0;
+    if (!white_.image) {
+        const uint8_t white[4] = {255, 255, 255, 255};
+        Buffer stage;
+        auto img = createImageWithData(ctx_, cmd, {VK_FORMAT_R8G8B8A8_UNORM, 1, 1}, std::as_bytes(std::span(white)),
+                                       "penumbra.texture.white", stage);
+        if (!img) return std::unexpected(img.error());
+        white_ = *img;
+        staging_.push_back(stage);
+    }
+    for (const Texture& t : scene.textures) {
+        uint32_t levels = 1;
+        const std::vector<uint8_t> mips = buildMips(t, levels);
+        Buffer stage;
+        const ImageDesc desc{t.srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM, t.width, t.height, 1, levels};
+        auto img = createImageWithData(ctx_, cmd, desc, std::as_bytes(std::span(mips)), "penumbra.texture." + t.name, stage);
+        if (!img) return std::unexpected(img.error());
+        textures_.push_back(*img);
+        staging_.push_back(stage);
+        textureBytes_ += mips.size();
+    }
+    return {};
 }
 
 Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) {
-    std::vector<Vertex> vertices;
+    if (auto ok = validateScene(scene); !ok) return ok;
+    std::vector<glm::vec3> positions;
+    std::vector<Attributes> attributes;
     std::vector<uint32_t> indices;
     std::vector<std::pair<uint32_t, int32_t>> meshStart;  // first index, vertex offset
     for (const Mesh& m : scene.meshes) {
-        meshStart.emplace_back(static_cast<uint32_t>(indices.size()), static_cast<int32_t>(vertices.size()));
-        for (size_t i = 0; i < m.positions.size(); ++i) vertices.push_back({m.positions[i], m.normals[i]});
+        meshStart.emplace_back(static_cast<uint32_t>(indices.size()), static_cast<int32_t>(positions.size()));
+        for (size_t i = 0; i < m.positions.size(); ++i) {
+            positions.push_back(m.positions[i]);
+            Attributes a{};
+            std::memcpy(a.normal, &m.normals[i], sizeof a.normal);
+            if (!m.uv0.empty()) std::memcpy(a.uv0, &m.uv0[i], sizeof a.uv0);
+            if (!m.uv1.empty()) std::memcpy(a.uv1, &m.uv1[i], sizeof a.uv1);
+            attributes.push_back(a);
+        }
         indices.insert(indices.end(), m.indices.begin(), m.indices.end());
     }
-    if (vertices.empty() || indices.empty())
-        return makeError(Errc::InvalidArgument, "scene '" + scene.name + "' has no triangles");
     draws_.clear();
     for (const MeshInstance& inst : scene.instances) {
         const Mesh& m = scene.meshes[inst.mesh];
-        draws_.push_back({meshStart[inst.mesh].first, static_cast<uint32_t>(m.indices.size()),
-                          meshStart[inst.mesh].second, inst.worldFromObject, inst.baseColor, inst.castsShadow});
+        const Material& mat = scene.materials[inst.material];
+        if (m.indices.empty()) continue;
+        DrawItem d{meshStart[inst.mesh].first, static_cast<uint32_t>(m.indices.size()), meshStart[inst.mesh].second,
+                   inst.worldFromObject, mat.baseColor, mat.baseColorTexture, mat.baseColorTexCoord, mat.alphaMode,
+                   mat.alphaCutoff, mat.doubleSided, inst.castsShadow, glm::determinant(glm::dmat3(inst.worldFromObject)) < 0};
+        if (mat.alphaMode == AlphaMode::Blend && !mat.castsShadowWhenBlended) d.castsShadow = false;
+        draws_.push_back(d);
     }
+    std::stable_partition(draws_.begin(), draws_.end(), [](const DrawItem& d) { return d.alphaMode != AlphaMode::Blend; });
     bounds_ = scene.worldBounds();
-    destroyBuffer(ctx_, vertices_);
-    destroyBuffer(ctx_, indices_);
-    Buffer stageV, stageI;
-    auto vb = createBufferWithData(ctx_, cmd, std::as_bytes(std::span(vertices)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
-                                   VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT,
-                                   "penumbra.forward.vertices", stageV);
-    if (!vb) return std::unexpected(vb.error());
-    vertices_ = *vb;
-    staging_.push_back(stageV);
-    auto ib = createBufferWithData(ctx_, cmd, std::as_bytes(std::span(indices)), VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
-                                   VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT,
-                                   "penumbra.forward.indices", stageI);
-    if (!ib) return std::unexpected(ib.error());
-    indices_ = *ib;
-    staging_.push_back(stageI);
-    return {};
+    for (Buffer* b : {&positions_, &attributes_, &indices_}) destroyBuffer(ctx_, *b);
+    const VkPipelineStageFlags2 vertexStage = VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT;
+    const VkAccessFlags2 vertexAccess = VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT;
+    struct Upload { std::span<const std::byte> data; VkBufferUsageFlags usage; VkPipelineStageFlags2 stage;
+                    VkAccessFlags2 access; const char* name; Buffer* dst; };
+    const Upload uploads[3] = {
+        {std::as_bytes(std::span(positions)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, vertexStage, vertexAccess, "penumbra.forward.positions", &positions_},
+        {std::as_bytes(std::span(attributes)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, vertexStage, vertexAccess, "penumbra.forward.attributes", &attributes_},
+        {std::as_bytes(std::span(indices)), VK_BUFFER_USAGE_INDEX_BUFFER_BIT, VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT,
+         VK_ACCESS_2_INDEX_READ_BIT, "penumbra.forward.indices", &indices_}};
+    for (const Upload& u : uploads) {
+        Buffer stage;
+        auto buffer = createBufferWithData(ctx_, cmd, u.data, u.usage, u.stage, u.access, u.name, stage);
+        if (!buffer) return std::unexpected(buffer.error());
+        *u.dst = *buffer;
+        staging_.push_back(stage);
+    }
+    return uploadTextures(cmd, scene);
 }
 
 void ForwardRenderer::releaseUploads() {
@@ -299,67 +305,130 @@ void ForwardRenderer::releaseUploads() {
     staging_.clear();
 }
 
-void ForwardRenderer::drawScene(VkCommandBuffer cmd, VkPipelineLayout layout, const glm::mat4& clipFromWorld,
-                                bool depthOnly) const {
+namespace {
+glm::vec4 materialParams(float cutoff, AlphaMode mode, int32_t texture, uint32_t texCoord) {
+    return {cutoff, float(static_cast<int>(mode)), texture < 0 ? -1.0f : float(texCoord), 0.0f};
+}
+}  // namespace
+
+void ForwardRenderer::drawMain(VkCommandBuffer cmd, bool aov, bool shadowed, const glm::dvec3& origin) const {
     const VulkanFunctions& vk = ctx_.vk();
-    const VkDeviceSize zero = 0;
-    vk.vkCmdBindVertexBuffers(cmd, 0, 1, &vertices_.buffer, &zero);
+    const VkPipelineLayout layout = shadowed ? layoutShadowed_ : layoutLit_;
+    const VkBuffer buffers[2] = {positions_.buffer, attributes_.buffer};
+    const VkDeviceSize offsets[2] = {0, 0};
+    vk.vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
     vk.vkCmdBindIndexBuffer(cmd, indices_.buffer, 0, VK_INDEX_TYPE_UINT32);
+    const glm::dmat4 relative = glm::translate(glm::dmat4(1.0), -origin);
+    VkPipeline bound = VK_NULL_HANDLE;
+    int32_t boundTexture = -2;
     for (const DrawItem& d : draws_) {
-        if (depthOnly && !d.castsShadow) continue;
-        if (depthOnly) {
-            const glm::mat4 m = clipFromWorld * d.worldFromObject;
-            vk.vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof m, &m);
-        } else {
-            const DrawPush push{d.worldFromObject, d.baseColor};
-            vk.vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
-                                  sizeof push, &push);
+        const VkPipeline pipe = d.alphaMode == AlphaMode::Blend ? main_[aov][shadowed].blend : main_[aov][shadowed].opaque;
+        if (pipe != bound) {
+            vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+            bound = pipe;
         }
+        if (d.texture != boundTexture) {
+            const Image& tex = d.texture >= 0 ? textures_[size_t(d.texture)] : white_;
+            const VkDescriptorImageInfo image{textureSampler_, tex.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+            VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+            write.dstBinding = PENUMBRA_BINDING_BASE_COLOR;
+            write.descriptorCount = 1;
+            write.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+            write.pImageInfo = &image;
+            vk.vkCmdPushDescriptorSetKHR(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, 1, &write);
+            boundTexture = d.texture;
+        }
+        vk.vkCmdSetCullMode(cmd, d.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT);
+        // A mirroring transform (det < 0) turns counter-clockwise triangles clockwise on screen.
+        vk.vkCmdSetFrontFace(cmd, d.mirrored ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE);
+        const DrawPush push{glm::mat4(relative * d.worldFromObject), d.baseColor,
+                            materialParams(d.alphaCutoff, d.alphaMode, d.texture, d.texCoord)};
+        vk.vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
         vk.vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
     }
 }
 
-namespace {
-void setViewport(const VulkanFunctions& vk, VkCommandBuffer cmd, VkExtent2D area) {
-    const VkViewport viewport{0, 0, float(area.width), float(area.height), 0.0f, 1.0f};
-    const VkRect2D scissor{{0, 0}, area};
-    vk.vkCmdSetViewport(cmd, 0, 1, &viewport);
-    vk.vkCmdSetScissor(cmd, 0, 1, &scissor);
+void ForwardRenderer::drawDepth(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat format) const {
+    const VulkanFunctions& vk = ctx_.vk();
+    const auto& pipes = depthPipes_.at(format);
+    const VkBuffer buffers[2] = {positions_.buffer, attributes_.buffer};
+    const VkDeviceSize offsets[2] = {0, 0};
+    vk.vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
+    vk.vkCmdBindIndexBuffer(cmd, indices_.buffer, 0, VK_INDEX_TYPE_UINT32);
+    vk.vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);  // both faces cast: open meshes and thin walls stay opaque
+    vk.vkCmdSetFrontFace(cmd, VK_FRONT_FACE_COUNTER_CLOCKWISE);
+    for (int masked = 0; masked < 2; ++masked) {
+        bool bound = false;
+        int32_t boundTexture = -2;
+        for (const DrawItem& d : draws_) {
+            if (!d.castsShadow || (d.alphaMode == AlphaMode::Mask) != bool(masked)) continue;
+            if (!bound) {
+                vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, masked ? pipes.second : pipes.first);
+                bound = true;
+            }
+            if (masked && d.texture != boundTexture) {
+                const Image& tex = d.texture >= 0 ? textures_[size_t(d.texture)] : white_;
+                const VkDescriptorImageInfo image{textureSampler_, tex.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+                VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+                write.dstBinding = PENUMBRA_BINDING_BASE_COLOR;
+                write.descriptorCount = 1;
+                write.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+                write.pImageInfo = &image;
+                vk.vkCmdPushDescriptorSetKHR(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layoutDepth_, PENUMBRA_SET_FRAME, 1, &write);
+                boundTexture = d.texture;
+            }
+            const DepthPush push{glm::mat4(lightClip * d.worldFromObject),
+                                 {d.alphaCutoff, d.baseColor.a, d.texture < 0 ? -1.0f : float(d.texCoord), 0.0f}};
+            vk.vkCmdPushConstants(cmd, layoutDepth_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
+                                  sizeof push, &push);
+            vk.vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
+        }
+    }
 }
-}  // namespace
 
 ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color, const FrameView& view,
-                                          const Light& light, const ShadowSettings& settings) {
+                                          const Light& light, const ShadowSettings& settings, const AovTargets* aov) {
     PENUMBRA_CHECK(view.width > 0 && view.height > 0, "ForwardRenderer::addPasses: empty view");
-    PENUMBRA_CHECK(vertices_.buffer != VK_NULL_HANDLE, "ForwardRenderer::addPasses: upload() a scene first");
+    PENUMBRA_CHECK(positions_.buffer != VK_NULL_HANDLE, "ForwardRenderer::addPasses: upload() a scene first");
+    PENUMBRA_CHECK(!aov || info_.aov, "ForwardRenderer::addPasses: AOV targets need ForwardRendererInfo::aov");
     ForwardOutputs out;
     const double aspect = double(view.width) / double(view.height);
-    out.clipFromWorld = glm::mat4(projectionMatrix(view.camera, aspect) * viewMatrix(view.camera));
-    const bool shadows = settings.enabled && light.castsShadow && light.type == LightType::Directional;
-    const glm::dmat4 lightClip = fitDirectionalLight(glm::dvec3(light.direction), bounds_);
-    out.lightClipFromWorld = glm::mat4(lightClip);
+    out.origin = view.camera.position;
+    out.view = viewMatrix(view.camera);
+    out.proj = projectionMatrix(view.camera, aspect);
+    const glm::dmat4 toWorld = glm::translate(glm::dmat4(1.0), out.origin);  // camera-relative -> world
+    bool shadows = settings.enabled && light.castsShadow && light.type == LightType::Directional;
+    if (!settings.enabled) out.shadowReason = "shadows off";
+    else if (!light.castsShadow) out.shadowReason = "light casts no shadow";
+    else if (light.type != LightType::Directional) out.shadowReason = std::string(lightTypeName(light.type)) + " light maps are not implemented yet";
+    else out.shadowReason = "directional map fitted to the scene bounds";
+    out.lightClipFromWorld = fitDirectionalLight(light.direction, bounds_);
 
     // World size of one shadow texel: the ortho box width over the resolution.
-    const double boxWidth = 2.0 / glm::length(glm::dvec3(lightClip[0][0], lightClip[1][0], lightClip[2][0]));
+    const glm::dmat4& lc = out.lightClipFromWorld;
+    const double boxWidth = 2.0 / glm::length(glm::dvec3(lc[0][0], lc[1][0], lc[2][0]));
     const float texelWorld = float(boxWidth / settings.resolution);
 
     const uint32_t slot = static_cast<uint32_t>(frame_++ % info_.framesInFlight);
     FrameUniforms u{};
-    u.clipFromWorld = out.clipFromWorld;
-    u.lightClipFromWorld = out.lightClipFromWorld;
-    u.wsLightDir = glm::vec4(glm::normalize(light.direction), 0.0f);
-    u.lightColor = glm::vec4(light.color * light.intensity, 1.0f);
+    u.clipFromWorld = glm::mat4(out.proj * out.view * toWorld);
+    u.lightClipFromWorld = glm::mat4(out.lightClipFromWorld * toWorld);
+    u.lightDirection = glm::vec4(glm::vec3(glm::normalize(light.direction)), 0.0f);
+    const int type = light.type == LightType::Directional ? PENUMBRA_LIGHT_DIRECTIONAL
+                     : light.type == LightType::Point     ? PENUMBRA_LIGHT_POINT
+                                                          : PENUMBRA_LIGHT_SPOT;
+    u.lightPosition = glm::vec4(glm::vec3(light.position - out.origin), float(type));
+    u.lightColor = glm::vec4(light.color * light.intensity * view.exposure, light.range);
+    u.spotCones = glm::vec4(std::cos(light.outerConeAngle), std::cos(light.innerConeAngle), 0.0f, 0.0f);
     u.ambient = glm::vec4(view.ambient, 1.0f);
-    u.shadowParams = glm::vec4(settings.strength, settings.normalOffsetTexels * texelWorld, texelWorld, 0.0f);
+    u.shadowParams = glm::vec4(shadows ? settings.strength : 0.0f, settings.normalOffsetTexels * texelWorld, texelWorld, 0.0f);
     u.shadowColor = glm::vec4(0.0f);
     std::memcpy(static_cast<char*>(uniforms_.mapped) + size_t(slot) * uniformStride_, &u, sizeof u);
     const VkDescriptorBufferInfo uboInfo{uniforms_.buffer, VkDeviceSize(slot) * uniformStride_, sizeof(FrameUniforms)};
 
     if (shadows) {
-        const auto pipe = depthPipes_.find(settings.format);
-        PENUMBRA_CHECK(pipe != depthPipes_.end(), std::string("ShadowSettings::format ") + formatName(settings.format) +
-                                                      " is not a depth format this device can render");
-        const VkPipeline depthPipe = pipe->second;
+        PENUMBRA_CHECK(depthPipes_.count(settings.format), std::string("ShadowSettings::format ") + formatName(settings.format) +
+                                                               " is not a depth format this device can render");
         struct ShadowData { ImageHandle map; };
         const auto& shadow = graph.addPass<ShadowData>(
             "shadow.directional",
@@ -369,23 +438,28 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
                 att.clear.depthStencil = {1.0f, 0};
                 d.map = b.writeDepth(d.map, att);
             },
-            [this, depthPipe, settings, lightClip = out.lightClipFromWorld](PassContext& ctx, const ShadowData&) {
+            [this, settings, lightClip = out.lightClipFromWorld](PassContext& ctx, const ShadowData&) {
                 const VulkanFunctions& vk = ctx.context().vk();
-                vk.vkCmdBindPipeline(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, depthPipe);
                 setViewport(vk, ctx.cmd(), ctx.renderArea());
                 vk.vkCmdSetDepthBias(ctx.cmd(), settings.biasConstant, 0.0f, settings.biasSlope);
-                drawScene(ctx.cmd(), layoutDepth_, lightClip, true);
+                drawDepth(ctx.cmd(), lightClip, settings.format);
             });
         out.shadowMap = shadow.map;
     }
 
-    struct MainData { ImageHandle color, depth, shadow; };
+    struct MainData { ImageHandle color, depth, shadow, position, normalV; };
     const auto& main = graph.addPass<MainData>(
         "main",
         [&](PassBuilder& b, MainData& d) {
             AttachmentOptions colorAtt;
             colorAtt.clear.color = {{view.clearColor.r, view.clearColor.g, view.clearColor.b, view.clearColor.a}};
             d.color = b.writeColor(color, colorAtt);
+            if (aov) {
+                AttachmentOptions zero;
+                zero.clear.color = {{0.0f, 0.0f, 0.0f, 0.0f}};
+                d.position = b.writeColor(aov->position, zero);
+                d.normalV = b.writeColor(aov->normalVisibility, zero);
+            }
             d.depth = b.createImage("main.depth", {info_.depthFormat, view.width, view.height});
             AttachmentOptions depthAtt;
             depthAtt.clear.depthStencil = {1.0f, 0};
@@ -393,10 +467,10 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             d.depth = b.writeDepth(d.depth, depthAtt);
             if (shadows) d.shadow = b.read(out.shadowMap, ImageRead::CompareSampled, kStageFragment);
         },
-        [this, shadows, uboInfo, linear = settings.filterLinear](PassContext& ctx, const MainData& d) {
+        [this, shadows, uboInfo, linear = settings.filterLinear, withAov = aov != nullptr, origin = out.origin](
+            PassContext& ctx, const MainData& d) {
             const VulkanFunctions& vk = ctx.context().vk();
             const VkPipelineLayout layout = shadows ? layoutShadowed_ : layoutLit_;
-            vk.vkCmdBindPipeline(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, shadows ? pipeShadowed_ : pipeLit_);
             setViewport(vk, ctx.cmd(), ctx.renderArea());
             VkWriteDescriptorSet writes[2]{};
             writes[0] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -416,10 +490,11 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             }
             vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME,
                                          shadows ? 2 : 1, writes);
-            drawScene(ctx.cmd(), layout, glm::mat4(1.0f), false);
+            drawMain(ctx.cmd(), withAov, shadows, origin);
         });
     out.color = main.color;
     out.depth = main.depth;
+    if (aov) out.aov = {main.position, main.normalV};
     return out;
 }
 

@@ -1,5 +1,6 @@
 #include <penumbra/resources.h>
 
+#include <algorithm>
 #include <cstring>
 
 namespace penumbra {
@@ -275,6 +276,62 @@ Result<Buffer> createBufferWithData(const Context& ctx, VkCommandBuffer cmd,
     vk.vkCmdPipelineBarrier2(cmd, &dep);
     staging = *stage;
     return *buffer;
+}
+
+Result<Image> createImageWithData(const Context& ctx, VkCommandBuffer cmd, const ImageDesc& desc,
+                                  std::span<const std::byte> texels, const std::string& name, Buffer& staging) {
+    const uint32_t bpt = bytesPerTexel(desc.format);
+    if (bpt == 0 || desc.width == 0 || desc.height == 0 || desc.mips == 0)
+        return makeError(Errc::InvalidArgument, "createImageWithData(" + name + "): empty size or unknown format");
+    std::vector<VkBufferImageCopy> regions;
+    VkDeviceSize offset = 0;
+    for (uint32_t level = 0; level < desc.mips; ++level) {
+        const uint32_t w = std::max(desc.width >> level, 1u), h = std::max(desc.height >> level, 1u);
+        VkBufferImageCopy region{};
+        region.bufferOffset = offset;
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, level, 0, 1};
+        region.imageExtent = {w, h, 1};
+        regions.push_back(region);
+        offset += VkDeviceSize(w) * h * bpt;
+    }
+    if (offset != texels.size())
+        return makeError(Errc::InvalidArgument, "createImageWithData(" + name + "): " + std::to_string(texels.size()) +
+                                                    " bytes given, the mip chain needs " + std::to_string(offset));
+    auto stage = createBuffer(ctx, texels.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUsage::Upload, name + ".staging");
+    if (!stage) return std::unexpected(stage.error());
+    std::memcpy(stage->mapped, texels.data(), texels.size());
+    ImageDesc d = desc;
+    d.usage |= VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
+    auto image = createImage(ctx, d, name);
+    if (!image) {
+        destroyBuffer(ctx, *stage);
+        return std::unexpected(image.error());
+    }
+    const VulkanFunctions& vk = ctx.vk();
+    VkImageMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+    barrier.srcStageMask = VK_PIPELINE_STAGE_2_NONE;
+    barrier.dstStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+    barrier.dstAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    barrier.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    barrier.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    barrier.srcQueueFamilyIndex = barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    barrier.image = image->image;
+    barrier.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, desc.mips, 0, 1};
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.imageMemoryBarrierCount = 1;
+    dep.pImageMemoryBarriers = &barrier;
+    vk.vkCmdPipelineBarrier2(cmd, &dep);
+    vk.vkCmdCopyBufferToImage(cmd, stage->buffer, image->image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                              uint32_t(regions.size()), regions.data());
+    barrier.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+    barrier.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    barrier.dstStageMask = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
+    barrier.dstAccessMask = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
+    barrier.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    barrier.newLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    vk.vkCmdPipelineBarrier2(cmd, &dep);
+    staging = *stage;
+    return *image;
 }
 
 void recordImageReadback(const Context& ctx, VkCommandBuffer cmd, VkImage image, VkFormat format,

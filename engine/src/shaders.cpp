@@ -1,6 +1,10 @@
 #include "shaders.h"
 
+#include "spv/depth_masked_frag.h"
+#include "spv/depth_masked_vert.h"
 #include "spv/depth_vert.h"
+#include "spv/lit_aov_frag.h"
+#include "spv/lit_shadowed_aov_frag.h"
 #include "spv/lit_frag.h"
 #include "spv/lit_shadowed_frag.h"
 #include "spv/lit_vert.h"
@@ -12,7 +16,11 @@ std::span<const uint32_t> spirv(Id id) {
         case Id::LitVert: return lit_vert_spv;
         case Id::LitFrag: return lit_frag_spv;
         case Id::LitShadowedFrag: return lit_shadowed_frag_spv;
+        case Id::LitAovFrag: return lit_aov_frag_spv;
+        case Id::LitShadowedAovFrag: return lit_shadowed_aov_frag_spv;
         case Id::DepthVert: return depth_vert_spv;
+        case Id::DepthMaskedVert: return depth_masked_vert_spv;
+        case Id::DepthMaskedFrag: return depth_masked_frag_spv;
     }
     return {};
 }

@@ -54,6 +54,7 @@ struct Capabilities {
     VkPhysicalDeviceLimits limits{};
     float timestampPeriodNs = 0;        // 0: the queue family has no timestamps
     bool depthClamp = false;            // pancaking for directional casters
+    bool independentBlend = false;      // AOV targets beside a blended colour target
     bool depthBiasClamp = false;
     bool samplerAnisotropy = false;
     bool pushDescriptors = false;       // VK_KHR_push_descriptor (required)
@@ -106,7 +107,8 @@ private:
 
 // The device extensions and features a host must enable for Penumbra, to pass to vkCreateDevice.
 // Extensions: VK_KHR_push_descriptor. Features (Vulkan 1.3 core): dynamicRendering,
-// synchronization2; (1.0) depthClamp where supported, depthBiasClamp where supported.
+// synchronization2; (1.0) depthClamp where supported, depthBiasClamp where supported;
+// independentBlend where supported (only ForwardRendererInfo::aov needs it).
 std::span<const char* const> requiredDeviceExtensions();
 
 }  // namespace penumbra

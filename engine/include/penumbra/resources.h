@@ -84,6 +84,13 @@ Result<Buffer> createBufferWithData(const Context& ctx, VkCommandBuffer cmd,
                                     VkPipelineStageFlags2 dstStages, VkAccessFlags2 dstAccess,
                                     const std::string& name, Buffer& staging);
 
+// A sampled image (layer 0, `desc.mips` levels) filled with `texels`: every mip level of
+// desc.format, tightly packed from level 0 down. Records the copies into `cmd` and leaves the
+// image in SHADER_READ_ONLY_OPTIMAL, visible to fragment shaders. `staging` as above.
+Result<Image> createImageWithData(const Context& ctx, VkCommandBuffer cmd, const ImageDesc& desc,
+                                  std::span<const std::byte> texels, const std::string& name,
+                                  Buffer& staging);
+
 // Records a copy of one layer of mip 0 into `dst` (a Readback buffer of at least
 // width*height*bytesPerTexel bytes). The image must be in TRANSFER_SRC_OPTIMAL (the caller
 // arranges that, e.g. through a graph pass that reads it as ImageRead::TransferSrc).

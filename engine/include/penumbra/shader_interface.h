@@ -8,14 +8,29 @@
 #define PENUMBRA_SET_FRAME 0
 #define PENUMBRA_BINDING_FRAME_UBO 0      // FrameUniforms
 #define PENUMBRA_BINDING_SHADOW_MAP 1     // sampler2DShadow / samplerCubeShadow
+#define PENUMBRA_BINDING_BASE_COLOR 2     // sampler2D, pushed per draw
 
-// Vertex inputs of every Penumbra mesh pipeline.
-#define PENUMBRA_LOCATION_POSITION 0      // vec3, world or object space
-#define PENUMBRA_LOCATION_NORMAL 1        // vec3
+// Vertex streams of every Penumbra mesh pipeline: binding 0 holds positions only (all the light
+// pass reads), binding 1 the shading attributes.
+#define PENUMBRA_LOCATION_POSITION 0      // vec3, object space (binding 0)
+#define PENUMBRA_LOCATION_NORMAL 1        // vec3 (binding 1)
+#define PENUMBRA_LOCATION_UV0 2           // vec2 (binding 1)
+#define PENUMBRA_LOCATION_UV1 3           // vec2 (binding 1)
 
-// Push constant block of mesh draws: mat4 model + vec4 colour = 80 bytes (< the 128 bytes
-// Vulkan guarantees).
-#define PENUMBRA_PUSH_CONSTANT_BYTES 80
+// Push constant block of main-pass draws: mat4 model + vec4 colour + vec4 material = 96 bytes;
+// light-pass draws: mat4 + vec4 = 80 bytes (both under the 128 bytes Vulkan guarantees).
+#define PENUMBRA_PUSH_CONSTANT_BYTES 96
+#define PENUMBRA_DEPTH_PUSH_CONSTANT_BYTES 80
+
+// Light types in FrameUniforms.lightPosition.w.
+#define PENUMBRA_LIGHT_DIRECTIONAL 0
+#define PENUMBRA_LIGHT_POINT 1
+#define PENUMBRA_LIGHT_SPOT 2
+
+// Alpha modes in the material push constant.
+#define PENUMBRA_ALPHA_OPAQUE 0
+#define PENUMBRA_ALPHA_MASK 1
+#define PENUMBRA_ALPHA_BLEND 2
 
 #define PENUMBRA_MAX_CASCADES 4
 

@@ -1,0 +1,47 @@
+// Internal: pipeline, layout and sampler construction of the forward renderer.
+#pragma once
+
+#include <penumbra/context.h>
+
+#include <string>
+
+namespace penumbra::forward {
+
+struct PipelineDesc {
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VkShaderModule vert = VK_NULL_HANDLE, frag = VK_NULL_HANDLE;
+    uint32_t colorCount = 0;   // 1, or 3 with AOV targets
+    VkFormat color = VK_FORMAT_UNDEFINED, depth = VK_FORMAT_UNDEFINED;
+    bool depthBias = false, depthClamp = false;
+    bool attributes = true;    // binding 1 (normal, uv0, uv1); false: positions only
+    bool uvOnly = false;       // binding 1 but only the uvs (alpha-masked light pass)
+    bool blend = false;        // alpha blending on attachment 0, no depth writes, AOVs masked off
+};
+
+// Vertex stream 1: the shading attributes.
+struct Attributes {
+    float normal[3];
+    float uv0[2];
+    float uv1[2];
+};
+
+Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, const std::string& name);
+// Set 0 with the frame UBO (when `ubo`), the shadow map (when `shadowMap`) and the base colour
+// texture, all pushed (VK_KHR_push_descriptor).
+Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool shadowMap, const char* name);
+Result<VkPipelineLayout> createLayout(const Context& ctx, VkDescriptorSetLayout set, uint32_t pushBytes,
+                                      VkShaderStageFlags pushStages, const char* name);
+Result<VkSampler> createShadowSampler(const Context& ctx, bool linear, const char* name);
+Result<VkSampler> createTextureSampler(const Context& ctx, const char* name);
+
+// Keeps the first error of a sequence of calls; returns the value or T{}.
+template <class T>
+T take(Result<T>&& r, Error& err) {
+    if (!r) {
+        if (err.message.empty()) err = r.error();
+        return T{};
+    }
+    return *r;
+}
+
+}  // namespace penumbra::forward

@@ -1,0 +1,156 @@
+#include "forward_internal.h"
+
+#include <penumbra/shader_interface.h>
+
+#include <cstddef>
+#include <vector>
+
+namespace penumbra::forward {
+
+Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, const std::string& name) {
+    VkPipelineShaderStageCreateInfo stages[2]{};
+    stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, d.vert, "main", nullptr};
+    stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, d.frag, "main", nullptr};
+    const VkVertexInputBindingDescription bindings[2] = {{0, 3 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX},
+                                                         {1, sizeof(Attributes), VK_VERTEX_INPUT_RATE_VERTEX}};
+    std::vector<VkVertexInputAttributeDescription> attrs = {{PENUMBRA_LOCATION_POSITION, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}};
+    if (d.attributes && !d.uvOnly)
+        attrs.push_back({PENUMBRA_LOCATION_NORMAL, 1, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Attributes, normal)});
+    if (d.attributes) {
+        attrs.push_back({PENUMBRA_LOCATION_UV0, 1, VK_FORMAT_R32G32_SFLOAT, offsetof(Attributes, uv0)});
+        attrs.push_back({PENUMBRA_LOCATION_UV1, 1, VK_FORMAT_R32G32_SFLOAT, offsetof(Attributes, uv1)});
+    }
+    VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    vertexInput.vertexBindingDescriptionCount = d.attributes ? 2 : 1;
+    vertexInput.pVertexBindingDescriptions = bindings;
+    vertexInput.vertexAttributeDescriptionCount = uint32_t(attrs.size());
+    vertexInput.pVertexAttributeDescriptions = attrs.data();
+    VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    VkPipelineViewportStateCreateInfo viewport{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    viewport.viewportCount = 1;
+    viewport.scissorCount = 1;
+    VkPipelineRasterizationStateCreateInfo raster{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    raster.depthClampEnable = d.depthClamp;
+    raster.polygonMode = VK_POLYGON_MODE_FILL;
+    raster.cullMode = VK_CULL_MODE_NONE;  // dynamic in the main pass
+    raster.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    raster.depthBiasEnable = d.depthBias;
+    raster.lineWidth = 1.0f;
+    VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+    VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    depth.depthTestEnable = VK_TRUE;
+    depth.depthWriteEnable = d.blend ? VK_FALSE : VK_TRUE;
+    depth.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
+    VkPipelineColorBlendAttachmentState blendAttachments[3]{};
+    for (VkPipelineColorBlendAttachmentState& a : blendAttachments) a.colorWriteMask = d.blend ? 0u : 0xfu;
+    blendAttachments[0].colorWriteMask = 0xf;
+    if (d.blend) {
+        blendAttachments[0].blendEnable = VK_TRUE;
+        blendAttachments[0].srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
+        blendAttachments[0].dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+        blendAttachments[0].colorBlendOp = VK_BLEND_OP_ADD;
+        blendAttachments[0].srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+        blendAttachments[0].dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+        blendAttachments[0].alphaBlendOp = VK_BLEND_OP_ADD;
+    }
+    VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    blend.attachmentCount = d.colorCount;
+    blend.pAttachments = blendAttachments;
+    std::vector<VkDynamicState> dynamics = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
+                                            VK_DYNAMIC_STATE_CULL_MODE, VK_DYNAMIC_STATE_FRONT_FACE};
+    if (d.depthBias) dynamics.push_back(VK_DYNAMIC_STATE_DEPTH_BIAS);
+    VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    dynamic.dynamicStateCount = uint32_t(dynamics.size());
+    dynamic.pDynamicStates = dynamics.data();
+    const VkFormat colors[3] = {d.color, VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT};
+    VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
+    rendering.colorAttachmentCount = d.colorCount;
+    rendering.pColorAttachmentFormats = colors;
+    rendering.depthAttachmentFormat = d.depth;
+    VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
+    info.stageCount = d.frag ? 2 : 1;
+    info.pStages = stages;
+    info.pVertexInputState = &vertexInput;
+    info.pInputAssemblyState = &assembly;
+    info.pViewportState = &viewport;
+    info.pRasterizationState = &raster;
+    info.pMultisampleState = &multisample;
+    info.pDepthStencilState = &depth;
+    info.pColorBlendState = &blend;
+    info.pDynamicState = &dynamic;
+    info.layout = d.layout;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    if (VkResult r = ctx.vk().vkCreateGraphicsPipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
+        r != VK_SUCCESS)
+        return vulkanError(r, "vkCreateGraphicsPipelines(" + name + ")");
+    ctx.setName(pipeline, VK_OBJECT_TYPE_PIPELINE, name);
+    return pipeline;
+}
+
+Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool shadowMap, const char* name) {
+    std::vector<VkDescriptorSetLayoutBinding> bindings;
+    if (ubo)
+        bindings.push_back({PENUMBRA_BINDING_FRAME_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
+                            VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
+    if (shadowMap)
+        bindings.push_back({PENUMBRA_BINDING_SHADOW_MAP, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
+                            VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
+    bindings.push_back({PENUMBRA_BINDING_BASE_COLOR, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
+                        VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
+    VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    info.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
+    info.bindingCount = uint32_t(bindings.size());
+    info.pBindings = bindings.data();
+    VkDescriptorSetLayout layout = VK_NULL_HANDLE;
+    if (VkResult r = ctx.vk().vkCreateDescriptorSetLayout(ctx.device(), &info, nullptr, &layout); r != VK_SUCCESS)
+        return vulkanError(r, std::string("vkCreateDescriptorSetLayout(") + name + ")");
+    ctx.setName(layout, VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, name);
+    return layout;
+}
+
+Result<VkPipelineLayout> createLayout(const Context& ctx, VkDescriptorSetLayout set, uint32_t pushBytes,
+                                      VkShaderStageFlags pushStages, const char* name) {
+    VkPushConstantRange range{pushStages, 0, pushBytes};
+    VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    info.setLayoutCount = set ? 1 : 0;
+    info.pSetLayouts = &set;
+    info.pushConstantRangeCount = 1;
+    info.pPushConstantRanges = &range;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    if (VkResult r = ctx.vk().vkCreatePipelineLayout(ctx.device(), &info, nullptr, &layout); r != VK_SUCCESS)
+        return vulkanError(r, std::string("vkCreatePipelineLayout(") + name + ")");
+    ctx.setName(layout, VK_OBJECT_TYPE_PIPELINE_LAYOUT, name);
+    return layout;
+}
+
+Result<VkSampler> createShadowSampler(const Context& ctx, bool linear, const char* name) {
+    VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    info.magFilter = info.minFilter = linear ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
+    info.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    info.addressModeU = info.addressModeV = info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    info.compareEnable = VK_TRUE;
+    info.compareOp = VK_COMPARE_OP_LESS_OR_EQUAL;  // lit when the receiver is not behind the map
+    info.maxLod = 0.0f;
+    VkSampler sampler = VK_NULL_HANDLE;
+    if (VkResult r = ctx.vk().vkCreateSampler(ctx.device(), &info, nullptr, &sampler); r != VK_SUCCESS)
+        return vulkanError(r, std::string("vkCreateSampler(") + name + ")");
+    ctx.setName(sampler, VK_OBJECT_TYPE_SAMPLER, name);
+    return sampler;
+}
+
+Result<VkSampler> createTextureSampler(const Context& ctx, const char* name) {
+    VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    info.magFilter = info.minFilter = VK_FILTER_LINEAR;
+    info.mipmapMode = VK_SAMPLER_MIPMAP_MODE_LINEAR;
+    info.addressModeU = info.addressModeV = info.addressModeW = VK_SAMPLER_ADDRESS_MODE_REPEAT;
+    info.maxLod = VK_LOD_CLAMP_NONE;
+    VkSampler sampler = VK_NULL_HANDLE;
+    if (VkResult r = ctx.vk().vkCreateSampler(ctx.device(), &info, nullptr, &sampler); r != VK_SUCCESS)
+        return vulkanError(r, std::string("vkCreateSampler(") + name + ")");
+    ctx.setName(sampler, VK_OBJECT_TYPE_SAMPLER, name);
+    return sampler;
+}
+
+}  // namespace penumbra::forward
