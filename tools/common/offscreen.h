@@ -21,6 +21,15 @@ struct RenderRequest {
     uint32_t camera = 0;
     ShadowSettings shadows{};
     bool timing = false;
+    bool aov = false;       // also read back the AOV targets (contracts/aov.md)
+    float exposure = 0.0f;  // 0: automatic (the selected light gives about 1 at the scene's centre)
+};
+
+// The per-pixel AOVs as the main pass wrote them, row 0 at the top, RGBA32F each.
+struct AovImages {
+    uint32_t width = 0, height = 0;
+    std::vector<float> position;          // xyz world (origin added back, in double), w coverage A
+    std::vector<float> normalVisibility;  // xyz geometric normal facing the camera, w V
 };
 
 struct RenderResult {
@@ -29,8 +38,16 @@ struct RenderResult {
     double frameMs = 0;                       // median of the per-frame sum
     std::string graphDot, graphText;
     GraphStats stats{};
-    glm::mat4 clipFromWorld{1.0f};
+    AovImages aov;                            // filled when RenderRequest::aov
+    glm::dmat4 view{1.0}, proj{1.0};          // camera matrices used, world space
+    glm::dvec3 origin{0.0};                   // camera-relative space origin
+    std::string shadowReason;
+    float exposure = 1.0f;
 };
+
+// The exposure renderOffscreen() picks when none is asked for: 0.8 over the illuminance the light
+// gives at the scene's centre (lux for the sun, candela / d^2 for point and spot lights).
+float autoExposure(const Scene& scene, const Light& light);
 
 class Offscreen {
 public:

@@ -1,9 +1,14 @@
-// penumbra-view SCENE [options]: renders a scene headless with Penumbra and writes a PNG.
-// Exit status: 0 success, 2 bad input (message names the input and the problem), 1 other failure.
+// penumbra-view SCENE [options]: renders a scene with Penumbra, headless into a PNG (and the AOV
+// and stats files of contracts/aov.md), or in a window.
+// Exit status: 0 success, 2 bad input (the message names the input and the problem; nothing is
+// written), 1 other failure (no device, a Vulkan error, validation messages).
+#include "aov_io.h"
 #include "args.h"
 #include "image_io.h"
 #include "offscreen.h"
+#include "scene_input.h"
 
+#include <cmath>
 #include <cstdio>
 
 using namespace penumbra;
@@ -12,15 +17,23 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: penumbra-view SCENE [options]\n"
-    "  SCENE                 built-in scene name (default, cube_on_plane)\n"
+    "  SCENE                 a .gltf/.glb file, or a built-in scene: default, cube_on_plane, planar,\n"
+    "                        pointroom, spotsoft, lightmapped, far\n"
     "  --out FILE.png        write the frame (headless)\n"
-    "  --width N --height N  image size (default 960x540)\n"
+    "  --aov FILE.exr        write per-pixel P, N, V, A (contracts/aov.md)\n"
+    "  --stats FILE.json     write camera, lights, knobs and timings (contracts/aov.md)\n"
+    "  --width N --height N  image size, 1..16384 (default 960x540)\n"
     "  --technique T         none | hard | pcf (default pcf: hardware 2x2 PCF)\n"
-    "  --shadow-res N        shadow map resolution (default 2048)\n"
-    "  --bias-constant C     raster depth bias constant factor\n"
-    "  --bias-slope S        raster depth bias slope factor\n"
-    "  --normal-offset T     receiver normal offset in shadow texels\n"
-    "  --light I --camera I  which light and camera\n"
+    "  --shadow-res N        shadow map resolution, 16..16384 (default 2048)\n"
+    "  --shadow-format F     d32 | d16 (default d32)\n"
+    "  --bias-constant C     raster depth bias constant factor (default 0)\n"
+    "  --bias-slope S        raster depth bias slope factor (default 1.5)\n"
+    "  --normal-offset T     receiver normal offset in shadow texels (default 1.5)\n"
+    "  --light I --camera I  which light and camera (default 0)\n"
+    "  --light-radius R      radius of the selected point or spot light, metres\n"
+    "  --sun-angle A         angular radius of the selected directional light, radians\n"
+    "  --ground              add a receiver plane under the scene\n"
+    "  --exposure E          light intensity scale (default: automatic)\n"
     "  --frames N            render N frames and print median GPU ms per pass\n"
     "  --graph-dot FILE      write the frame's render graph as Graphviz DOT\n"
     "  --validate            enable VK_LAYER_KHRONOS_validation (also PENUMBRA_VALIDATE=1)\n";
@@ -33,9 +46,10 @@ int fail(int code, const std::string& message) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    auto args = tools::Args::parse(argc, argv, {"validate", "help"},
-                                   {"out", "width", "height", "technique", "shadow-res", "bias-constant",
-                                    "bias-slope", "normal-offset", "light", "camera", "frames", "graph-dot"});
+    auto args = tools::Args::parse(argc, argv, {"validate", "help", "ground"},
+                                   {"out", "aov", "stats", "width", "height", "technique", "shadow-res", "shadow-format",
+                                    "bias-constant", "bias-slope", "normal-offset", "light", "camera", "light-radius",
+                                    "sun-angle", "exposure", "frames", "graph-dot"});
     if (!args) return fail(2, args.error().message);
     if (args->flag("help")) {
         std::fputs(kUsage, stdout);
@@ -43,8 +57,6 @@ int main(int argc, char** argv) {
     }
     if (args->positional().size() != 1) return fail(2, std::string("expected one SCENE\n") + kUsage);
     const std::string sceneName = args->positional()[0];
-    auto scene = builtinScene(sceneName);
-    if (!scene) return fail(2, scene.error().message);
 
     tools::RenderRequest req;
     auto width = args->integer("width", 960, 1, 16384);
@@ -56,25 +68,61 @@ int main(int argc, char** argv) {
     auto biasC = args->number("bias-constant", req.shadows.biasConstant, -1e6, 1e6);
     auto biasS = args->number("bias-slope", req.shadows.biasSlope, -1e3, 1e3);
     auto offset = args->number("normal-offset", req.shadows.normalOffsetTexels, 0, 100);
+    auto radius = args->number("light-radius", -1, 0, 1e6);
+    auto sunAngle = args->number("sun-angle", -1, 0, 0.5);
+    auto exposure = args->number("exposure", 0, 1e-9, 1e9);
     for (const Result<long>* r : {&width, &height, &frames, &res, &light, &camera})
         if (!*r) return fail(2, r->error().message);
-    for (const Result<double>* r : {&biasC, &biasS, &offset})
+    for (const Result<double>* r : {&biasC, &biasS, &offset, &radius, &sunAngle, &exposure})
         if (!*r) return fail(2, r->error().message);
     req.width = uint32_t(*width);
     req.height = uint32_t(*height);
     req.frames = uint32_t(*frames);
     req.light = uint32_t(*light);
     req.camera = uint32_t(*camera);
-    req.timing = req.frames > 1;
+    req.timing = req.frames > 1 || args->has("stats");
+    req.aov = args->has("aov");
+    req.exposure = args->has("exposure") ? float(*exposure) : 0.0f;
     req.shadows.resolution = uint32_t(*res);
     req.shadows.biasConstant = float(*biasC);
     req.shadows.biasSlope = float(*biasS);
     req.shadows.normalOffsetTexels = float(*offset);
+    const std::string shadowFormat = args->string("shadow-format", "d32");
+    if (shadowFormat == "d16") req.shadows.format = VK_FORMAT_D16_UNORM;
+    else if (shadowFormat != "d32") return fail(2, "--shadow-format '" + shadowFormat + "' is not one of d32, d16");
     const std::string technique = args->string("technique", "pcf");
     if (technique == "none") req.shadows.enabled = false;
     else if (technique == "hard") req.shadows.filterLinear = false;
     else if (technique != "pcf")
         return fail(2, "--technique '" + technique + "' is not available (none, hard, pcf)");
+
+    // Outputs are checked before any work, and written together at the end.
+    const std::vector<std::string> outputs = {"out", "aov", "stats", "graph-dot"};
+    for (const std::string& o : outputs)
+        if (args->has(o))
+            if (auto ok = tools::checkWritable(args->string(o)); !ok) return fail(2, "--" + o + ": " + ok.error().message);
+
+    std::vector<std::string> warnings;
+    tools::SceneInput input;
+    input.ground = args->flag("ground");
+    auto scene = tools::loadSceneInput(sceneName, input, warnings);
+    for (const std::string& w : warnings) std::fprintf(stderr, "penumbra-view: warning: %s\n", w.c_str());
+    if (!scene) return fail(scene.error().code == Errc::VulkanCall ? 1 : 2, scene.error().message);
+    if (req.light >= scene->lights.size())
+        return fail(2, "--light " + std::to_string(req.light) + " is out of range: " + sceneName + " has " +
+                           std::to_string(scene->lights.size()) + " light(s)");
+    if (req.camera >= scene->cameras.size())
+        return fail(2, "--camera " + std::to_string(req.camera) + " is out of range: " + sceneName + " has " +
+                           std::to_string(scene->cameras.size()) + " camera(s)");
+    Light& selected = scene->lights[req.light];
+    if (args->has("light-radius")) {
+        if (selected.type == LightType::Directional) return fail(2, "--light-radius applies to point and spot lights; light " + std::to_string(req.light) + " is directional");
+        selected.radius = float(*radius);
+    }
+    if (args->has("sun-angle")) {
+        if (selected.type != LightType::Directional) return fail(2, "--sun-angle applies to directional lights; light " + std::to_string(req.light) + " is not");
+        selected.angularRadius = float(*sunAngle);
+    }
 
     StandaloneOptions options;
     options.validate = args->flag("validate");
@@ -83,14 +131,47 @@ int main(int argc, char** argv) {
     auto frame = (*offscreen)->render(*scene, req);
     if (!frame) return fail(frame.error().code == Errc::InvalidArgument ? 2 : 1, frame.error().describe());
 
+    std::vector<tools::PendingFile> files;
     if (args->has("out")) {
-        if (auto w = tools::writePng(args->string("out"), tools::encodeSrgb(frame->linear)); !w)
-            return fail(2, w.error().message);
+        auto png = tools::encodePng(tools::encodeSrgb(frame->linear));
+        if (!png) return fail(1, png.error().message);
+        files.push_back({args->string("out"), std::move(*png)});
     }
-    if (args->has("graph-dot")) {
-        if (auto w = tools::writeFileAtomic(args->string("graph-dot"), frame->graphDot); !w)
-            return fail(2, w.error().message);
+    if (args->has("aov")) {
+        auto exr = tools::encodeAovExr(frame->aov);
+        if (!exr) return fail(1, exr.error().message);
+        files.push_back({args->string("aov"), std::move(*exr)});
     }
+    if (args->has("stats")) {
+        tools::StatsInput stats;
+        stats.scene = sceneName;
+        stats.sceneData = &*scene;
+        stats.frame = &*frame;
+        stats.width = req.width;
+        stats.height = req.height;
+        stats.frames = req.frames;
+        stats.technique = technique;
+        stats.params = {{"shadow_res", int64_t(req.shadows.resolution)},
+                        {"shadow_format", shadowFormat},
+                        {"bias_constant", double(req.shadows.biasConstant)},
+                        {"bias_slope", double(req.shadows.biasSlope)},
+                        {"normal_offset_texels", double(req.shadows.normalOffsetTexels)},
+                        {"filter", std::string(technique == "pcf" ? "hardware_2x2" : technique == "hard" ? "nearest" : "none")},
+                        {"strength", double(req.shadows.strength)},
+                        {"exposure", double(frame->exposure)},
+                        {"ground", input.ground},
+                        {"light", int64_t(req.light)},
+                        {"camera", int64_t(req.camera)}};
+        const bool rendered = frame->medianMs.count("shadow.directional") || frame->stats.passes > 1;
+        stats.shadowMaps.push_back({req.light, rendered, rendered ? req.shadows.resolution : 0,
+                                    rendered ? shadowFormat : "", frame->shadowReason});
+        for (uint32_t i = 0; i < scene->lights.size(); ++i)
+            if (i != req.light) stats.shadowMaps.push_back({i, false, 0, "", "not the selected light"});
+        files.push_back({args->string("stats"), tools::encodeStatsJson(stats)});
+    }
+    if (args->has("graph-dot")) files.push_back({args->string("graph-dot"), frame->graphDot});
+    if (auto w = tools::writeFilesAtomic(files); !w) return fail(2, w.error().message);
+
     if (req.frames > 1) {
         std::printf("%u frames at %ux%u on %s\n", req.frames, req.width, req.height,
                     (*offscreen)->device().context().caps().deviceName.c_str());

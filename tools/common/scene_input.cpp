@@ -1,0 +1,35 @@
+#include "scene_input.h"
+
+#include <penumbra/gltf.h>
+
+namespace penumbra::tools {
+
+bool isScenePath(const std::string& s) {
+    auto endsWith = [&](const char* ext) {
+        const std::string e(ext);
+        return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
+    };
+    return s.find('/') != std::string::npos || endsWith(".gltf") || endsWith(".glb");
+}
+
+Result<Scene> loadSceneInput(const std::string& nameOrPath, const SceneInput& input, std::vector<std::string>& warnings) {
+    Scene scene;
+    if (isScenePath(nameOrPath)) {
+        auto loaded = loadGltf(nameOrPath);
+        if (!loaded) return std::unexpected(loaded.error());
+        scene = std::move(loaded->scene);
+        warnings.insert(warnings.end(), loaded->warnings.begin(), loaded->warnings.end());
+    } else {
+        auto builtin = builtinScene(nameOrPath);
+        if (!builtin) return std::unexpected(builtin.error());
+        scene = std::move(*builtin);
+    }
+    if (scene.cameras.empty()) addDefaultCamera(scene);
+    if (scene.lights.empty()) addDefaultLight(scene);
+    if (input.ground) addGroundPlane(scene);
+    coverSceneWithCameras(scene);
+    if (auto ok = validateScene(scene); !ok) return std::unexpected(ok.error());
+    return scene;
+}
+
+}  // namespace penumbra::tools

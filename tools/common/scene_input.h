@@ -1,0 +1,24 @@
+// The SCENE argument of the tools: a built-in scene name or a .gltf/.glb path, completed the way
+// every tool needs it (a default camera and sun when the file has none, an optional ground plane,
+// far planes covering everything).
+#pragma once
+
+#include <penumbra/scene.h>
+
+#include <string>
+#include <vector>
+
+namespace penumbra::tools {
+
+struct SceneInput {
+    bool ground = false;  // add a receiver plane under the scene's bounds
+};
+
+// Errors name the input: Errc::Io (missing file), Errc::ParseError (malformed file),
+// Errc::InvalidArgument (unknown built-in name). Warnings are appended to `warnings`.
+Result<Scene> loadSceneInput(const std::string& nameOrPath, const SceneInput& input, std::vector<std::string>& warnings);
+
+// True when the argument names a file rather than a built-in scene.
+bool isScenePath(const std::string& nameOrPath);
+
+}  // namespace penumbra::tools
