@@ -3,26 +3,36 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_executable(penumbra_cpu_tests cpu/graph_test.cpp cpu/scene_test.cpp)
-target_link_libraries(penumbra_cpu_tests PRIVATE penumbra::penumbra GTest::gtest_main)
+find_package(nlohmann_json REQUIRED CONFIG)
+set(PENUMBRA_ASSETS_DIR "${PROJECT_SOURCE_DIR}/../shared/assets/gltf" CACHE PATH "The shared glTF sample models")
+
+add_executable(penumbra_cpu_tests cpu/graph_test.cpp cpu/scene_test.cpp cpu/gltf_test.cpp)
+target_link_libraries(penumbra_cpu_tests PRIVATE penumbra::penumbra penumbra::gltf nlohmann_json::nlohmann_json GTest::gtest_main)
+target_include_directories(penumbra_cpu_tests PRIVATE support)
+target_compile_definitions(penumbra_cpu_tests PRIVATE PENUMBRA_ASSETS_DIR="${PENUMBRA_ASSETS_DIR}")
 penumbra_set_warnings(penumbra_cpu_tests)
 # gtest_add_tests scans the sources at configure time, so each test gets its own labels.
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/graph_test.cpp TEST_LIST cpu_graph_tests)
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/scene_test.cpp TEST_LIST cpu_scene_tests)
 set_tests_properties(${cpu_graph_tests} PROPERTIES LABELS "cpu;graph")
-set_tests_properties(${cpu_scene_tests} PROPERTIES LABELS "cpu;scene")
+gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/gltf_test.cpp TEST_LIST cpu_gltf_tests)
+set_tests_properties(${cpu_scene_tests} ${cpu_gltf_tests} PROPERTIES LABELS "cpu;scene")
 
 add_executable(penumbra_gpu_tests gpu/gpu_fixture.cpp gpu/foundation_test.cpp gpu/graph_gpu_test.cpp
-               gpu/first_picture_test.cpp)
-target_link_libraries(penumbra_gpu_tests PRIVATE penumbra_toolkit GTest::gtest)
+               gpu/first_picture_test.cpp gpu/scene_gpu_test.cpp)
+target_link_libraries(penumbra_gpu_tests PRIVATE penumbra_toolkit nlohmann_json::nlohmann_json GTest::gtest)
+target_include_directories(penumbra_gpu_tests PRIVATE support)
+target_compile_definitions(penumbra_gpu_tests PRIVATE PENUMBRA_ASSETS_DIR="${PENUMBRA_ASSETS_DIR}")
 penumbra_set_warnings(penumbra_gpu_tests)
 set(gpu_env "PENUMBRA_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/out")
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/foundation_test.cpp TEST_LIST gpu_foundation_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/graph_gpu_test.cpp TEST_LIST gpu_graph_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/first_picture_test.cpp TEST_LIST gpu_shadow_tests)
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/scene_gpu_test.cpp TEST_LIST gpu_scene_tests)
 set_tests_properties(${gpu_foundation_tests} PROPERTIES LABELS "gpu" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_graph_tests} PROPERTIES LABELS "gpu;graph" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_shadow_tests} PROPERTIES LABELS "gpu;shadow" ENVIRONMENT "${gpu_env}")
+set_tests_properties(${gpu_scene_tests} PROPERTIES LABELS "gpu;scene" ENVIRONMENT "${gpu_env}")
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/out)
 
 # The viewer as a user runs it, with validation: must exit 0 with zero messages.
@@ -30,10 +40,53 @@ add_test(NAME view.default.validated
          COMMAND penumbra-view default --out ${CMAKE_CURRENT_BINARY_DIR}/out/view_default.png
                  --graph-dot ${CMAKE_CURRENT_BINARY_DIR}/out/view_default.dot --validate --frames 2)
 set_tests_properties(view.default.validated PROPERTIES LABELS "gpu;scene")
-add_test(NAME view.bad_option COMMAND penumbra-view default --width 0)
-set_tests_properties(view.bad_option PROPERTIES LABELS "cpu;scene" WILL_FAIL TRUE)
-add_test(NAME view.unknown_scene COMMAND penumbra-view no_such_scene)
-set_tests_properties(view.unknown_scene PROPERTIES LABELS "cpu;scene" WILL_FAIL TRUE)
+# Bad input: each case exits 2 with a message naming the input and the problem, and writes
+# nothing (tests/cli/expect_failure.cmake). The corpus is generated into the build tree.
+add_executable(penumbra_make_bad_inputs cli/make_bad_inputs.cpp)
+target_link_libraries(penumbra_make_bad_inputs PRIVATE nlohmann_json::nlohmann_json)
+target_include_directories(penumbra_make_bad_inputs PRIVATE support)
+set(bad_dir ${CMAKE_CURRENT_BINARY_DIR}/out/bad_inputs)
+file(MAKE_DIRECTORY ${bad_dir})
+add_test(NAME view.bad.corpus COMMAND penumbra_make_bad_inputs ${bad_dir})
+set_tests_properties(view.bad.corpus PROPERTIES LABELS "cpu;scene" FIXTURES_SETUP bad_inputs)
+set(bad_out ${CMAKE_CURRENT_BINARY_DIR}/out/bad_output.png)
+function(penumbra_bad_input name needle)
+  string(REPLACE ";" "|" cmd "$<TARGET_FILE:penumbra-view>;${ARGN};--out;${bad_out}")
+  add_test(NAME view.bad.${name}
+           COMMAND ${CMAKE_COMMAND} "-DCMD=${cmd}" "-DNEEDLE=${needle}" -DOUT=${bad_out}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_failure.cmake)
+  set_tests_properties(view.bad.${name} PROPERTIES LABELS "cpu;scene" FIXTURES_REQUIRED bad_inputs RESOURCE_LOCK bad_out)
+endfunction()
+penumbra_bad_input(missing_file "no such file" ${bad_dir}/missing.gltf)
+penumbra_bad_input(truncated "truncated.glb" ${bad_dir}/truncated.glb)
+penumbra_bad_input(malformed "malformed.gltf" ${bad_dir}/malformed.gltf)
+penumbra_bad_input(short_buffer "too short for its accessor" ${bad_dir}/short_buffer.glb)
+penumbra_bad_input(index_range "out of range" ${bad_dir}/index_range.glb)
+penumbra_bad_input(nan "non-finite" ${bad_dir}/nan.glb)
+penumbra_bad_input(mode "unsupported primitive mode 11" ${bad_dir}/bad_mode.glb)
+penumbra_bad_input(light_index "--light 5 is out of range" ${bad_dir}/good.glb --light 5)
+penumbra_bad_input(camera_index "--camera 3 is out of range" ${bad_dir}/good.glb --camera 3)
+penumbra_bad_input(size_zero "--width" default --width 0)
+penumbra_bad_input(size_huge "--height" default --height 100000)
+penumbra_bad_input(bad_option "--no-such-option" default --no-such-option 1)
+penumbra_bad_input(technique "--technique 'raytraced'" default --technique raytraced)
+penumbra_bad_input(unknown_scene "unknown built-in scene" no_such_scene)
+penumbra_bad_input(nan_option "--bias-slope" default --bias-slope nan)
+add_test(NAME view.bad.unwritable
+         COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:penumbra-view>|default|--out|/nonexistent-dir/x.png"
+                 "-DNEEDLE=/nonexistent-dir/x.png" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_failure.cmake)
+set_tests_properties(view.bad.unwritable PROPERTIES LABELS "cpu;scene")
+add_test(NAME view.bad.full_disk
+         COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:penumbra-view>|default|--width|64|--height|64|--stats|/dev/full"
+                 "-DNEEDLE=/dev/full" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_failure.cmake)
+set_tests_properties(view.bad.full_disk PROPERTIES LABELS "gpu;scene")
+
+# Every output of the viewer on a real model: PNG, AOV and stats, validated.
+add_test(NAME view.gltf.outputs
+         COMMAND penumbra-view ${PENUMBRA_ASSETS_DIR}/Duck/Duck.glb --ground --validate --width 320 --height 180
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/out/view_duck.png --aov ${CMAKE_CURRENT_BINARY_DIR}/out/view_duck.exr
+                 --stats ${CMAKE_CURRENT_BINARY_DIR}/out/view_duck.json)
+set_tests_properties(view.gltf.outputs PROPERTIES LABELS "gpu;scene")
 
 # An installed-package consumer: install into the build tree, then configure and build
 # tests/consumer against it with find_package(penumbra CONFIG).

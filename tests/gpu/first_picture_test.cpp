@@ -87,7 +87,7 @@ View makeView(const Scene& s, uint32_t w, uint32_t h) {
 }
 
 glm::dvec3 albedo(const Scene& s, int surface) {
-    return glm::dvec3(s.instances[surface == 1 ? 0 : 1].baseColor);
+    return glm::dvec3(s.materials[s.instances[surface == 1 ? 0 : 1].material].baseColor);
 }
 
 }  // namespace
@@ -100,6 +100,7 @@ TEST_F(FirstPicture, LitCubeOnPlaneMatchesAnalyticNdotL) {
     tools::RenderRequest req;
     req.width = 320;
     req.height = 240;
+    req.exposure = 1.0f;  // the analytic shading below uses the light's intensity as is
     req.shadows.enabled = false;
     auto frame = tools::renderOffscreen(test::device(), *scene, req);
     ASSERT_TRUE(frame) << frame.error().describe();
@@ -151,6 +152,7 @@ TEST_F(FirstPicture, ShadowMapMatchesRayCastVisibilityOnThePlane) {
     tools::RenderRequest req;
     req.width = 320;
     req.height = 240;
+    req.exposure = 1.0f;  // the analytic shading below uses the light's intensity as is
     auto frame = tools::renderOffscreen(test::device(), *scene, req);
     ASSERT_TRUE(frame) << frame.error().describe();
     ASSERT_TRUE(tools::writePng(test::outDir() + "/first_picture_shadowed.png", tools::encodeSrgb(frame->linear)));
@@ -186,4 +188,65 @@ TEST_F(FirstPicture, ShadowMapMatchesRayCastVisibilityOnThePlane) {
     EXPECT_GT(inShadow, 500u) << "the cube's shadow should be in view";
     EXPECT_EQ(acne, 0u);
     EXPECT_EQ(leaks, 0u);
+}
+
+// The AOV describes the frame: P where the camera ray through each pixel centre first meets the
+// exact box and plane, N their normal toward the camera, A the coverage, and V the exact
+// visibility toward the sun away from shadow boundaries (hard shadows, one compare).
+TEST_F(FirstPicture, AovPositionNormalAndVisibilityMatchTheRayCast) {
+    auto scene = builtinScene("cube_on_plane");
+    ASSERT_TRUE(scene);
+    tools::RenderRequest req;
+    req.width = 320;
+    req.height = 240;
+    req.aov = true;
+    req.shadows.filterLinear = false;
+    auto frame = tools::renderOffscreen(test::device(), *scene, req);
+    ASSERT_TRUE(frame) << frame.error().describe();
+    const View view = makeView(*scene, req.width, req.height);
+    const glm::dvec3 toLight = -glm::normalize(glm::dvec3(scene->lights[0].direction));
+    size_t covered = 0, coverageMismatch = 0, vMismatch = 0, vJudged = 0;
+    double maxP = 0, maxN = 0;
+    for (uint32_t y = 2; y + 2 < req.height; ++y) {
+        for (uint32_t x = 2; x + 2 < req.width; ++x) {
+            const Hit h = view.cast(x + 0.5, y + 0.5);
+            bool edge = false;
+            for (auto [dx, dy] : {std::pair{-1.0, 0.0}, {1.0, 0.0}, {0.0, -1.0}, {0.0, 1.0}})
+                edge |= view.cast(x + 0.5 + dx, y + 0.5 + dy).surface != h.surface;
+            const size_t i = (size_t(y) * req.width + x) * 4;
+            const bool a = frame->aov.position[i + 3] > 0.5f;
+            if (edge) continue;
+            if (a != (h.surface != 0)) ++coverageMismatch;
+            if (!a || !h.surface) continue;
+            ++covered;
+            const glm::dvec3 p(frame->aov.position[i], frame->aov.position[i + 1], frame->aov.position[i + 2]);
+            const glm::dvec3 n(frame->aov.normalVisibility[i], frame->aov.normalVisibility[i + 1], frame->aov.normalVisibility[i + 2]);
+            maxP = std::max(maxP, glm::length(p - h.p) / glm::length(h.p - view.eye));
+            const glm::dvec3 towardEye = glm::dot(h.n, view.eye - h.p) > 0 ? h.n : -h.n;
+            maxN = std::max(maxN, glm::length(n - towardEye));
+            // V: exact hard visibility, judged 2 px away from any boundary of the true shadow.
+            auto exactLit = [&](double px, double py) {
+                const Hit q = view.cast(px, py);
+                return q.surface && glm::dot(q.n, toLight) > 0 && castScene(q.p + q.n * 1e-9, toLight).surface == 0;
+            };
+            const bool lit = exactLit(x + 0.5, y + 0.5);
+            bool boundary = false;
+            for (int dy = -2; dy <= 2 && !boundary; ++dy)
+                for (int dx = -2; dx <= 2 && !boundary; ++dx)
+                    boundary = exactLit(x + 0.5 + dx, y + 0.5 + dy) != lit || view.cast(x + 0.5 + dx, y + 0.5 + dy).surface != h.surface;
+            if (boundary) continue;
+            ++vJudged;
+            vMismatch += (frame->aov.normalVisibility[i + 3] >= 0.5f) != lit;
+        }
+    }
+    std::printf("AOV: %zu covered pixels, max |dP|/distance %.2e, max |dN| %.2e, coverage mismatches %zu, "
+                "V judged %zu mismatches %zu\n", covered, maxP, maxN, coverageMismatch, vJudged, vMismatch);
+    EXPECT_GT(covered, 30000u);
+    EXPECT_EQ(coverageMismatch, 0u);
+    // Depth interpolation in float: a relative error of 1e-5 of the distance is ample, 1e-3 fails
+    // on any misplaced pixel (one pixel spans about 3e-3 of the distance here).
+    EXPECT_LT(maxP, 1e-3);
+    EXPECT_LT(maxN, 1e-3);
+    EXPECT_GT(vJudged, 20000u);
+    EXPECT_EQ(vMismatch, 0u);
 }

@@ -1,0 +1,107 @@
+// Builds small glTF 2.0 files in memory for tests: accessors over one binary buffer, nodes,
+// meshes, lights and cameras, written as GLB. Hand-made inputs whose expected contents are known
+// exactly (conventions, strips and fans, bad input), independent of the loader under test.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace penumbra::test {
+
+class GltfBuilder {
+public:
+    GltfBuilder() {
+        doc_["asset"] = {{"version", "2.0"}, {"generator", "penumbra tests"}};
+        doc_["scenes"] = nlohmann::json::array({{{"nodes", nlohmann::json::array()}}});
+        doc_["scene"] = 0;
+    }
+
+    // Appends raw floats or integers and an accessor over them; returns the accessor index.
+    int floats(const std::vector<float>& v, const char* type, size_t components) {
+        return accessor(v.data(), v.size() * 4, 5126, type, v.size() / components);
+    }
+    int indices(const std::vector<uint16_t>& v) { return accessor(v.data(), v.size() * 2, 5123, "SCALAR", v.size()); }
+
+    // A mesh with one primitive; attributes name -> accessor. Returns the mesh index.
+    int mesh(const nlohmann::json& attributes, int indexAccessor = -1, int mode = 4, int material = -1) {
+        nlohmann::json prim = {{"attributes", attributes}, {"mode", mode}};
+        if (indexAccessor >= 0) prim["indices"] = indexAccessor;
+        if (material >= 0) prim["material"] = material;
+        doc_["meshes"].push_back({{"primitives", nlohmann::json::array({prim})}});
+        return int(doc_["meshes"].size() - 1);
+    }
+    // A node; `extra` is merged in (translation, rotation, scale, matrix, mesh, camera, children,
+    // extensions, extras). Root nodes are added to the scene.
+    int node(const nlohmann::json& extra, bool root = true) {
+        doc_["nodes"].push_back(extra);
+        const int i = int(doc_["nodes"].size() - 1);
+        if (root) doc_["scenes"][0]["nodes"].push_back(i);
+        return i;
+    }
+    int light(const nlohmann::json& l) {
+        doc_["extensions"]["KHR_lights_punctual"]["lights"].push_back(l);
+        addUsed("KHR_lights_punctual");
+        return int(doc_["extensions"]["KHR_lights_punctual"]["lights"].size() - 1);
+    }
+    int camera(const nlohmann::json& c) {
+        doc_["cameras"].push_back(c);
+        return int(doc_["cameras"].size() - 1);
+    }
+    void addUsed(const std::string& ext) {
+        for (const auto& e : doc_["extensionsUsed"]) if (e == ext) return;
+        doc_["extensionsUsed"].push_back(ext);
+    }
+    nlohmann::json& doc() { return doc_; }
+    std::string& bin() { return bin_; }
+
+    // A unit quad in the z = 0 plane facing +z, as an indexed triangle list; returns the mesh.
+    int quad() {
+        const int pos = floats({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, "VEC3", 3);
+        const int nrm = floats({0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1}, "VEC3", 3);
+        return mesh({{"POSITION", pos}, {"NORMAL", nrm}}, indices({0, 1, 2, 0, 2, 3}));
+    }
+
+    std::vector<uint8_t> glb() const {
+        nlohmann::json d = doc_;
+        if (!bin_.empty()) d["buffers"] = nlohmann::json::array({{{"byteLength", bin_.size()}}});
+        std::string json = d.dump();
+        while (json.size() % 4) json += ' ';
+        std::string bin = bin_;
+        while (bin.size() % 4) bin += '\0';
+        std::vector<uint8_t> out;
+        auto u32 = [&](uint32_t v) { for (int i = 0; i < 4; ++i) out.push_back(uint8_t(v >> (8 * i))); };
+        const uint32_t total = 12 + 8 + uint32_t(json.size()) + (bin.empty() ? 0 : 8 + uint32_t(bin.size()));
+        u32(0x46546C67);  // "glTF"
+        u32(2);
+        u32(total);
+        u32(uint32_t(json.size()));
+        u32(0x4E4F534A);  // "JSON"
+        out.insert(out.end(), json.begin(), json.end());
+        if (!bin.empty()) {
+            u32(uint32_t(bin.size()));
+            u32(0x004E4942);  // "BIN\0"
+            out.insert(out.end(), bin.begin(), bin.end());
+        }
+        return out;
+    }
+
+private:
+    int accessor(const void* data, size_t bytes, int componentType, const char* type, size_t count) {
+        while (bin_.size() % 4) bin_ += '\0';
+        const size_t offset = bin_.size();
+        bin_.append(static_cast<const char*>(data), bytes);
+        doc_["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", bytes}});
+        doc_["accessors"].push_back({{"bufferView", int(doc_["bufferViews"].size() - 1)},
+                                     {"componentType", componentType}, {"count", count}, {"type", type}});
+        return int(doc_["accessors"].size() - 1);
+    }
+
+    nlohmann::json doc_;
+    std::string bin_;
+};
+
+}  // namespace penumbra::test
