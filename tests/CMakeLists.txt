@@ -88,6 +88,15 @@ add_test(NAME view.gltf.outputs
                  --stats ${CMAKE_CURRENT_BINARY_DIR}/out/view_duck.json)
 set_tests_properties(view.gltf.outputs PROPERTIES LABELS "gpu;scene")
 
+# The window under Xvfb against the headless render of the same view.
+find_program(XVFB_RUN xvfb-run)
+if(PENUMBRA_HAVE_WINDOW AND XVFB_RUN)
+  add_test(NAME view.window.screenshot
+           COMMAND ${CMAKE_COMMAND} -DVIEW=$<TARGET_FILE:penumbra-view> -DDIFF=$<TARGET_FILE:penumbra_image_diff>
+                   -DSCENE=default -DOUT=${CMAKE_CURRENT_BINARY_DIR}/out -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/window_screenshot.cmake)
+  set_tests_properties(view.window.screenshot PROPERTIES LABELS "gpu;scene")
+endif()
+
 # An installed-package consumer: install into the build tree, then configure and build
 # tests/consumer against it with find_package(penumbra CONFIG).
 if(NOT PENUMBRA_SANITIZE)

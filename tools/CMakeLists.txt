@@ -5,6 +5,10 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 find_package(OpenEXR REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)
 
+add_executable(penumbra_image_diff common/image_diff.cpp)
+target_link_libraries(penumbra_image_diff PRIVATE PkgConfig::STB)
+penumbra_set_warnings(penumbra_image_diff)
+
 add_library(penumbra_toolkit STATIC common/offscreen.cpp common/image_io.cpp common/args.cpp common/exr_io.cpp
             common/aov_io.cpp common/scene_input.cpp)
 target_include_directories(penumbra_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
@@ -12,7 +16,20 @@ target_link_libraries(penumbra_toolkit PUBLIC penumbra::standalone penumbra::glt
                       PRIVATE PkgConfig::STB nlohmann_json::nlohmann_json)
 penumbra_set_warnings(penumbra_toolkit)
 
+# The interactive window (--window) when GLFW and X11 are there; headless use never needs them.
+find_package(glfw3 3.3 CONFIG QUIET)
+find_package(X11 QUIET)
 add_executable(penumbra-view view/main.cpp)
 target_link_libraries(penumbra-view PRIVATE penumbra_toolkit)
+if(glfw3_FOUND AND X11_FOUND)
+  target_sources(penumbra-view PRIVATE view/window.cpp)
+  # window.cpp calls the loader's swapchain entry points directly.
+  set_source_files_properties(view/window.cpp PROPERTIES COMPILE_OPTIONS "-UVK_NO_PROTOTYPES")
+  target_link_libraries(penumbra-view PRIVATE glfw X11::X11 Vulkan::Vulkan)
+  target_compile_definitions(penumbra-view PRIVATE PENUMBRA_HAVE_WINDOW=1)
+  set(PENUMBRA_HAVE_WINDOW ON PARENT_SCOPE)
+else()
+  message(STATUS "penumbra-view: no GLFW/X11, --window disabled (Debian: libglfw3-dev)")
+endif()
 penumbra_set_warnings(penumbra-view)
 install(TARGETS penumbra-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -112,6 +112,10 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
     std::vector<const char*> layers, extensions;
     const bool debugUtils = hasInstanceExtension(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
     if (debugUtils) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    for (const std::string& e : options.instanceExtensions) {
+        if (!hasInstanceExtension(e.c_str())) return makeError(Errc::MissingFeature, "instance extension " + e + " is not available");
+        extensions.push_back(e.c_str());
+    }
     if (self->validate_) {
         if (!hasLayer(kValidationLayer))
             return makeError(Errc::MissingFeature,
@@ -212,7 +216,8 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
     queueInfo.queueFamilyIndex = family;
     queueInfo.queueCount = 1;
     queueInfo.pQueuePriorities = &priority;
-    std::span<const char* const> deviceExtensions = requiredDeviceExtensions();
+    std::vector<const char*> deviceExtensions(requiredDeviceExtensions().begin(), requiredDeviceExtensions().end());
+    for (const std::string& e : options.deviceExtensions) deviceExtensions.push_back(e.c_str());
     VkDeviceCreateInfo deviceInfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
     deviceInfo.queueCreateInfoCount = 1;
     deviceInfo.pQueueCreateInfos = &queueInfo;

@@ -24,6 +24,8 @@ double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
 }
+constexpr VkFormat kColorFormat = VK_FORMAT_R8G8B8A8_UNORM;
+constexpr VkFormat kAovFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
 }  // namespace
 
 Result<RenderResult> Offscreen::render(const Scene& scene, const RenderRequest& req) {
@@ -40,67 +42,130 @@ float autoExposure(const Scene& scene, const Light& light) {
     return lux > 0 ? float(0.8 / lux) : 1.0f;
 }
 
+Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& dev, const Scene& scene, uint32_t width,
+                                                             uint32_t height, bool aov, bool timing) {
+    if (width == 0 || height == 0 || width > 16384 || height > 16384)
+        return makeError(Errc::InvalidArgument, "image size " + std::to_string(width) + "x" + std::to_string(height) +
+                                                    " is outside 1..16384");
+    const Context& ctx = dev.context();
+    std::unique_ptr<FrameRenderer> f(new FrameRenderer(dev));
+    f->width_ = width;
+    f->height_ = height;
+    f->aov_ = aov;
+    auto renderer = ForwardRenderer::create(ctx, {kColorFormat, VK_FORMAT_D32_SFLOAT, 2, aov});
+    if (!renderer) return std::unexpected(renderer.error());
+    f->renderer_ = std::move(*renderer);
+    const VkImageUsageFlags usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+    auto target = createImage(ctx, {kColorFormat, width, height, 1, 1, false, usage}, "offscreen.color");
+    if (!target) return std::unexpected(target.error());
+    f->target_ = *target;
+    auto readback = createBuffer(ctx, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                 MemoryUsage::Readback, "offscreen.readback");
+    if (!readback) return std::unexpected(readback.error());
+    f->readback_ = *readback;
+    for (int i = 0; aov && i < 2; ++i) {
+        auto img = createImage(ctx, {kAovFormat, width, height, 1, 1, false, usage},
+                               i == 0 ? "offscreen.aov.position" : "offscreen.aov.normal_v");
+        if (!img) return std::unexpected(img.error());
+        f->aovImages_[i] = *img;
+        auto buf = createBuffer(ctx, VkDeviceSize(width) * height * 16, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                MemoryUsage::Readback, "offscreen.aov.readback");
+        if (!buf) return std::unexpected(buf.error());
+        f->aovReadback_[i] = *buf;
+    }
+    Result<void> uploaded;
+    if (auto up = dev.submitAndWait([&](VkCommandBuffer cmd) { uploaded = f->renderer_->upload(cmd, scene); }); !up)
+        return std::unexpected(up.error());
+    f->renderer_->releaseUploads();
+    if (!uploaded) return std::unexpected(uploaded.error());
+    GraphOptions graphOptions;
+    graphOptions.timing = timing;
+    f->graph_ = std::make_unique<RenderGraph>(&ctx, graphOptions);
+    return f;
+}
+
+FrameRenderer::~FrameRenderer() {
+    const Context& ctx = device_.context();
+    graph_.reset();
+    renderer_.reset();
+    destroyImage(ctx, target_);
+    destroyBuffer(ctx, readback_);
+    for (int i = 0; i < 2; ++i) {
+        destroyImage(ctx, aovImages_[i]);
+        destroyBuffer(ctx, aovReadback_[i]);
+    }
+}
+
+Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameView& view, const Light& light,
+                                             const ShadowSettings& shadows, bool readback) {
+    const Context& ctx = device_.context();
+    RenderGraph& graph = *graph_;
+    graph.reset();
+    ImportedImageDesc imported;
+    imported.image = target_.image;
+    imported.view = target_.view;
+    imported.format = kColorFormat;
+    imported.width = width_;
+    imported.height = height_;
+    imported.usage = target_.desc.usage;
+    imported.initial = {VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE};
+    imported.final = {VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT};
+    const ImageHandle color = graph.importImage("target", imported);
+    AovTargets aov;
+    if (aov_) {
+        imported.format = kAovFormat;
+        imported.image = aovImages_[0].image;
+        imported.view = aovImages_[0].view;
+        aov.position = graph.importImage("aov.position", imported);
+        imported.image = aovImages_[1].image;
+        imported.view = aovImages_[1].view;
+        aov.normalVisibility = graph.importImage("aov.normal_v", imported);
+    }
+    const ForwardOutputs out = renderer_->addPasses(graph, color, view, light, shadows, aov_ ? &aov : nullptr);
+    if (auto c = graph.compile(); !c) return std::unexpected(c.error());
+    if (auto e = graph.execute(cmd); !e) return std::unexpected(e.error());
+    if (readback) {
+        recordImageReadback(ctx, cmd, target_.image, kColorFormat, width_, height_, 0, readback_);
+        for (int i = 0; aov_ && i < 2; ++i)
+            recordImageReadback(ctx, cmd, aovImages_[i].image, kAovFormat, width_, height_, 0, aovReadback_[i]);
+    }
+    return out;
+}
+
+Result<void> FrameRenderer::readPixels(RenderResult& result, const glm::dvec3& origin) {
+    const Context& ctx = device_.context();
+    if (auto inv = invalidateBuffer(ctx, readback_); !inv) return inv;
+    result.linear.width = width_;
+    result.linear.height = height_;
+    result.linear.pixels.resize(size_t(width_) * height_ * 4);
+    std::memcpy(result.linear.pixels.data(), readback_.mapped, result.linear.pixels.size());
+    if (!aov_) return {};
+    result.aov.width = width_;
+    result.aov.height = height_;
+    for (int i = 0; i < 2; ++i) {
+        if (auto inv = invalidateBuffer(ctx, aovReadback_[i]); !inv) return inv;
+        std::vector<float>& dst = i == 0 ? result.aov.position : result.aov.normalVisibility;
+        dst.resize(size_t(width_) * height_ * 4);
+        std::memcpy(dst.data(), aovReadback_[i].mapped, dst.size() * sizeof(float));
+    }
+    // Back to world space in double: camera-relative P plus the origin, where covered.
+    for (size_t p = 0; p < result.aov.position.size(); p += 4) {
+        if (result.aov.position[p + 3] == 0.0f) continue;
+        for (int c = 0; c < 3; ++c)
+            result.aov.position[p + size_t(c)] = float(double(result.aov.position[p + size_t(c)]) + origin[c]);
+    }
+    return {};
+}
+
 Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, const RenderRequest& req) {
-    if (req.width == 0 || req.height == 0 || req.width > 16384 || req.height > 16384)
-        return makeError(Errc::InvalidArgument, "image size " + std::to_string(req.width) + "x" +
-                                                    std::to_string(req.height) + " is outside 1..16384");
     if (req.light >= scene.lights.size())
         return makeError(Errc::InvalidArgument, "light index " + std::to_string(req.light) + " is out of range (scene '" +
                                                     scene.name + "' has " + std::to_string(scene.lights.size()) + ")");
     if (req.camera >= scene.cameras.size())
         return makeError(Errc::InvalidArgument, "camera index " + std::to_string(req.camera) + " is out of range (scene '" +
                                                     scene.name + "' has " + std::to_string(scene.cameras.size()) + ")");
-    const Context& ctx = dev.context();
-    const VkFormat colorFormat = VK_FORMAT_R8G8B8A8_UNORM;
-    auto renderer = ForwardRenderer::create(ctx, {colorFormat, VK_FORMAT_D32_SFLOAT, 2, req.aov});
-    if (!renderer) return std::unexpected(renderer.error());
-    auto target = createImage(ctx, {colorFormat, req.width, req.height, 1, 1, false,
-                                    VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT},
-                              "offscreen.color");
-    if (!target) return std::unexpected(target.error());
-    auto readback = createBuffer(ctx, VkDeviceSize(req.width) * req.height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                                 MemoryUsage::Readback, "offscreen.readback");
-    if (!readback) {
-        destroyImage(ctx, *target);
-        return std::unexpected(readback.error());
-    }
-    struct Cleanup {
-        const Context& ctx;
-        std::vector<Image> images;
-        std::vector<Buffer> buffers;
-        ~Cleanup() {
-            for (Image& i : images) destroyImage(ctx, i);
-            for (Buffer& b : buffers) destroyBuffer(ctx, b);
-        }
-    } cleanup{ctx, {*target}, {*readback}};
-    // AOV targets and their readbacks, only when asked for.
-    Image aovImages[2]{};
-    Buffer aovReadback[2]{};
-    if (req.aov) {
-        for (int i = 0; i < 2; ++i) {
-            auto img = createImage(ctx, {VK_FORMAT_R32G32B32A32_SFLOAT, req.width, req.height, 1, 1, false,
-                                         VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT},
-                                   i == 0 ? "offscreen.aov.position" : "offscreen.aov.normal_v");
-            if (!img) return std::unexpected(img.error());
-            cleanup.images.push_back(*img);
-            aovImages[i] = *img;
-            auto buf = createBuffer(ctx, VkDeviceSize(req.width) * req.height * 16, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                                    MemoryUsage::Readback, "offscreen.aov.readback");
-            if (!buf) return std::unexpected(buf.error());
-            cleanup.buffers.push_back(*buf);
-            aovReadback[i] = *buf;
-        }
-    }
-
-    Result<void> uploaded;
-    if (auto up = dev.submitAndWait([&](VkCommandBuffer cmd) { uploaded = (*renderer)->upload(cmd, scene); }); !up)
-        return std::unexpected(up.error());
-    if (!uploaded) return std::unexpected(uploaded.error());
-    (*renderer)->releaseUploads();
-
-    GraphOptions graphOptions;
-    graphOptions.timing = req.timing;
-    RenderGraph graph(&ctx, graphOptions);
+    auto frames = FrameRenderer::create(dev, scene, req.width, req.height, req.aov, req.timing);
+    if (!frames) return std::unexpected(frames.error());
     FrameView view;
     view.camera = scene.cameras[req.camera];
     view.width = req.width;
@@ -110,78 +175,28 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
     result.exposure = view.exposure;
     std::map<std::string, std::vector<double>> samples;
     std::vector<double> frameTotals;
-    for (uint32_t f = 0; f < std::max(req.frames, 1u); ++f) {
-        graph.reset();
-        ImportedImageDesc imported;
-        imported.image = target->image;
-        imported.view = target->view;
-        imported.format = colorFormat;
-        imported.width = req.width;
-        imported.height = req.height;
-        imported.usage = target->desc.usage;
-        imported.initial = {VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE};
-        imported.final = {VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT};
-        const ImageHandle color = graph.importImage("target", imported);
-        AovTargets aov;
-        if (req.aov) {
-            imported.format = VK_FORMAT_R32G32B32A32_SFLOAT;
-            imported.image = aovImages[0].image;
-            imported.view = aovImages[0].view;
-            imported.usage = aovImages[0].desc.usage;
-            aov.position = graph.importImage("aov.position", imported);
-            imported.image = aovImages[1].image;
-            imported.view = aovImages[1].view;
-            aov.normalVisibility = graph.importImage("aov.normal_v", imported);
-        }
-        const ForwardOutputs out =
-            (*renderer)->addPasses(graph, color, view, scene.lights[req.light], req.shadows, req.aov ? &aov : nullptr);
-        result.view = out.view;
-        result.proj = out.proj;
-        result.origin = out.origin;
-        result.shadowReason = out.shadowReason;
-        if (auto c = graph.compile(); !c) return std::unexpected(c.error());
-        Result<void> recorded;
-        auto submitted = dev.submitAndWait([&](VkCommandBuffer cmd) {
-            recorded = graph.execute(cmd);
-            if (recorded && f + 1 == std::max(req.frames, 1u)) {
-                recordImageReadback(ctx, cmd, target->image, colorFormat, req.width, req.height, 0, *readback);
-                for (int i = 0; req.aov && i < 2; ++i)
-                    recordImageReadback(ctx, cmd, aovImages[i].image, VK_FORMAT_R32G32B32A32_SFLOAT, req.width,
-                                        req.height, 0, aovReadback[i]);
-            }
-        });
-        if (!recorded) return std::unexpected(recorded.error());
+    const uint32_t count = std::max(req.frames, 1u);
+    for (uint32_t f = 0; f < count; ++f) {
+        Result<ForwardOutputs> out;
+        auto submitted = dev.submitAndWait(
+            [&](VkCommandBuffer cmd) { out = (*frames)->record(cmd, view, scene.lights[req.light], req.shadows, f + 1 == count); });
+        if (!out) return std::unexpected(out.error());
         if (!submitted) return std::unexpected(submitted.error());
+        result.view = out->view;
+        result.proj = out->proj;
+        result.origin = out->origin;
+        result.shadowReason = out->shadowReason;
         double total = 0;
-        for (const PassTiming& t : graph.readTimings()) {
+        for (const PassTiming& t : (*frames)->timings()) {
             samples[t.pass].push_back(t.ms);
             total += t.ms;
         }
         frameTotals.push_back(total);
     }
-    if (auto inv = invalidateBuffer(ctx, *readback); !inv) return std::unexpected(inv.error());
-    result.linear.width = req.width;
-    result.linear.height = req.height;
-    result.linear.pixels.resize(size_t(req.width) * req.height * 4);
-    std::memcpy(result.linear.pixels.data(), readback->mapped, result.linear.pixels.size());
-    if (req.aov) {
-        result.aov.width = req.width;
-        result.aov.height = req.height;
-        for (int i = 0; i < 2; ++i) {
-            if (auto inv = invalidateBuffer(ctx, aovReadback[i]); !inv) return std::unexpected(inv.error());
-            std::vector<float>& dst = i == 0 ? result.aov.position : result.aov.normalVisibility;
-            dst.resize(size_t(req.width) * req.height * 4);
-            std::memcpy(dst.data(), aovReadback[i].mapped, dst.size() * sizeof(float));
-        }
-        // Back to world space in double: camera-relative P plus the origin, where covered.
-        for (size_t p = 0; p < result.aov.position.size(); p += 4) {
-            if (result.aov.position[p + 3] == 0.0f) continue;
-            for (int c = 0; c < 3; ++c)
-                result.aov.position[p + size_t(c)] = float(double(result.aov.position[p + size_t(c)]) + result.origin[c]);
-        }
-    }
+    if (auto r = (*frames)->readPixels(result, result.origin); !r) return std::unexpected(r.error());
     for (auto& [pass, v] : samples) result.medianMs[pass] = median(v);
     result.frameMs = median(frameTotals);
+    RenderGraph& graph = (*frames)->graph();
     result.graphDot = graph.dumpDot();
     result.graphText = graph.dumpText();
     result.stats = graph.stats();

@@ -1,5 +1,7 @@
-// Offscreen rendering for tools and tests: a standalone device, Penumbra's forward renderer, an
-// imported colour target and a readback, driven through one RenderGraph for N frames.
+// Rendering for tools and tests: Penumbra's forward renderer, an imported colour target (and AOV
+// targets) and their readbacks, driven through one RenderGraph. FrameRenderer records one frame
+// into a caller's command buffer (the window loop uses it); renderOffscreen() renders N frames
+// headless and reads the last one back.
 #pragma once
 
 #include "image_io.h"
@@ -48,6 +50,36 @@ struct RenderResult {
 // The exposure renderOffscreen() picks when none is asked for: 0.8 over the illuminance the light
 // gives at the scene's centre (lux for the sun, candela / d^2 for point and spot lights).
 float autoExposure(const Scene& scene, const Light& light);
+
+// One scene on one device at one size: renderer, targets, readbacks and graph.
+class FrameRenderer {
+public:
+    static Result<std::unique_ptr<FrameRenderer>> create(StandaloneDevice& device, const Scene& scene, uint32_t width,
+                                                         uint32_t height, bool aov, bool timing);
+    ~FrameRenderer();
+
+    // Records one frame into `cmd`: the graph's passes, then (with `readback`) copies of the
+    // targets into host buffers. The colour target ends in TRANSFER_SRC_OPTIMAL.
+    Result<ForwardOutputs> record(VkCommandBuffer cmd, const FrameView& view, const Light& light,
+                                  const ShadowSettings& shadows, bool readback);
+    // After the frame's command buffer completed: its pass timings, then the read-back pixels.
+    std::vector<PassTiming> timings() { return graph_->readTimings(); }
+    Result<void> readPixels(RenderResult& result, const glm::dvec3& origin);
+
+    const Image& target() const { return target_; }
+    RenderGraph& graph() { return *graph_; }
+    ForwardRenderer& renderer() { return *renderer_; }
+
+private:
+    FrameRenderer(StandaloneDevice& device) : device_(device) {}
+    StandaloneDevice& device_;
+    std::unique_ptr<ForwardRenderer> renderer_;
+    std::unique_ptr<RenderGraph> graph_;
+    Image target_{}, aovImages_[2]{};
+    Buffer readback_{}, aovReadback_[2]{};
+    uint32_t width_ = 0, height_ = 0;
+    bool aov_ = false;
+};
 
 class Offscreen {
 public:

@@ -7,6 +7,9 @@
 #include "image_io.h"
 #include "offscreen.h"
 #include "scene_input.h"
+#ifdef PENUMBRA_HAVE_WINDOW
+#include "window.h"
+#endif
 
 #include <cmath>
 #include <cstdio>
@@ -36,7 +39,11 @@ constexpr const char* kUsage =
     "  --exposure E          light intensity scale (default: automatic)\n"
     "  --frames N            render N frames and print median GPU ms per pass\n"
     "  --graph-dot FILE      write the frame's render graph as Graphviz DOT\n"
-    "  --validate            enable VK_LAYER_KHRONOS_validation (also PENUMBRA_VALIDATE=1)\n";
+    "  --validate            enable VK_LAYER_KHRONOS_validation (also PENUMBRA_VALIDATE=1)\n"
+    "  --window              open an interactive window (GLFW): drag to orbit, scroll to dolly,\n"
+    "                        1/2/3 technique, [ ] resolution, - = slope bias, , . normal offset,\n"
+    "                        L light, C camera, Esc quit; per-pass GPU times in the title\n"
+    "  --screenshot FILE.png with --window: capture the window from the X server after --frames\n";
 
 int fail(int code, const std::string& message) {
     std::fprintf(stderr, "penumbra-view: %s\n", message.c_str());
@@ -46,10 +53,10 @@ int fail(int code, const std::string& message) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    auto args = tools::Args::parse(argc, argv, {"validate", "help", "ground"},
+    auto args = tools::Args::parse(argc, argv, {"validate", "help", "ground", "window"},
                                    {"out", "aov", "stats", "width", "height", "technique", "shadow-res", "shadow-format",
                                     "bias-constant", "bias-slope", "normal-offset", "light", "camera", "light-radius",
-                                    "sun-angle", "exposure", "frames", "graph-dot"});
+                                    "sun-angle", "exposure", "frames", "graph-dot", "screenshot"});
     if (!args) return fail(2, args.error().message);
     if (args->flag("help")) {
         std::fputs(kUsage, stdout);
@@ -97,7 +104,8 @@ int main(int argc, char** argv) {
         return fail(2, "--technique '" + technique + "' is not available (none, hard, pcf)");
 
     // Outputs are checked before any work, and written together at the end.
-    const std::vector<std::string> outputs = {"out", "aov", "stats", "graph-dot"};
+    if (args->has("screenshot") && !args->flag("window")) return fail(2, "--screenshot needs --window");
+    const std::vector<std::string> outputs = {"out", "aov", "stats", "graph-dot", "screenshot"};
     for (const std::string& o : outputs)
         if (args->has(o))
             if (auto ok = tools::checkWritable(args->string(o)); !ok) return fail(2, "--" + o + ": " + ok.error().message);
@@ -122,6 +130,24 @@ int main(int argc, char** argv) {
     if (args->has("sun-angle")) {
         if (selected.type != LightType::Directional) return fail(2, "--sun-angle applies to directional lights; light " + std::to_string(req.light) + " is not");
         selected.angularRadius = float(*sunAngle);
+    }
+
+    if (args->flag("window")) {
+#ifdef PENUMBRA_HAVE_WINDOW
+        tools::WindowOptions w;
+        w.width = req.width;
+        w.height = req.height;
+        w.light = req.light;
+        w.camera = req.camera;
+        w.shadows = req.shadows;
+        w.exposure = req.exposure;
+        w.frames = args->has("frames") ? req.frames : 0;
+        w.screenshot = args->string("screenshot");
+        w.validate = args->flag("validate");
+        return tools::runWindow(*scene, w);
+#else
+        return fail(2, "--window: this penumbra-view was built without GLFW (Debian: libglfw3-dev)");
+#endif
     }
 
     StandaloneOptions options;

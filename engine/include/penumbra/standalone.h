@@ -30,6 +30,10 @@ struct StandaloneOptions {
     bool synchronizationValidation = false;
     std::string deviceName;             // substring; empty: $PENUMBRA_DEVICE, else the first
     bool echoMessages = true;           // print validation messages to stderr as they arrive
+    // Extra extensions, e.g. VK_KHR_surface and VK_KHR_swapchain for a window; the device must
+    // have them (a missing instance extension is Errc::MissingFeature, a missing device one
+    // fails vkCreateDevice with VK_ERROR_EXTENSION_NOT_PRESENT).
+    std::vector<std::string> instanceExtensions, deviceExtensions;
 };
 
 class StandaloneDevice {

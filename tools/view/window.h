@@ -1,0 +1,29 @@
+// penumbra-view --window: the interactive viewer (GLFW). Renders through the same FrameRenderer
+// as the headless path and blits the frame to the swapchain.
+//   mouse drag: orbit   scroll: dolly   1/2/3: technique none/hard/pcf   [ ]: shadow resolution
+//   - =: slope bias   , .: normal offset   L: next light   C: next camera   Esc: quit
+// The window title carries the median GPU time of each pass over the last 30 frames.
+#pragma once
+
+#include <penumbra/scene.h>
+#include <penumbra/forward.h>
+#include <penumbra/standalone.h>
+
+#include <string>
+
+namespace penumbra::tools {
+
+struct WindowOptions {
+    uint32_t width = 960, height = 540;
+    uint32_t light = 0, camera = 0;
+    ShadowSettings shadows{};
+    float exposure = 0.0f;
+    uint32_t frames = 0;     // 0: until closed; else exit after N frames (tests)
+    std::string screenshot;  // after the last frame, capture the window from the X server to PNG
+    bool validate = false;
+};
+
+// Returns the process exit status (0 ok, 1 failure), after printing what went wrong.
+int runWindow(const Scene& scene, const WindowOptions& options);
+
+}  // namespace penumbra::tools
