@@ -223,15 +223,28 @@ BufferHandle PassBuilder::write(BufferHandle buffer, BufferWrite how, ShaderStag
     return declareUse(*graph_.impl_, pass_, buffer, false, true, static_cast<uint8_t>(how), stages,
                       false, {}, keeps, "writes");
 }
+namespace {
+// An attachment write keeps earlier contents when it loads them, or when it renders only some
+// layers of an image something already wrote (the other layers survive: a cube face, a cascade).
+bool keepsContents(const RenderGraph::Impl& g, ImageHandle image, const AttachmentOptions& options) {
+    if (options.load == LoadOp::Load) return true;
+    if (image.index >= g.resources.size()) return false;
+    const ResourceNode& r = g.resources[image.index];
+    const bool partial = options.baseLayer != 0 || options.layerCount < r.layers();
+    const bool written = image.version > 0 || (r.imported && r.image && r.importedImage.initial.layout != VK_IMAGE_LAYOUT_UNDEFINED);
+    return partial && written;
+}
+}  // namespace
+
 ImageHandle PassBuilder::writeColor(ImageHandle image, const AttachmentOptions& options) {
     return declareUse(*graph_.impl_, pass_, image, true, true,
                       static_cast<uint8_t>(ImageWrite::ColorAttachment), 0, true, options,
-                      options.load == LoadOp::Load, "writes");
+                      keepsContents(*graph_.impl_, image, options), "writes");
 }
 ImageHandle PassBuilder::writeDepth(ImageHandle image, const AttachmentOptions& options) {
     return declareUse(*graph_.impl_, pass_, image, true, true,
                       static_cast<uint8_t>(ImageWrite::DepthAttachment), 0, true, options,
-                      options.load == LoadOp::Load, "writes");
+                      keepsContents(*graph_.impl_, image, options), "writes");
 }
 ImageHandle PassBuilder::readDepth(ImageHandle image) {
     AttachmentOptions att;
@@ -262,7 +275,7 @@ uint64_t RenderGraph::Impl::hashDeclarations() const {
         } else if (r.image) {
             const auto& d = r.image_;
             h.value(d.format); h.value(d.width); h.value(d.height); h.value(d.layers);
-            h.value(d.mips); h.value(d.cube); h.value(d.extraUsage);
+            h.value(d.mips); h.value(d.cube); h.value(d.array); h.value(d.extraUsage);
         } else {
             h.value(r.buffer_.size);
             h.value(r.buffer_.extraUsage);

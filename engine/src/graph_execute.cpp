@@ -10,7 +10,7 @@ namespace {
 
 VkImageViewType defaultViewType(const TransientImageDesc& d) {
     if (d.cube) return d.layers > 6 ? VK_IMAGE_VIEW_TYPE_CUBE_ARRAY : VK_IMAGE_VIEW_TYPE_CUBE;
-    return d.layers > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D;
+    return d.layers > 1 || d.array ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D;
 }
 
 VkAttachmentLoadOp loadOp(LoadOp op) {

@@ -459,3 +459,27 @@ TEST(GraphDebug, DotShowsCulledPassesGreyAndBarriersOnEdges) {
     const std::string text = g.dumpText();
     EXPECT_NE(text.find("culled 'orphan'"), std::string::npos) << text;
 }
+
+// A cube map rendered face by face: each pass renders one layer, so the earlier faces must
+// survive (no pass is culled) and run in declaration order before the pass that samples them.
+TEST(GraphCompile, LayerWritesKeepTheOtherLayersAndTheirPasses) {
+    RenderGraph g(nullptr);
+    const ImageHandle target = g.importImage("target", hostTarget());
+    ImageHandle cube;
+    std::vector<PassId> faces;
+    for (uint32_t face = 0; face < 6; ++face) {
+        faces.push_back(g.addPass("face" + std::to_string(face), [&, face](PassBuilder& b) {
+            if (face == 0) cube = b.createImage("cube", {VK_FORMAT_D32_SFLOAT, 64, 64, 6, 1, true});
+            AttachmentOptions att;
+            att.baseLayer = face;
+            cube = b.writeDepth(cube, att);
+        }, nullptr));
+    }
+    g.addPass("main", [&](PassBuilder& b) {
+        b.read(cube, ImageRead::CompareSampled);
+        b.writeColor(target);
+    }, nullptr);
+    ASSERT_TRUE(g.compile());
+    EXPECT_EQ(g.order(), (std::vector<uint32_t>{0, 1, 2, 3, 4, 5, 6}));
+    for (PassId f : faces) EXPECT_FALSE(g.culled(f));
+}

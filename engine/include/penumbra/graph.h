@@ -98,6 +98,7 @@ struct TransientImageDesc {
     uint32_t layers = 1;
     uint32_t mips = 1;
     bool cube = false;  // layers must be 6: the default view is a cube
+    bool array = false; // the default view is a 2D array even with one layer (sampler2DArray*)
     VkImageUsageFlags extraUsage = 0;  // e.g. TRANSFER_SRC to allow debug dumps
 };
 struct TransientBufferDesc {
