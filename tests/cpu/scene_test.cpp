@@ -48,22 +48,3 @@ TEST(Camera, ProjectionMapsToVulkanClipSpace) {
     EXPECT_NEAR(ndc({0, h, -2}).y, -1.0, 1e-12);
     EXPECT_NEAR(ndc({2 * h, 0, -2}).x, 1.0, 1e-12); // aspect 2
 }
-
-TEST(Light, DirectionalFitEnclosesTheBounds) {
-    Bounds b;
-    b.add({-3, 0, -2});
-    b.add({4, 5, 1});
-    const glm::dvec3 dir = glm::normalize(glm::dvec3(0.3, -1.0, 0.2));
-    const glm::dmat4 m = fitDirectionalLight(dir, b);
-    for (int i = 0; i < 8; ++i) {
-        const glm::dvec3 p((i & 1) ? b.max.x : b.min.x, (i & 2) ? b.max.y : b.min.y, (i & 4) ? b.max.z : b.min.z);
-        const glm::dvec4 c = m * glm::dvec4(p, 1.0);
-        EXPECT_GE(c.x, -1 - 1e-9); EXPECT_LE(c.x, 1 + 1e-9);
-        EXPECT_GE(c.y, -1 - 1e-9); EXPECT_LE(c.y, 1 + 1e-9);
-        EXPECT_GE(c.z, -1e-9);     EXPECT_LE(c.z, 1 + 1e-9);
-    }
-    // Depth grows along the light direction.
-    const glm::dvec3 center = b.center();
-    const double z0 = (m * glm::dvec4(center, 1)).z, z1 = (m * glm::dvec4(center + dir, 1)).z;
-    EXPECT_GT(z1, z0);
-}

@@ -1,0 +1,120 @@
+// penumbra/shadows.h: shadow-map planning (Williams 1978): which lights get a map, at what size,
+// through which projections, and the uniform block the main pass samples them with.
+// planShadow() is pure CPU work in double precision: tests and hosts can call it directly.
+//
+// Lights: directional (orthographic, fitted to what the view can see, texel-snapped, optional
+// cascades with the practical split scheme and blended transitions, depth clamp for casters in
+// front), spot (perspective from the cone), point (a cube map: six 90-degree faces in Vulkan's
+// cube-face order +X -X +Y -Y +Z -Z, the lecture's "shadow environment z-buffer").
+// Bias, all stated per map: raster constant (units of the format's minimum depth step) and slope
+// (vkCmdSetDepthBias), plus a receiver normal offset in texels of the map's world size there.
+//
+// Ownership: plain values. Threads: any; no shared state.
+// Failure: planShadow() never fails: a light that gets no map says why in ShadowPlan::reason.
+// Out-of-range knobs are precondition failures (PENUMBRA_CHECK) listed with each field.
+#pragma once
+
+#include <penumbra/scene.h>
+
+#include <vulkan/vulkan_core.h>
+
+#include <array>
+#include <string>
+
+namespace penumbra {
+
+enum class ShadowFilter {
+    Hard,      // one compare, nearest
+    Bilinear,  // 2x2 PCF: the comparison sampler's linear filter, or 4 compares in the shader
+    Box,       // N x N nearest compares, N = pcfSize (3, 5, 7)
+    Poisson,   // a Vogel disk of poissonTaps bilinear compares, rotated per pixel
+    Pcss,      // percentage-closer soft shadows from the light's radius or angular radius
+};
+const char* shadowFilterName(ShadowFilter filter);  // "hard", "pcf", "box", "poisson", "pcss"
+
+struct ShadowSettings {
+    bool enabled = true;
+    uint32_t resolution = 2048;       // texels per side of each face or cascade, 16..16384
+    VkFormat format = VK_FORMAT_D32_SFLOAT;  // or VK_FORMAT_D16_UNORM
+    float biasConstant = 0.0f;        // raster depth bias, minimum depth steps of the format
+    float biasSlope = 1.5f;           // raster slope bias factor
+    float normalOffsetTexels = 0.5f;  // receiver offset along N, in texels of world size there
+    float strength = 1.0f;            // 0: no darkening, 1: full
+    glm::vec3 color{0.0f};            // the colour full shadow tints the direct light to
+    ShadowFilter filter = ShadowFilter::Bilinear;
+    bool shaderBilinear = false;      // Bilinear in the shader even where the sampler could do it
+    uint32_t pcfSize = 3;             // Box: 3, 5 or 7
+    uint32_t poissonTaps = 16;        // Poisson: 4..64
+    float poissonRadiusTexels = 2.0f;
+    uint32_t pcssBlockerTaps = 16;    // Pcss: blocker search taps, 4..64
+    uint32_t pcssFilterTaps = 32;     // Pcss: filter taps, 4..64
+    float pcssMaxRadiusTexels = 32.0f;
+    uint32_t cascades = 0;            // directional: 0 chooses 1..4 from the view's depth range
+    float cascadeLambda = 0.75f;      // practical split: 0 uniform, 1 logarithmic
+    float cascadeBlend = 0.1f;        // fraction of each cascade blended into the next
+    float maxDistance = 0.0f;         // directional: shadow distance from the camera, 0 = far plane
+    float texelsPerPixel = 0.0f;      // > 0: bound the resolution by the light's screen coverage
+    bool cache = true;                // keep maps whose light, casters and frustum are unchanged
+};
+
+// What the planner sees of the scene: bounds of the shadow casters and of everything drawn.
+struct ShadowScene {
+    Bounds casters;
+    Bounds receivers;
+};
+
+struct ShadowPlan {
+    bool rendered = false;   // false: no pass and no memory for this light
+    std::string reason;      // why it got, or did not get, a map
+    LightType type = LightType::Directional;
+    uint32_t resolution = 0;
+    uint32_t layers = 0;     // cascades (directional), 1 (spot), 6 (point)
+    std::array<glm::dmat4, 6> clipFromWorld{};  // per layer, world space, Vulkan clip (depth 0..1)
+    std::array<glm::dmat4, 6> viewFromWorld{};  // light view per layer (right-handed, looks down -z)
+    std::array<double, 4> splits{};             // directional: far view distance of each cascade
+    std::array<double, 6> texelWorld{};         // ortho: world size of a texel; perspective: at distance 1
+    std::array<double, 6> depthRange{};         // ortho: far - near of each layer (world units)
+    double nearPlane = 0, farPlane = 0;         // perspective (spot, point)
+    bool depthClamp = false;                    // casters in front of the near plane are clamped to it
+};
+
+// std140 mirror of `PenumbraShadow` in shaders/include/penumbra_shadow.glsl: what a main pass
+// needs to sample a planned map. Camera-relative: positions are world minus `origin`.
+struct ShadowUniforms {
+    glm::mat4 clipFromWorld[6];
+    glm::vec4 splits;
+    glm::vec4 texelWorld[2];
+    glm::vec4 depthRange[2];
+    glm::vec4 params;       // strength, normal offset (texels), filter, resolution
+    glm::vec4 kernel;       // box size / disk taps, disk radius, pcss blocker taps, pcss filter taps
+    glm::vec4 layout;       // layers, cascade blend, near, far
+    glm::vec4 light;        // camera-relative position, light size
+    glm::vec4 color;        // shadow colour, pcss max radius
+    glm::vec4 viewForward;  // camera forward, 1 ortho / 0 perspective
+};
+static_assert(sizeof(ShadowUniforms) == 6 * 64 + 11 * 16);
+
+// Fills the uniforms for `plan` (strength 0 when the plan has no map). `hardwareBilinear`: the
+// comparison sampler filters linearly, so ShadowFilter::Bilinear needs no shader taps.
+ShadowUniforms makeShadowUniforms(const ShadowPlan& plan, const ShadowSettings& settings, const Light& light,
+                                  const Camera& camera, bool hardwareBilinear);
+
+// The filter code the shader runs (PENUMBRA_FILTER_* in penumbra_shadow.glsl).
+int shaderFilterCode(ShadowFilter filter, bool shaderBilinear, bool hardwareBilinear);
+
+// Plans the map of `light` for a view. `depthClamp` says whether the light pass may clamp depth.
+ShadowPlan planShadow(const Light& light, const ShadowScene& scene, const Camera& camera, uint32_t viewWidth,
+                      uint32_t viewHeight, const ShadowSettings& settings, bool depthClamp);
+
+// Vulkan cube-face order: +X -X +Y -Y +Z -Z. The view of face `face` of a cube map at `position`
+// as a cube sampler reads it (forward and up per the Vulkan spec's cube-map face selection).
+glm::dmat4 cubeFaceView(const glm::dvec3& position, uint32_t face);
+
+// The number of cascades a depth range needs when ShadowSettings::cascades is 0: one per factor
+// of 8 in far/near beyond the first, 1..4.
+uint32_t chooseCascadeCount(double nearPlane, double farPlane);
+
+// The practical split scheme (Zhang et al. 2006): lambda * logarithmic + (1 - lambda) * uniform.
+std::array<double, 4> practicalSplits(double nearPlane, double farPlane, uint32_t count, double lambda);
+
+}  // namespace penumbra

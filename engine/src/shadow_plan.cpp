@@ -1,0 +1,342 @@
+// Shadow-map planning: projections per light type, fitted in double precision.
+#include <penumbra/shadows.h>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace penumbra {
+
+const char* shadowFilterName(ShadowFilter f) {
+    switch (f) {
+    case ShadowFilter::Hard: return "hard";
+    case ShadowFilter::Bilinear: return "pcf";
+    case ShadowFilter::Box: return "box";
+    case ShadowFilter::Poisson: return "poisson";
+    case ShadowFilter::Pcss: return "pcss";
+    }
+    return "unknown";
+}
+
+namespace {
+
+std::array<glm::dvec3, 8> corners(const Bounds& b) {
+    std::array<glm::dvec3, 8> c;
+    for (int i = 0; i < 8; ++i)
+        c[size_t(i)] = {(i & 1) ? b.max.x : b.min.x, (i & 2) ? b.max.y : b.min.y, (i & 4) ? b.max.z : b.min.z};
+    return c;
+}
+
+Bounds intersect(const Bounds& a, const Bounds& b) {
+    Bounds r;
+    r.min = glm::max(a.min, b.min);
+    r.max = glm::min(a.max, b.max);
+    if (r.min.x > r.max.x || r.min.y > r.max.y || r.min.z > r.max.z) return Bounds{};
+    return r;
+}
+
+// World-space corners of the camera frustum between view distances d0 and d1.
+std::array<glm::dvec3, 8> frustumSlice(const Camera& c, double aspect, double d0, double d1) {
+    const glm::dmat4 worldFromView = glm::inverse(viewMatrix(c));
+    std::array<glm::dvec3, 8> out;
+    for (int i = 0; i < 8; ++i) {
+        const double d = (i & 4) ? d1 : d0;
+        const double hy = c.projection == Projection::Perspective ? d * std::tan(c.yfov * 0.5) : c.ymag;
+        const double hx = hy * aspect;
+        const glm::dvec3 v((i & 1) ? hx : -hx, (i & 2) ? hy : -hy, -d);
+        out[size_t(i)] = glm::dvec3(worldFromView * glm::dvec4(v, 1.0));
+    }
+    return out;
+}
+
+glm::dvec3 stableUp(const glm::dvec3& dir) {
+    return std::abs(dir.y) > 0.99 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+}
+
+double distanceToBox(const glm::dvec3& p, const Bounds& b) {
+    const glm::dvec3 q = glm::clamp(p, b.min, b.max);
+    return glm::length(p - q);
+}
+
+double farthestCorner(const glm::dvec3& p, const Bounds& b) {
+    double d = 0;
+    for (const glm::dvec3& c : corners(b)) d = std::max(d, glm::length(c - p));
+    return d;
+}
+
+uint32_t boundByScreen(uint32_t resolution, double coveredPixels, float texelsPerPixel) {
+    if (texelsPerPixel <= 0) return resolution;
+    const double want = std::max(coveredPixels * double(texelsPerPixel), 64.0);
+    uint32_t r = 64;
+    while (r < want && r < resolution) r *= 2;
+    return std::min(r, resolution);
+}
+
+// Pixels the box covers on screen (its projected bounding rectangle's larger side).
+double screenCoverage(const Bounds& box, const Camera& camera, uint32_t w, uint32_t h) {
+    const glm::dmat4 clip = projectionMatrix(camera, double(w) / h) * viewMatrix(camera);
+    glm::dvec2 lo(1e300), hi(-1e300);
+    for (const glm::dvec3& c : corners(box)) {
+        const glm::dvec4 p = clip * glm::dvec4(c, 1.0);
+        if (p.w <= 1e-9) return double(std::max(w, h));  // the box reaches behind the camera
+        const glm::dvec2 ndc = glm::clamp(glm::dvec2(p) / p.w, -1.0, 1.0);
+        lo = glm::min(lo, ndc);
+        hi = glm::max(hi, ndc);
+    }
+    return std::max((hi.x - lo.x) * 0.5 * w, (hi.y - lo.y) * 0.5 * h);
+}
+
+void planDirectional(ShadowPlan& plan, const Light& light, const ShadowScene& scene, const Camera& camera, uint32_t w,
+                     uint32_t h, const ShadowSettings& s) {
+    const double aspect = double(w) / double(h);
+    const double far = s.maxDistance > 0 ? std::min(camera.zfar, double(s.maxDistance)) : camera.zfar;
+    Bounds frustum;
+    for (const glm::dvec3& c : frustumSlice(camera, aspect, camera.znear, far)) frustum.add(c);
+    const Bounds visible = intersect(frustum, scene.receivers);
+    if (visible.empty() || scene.casters.empty()) {
+        plan.reason = visible.empty() ? "no receiver in view" : "no shadow casters";
+        return;
+    }
+    // The depth range the view needs: from the nearest to the farthest visible receiver corner.
+    const glm::dvec3 fwd = glm::normalize(camera.target - camera.position);
+    double dMin = 1e300, dMax = -1e300;
+    for (const glm::dvec3& c : corners(visible)) {
+        const double d = glm::dot(c - camera.position, fwd);
+        dMin = std::min(dMin, d);
+        dMax = std::max(dMax, d);
+    }
+    const double nearD = std::max(camera.znear, dMin), farD = std::clamp(dMax, nearD * 1.001, far);
+    const uint32_t count = s.cascades ? s.cascades : chooseCascadeCount(nearD, farD);
+    const std::array<double, 4> splits = practicalSplits(nearD, farD, count, s.cascadeLambda);
+
+    const glm::dvec3 dir = glm::normalize(light.direction);
+    const glm::dmat4 view = glm::lookAtRH(glm::dvec3(0.0), dir, stableUp(dir));  // rotation only: a fixed texel grid
+    // Depth: the whole scene along the light (static, so a texel-snapped map does not change
+    // while the camera moves): near at the nearest caster, far at the farthest receiver.
+    double zNear = -1e300, zFar = 1e300;
+    for (const glm::dvec3& c : corners(scene.casters)) zNear = std::max(zNear, (view * glm::dvec4(c, 1.0)).z);
+    for (const glm::dvec3& c : corners(scene.receivers)) zFar = std::min(zFar, (view * glm::dvec4(c, 1.0)).z);
+    const double depth = std::max(zNear - zFar, 1e-9);
+    zNear += depth * 1e-3;  // a margin so the nearest caster is not at exactly depth 0
+    zFar -= depth * 1e-3;
+
+    glm::dvec2 boxLo(1e300), boxHi(-1e300);  // the receivers' light-space rectangle (static)
+    for (const glm::dvec3& c : corners(scene.receivers)) {
+        const glm::dvec3 l(view * glm::dvec4(c, 1.0));
+        boxLo = glm::min(boxLo, glm::dvec2(l));
+        boxHi = glm::max(boxHi, glm::dvec2(l));
+    }
+    uint32_t res = s.resolution;
+    res = boundByScreen(res, screenCoverage(visible, camera, w, h) / std::sqrt(double(count)), s.texelsPerPixel);
+    plan.resolution = res;
+    plan.layers = count;
+    double prev = nearD;
+    for (uint32_t i = 0; i < count; ++i) {
+        // Blend zones overlap the next cascade: fit each slice up to its blended end.
+        const double end = i + 1 < count ? splits[i] + (splits[i] - prev) * double(s.cascadeBlend) : splits[i];
+        const auto slice = frustumSlice(camera, aspect, prev, std::min(end, farD));
+        glm::dvec3 center(0.0);
+        for (const glm::dvec3& c : slice) center += c / 8.0;
+        double radius = 0;
+        for (const glm::dvec3& c : slice) radius = std::max(radius, glm::length(c - center));
+        // Quantise the radius so that float noise cannot change the map's size between frames.
+        const double quantum = std::exp2(std::floor(std::log2(radius)) - 4);
+        radius = std::ceil(radius / quantum) * quantum;
+        const glm::dvec2 lc(view * glm::dvec4(center, 1.0));
+        glm::dvec2 lo = lc - radius, hi = lc + radius;
+        // The static receiver rectangle instead, when it is smaller: also stable.
+        if ((boxHi.x - boxLo.x) * (boxHi.y - boxLo.y) < 4 * radius * radius) {
+            const double side = std::max(boxHi.x - boxLo.x, boxHi.y - boxLo.y);
+            const glm::dvec2 mid = (boxLo + boxHi) * 0.5;
+            lo = mid - side * 0.5;
+            hi = mid + side * 0.5;
+        }
+        // Snap to whole texels of a fixed grid: the map only ever moves by whole texels.
+        const double texel = (hi.x - lo.x) / res;
+        lo = glm::floor(lo / texel) * texel;
+        hi = lo + texel * double(res);
+        const glm::dmat4 proj = glm::orthoRH_ZO(lo.x, hi.x, lo.y, hi.y, -zNear, -zFar);
+        plan.viewFromWorld[i] = view;
+        plan.clipFromWorld[i] = proj * view;
+        plan.texelWorld[i] = texel;
+        plan.depthRange[i] = zNear - zFar;
+        plan.splits[i] = splits[i];
+        prev = splits[i];
+    }
+    plan.rendered = true;
+    plan.reason = std::to_string(count) + (count == 1 ? " cascade" : " cascades") + " over " +
+                  std::to_string(int(std::lround(farD - nearD))) + " m of view depth";
+}
+
+// Whether a spot cone (apex p, unit axis d, half-angle a, range r) can touch box b: a bounding
+// sphere test, refined by splitting the box in eight up to `depth` times. Conservative.
+bool coneReaches(const glm::dvec3& p, const glm::dvec3& d, double a, double r, const Bounds& b, int depth = 3) {
+    if (r > 0 && distanceToBox(p, b) > r) return false;
+    const glm::dvec3 c = b.center();
+    const double radius = b.radius();
+    const glm::dvec3 v = c - p;
+    const double dist = glm::length(v);
+    if (dist > radius) {
+        const double angle = std::acos(std::clamp(glm::dot(v / dist, d), -1.0, 1.0));
+        if (angle - std::asin(std::min(radius / dist, 1.0)) >= a) return false;
+    }
+    for (const glm::dvec3& corner : corners(b)) {
+        const glm::dvec3 w = corner - p;
+        const double len = glm::length(w);
+        if (len > 0 && glm::dot(w / len, d) >= std::cos(a) && (r <= 0 || len <= r)) return true;
+    }
+    if (depth == 0) return true;
+    for (int i = 0; i < 8; ++i) {
+        Bounds child;
+        child.add(c);
+        child.add(corners(b)[size_t(i)]);
+        if (coneReaches(p, d, a, r, child, depth - 1)) return true;
+    }
+    return false;
+}
+
+void planLocal(ShadowPlan& plan, const Light& light, const ShadowScene& scene, const Camera& camera, uint32_t w,
+               uint32_t h, const ShadowSettings& s) {
+    const double aspect = double(w) / double(h);
+    Bounds frustum;
+    for (const glm::dvec3& c : frustumSlice(camera, aspect, camera.znear, camera.zfar)) frustum.add(c);
+    Bounds visible = intersect(frustum, scene.receivers);
+    const double range = double(light.range);
+    if (!visible.empty() && range > 0) {
+        Bounds reach;
+        reach.add(light.position - glm::dvec3(range));
+        reach.add(light.position + glm::dvec3(range));
+        visible = intersect(visible, reach);
+    }
+    if (visible.empty() || scene.casters.empty()) {
+        plan.reason = visible.empty() ? "its light reaches no receiver in view" : "no shadow casters";
+        return;
+    }
+    const glm::dvec3 dir = glm::normalize(light.direction);
+    if (light.type == LightType::Spot && !coneReaches(light.position, dir, light.outerConeAngle, range, visible)) {
+        plan.reason = "its cone reaches no receiver in view";
+        return;
+    }
+    Bounds all = scene.receivers;
+    all.add(scene.casters);
+    double far = farthestCorner(light.position, all) * 1.01;
+    if (range > 0) far = std::min(far, range);
+    const double near = std::max(distanceToBox(light.position, scene.casters) * 0.5, far * 1e-3);
+    plan.nearPlane = near;
+    plan.farPlane = far;
+    const uint32_t res = boundByScreen(s.resolution, screenCoverage(visible, camera, w, h), s.texelsPerPixel);
+    plan.resolution = res;
+    if (light.type == LightType::Spot) {
+        // The cone's half-angle with one texel of margin, so the outer cone edge is inside the map.
+        const double half = std::min(double(light.outerConeAngle) * (1.0 + 2.0 / res) + 1e-3, 1.5);
+        glm::dmat4 proj = glm::perspectiveRH_ZO(2 * half, 1.0, near, far);
+        const glm::dmat4 view = glm::lookAtRH(light.position, light.position + dir, stableUp(dir));
+        plan.layers = 1;
+        plan.viewFromWorld[0] = view;
+        plan.clipFromWorld[0] = proj * view;
+        plan.texelWorld[0] = 2 * std::tan(half) / res;
+        plan.reason = "spot cone of " + std::to_string(int(std::lround(glm::degrees(2 * half)))) + " degrees";
+    } else {
+        const glm::dmat4 proj = glm::perspectiveRH_ZO(glm::radians(90.0), 1.0, near, far);
+        plan.layers = 6;
+        for (uint32_t f = 0; f < 6; ++f) {
+            plan.viewFromWorld[f] = cubeFaceView(light.position, f);
+            plan.clipFromWorld[f] = proj * plan.viewFromWorld[f];
+            plan.texelWorld[f] = 2.0 / res;
+        }
+        plan.reason = "cube map, near " + std::to_string(near) + " m, far " + std::to_string(far) + " m";
+    }
+    plan.rendered = true;
+}
+
+}  // namespace
+
+glm::dmat4 cubeFaceView(const glm::dvec3& p, uint32_t face) {
+    // Vulkan's cube-face selection (same as OpenGL's): forward and up of each face.
+    static const glm::dvec3 forward[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    static const glm::dvec3 up[6] = {{0, -1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {0, -1, 0}, {0, -1, 0}};
+    return glm::lookAtRH(p, p + forward[face % 6], up[face % 6]);
+}
+
+uint32_t chooseCascadeCount(double nearPlane, double farPlane) {
+    const double ratio = farPlane / std::max(nearPlane, 1e-12);
+    uint32_t n = 1;
+    for (double r = 8.0 * 8.0; r < ratio && n < 4; r *= 8.0) ++n;
+    return n;
+}
+
+std::array<double, 4> practicalSplits(double n, double f, uint32_t count, double lambda) {
+    std::array<double, 4> out{};
+    count = std::clamp(count, 1u, 4u);
+    for (uint32_t i = 1; i <= count; ++i) {
+        const double t = double(i) / count;
+        const double logSplit = n * std::pow(f / n, t), uniSplit = n + (f - n) * t;
+        out[i - 1] = lambda * logSplit + (1 - lambda) * uniSplit;
+    }
+    out[count - 1] = f;
+    return out;
+}
+
+
+ShadowPlan planShadow(const Light& light, const ShadowScene& scene, const Camera& camera, uint32_t viewWidth,
+                      uint32_t viewHeight, const ShadowSettings& s, bool depthClamp) {
+    PENUMBRA_CHECK(s.resolution >= 16 && s.resolution <= 16384, "ShadowSettings::resolution must be in 16..16384");
+    PENUMBRA_CHECK(s.cascades <= 4, "ShadowSettings::cascades must be 0..4");
+    PENUMBRA_CHECK(s.pcfSize == 3 || s.pcfSize == 5 || s.pcfSize == 7, "ShadowSettings::pcfSize must be 3, 5 or 7");
+    PENUMBRA_CHECK(s.poissonTaps >= 4 && s.poissonTaps <= 64, "ShadowSettings::poissonTaps must be in 4..64");
+    PENUMBRA_CHECK(s.pcssBlockerTaps >= 4 && s.pcssBlockerTaps <= 64 && s.pcssFilterTaps >= 4 && s.pcssFilterTaps <= 64,
+                   "ShadowSettings::pcss taps must be in 4..64");
+    PENUMBRA_CHECK(viewWidth > 0 && viewHeight > 0, "planShadow: empty view");
+    ShadowPlan plan;
+    plan.type = light.type;
+    plan.depthClamp = depthClamp;
+    if (!s.enabled) {
+        plan.reason = "shadows off";
+        return plan;
+    }
+    if (!light.castsShadow) {
+        plan.reason = "the light casts no shadow";
+        return plan;
+    }
+    if (light.type == LightType::Directional) planDirectional(plan, light, scene, camera, viewWidth, viewHeight, s);
+    else planLocal(plan, light, scene, camera, viewWidth, viewHeight, s);
+    return plan;
+}
+
+int shaderFilterCode(ShadowFilter f, bool shaderBilinear, bool hardwareBilinear) {
+    switch (f) {
+    case ShadowFilter::Hard: return 0;
+    case ShadowFilter::Bilinear: return shaderBilinear || !hardwareBilinear ? 5 : 1;
+    case ShadowFilter::Box: return 2;
+    case ShadowFilter::Poisson: return 3;
+    case ShadowFilter::Pcss: return 4;
+    }
+    return 1;
+}
+
+ShadowUniforms makeShadowUniforms(const ShadowPlan& plan, const ShadowSettings& s, const Light& light,
+                                  const Camera& camera, bool hardwareBilinear) {
+    ShadowUniforms u{};
+    const glm::dmat4 toWorld = glm::translate(glm::dmat4(1.0), camera.position);
+    for (uint32_t i = 0; i < 6; ++i) {
+        u.clipFromWorld[i] = glm::mat4(plan.clipFromWorld[i] * toWorld);
+        u.texelWorld[i / 4][i % 4] = float(plan.texelWorld[i]);
+        u.depthRange[i / 4][i % 4] = float(plan.depthRange[i]);
+    }
+    // Cascade splits are view depths measured from the camera (camera-relative dot with forward).
+    for (uint32_t i = 0; i < 4; ++i) u.splits[i] = float(plan.splits[i]);
+    u.params = {plan.rendered ? s.strength : 0.0f, s.normalOffsetTexels,
+                float(shaderFilterCode(s.filter, s.shaderBilinear, hardwareBilinear)), float(plan.resolution)};
+    const float taps = s.filter == ShadowFilter::Box ? float(s.pcfSize) : float(s.poissonTaps);
+    u.kernel = {taps, s.poissonRadiusTexels, float(s.pcssBlockerTaps), float(s.pcssFilterTaps)};
+    u.layout = {float(plan.layers), s.cascadeBlend, float(plan.nearPlane), float(plan.farPlane)};
+    const float size = light.type == LightType::Directional ? float(std::tan(double(light.angularRadius))) : light.radius;
+    u.light = glm::vec4(glm::vec3(light.position - camera.position), size);
+    u.color = glm::vec4(s.color, s.pcssMaxRadiusTexels);
+    u.viewForward = glm::vec4(glm::vec3(glm::normalize(camera.target - camera.position)),
+                              light.type == LightType::Directional ? 1.0f : 0.0f);
+    return u;
+}
+
+}  // namespace penumbra

@@ -1,0 +1,152 @@
+// Shadow planning against hand-derived geometry: fits that enclose what the view sees, texel
+// snapping under sub-texel camera motion, the Vulkan cube-face table, split schemes, and the
+// lights that must get no map.
+#include <penumbra/shadows.h>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace penumbra;
+
+namespace {
+ShadowScene sceneOf(const Scene& s) {
+    ShadowScene out;
+    for (const MeshInstance& inst : s.instances) {
+        out.receivers.add(s.instanceBounds(inst));
+        out.casters.add(s.instanceBounds(inst));
+    }
+    return out;
+}
+}  // namespace
+
+TEST(ShadowPlan, DirectionalCascadesCoverEveryVisibleReceiverCorner) {
+    Scene s = *builtinScene("default");
+    const ShadowScene ss = sceneOf(s);
+    ShadowSettings settings;
+    settings.cascades = 3;
+    const ShadowPlan plan = planShadow(s.lights[0], ss, s.cameras[0], 960, 540, settings, true);
+    ASSERT_TRUE(plan.rendered) << plan.reason;
+    EXPECT_EQ(plan.layers, 3u);
+    for (uint32_t i = 1; i < 3; ++i) EXPECT_GT(plan.splits[i], plan.splits[i - 1]);
+    // Every receiver corner lies inside the last cascade's box (depth included).
+    for (int i = 0; i < 8; ++i) {
+        const Bounds& b = ss.receivers;
+        const glm::dvec3 p((i & 1) ? b.max.x : b.min.x, (i & 2) ? b.max.y : b.min.y, (i & 4) ? b.max.z : b.min.z);
+        const glm::dvec4 c = plan.clipFromWorld[2] * glm::dvec4(p, 1.0);
+        EXPECT_GE(c.z, 0.0);
+        EXPECT_LE(c.z, 1.0);
+    }
+    // The first cascade's texels are the finest.
+    EXPECT_LT(plan.texelWorld[0], plan.texelWorld[2]);
+}
+
+TEST(ShadowPlan, SubTexelCameraMotionMovesTheMapByWholeTexelsOnly) {
+    Scene s = *builtinScene("default");
+    const ShadowScene ss = sceneOf(s);
+    ShadowSettings settings;
+    settings.cascades = 1;
+    settings.maxDistance = 6.0f;  // a fit smaller than the scene, so it follows the camera
+    Camera cam = s.cameras[0];
+    const ShadowPlan first = planShadow(s.lights[0], ss, cam, 960, 540, settings, true);
+    ASSERT_TRUE(first.rendered);
+    const double texel = first.texelWorld[0];
+    for (int step = 1; step <= 40; ++step) {
+        Camera moved = cam;
+        const glm::dvec3 delta = glm::dvec3(0.37, 0.11, -0.23) * texel * double(step);
+        moved.position += delta;
+        moved.target += delta;
+        const ShadowPlan p = planShadow(s.lights[0], ss, moved, 960, 540, settings, true);
+        ASSERT_TRUE(p.rendered);
+        EXPECT_DOUBLE_EQ(p.texelWorld[0], texel) << "the map's world size must not change";
+        // Same rotation and scale; the translation differs by whole texels (2 / res in clip x, y).
+        for (int c = 0; c < 3; ++c)
+            for (int r = 0; r < 4; ++r) EXPECT_NEAR(p.clipFromWorld[0][c][r], first.clipFromWorld[0][c][r], 1e-12);
+        for (int r = 0; r < 2; ++r) {
+            const double shift = (p.clipFromWorld[0][3][r] - first.clipFromWorld[0][3][r]) * p.resolution / 2.0;
+            EXPECT_NEAR(shift, std::round(shift), 1e-6) << "step " << step << " axis " << r;
+        }
+        EXPECT_NEAR(p.clipFromWorld[0][3][2], first.clipFromWorld[0][3][2], 1e-12);
+    }
+}
+
+// The Vulkan specification's cube-map face selection (table "Cube map face selection"): for major
+// axis face f, sc and tc select s = (sc / |ma| + 1) / 2, t = (tc / |ma| + 1) / 2. A face rendered
+// with cubeFaceView and a 90-degree projection must put that direction at NDC (sc, tc) / |ma|.
+TEST(ShadowPlan, CubeFacesFollowTheVulkanFaceSelectionTable) {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    const glm::dmat4 proj = glm::perspectiveRH_ZO(glm::radians(90.0), 1.0, 0.1, 10.0);
+    const glm::dvec3 p(1.5, -2.0, 0.25);
+    for (int i = 0; i < 2000; ++i) {
+        const glm::dvec3 d(u(rng), u(rng), u(rng));
+        const glm::dvec3 a = glm::abs(d);
+        uint32_t face;
+        double sc, tc, ma;
+        if (a.x >= a.y && a.x >= a.z) { face = d.x > 0 ? 0 : 1; ma = a.x; sc = d.x > 0 ? -d.z : d.z; tc = -d.y; }
+        else if (a.y >= a.z) { face = d.y > 0 ? 2 : 3; ma = a.y; sc = d.x; tc = d.y > 0 ? d.z : -d.z; }
+        else { face = d.z > 0 ? 4 : 5; ma = a.z; sc = d.z > 0 ? d.x : -d.x; tc = -d.y; }
+        const glm::dvec4 c = proj * cubeFaceView(p, face) * glm::dvec4(p + d * 3.0, 1.0);
+        ASSERT_GT(c.w, 0.0);
+        EXPECT_NEAR(c.x / c.w, sc / ma, 1e-9) << "face " << face;
+        EXPECT_NEAR(c.y / c.w, tc / ma, 1e-9) << "face " << face;
+    }
+}
+
+TEST(ShadowPlan, PracticalSplitsBlendUniformAndLogarithmic) {
+    const auto uni = practicalSplits(1.0, 1000.0, 3, 0.0), log = practicalSplits(1.0, 1000.0, 3, 1.0);
+    EXPECT_NEAR(uni[0], 1.0 + 999.0 / 3, 1e-9);
+    EXPECT_NEAR(log[0], 10.0, 1e-9);
+    EXPECT_NEAR(log[1], 100.0, 1e-9);
+    EXPECT_DOUBLE_EQ(log[2], 1000.0);
+    const auto mid = practicalSplits(1.0, 1000.0, 3, 0.5);
+    EXPECT_NEAR(mid[0], 0.5 * 10.0 + 0.5 * (1.0 + 999.0 / 3), 1e-9);
+    EXPECT_EQ(chooseCascadeCount(0.1, 5.0), 1u);
+    EXPECT_EQ(chooseCascadeCount(0.1, 1000.0), 4u);
+}
+
+TEST(ShadowPlan, LightsThatCannotShadowTheViewGetNoMap) {
+    Scene s = *builtinScene("spotsoft");
+    const ShadowScene ss = sceneOf(s);
+    ShadowSettings settings;
+    Light spot = s.lights[0];
+    EXPECT_TRUE(planShadow(spot, ss, s.cameras[0], 640, 360, settings, true).rendered);
+    Light away = spot;
+    away.direction = -spot.direction;  // pointing at the sky
+    const ShadowPlan p = planShadow(away, ss, s.cameras[0], 640, 360, settings, true);
+    EXPECT_FALSE(p.rendered);
+    EXPECT_NE(p.reason.find("cone"), std::string::npos) << p.reason;
+    Light far = spot;
+    far.type = LightType::Point;
+    far.position = {0, 500, 0};
+    far.range = 10;
+    EXPECT_FALSE(planShadow(far, ss, s.cameras[0], 640, 360, settings, true).rendered);
+    Light none = spot;
+    none.castsShadow = false;
+    EXPECT_FALSE(planShadow(none, ss, s.cameras[0], 640, 360, settings, true).rendered);
+    // Screen coverage bounds the resolution when asked.
+    settings.texelsPerPixel = 1.0f;
+    const ShadowPlan bounded = planShadow(spot, ss, s.cameras[0], 320, 180, settings, true);
+    EXPECT_LE(bounded.resolution, 512u);
+}
+
+TEST(ShadowPlan, SpotFrustumContainsItsCone) {
+    Scene s = *builtinScene("spotsoft");
+    const Light& l = s.lights[0];
+    const ShadowPlan plan = planShadow(l, sceneOf(s), s.cameras[0], 640, 360, ShadowSettings{}, true);
+    ASSERT_TRUE(plan.rendered);
+    // Directions on the outer cone, at mid range, land inside the map.
+    const glm::dvec3 d = glm::normalize(l.direction);
+    const glm::dvec3 t = glm::normalize(glm::cross(d, glm::dvec3(0, 1, 0.1)));
+    for (int k = 0; k < 16; ++k) {
+        const double phi = k * 0.3926990817;
+        const glm::dvec3 side = glm::rotate(glm::dmat4(1.0), phi, d) * glm::dvec4(t, 0.0);
+        const glm::dvec3 dir = d * std::cos(double(l.outerConeAngle)) + side * std::sin(double(l.outerConeAngle));
+        const glm::dvec4 c = plan.clipFromWorld[0] * glm::dvec4(l.position + dir * 3.0, 1.0);
+        EXPECT_LE(std::abs(c.x / c.w), 1.0);
+        EXPECT_LE(std::abs(c.y / c.w), 1.0);
+    }
+}
