@@ -13,6 +13,7 @@ add_library(penumbra
   src/shaders.cpp
   src/scene.cpp
   src/scene_builtin.cpp
+  src/shadow_plan.cpp
   src/forward.cpp
   src/forward_pipelines.cpp
 )
@@ -49,7 +50,7 @@ endif()
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/penumbra DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_common.glsl
+install(FILES ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_common.glsl ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow.glsl
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/penumbra/glsl)
 install(TARGETS penumbra penumbra_standalone ${penumbra_gltf_target} EXPORT penumbraTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -1,6 +1,6 @@
-// The main pass: albedo x (ambient + light x attenuation x max(N.L, 0) x visibility).
-// N.L gives the attached shadows; with PENUMBRA_SHADOWED, visibility from the shadow map gives the
-// cast ones. With PENUMBRA_AOV the pass also writes what it saw per pixel (contracts/aov.md):
+// The main pass: albedo x (ambient + light x attenuation x max(N.L, 0) x shadow).
+// N.L gives the attached shadows; with PENUMBRA_SHADOW_2D or PENUMBRA_SHADOW_CUBE, visibility from
+// the shadow map gives the cast ones, tinted toward the shadow colour by the strength. With PENUMBRA_AOV the pass also writes what it saw per pixel (contracts/aov.md):
 // camera-relative P with coverage, and the geometric normal with the visibility V it used.
 #extension GL_GOOGLE_include_directive : require
 #include "penumbra_common.glsl"
@@ -12,8 +12,12 @@ layout(push_constant) uniform Draw {
 } draw;
 
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_BASE_COLOR) uniform sampler2D baseColorMap;
-#ifdef PENUMBRA_SHADOWED
-layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_MAP) uniform sampler2DShadow shadowMap;
+#if defined(PENUMBRA_SHADOW_2D)
+layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_MAP) uniform sampler2DArrayShadow shadowMap;
+layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_DEPTH) uniform sampler2DArray shadowDepth;
+#elif defined(PENUMBRA_SHADOW_CUBE)
+layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_MAP) uniform samplerCubeShadow shadowMap;
+layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_DEPTH) uniform samplerCube shadowDepth;
 #endif
 
 layout(location = 0) in vec3 wsPosition;
@@ -40,11 +44,15 @@ void main() {
     vec3 ng = normalize(cross(dFdx(wsPosition), dFdy(wsPosition)));
     if (dot(ng, -wsPosition) < 0.0) ng = -ng;
     float visibility = 1.0;
-#ifdef PENUMBRA_SHADOWED
-    if (ndotl > 0.0 || dot(ng, l) > 0.0) visibility = penumbraShadowVisibility(shadowMap, wsPosition, n);
+#if defined(PENUMBRA_SHADOW_2D)
+    if (ndotl > 0.0 || dot(ng, l) > 0.0)
+        visibility = penumbraShadow2D(frame.shadow, shadowMap, shadowDepth, wsPosition, dot(n, ng) > 0.0 ? n : ng, gl_FragCoord.xy);
+#elif defined(PENUMBRA_SHADOW_CUBE)
+    if (ndotl > 0.0 || dot(ng, l) > 0.0)
+        visibility = penumbraShadowCube(frame.shadow, shadowMap, shadowDepth, wsPosition, dot(n, ng) > 0.0 ? n : ng, gl_FragCoord.xy);
 #endif
-    float shaded = mix(1.0, visibility, frame.shadowParams.x);
-    vec3 direct = frame.lightColor.rgb * penumbraAttenuation(wsPosition) * ndotl * shaded;
+    vec3 shade = mix(vec3(1.0), mix(frame.shadow.color.rgb, vec3(1.0), visibility), frame.shadow.params.x);
+    vec3 direct = frame.lightColor.rgb * penumbraAttenuation(wsPosition) * ndotl * shade;
     outColor = vec4(albedo.rgb * (frame.ambient.rgb + direct), albedo.a);
 #ifdef PENUMBRA_AOV
     outPosition = vec4(wsPosition, 1.0);

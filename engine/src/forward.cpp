@@ -20,14 +20,22 @@ namespace {
 // std140 mirror of FrameUniforms in shaders/include/penumbra_common.glsl.
 struct FrameUniforms {
     glm::mat4 clipFromWorld;
-    glm::mat4 lightClipFromWorld;
     glm::vec4 lightDirection;
     glm::vec4 lightPosition;
     glm::vec4 lightColor;
     glm::vec4 spotCones;
     glm::vec4 ambient;
-    glm::vec4 shadowParams;
-    glm::vec4 shadowColor;
+    ShadowUniforms shadow;
+};
+
+// FNV-1a over the values that decide a shadow map's contents.
+struct KeyHash {
+    uint64_t h = 1469598103934665603ull;
+    template <class T>
+    void add(const T& v) {
+        const auto* p = reinterpret_cast<const unsigned char*>(&v);
+        for (size_t i = 0; i < sizeof v; ++i) h = (h ^ p[i]) * 1099511628211ull;
+    }
 };
 
 struct DrawPush {
@@ -95,24 +103,6 @@ std::vector<uint8_t> buildMips(const Texture& t, uint32_t& levels) {
 
 }  // namespace
 
-glm::dmat4 fitDirectionalLight(const glm::dvec3& direction, const Bounds& bounds) {
-    const glm::dvec3 d = glm::normalize(direction);
-    const glm::dvec3 up = std::abs(d.y) > 0.99 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
-    const glm::dvec3 center = bounds.center();
-    const glm::dmat4 view = glm::lookAtRH(center - d, center, up);
-    glm::dvec3 lo(1e300), hi(-1e300);
-    for (int i = 0; i < 8; ++i) {
-        const glm::dvec3 corner((i & 1) ? bounds.max.x : bounds.min.x, (i & 2) ? bounds.max.y : bounds.min.y,
-                                (i & 4) ? bounds.max.z : bounds.min.z);
-        const glm::dvec3 ls = glm::dvec3(view * glm::dvec4(corner, 1.0));
-        lo = glm::min(lo, ls);
-        hi = glm::max(hi, ls);
-    }
-    // Right-handed light view looks down -z: near = -hi.z, far = -lo.z.
-    const glm::dmat4 proj = glm::orthoRH_ZO(lo.x, hi.x, lo.y, hi.y, -hi.z, -lo.z);
-    return proj * view;
-}
-
 Result<std::unique_ptr<ForwardRenderer>> ForwardRenderer::create(const Context& ctx, const ForwardRendererInfo& info) {
     std::unique_ptr<ForwardRenderer> r(new ForwardRenderer(ctx));
     if (auto ok = r->init(info); !ok) return std::unexpected(ok.error());
@@ -134,31 +124,8 @@ Result<void> ForwardRenderer::init(const ForwardRendererInfo& info) {
     layoutDepth_ = take(createLayout(ctx_, setLayoutDepth_, sizeof(DepthPush), both, "penumbra.depth.layout"), err);
     shadowSamplerLinear_ = take(createShadowSampler(ctx_, true, "penumbra.shadow.sampler.linear"), err);
     shadowSamplerNearest_ = take(createShadowSampler(ctx_, false, "penumbra.shadow.sampler.nearest"), err);
+    depthSampler_ = take(createDepthSampler(ctx_, "penumbra.shadow.sampler.depth"), err);
     textureSampler_ = take(createTextureSampler(ctx_, "penumbra.texture.sampler"), err);
-    if (!err.message.empty()) return std::unexpected(err);
-
-    using shaders::Id;
-    VkShaderModule vert = take(shaders::createModule(ctx_, Id::LitVert, "lit.vert"), err);
-    const Id fragIds[2][2] = {{Id::LitFrag, Id::LitShadowedFrag}, {Id::LitAovFrag, Id::LitShadowedAovFrag}};
-    for (int aov = 0; aov < (info.aov ? 2 : 1) && err.message.empty(); ++aov) {
-        for (int shadowed = 0; shadowed < 2 && err.message.empty(); ++shadowed) {
-            VkShaderModule frag = take(shaders::createModule(ctx_, fragIds[aov][shadowed], "lit.frag"), err);
-            if (!frag) break;
-            PipelineDesc d;
-            d.layout = shadowed ? layoutShadowed_ : layoutLit_;
-            d.vert = vert;
-            d.frag = frag;
-            d.colorCount = aov ? 3 : 1;
-            d.color = info.colorFormat;
-            d.depth = info.depthFormat;
-            const std::string name = std::string("penumbra.forward") + (shadowed ? ".shadowed" : "") + (aov ? ".aov" : "");
-            main_[aov][shadowed].opaque = take(createPipeline(ctx_, d, name), err);
-            d.blend = true;
-            main_[aov][shadowed].blend = take(createPipeline(ctx_, d, name + ".blend"), err);
-            ctx_.vk().vkDestroyShaderModule(ctx_.device(), frag, nullptr);
-        }
-    }
-    if (vert) ctx_.vk().vkDestroyShaderModule(ctx_.device(), vert, nullptr);
     if (!err.message.empty()) return std::unexpected(err);
 
     const auto align = static_cast<uint32_t>(ctx_.caps().limits.minUniformBufferOffsetAlignment);
@@ -173,6 +140,35 @@ Result<void> ForwardRenderer::init(const ForwardRendererInfo& info) {
         if (!caps->attachment) continue;
         if (auto ok = createDepthPipelines(caps->format); !ok) return ok;
     }
+    return {};
+}
+
+Result<void> ForwardRenderer::ensureMainPipelines(Variant variant, bool blend) {
+    MainPipelines& m = main_[variant];
+    if (m.opaque && (!blend || m.blend)) return {};
+    using shaders::Id;
+    const Id fragIds[2][VariantCount] = {{Id::LitFrag, Id::LitShadow2dFrag, Id::LitShadowCubeFrag},
+                                         {Id::LitAovFrag, Id::LitShadow2dAovFrag, Id::LitShadowCubeAovFrag}};
+    static const char* const variantNames[VariantCount] = {"", ".shadow2d", ".shadowcube"};
+    Error err;
+    VkShaderModule vert = take(shaders::createModule(ctx_, Id::LitVert, "lit.vert"), err);
+    VkShaderModule frag = take(shaders::createModule(ctx_, fragIds[info_.aov][variant], "lit.frag"), err);
+    if (err.message.empty()) {
+        PipelineDesc d;
+        d.layout = variant != Unshadowed ? layoutShadowed_ : layoutLit_;
+        d.vert = vert;
+        d.frag = frag;
+        d.colorCount = info_.aov ? 3 : 1;
+        d.color = info_.colorFormat;
+        d.depth = info_.depthFormat;
+        const std::string name = std::string("penumbra.forward") + variantNames[variant] + (info_.aov ? ".aov" : "");
+        if (!m.opaque) m.opaque = take(createPipeline(ctx_, d, name), err);
+        d.blend = true;
+        if (blend && !m.blend) m.blend = take(createPipeline(ctx_, d, name + ".blend"), err);
+    }
+    for (VkShaderModule mod : {vert, frag})
+        if (mod) ctx_.vk().vkDestroyShaderModule(ctx_.device(), mod, nullptr);
+    if (!err.message.empty()) return std::unexpected(err);
     return {};
 }
 
@@ -211,15 +207,17 @@ ForwardRenderer::~ForwardRenderer() {
     for (Buffer* b : {&positions_, &attributes_, &indices_, &uniforms_}) destroyBuffer(ctx_, *b);
     for (Image& t : textures_) destroyImage(ctx_, t);
     destroyImage(ctx_, white_);
+    for (auto& [k, m] : cache_) destroyCached(m);
+    for (auto& [f, m] : graveyard_) destroyCached(m);
     for (auto& [f, p] : depthPipes_)
         for (VkPipeline pipe : {p.first, p.second}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
-    for (auto& row : main_)
-        for (MainPipelines& m : row)
-            for (VkPipeline p : {m.opaque, m.blend}) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
+    for (MainPipelines& m : main_)
+        for (VkPipeline p : {m.opaque, m.blend}) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
     for (VkPipelineLayout l : {layoutLit_, layoutShadowed_, layoutDepth_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
     for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_, setLayoutDepth_})
         if (l) vk.vkDestroyDescriptorSetLayout(dev, l, nullptr);
-    for (VkSampler s : {shadowSamplerLinear_, shadowSamplerNearest_, textureSampler_}) if (s) vk.vkDestroySampler(dev, s, nullptr);
+    for (VkSampler s : {shadowSamplerLinear_, shadowSamplerNearest_, depthSampler_, textureSampler_})
+        if (s) vk.vkDestroySampler(dev, s, nullptr);
 }
 
 Result<void> ForwardRenderer::uploadTextures(VkCommandBuffer cmd, const Scene& scene) {
@@ -280,6 +278,21 @@ Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) {
     }
     std::stable_partition(draws_.begin(), draws_.end(), [](const DrawItem& d) { return d.alphaMode != AlphaMode::Blend; });
     bounds_ = scene.worldBounds();
+    shadowScene_ = {};
+    for (const MeshInstance& inst : scene.instances) {
+        const Bounds b = scene.instanceBounds(inst);
+        shadowScene_.receivers.add(b);
+        const Material& mat = scene.materials[inst.material];
+        if (inst.castsShadow && (mat.alphaMode != AlphaMode::Blend || mat.castsShadowWhenBlended)) shadowScene_.casters.add(b);
+    }
+    ++uploadGeneration_;
+    // The main-pass pipelines this scene's lights and materials need, and no others.
+    hasBlend_ = std::any_of(draws_.begin(), draws_.end(), [](const DrawItem& d) { return d.alphaMode == AlphaMode::Blend; });
+    if (auto ok = ensureMainPipelines(Unshadowed, hasBlend_); !ok) return ok;
+    for (const Light& l : scene.lights) {
+        if (!l.castsShadow) continue;
+        if (auto ok = ensureMainPipelines(l.type == LightType::Point ? ShadowCube : Shadow2D, hasBlend_); !ok) return ok;
+    }
     for (Buffer* b : {&positions_, &attributes_, &indices_}) destroyBuffer(ctx_, *b);
     const VkPipelineStageFlags2 vertexStage = VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT;
     const VkAccessFlags2 vertexAccess = VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT;
@@ -311,9 +324,9 @@ glm::vec4 materialParams(float cutoff, AlphaMode mode, int32_t texture, uint32_t
 }
 }  // namespace
 
-void ForwardRenderer::drawMain(VkCommandBuffer cmd, bool aov, bool shadowed, const glm::dvec3& origin) const {
+void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, const glm::dvec3& origin) const {
     const VulkanFunctions& vk = ctx_.vk();
-    const VkPipelineLayout layout = shadowed ? layoutShadowed_ : layoutLit_;
+    const VkPipelineLayout layout = shadowed != Unshadowed ? layoutShadowed_ : layoutLit_;
     const VkBuffer buffers[2] = {positions_.buffer, attributes_.buffer};
     const VkDeviceSize offsets[2] = {0, 0};
     vk.vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
@@ -322,7 +335,7 @@ void ForwardRenderer::drawMain(VkCommandBuffer cmd, bool aov, bool shadowed, con
     VkPipeline bound = VK_NULL_HANDLE;
     int32_t boundTexture = -2;
     for (const DrawItem& d : draws_) {
-        const VkPipeline pipe = d.alphaMode == AlphaMode::Blend ? main_[aov][shadowed].blend : main_[aov][shadowed].opaque;
+        const VkPipeline pipe = d.alphaMode == AlphaMode::Blend ? main_[shadowed].blend : main_[shadowed].opaque;
         if (pipe != bound) {
             vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
             bound = pipe;
@@ -386,33 +399,91 @@ void ForwardRenderer::drawDepth(VkCommandBuffer cmd, const glm::dmat4& lightClip
     }
 }
 
+size_t ForwardRenderer::cachedShadowBytes() const {
+    size_t bytes = 0;
+    for (const auto& [k, m] : cache_)
+        bytes += size_t(m.image.desc.width) * m.image.desc.height * m.image.desc.layers * bytesPerTexel(m.image.desc.format);
+    return bytes;
+}
+
+void ForwardRenderer::destroyCached(CachedMap& m) {
+    if (m.sampledView) ctx_.vk().vkDestroyImageView(ctx_.device(), m.sampledView, nullptr);
+    m.sampledView = VK_NULL_HANDLE;
+    destroyImage(ctx_, m.image);
+}
+
+void ForwardRenderer::collectGarbage() {
+    // A map unused for longer than the frames in flight is evicted; evicted maps are destroyed
+    // once no frame that used them can still be running.
+    for (auto it = cache_.begin(); it != cache_.end();) {
+        if (it->second.lastFrame + info_.framesInFlight < frame_) {
+            graveyard_.emplace_back(frame_, it->second);
+            it = cache_.erase(it);
+        } else {
+            ++it;
+        }
+    }
+    for (auto it = graveyard_.begin(); it != graveyard_.end();) {
+        if (it->first + info_.framesInFlight < frame_) {
+            destroyCached(it->second);
+            it = graveyard_.erase(it);
+        } else {
+            ++it;
+        }
+    }
+}
+
+ForwardRenderer::CachedMap* ForwardRenderer::cachedMap(uint64_t key, const ShadowPlan& plan, VkFormat format, bool& reuse) {
+    reuse = false;
+    if (auto it = cache_.find(key); it != cache_.end()) {
+        reuse = true;
+        it->second.lastFrame = frame_;
+        return &it->second;
+    }
+    const bool cube = plan.type == LightType::Point;
+    ImageDesc desc{format, plan.resolution, plan.resolution, plan.layers, 1, cube,
+                   VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT};
+    auto image = createImage(ctx_, desc, "penumbra.shadow.cached");
+    if (!image) return nullptr;
+    CachedMap m;
+    m.image = *image;
+    m.key = key;
+    m.lastFrame = frame_;
+    auto view = createImageView(ctx_, m.image.image, format, cube ? VK_IMAGE_VIEW_TYPE_CUBE : VK_IMAGE_VIEW_TYPE_2D_ARRAY, 0,
+                                plan.layers, 1, "penumbra.shadow.cached.sampled");
+    if (!view) {
+        destroyImage(ctx_, m.image);
+        return nullptr;
+    }
+    m.sampledView = *view;
+    return &cache_.emplace(key, m).first->second;
+}
+
 ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color, const FrameView& view,
                                           const Light& light, const ShadowSettings& settings, const AovTargets* aov) {
     PENUMBRA_CHECK(view.width > 0 && view.height > 0, "ForwardRenderer::addPasses: empty view");
     PENUMBRA_CHECK(positions_.buffer != VK_NULL_HANDLE, "ForwardRenderer::addPasses: upload() a scene first");
-    PENUMBRA_CHECK(!aov || info_.aov, "ForwardRenderer::addPasses: AOV targets need ForwardRendererInfo::aov");
+    PENUMBRA_CHECK((aov != nullptr) == info_.aov, "ForwardRenderer::addPasses: pass AOV targets exactly when ForwardRendererInfo::aov");
+    PENUMBRA_CHECK(!settings.enabled || depthPipes_.count(settings.format),
+                   std::string("ShadowSettings::format ") + formatName(settings.format) + " is not a depth format this device can render");
+    ++frame_;
+    collectGarbage();
     ForwardOutputs out;
     const double aspect = double(view.width) / double(view.height);
     out.origin = view.camera.position;
     out.view = viewMatrix(view.camera);
     out.proj = projectionMatrix(view.camera, aspect);
     const glm::dmat4 toWorld = glm::translate(glm::dmat4(1.0), out.origin);  // camera-relative -> world
-    bool shadows = settings.enabled && light.castsShadow && light.type == LightType::Directional;
-    if (!settings.enabled) out.shadowReason = "shadows off";
-    else if (!light.castsShadow) out.shadowReason = "light casts no shadow";
-    else if (light.type != LightType::Directional) out.shadowReason = std::string(lightTypeName(light.type)) + " light maps are not implemented yet";
-    else out.shadowReason = "directional map fitted to the scene bounds";
-    out.lightClipFromWorld = fitDirectionalLight(light.direction, bounds_);
+    out.shadow = planShadow(light, shadowScene_, view.camera, view.width, view.height, settings, ctx_.caps().depthClamp);
+    const ShadowPlan& plan = out.shadow;
+    const Variant variant = !plan.rendered ? Unshadowed : plan.type == LightType::Point ? ShadowCube : Shadow2D;
+    // A light type upload() did not see: its pipelines are made now, once.
+    if (auto ok = ensureMainPipelines(variant, hasBlend_); !ok)
+        PENUMBRA_CHECK(false, "ForwardRenderer: cannot create main-pass pipelines: " + ok.error().describe());
 
-    // World size of one shadow texel: the ortho box width over the resolution.
-    const glm::dmat4& lc = out.lightClipFromWorld;
-    const double boxWidth = 2.0 / glm::length(glm::dvec3(lc[0][0], lc[1][0], lc[2][0]));
-    const float texelWorld = float(boxWidth / settings.resolution);
-
-    const uint32_t slot = static_cast<uint32_t>(frame_++ % info_.framesInFlight);
+    const uint32_t slot = static_cast<uint32_t>(frame_ % info_.framesInFlight);
     FrameUniforms u{};
     u.clipFromWorld = glm::mat4(out.proj * out.view * toWorld);
-    u.lightClipFromWorld = glm::mat4(out.lightClipFromWorld * toWorld);
     u.lightDirection = glm::vec4(glm::vec3(glm::normalize(light.direction)), 0.0f);
     const int type = light.type == LightType::Directional ? PENUMBRA_LIGHT_DIRECTIONAL
                      : light.type == LightType::Point     ? PENUMBRA_LIGHT_POINT
@@ -421,30 +492,70 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
     u.lightColor = glm::vec4(light.color * light.intensity * view.exposure, light.range);
     u.spotCones = glm::vec4(std::cos(light.outerConeAngle), std::cos(light.innerConeAngle), 0.0f, 0.0f);
     u.ambient = glm::vec4(view.ambient, 1.0f);
-    u.shadowParams = glm::vec4(shadows ? settings.strength : 0.0f, settings.normalOffsetTexels * texelWorld, texelWorld, 0.0f);
-    u.shadowColor = glm::vec4(0.0f);
+    u.shadow = makeShadowUniforms(plan, settings, light, view.camera, /*hardwareBilinear=*/true);
     std::memcpy(static_cast<char*>(uniforms_.mapped) + size_t(slot) * uniformStride_, &u, sizeof u);
     const VkDescriptorBufferInfo uboInfo{uniforms_.buffer, VkDeviceSize(slot) * uniformStride_, sizeof(FrameUniforms)};
 
-    if (shadows) {
-        PENUMBRA_CHECK(depthPipes_.count(settings.format), std::string("ShadowSettings::format ") + formatName(settings.format) +
-                                                               " is not a depth format this device can render");
-        struct ShadowData { ImageHandle map; };
-        const auto& shadow = graph.addPass<ShadowData>(
-            "shadow.directional",
-            [&](PassBuilder& b, ShadowData& d) {
-                d.map = b.createImage("shadow.map", {settings.format, settings.resolution, settings.resolution});
-                AttachmentOptions att;
-                att.clear.depthStencil = {1.0f, 0};
-                d.map = b.writeDepth(d.map, att);
-            },
-            [this, settings, lightClip = out.lightClipFromWorld](PassContext& ctx, const ShadowData&) {
-                const VulkanFunctions& vk = ctx.context().vk();
-                setViewport(vk, ctx.cmd(), ctx.renderArea());
-                vk.vkCmdSetDepthBias(ctx.cmd(), settings.biasConstant, 0.0f, settings.biasSlope);
-                drawDepth(ctx.cmd(), lightClip, settings.format);
-            });
-        out.shadowMap = shadow.map;
+    ImageHandle map;
+    VkImageView cachedView = VK_NULL_HANDLE;
+    if (plan.rendered) {
+        KeyHash key;
+        for (uint32_t i = 0; i < plan.layers; ++i) key.add(plan.clipFromWorld[i]);
+        key.add(plan.resolution);
+        key.add(plan.layers);
+        key.add(settings.format);
+        key.add(settings.biasConstant);
+        key.add(settings.biasSlope);
+        key.add(uploadGeneration_);
+        bool reuse = false;
+        CachedMap* cached = settings.cache ? cachedMap(key.h, plan, settings.format, reuse) : nullptr;
+        const bool cube = plan.type == LightType::Point;
+        if (cached) {
+            ImportedImageDesc d;
+            d.image = cached->image.image;
+            d.view = cached->sampledView;
+            d.format = settings.format;
+            d.width = d.height = plan.resolution;
+            d.layers = plan.layers;
+            d.usage = cached->image.desc.usage;
+            const ResourceState sampled{VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                                        VK_ACCESS_2_SHADER_SAMPLED_READ_BIT};
+            d.initial = reuse ? sampled : ResourceState{VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE};
+            d.final = sampled;
+            map = graph.importImage("shadow.map", d);
+            cachedView = cached->sampledView;
+            out.shadowCached = reuse;
+        }
+        if (!out.shadowCached) {
+            static const char* const faces[6] = {"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
+            for (uint32_t layer = 0; layer < plan.layers; ++layer) {
+                std::string name = std::string("shadow.") + lightTypeName(plan.type);
+                if (cube) name += std::string(".") + faces[layer];
+                else if (plan.layers > 1) name += ".c" + std::to_string(layer);
+                struct ShadowData { ImageHandle map; };
+                const auto& pass = graph.addPass<ShadowData>(
+                    name,
+                    [&](PassBuilder& b, ShadowData& d) {
+                        if (!map.valid()) {
+                            TransientImageDesc t{settings.format, plan.resolution, plan.resolution, plan.layers, 1, cube, !cube};
+                            map = b.createImage("shadow.map", t);
+                        }
+                        AttachmentOptions att;
+                        att.clear.depthStencil = {1.0f, 0};
+                        att.baseLayer = layer;
+                        att.layerCount = 1;
+                        d.map = b.writeDepth(map, att);
+                    },
+                    [this, settings, lightClip = plan.clipFromWorld[layer]](PassContext& ctx, const ShadowData&) {
+                        const VulkanFunctions& vk = ctx.context().vk();
+                        setViewport(vk, ctx.cmd(), ctx.renderArea());
+                        vk.vkCmdSetDepthBias(ctx.cmd(), settings.biasConstant, 0.0f, settings.biasSlope);
+                        drawDepth(ctx.cmd(), lightClip, settings.format);
+                    });
+                map = pass.map;
+            }
+        }
+        out.shadowMap = map;
     }
 
     struct MainData { ImageHandle color, depth, shadow, position, normalV; };
@@ -465,32 +576,37 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             depthAtt.clear.depthStencil = {1.0f, 0};
             depthAtt.store = false;
             d.depth = b.writeDepth(d.depth, depthAtt);
-            if (shadows) d.shadow = b.read(out.shadowMap, ImageRead::CompareSampled, kStageFragment);
+            if (map.valid()) d.shadow = b.read(map, ImageRead::CompareSampled, kStageFragment);
         },
-        [this, shadows, uboInfo, linear = settings.filterLinear, withAov = aov != nullptr, origin = out.origin](
-            PassContext& ctx, const MainData& d) {
+        [this, variant, uboInfo, cachedView, hard = settings.filter == ShadowFilter::Hard || settings.filter == ShadowFilter::Box ||
+                                                   (settings.filter == ShadowFilter::Bilinear && settings.shaderBilinear),
+         origin = out.origin](PassContext& ctx, const MainData& d) {
             const VulkanFunctions& vk = ctx.context().vk();
-            const VkPipelineLayout layout = shadows ? layoutShadowed_ : layoutLit_;
+            const VkPipelineLayout layout = variant != Unshadowed ? layoutShadowed_ : layoutLit_;
             setViewport(vk, ctx.cmd(), ctx.renderArea());
-            VkWriteDescriptorSet writes[2]{};
-            writes[0] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+            VkWriteDescriptorSet writes[3]{};
+            for (VkWriteDescriptorSet& w : writes) {
+                w = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+                w.descriptorCount = 1;
+                w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+            }
             writes[0].dstBinding = PENUMBRA_BINDING_FRAME_UBO;
-            writes[0].descriptorCount = 1;
             writes[0].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
             writes[0].pBufferInfo = &uboInfo;
-            VkDescriptorImageInfo shadowInfo{};
-            if (shadows) {
-                shadowInfo = {linear ? shadowSamplerLinear_ : shadowSamplerNearest_, ctx.view(d.shadow),
-                              VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
-                writes[1] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+            VkDescriptorImageInfo compareInfo{}, depthInfo{};
+            if (variant != Unshadowed) {
+                const VkImageView mapView = cachedView ? cachedView : ctx.view(d.shadow);
+                // Hard and box filters compare at texel centres: the nearest comparison sampler.
+                compareInfo = {hard ? shadowSamplerNearest_ : shadowSamplerLinear_, mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
+                depthInfo = {depthSampler_, mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
                 writes[1].dstBinding = PENUMBRA_BINDING_SHADOW_MAP;
-                writes[1].descriptorCount = 1;
-                writes[1].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-                writes[1].pImageInfo = &shadowInfo;
+                writes[1].pImageInfo = &compareInfo;
+                writes[2].dstBinding = PENUMBRA_BINDING_SHADOW_DEPTH;
+                writes[2].pImageInfo = &depthInfo;
             }
             vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME,
-                                         shadows ? 2 : 1, writes);
-            drawMain(ctx.cmd(), withAov, shadows, origin);
+                                         variant != Unshadowed ? 3 : 1, writes);
+            drawMain(ctx.cmd(), variant, origin);
         });
     out.color = main.color;
     out.depth = main.depth;

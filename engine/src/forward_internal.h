@@ -33,6 +33,7 @@ Result<VkPipelineLayout> createLayout(const Context& ctx, VkDescriptorSetLayout 
                                       VkShaderStageFlags pushStages, const char* name);
 Result<VkSampler> createShadowSampler(const Context& ctx, bool linear, const char* name);
 Result<VkSampler> createTextureSampler(const Context& ctx, const char* name);
+Result<VkSampler> createDepthSampler(const Context& ctx, const char* name);  // nearest, no compare
 
 // Keeps the first error of a sequence of calls; returns the value or T{}.
 template <class T>

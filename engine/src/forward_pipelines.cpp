@@ -94,9 +94,12 @@ Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool
     if (ubo)
         bindings.push_back({PENUMBRA_BINDING_FRAME_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                             VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
-    if (shadowMap)
+    if (shadowMap) {
         bindings.push_back({PENUMBRA_BINDING_SHADOW_MAP, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
                             VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
+        bindings.push_back({PENUMBRA_BINDING_SHADOW_DEPTH, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
+                            VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
+    }
     bindings.push_back({PENUMBRA_BINDING_BASE_COLOR, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
                         VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
     VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
@@ -133,6 +136,18 @@ Result<VkSampler> createShadowSampler(const Context& ctx, bool linear, const cha
     info.compareEnable = VK_TRUE;
     info.compareOp = VK_COMPARE_OP_LESS_OR_EQUAL;  // lit when the receiver is not behind the map
     info.maxLod = 0.0f;
+    VkSampler sampler = VK_NULL_HANDLE;
+    if (VkResult r = ctx.vk().vkCreateSampler(ctx.device(), &info, nullptr, &sampler); r != VK_SUCCESS)
+        return vulkanError(r, std::string("vkCreateSampler(") + name + ")");
+    ctx.setName(sampler, VK_OBJECT_TYPE_SAMPLER, name);
+    return sampler;
+}
+
+Result<VkSampler> createDepthSampler(const Context& ctx, const char* name) {
+    VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    info.magFilter = info.minFilter = VK_FILTER_NEAREST;  // depth formats may not filter linearly
+    info.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    info.addressModeU = info.addressModeV = info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     VkSampler sampler = VK_NULL_HANDLE;
     if (VkResult r = ctx.vk().vkCreateSampler(ctx.device(), &info, nullptr, &sampler); r != VK_SUCCESS)
         return vulkanError(r, std::string("vkCreateSampler(") + name + ")");

@@ -4,9 +4,11 @@
 #include "spv/depth_masked_vert.h"
 #include "spv/depth_vert.h"
 #include "spv/lit_aov_frag.h"
-#include "spv/lit_shadowed_aov_frag.h"
+#include "spv/lit_shadow2d_aov_frag.h"
+#include "spv/lit_shadowcube_aov_frag.h"
 #include "spv/lit_frag.h"
-#include "spv/lit_shadowed_frag.h"
+#include "spv/lit_shadow2d_frag.h"
+#include "spv/lit_shadowcube_frag.h"
 #include "spv/lit_vert.h"
 
 namespace penumbra::shaders {
@@ -15,9 +17,11 @@ std::span<const uint32_t> spirv(Id id) {
     switch (id) {
         case Id::LitVert: return lit_vert_spv;
         case Id::LitFrag: return lit_frag_spv;
-        case Id::LitShadowedFrag: return lit_shadowed_frag_spv;
+        case Id::LitShadow2dFrag: return lit_shadow2d_frag_spv;
+        case Id::LitShadowCubeFrag: return lit_shadowcube_frag_spv;
         case Id::LitAovFrag: return lit_aov_frag_spv;
-        case Id::LitShadowedAovFrag: return lit_shadowed_aov_frag_spv;
+        case Id::LitShadow2dAovFrag: return lit_shadow2d_aov_frag_spv;
+        case Id::LitShadowCubeAovFrag: return lit_shadowcube_aov_frag_spv;
         case Id::DepthVert: return depth_vert_spv;
         case Id::DepthMaskedVert: return depth_masked_vert_spv;
         case Id::DepthMaskedFrag: return depth_masked_frag_spv;

@@ -7,7 +7,10 @@
 
 namespace penumbra::shaders {
 
-enum class Id { LitVert, LitFrag, LitShadowedFrag, LitAovFrag, LitShadowedAovFrag, DepthVert, DepthMaskedVert, DepthMaskedFrag };
+enum class Id {
+    LitVert, LitFrag, LitShadow2dFrag, LitShadowCubeFrag, LitAovFrag, LitShadow2dAovFrag, LitShadowCubeAovFrag,
+    DepthVert, DepthMaskedVert, DepthMaskedFrag
+};
 
 std::span<const uint32_t> spirv(Id id);
 Result<VkShaderModule> createModule(const Context& ctx, Id id, const char* name);

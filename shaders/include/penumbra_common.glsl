@@ -8,16 +8,16 @@
 #extension GL_GOOGLE_include_directive : require
 #include "penumbra/shader_interface.h"
 
+#include "penumbra_shadow.glsl"
+
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_FRAME_UBO, std140) uniform FrameUniforms {
     mat4 clipFromWorld;       // camera view-projection (Vulkan clip, depth 0..1), camera-relative
-    mat4 lightClipFromWorld;  // shadow map projection; its xy map to [-1, 1], z to [0, 1]
     vec4 lightDirection;      // xyz: unit direction the light travels
     vec4 lightPosition;       // xyz: camera-relative position (point, spot); w: PENUMBRA_LIGHT_*
     vec4 lightColor;          // rgb: colour x intensity x exposure; w: range (0: infinite)
     vec4 spotCones;           // x: cos(outer), y: cos(inner)
     vec4 ambient;             // rgb
-    vec4 shadowParams;        // x: strength 0..1, y: normal offset (world units), z: texel size (world)
-    vec4 shadowColor;         // rgb: colour shadows tint towards
+    PenumbraShadow shadow;    // the selected light's shadow map
 } frame;
 
 // Unit vector toward the light and the light's attenuation at a position (KHR_lights_punctual:
@@ -44,22 +44,6 @@ float penumbraAttenuation(vec3 wsPos) {
         att *= t * t;
     }
     return att;
-}
-
-// Light-space texture coordinate and depth of a world position for the shadow map.
-vec3 penumbraShadowCoord(vec3 wsPos) {
-    vec4 cs = frame.lightClipFromWorld * vec4(wsPos, 1.0);
-    vec3 ndc = cs.xyz / cs.w;
-    return vec3(ndc.xy * 0.5 + 0.5, ndc.z);
-}
-
-// Visibility 0..1 through a comparison sampler (hardware 2x2 PCF where linear filtering is on).
-// The receiver moves along its normal by shadowParams.y first. Points outside the map are lit.
-float penumbraShadowVisibility(sampler2DShadow map, vec3 wsPos, vec3 wsNormal) {
-    vec3 offsetPos = wsPos + wsNormal * frame.shadowParams.y;
-    vec3 ts = penumbraShadowCoord(offsetPos);
-    if (any(lessThan(ts, vec3(0.0))) || any(greaterThan(ts, vec3(1.0)))) return 1.0;
-    return texture(map, ts);
 }
 
 #endif

@@ -149,6 +149,8 @@ Result<void> FrameRenderer::readPixels(RenderResult& result, const glm::dvec3& o
         std::memcpy(dst.data(), aovReadback_[i].mapped, dst.size() * sizeof(float));
     }
     // Back to world space in double: camera-relative P plus the origin, where covered.
+    result.aov.relative = result.aov.position;
+    result.aov.origin = origin;
     for (size_t p = 0; p < result.aov.position.size(); p += 4) {
         if (result.aov.position[p + 3] == 0.0f) continue;
         for (int c = 0; c < 3; ++c)
@@ -185,7 +187,8 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         result.view = out->view;
         result.proj = out->proj;
         result.origin = out->origin;
-        result.shadowReason = out->shadowReason;
+        result.shadow = out->shadow;
+        result.shadowCached = out->shadowCached;
         double total = 0;
         for (const PassTiming& t : (*frames)->timings()) {
             samples[t.pass].push_back(t.ms);

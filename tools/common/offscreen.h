@@ -31,6 +31,8 @@ struct RenderRequest {
 struct AovImages {
     uint32_t width = 0, height = 0;
     std::vector<float> position;          // xyz world (origin added back, in double), w coverage A
+    std::vector<float> relative;          // xyz camera-relative as rendered (precise far away), w A
+    glm::dvec3 origin{0.0};               // world = relative + origin
     std::vector<float> normalVisibility;  // xyz geometric normal facing the camera, w V
 };
 
@@ -43,7 +45,8 @@ struct RenderResult {
     AovImages aov;                            // filled when RenderRequest::aov
     glm::dmat4 view{1.0}, proj{1.0};          // camera matrices used, world space
     glm::dvec3 origin{0.0};                   // camera-relative space origin
-    std::string shadowReason;
+    ShadowPlan shadow;                        // the selected light's map plan
+    bool shadowCached = false;
     float exposure = 1.0f;
 };
 

@@ -6,6 +6,7 @@
 #include "args.h"
 #include "image_io.h"
 #include "offscreen.h"
+#include "reference.h"
 #include "scene_input.h"
 #ifdef PENUMBRA_HAVE_WINDOW
 #include "window.h"
@@ -13,6 +14,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 using namespace penumbra;
 
@@ -26,7 +28,19 @@ constexpr const char* kUsage =
     "  --aov FILE.exr        write per-pixel P, N, V, A (contracts/aov.md)\n"
     "  --stats FILE.json     write camera, lights, knobs and timings (contracts/aov.md)\n"
     "  --width N --height N  image size, 1..16384 (default 960x540)\n"
-    "  --technique T         none | hard | pcf (default pcf: hardware 2x2 PCF)\n"
+    "  --technique T         none | hard | pcf | box | poisson | pcss (default pcf: 2x2 PCF)\n"
+    "  --pcf-taps N          box filter size N x N: 3, 5, 7 (default 3)\n"
+    "  --poisson-taps N      Vogel-disk taps, 4..64 (default 16); --poisson-radius R texels (2)\n"
+    "  --pcss-blocker-taps N --pcss-filter-taps N   PCSS taps, 4..64 (16, 32)\n"
+    "  --cascades K          directional cascades 1..4 (default: from the depth range)\n"
+    "  --cascade-lambda L    practical split weight 0..1 (default 0.75)\n"
+    "  --shadow-distance D   directional shadow distance, metres (default: the far plane)\n"
+    "  --shadow-strength S   0..1 (default 1); --shadow-color R,G,B (default 0,0,0)\n"
+    "  --shader-bilinear     2x2 PCF in the shader instead of the comparison sampler\n"
+    "  --texels-per-pixel T  bound map resolution by screen coverage (default 0: off)\n"
+    "  --no-cache            render every shadow map every frame\n"
+    "  --check               compare V with a CPU ray-cast reference (Embree) and print the\n"
+    "                        contracts/aov.md metrics (also into --stats)\n"
     "  --shadow-res N        shadow map resolution, 16..16384 (default 2048)\n"
     "  --shadow-format F     d32 | d16 (default d32)\n"
     "  --bias-constant C     raster depth bias constant factor (default 0)\n"
@@ -53,10 +67,13 @@ int fail(int code, const std::string& message) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    auto args = tools::Args::parse(argc, argv, {"validate", "help", "ground", "window"},
+    auto args = tools::Args::parse(argc, argv, {"validate", "help", "ground", "window", "shader-bilinear", "no-cache", "check"},
                                    {"out", "aov", "stats", "width", "height", "technique", "shadow-res", "shadow-format",
                                     "bias-constant", "bias-slope", "normal-offset", "light", "camera", "light-radius",
-                                    "sun-angle", "exposure", "frames", "graph-dot", "screenshot"});
+                                    "sun-angle", "exposure", "frames", "graph-dot", "screenshot", "pcf-taps",
+                                    "poisson-taps", "poisson-radius", "pcss-blocker-taps", "pcss-filter-taps", "cascades",
+                                    "cascade-lambda", "shadow-distance", "shadow-strength", "shadow-color",
+                                    "texels-per-pixel"});
     if (!args) return fail(2, args.error().message);
     if (args->flag("help")) {
         std::fputs(kUsage, stdout);
@@ -78,17 +95,31 @@ int main(int argc, char** argv) {
     auto radius = args->number("light-radius", -1, 0, 1e6);
     auto sunAngle = args->number("sun-angle", -1, 0, 0.5);
     auto exposure = args->number("exposure", 0, 1e-9, 1e9);
-    for (const Result<long>* r : {&width, &height, &frames, &res, &light, &camera})
+    const ShadowSettings defaults;
+    auto pcfTaps = args->integer("pcf-taps", 3, 3, 7);
+    auto poissonTaps = args->integer("poisson-taps", 16, 4, 64);
+    auto blockerTaps = args->integer("pcss-blocker-taps", 16, 4, 64);
+    auto filterTaps = args->integer("pcss-filter-taps", 32, 4, 64);
+    auto cascades = args->integer("cascades", 0, 1, 4);
+    auto poissonRadius = args->number("poisson-radius", defaults.poissonRadiusTexels, 0.1, 64);
+    auto lambda = args->number("cascade-lambda", defaults.cascadeLambda, 0, 1);
+    auto distance = args->number("shadow-distance", 0, 1e-6, 1e9);
+    auto strength = args->number("shadow-strength", 1, 0, 1);
+    auto tpp = args->number("texels-per-pixel", 0, 0, 64);
+    for (const Result<long>* r : {&width, &height, &frames, &res, &light, &camera, &pcfTaps, &poissonTaps, &blockerTaps,
+                                  &filterTaps, &cascades})
         if (!*r) return fail(2, r->error().message);
-    for (const Result<double>* r : {&biasC, &biasS, &offset, &radius, &sunAngle, &exposure})
+    for (const Result<double>* r : {&biasC, &biasS, &offset, &radius, &sunAngle, &exposure, &poissonRadius, &lambda,
+                                    &distance, &strength, &tpp})
         if (!*r) return fail(2, r->error().message);
+    if (*pcfTaps % 2 == 0) return fail(2, "--pcf-taps " + std::to_string(*pcfTaps) + " must be 3, 5 or 7");
     req.width = uint32_t(*width);
     req.height = uint32_t(*height);
     req.frames = uint32_t(*frames);
     req.light = uint32_t(*light);
     req.camera = uint32_t(*camera);
     req.timing = req.frames > 1 || args->has("stats");
-    req.aov = args->has("aov");
+    req.aov = args->has("aov") || args->flag("check");
     req.exposure = args->has("exposure") ? float(*exposure) : 0.0f;
     req.shadows.resolution = uint32_t(*res);
     req.shadows.biasConstant = float(*biasC);
@@ -97,11 +128,33 @@ int main(int argc, char** argv) {
     const std::string shadowFormat = args->string("shadow-format", "d32");
     if (shadowFormat == "d16") req.shadows.format = VK_FORMAT_D16_UNORM;
     else if (shadowFormat != "d32") return fail(2, "--shadow-format '" + shadowFormat + "' is not one of d32, d16");
+    req.shadows.pcfSize = uint32_t(*pcfTaps);
+    req.shadows.poissonTaps = uint32_t(*poissonTaps);
+    req.shadows.poissonRadiusTexels = float(*poissonRadius);
+    req.shadows.pcssBlockerTaps = uint32_t(*blockerTaps);
+    req.shadows.pcssFilterTaps = uint32_t(*filterTaps);
+    req.shadows.cascades = args->has("cascades") ? uint32_t(*cascades) : 0;
+    req.shadows.cascadeLambda = float(*lambda);
+    req.shadows.maxDistance = float(*distance);
+    req.shadows.strength = float(*strength);
+    req.shadows.texelsPerPixel = float(*tpp);
+    req.shadows.shaderBilinear = args->flag("shader-bilinear");
+    req.shadows.cache = !args->flag("no-cache");
+    if (args->has("shadow-color")) {
+        float c[3];
+        if (std::sscanf(args->string("shadow-color").c_str(), "%f,%f,%f", &c[0], &c[1], &c[2]) != 3 ||
+            !std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
+            return fail(2, "--shadow-color '" + args->string("shadow-color") + "' is not R,G,B");
+        req.shadows.color = glm::vec3(c[0], c[1], c[2]);
+    }
     const std::string technique = args->string("technique", "pcf");
     if (technique == "none") req.shadows.enabled = false;
-    else if (technique == "hard") req.shadows.filterLinear = false;
-    else if (technique != "pcf")
-        return fail(2, "--technique '" + technique + "' is not available (none, hard, pcf)");
+    else if (technique == "hard") req.shadows.filter = ShadowFilter::Hard;
+    else if (technique == "pcf") req.shadows.filter = ShadowFilter::Bilinear;
+    else if (technique == "box") req.shadows.filter = ShadowFilter::Box;
+    else if (technique == "poisson") req.shadows.filter = ShadowFilter::Poisson;
+    else if (technique == "pcss") req.shadows.filter = ShadowFilter::Pcss;
+    else return fail(2, "--technique '" + technique + "' is not available (none, hard, pcf, box, poisson, pcss)");
 
     // Outputs are checked before any work, and written together at the end.
     if (args->has("screenshot") && !args->flag("window")) return fail(2, "--screenshot needs --window");
@@ -157,6 +210,14 @@ int main(int argc, char** argv) {
     auto frame = (*offscreen)->render(*scene, req);
     if (!frame) return fail(frame.error().code == Errc::InvalidArgument ? 2 : 1, frame.error().describe());
 
+    std::optional<reference::ShadowMetrics> metrics;
+    if (args->flag("check")) {
+        auto caster = reference::RayCaster::create(*scene);
+        if (!caster) return fail(1, caster.error().describe());
+        metrics = reference::compareVisibility(frame->aov, **caster, scene->lights[req.light]);
+        std::printf("check against the ray-cast reference: %s\n", metrics->describe().c_str());
+    }
+
     std::vector<tools::PendingFile> files;
     if (args->has("out")) {
         auto png = tools::encodePng(tools::encodeSrgb(frame->linear));
@@ -182,17 +243,32 @@ int main(int argc, char** argv) {
                         {"bias_constant", double(req.shadows.biasConstant)},
                         {"bias_slope", double(req.shadows.biasSlope)},
                         {"normal_offset_texels", double(req.shadows.normalOffsetTexels)},
-                        {"filter", std::string(technique == "pcf" ? "hardware_2x2" : technique == "hard" ? "nearest" : "none")},
+                        {"filter", std::string(req.shadows.enabled ? shadowFilterName(req.shadows.filter) : "none")},
+                        {"pcf_taps", int64_t(req.shadows.pcfSize)},
+                        {"poisson_taps", int64_t(req.shadows.poissonTaps)},
+                        {"poisson_radius_texels", double(req.shadows.poissonRadiusTexels)},
+                        {"pcss_blocker_taps", int64_t(req.shadows.pcssBlockerTaps)},
+                        {"pcss_filter_taps", int64_t(req.shadows.pcssFilterTaps)},
+                        {"cascades", int64_t(frame->shadow.type == LightType::Directional ? frame->shadow.layers : 0)},
+                        {"cascade_lambda", double(req.shadows.cascadeLambda)},
+                        {"shader_bilinear", req.shadows.shaderBilinear},
+                        {"cache", req.shadows.cache},
                         {"strength", double(req.shadows.strength)},
                         {"exposure", double(frame->exposure)},
                         {"ground", input.ground},
                         {"light", int64_t(req.light)},
                         {"camera", int64_t(req.camera)}};
-        const bool rendered = frame->medianMs.count("shadow.directional") || frame->stats.passes > 1;
-        stats.shadowMaps.push_back({req.light, rendered, rendered ? req.shadows.resolution : 0,
-                                    rendered ? shadowFormat : "", frame->shadowReason});
+        const ShadowPlan& plan = frame->shadow;
+        stats.shadowMaps.push_back({req.light, plan.rendered, plan.rendered ? plan.resolution : 0,
+                                    plan.rendered ? shadowFormat : "", plan.reason});
         for (uint32_t i = 0; i < scene->lights.size(); ++i)
             if (i != req.light) stats.shadowMaps.push_back({i, false, 0, "", "not the selected light"});
+        if (metrics) {
+            stats.params["reference_mismatch"] = metrics->mismatch;
+            stats.params["reference_acne"] = metrics->acneFraction;
+            stats.params["reference_leak"] = metrics->leakFraction;
+            stats.params["reference_mae"] = metrics->meanAbsError;
+        }
         files.push_back({args->string("stats"), tools::encodeStatsJson(stats)});
     }
     if (args->has("graph-dot")) files.push_back({args->string("graph-dot"), frame->graphDot});

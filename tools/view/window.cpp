@@ -192,7 +192,7 @@ int runWindow(const Scene& scene, const WindowOptions& o) {
     state.shadows = o.shadows;
     state.light = o.light;
     state.camera = o.camera;
-    state.technique = !o.shadows.enabled ? 0 : o.shadows.filterLinear ? 2 : 1;
+    state.technique = !o.shadows.enabled ? 0 : o.shadows.filter == ShadowFilter::Hard ? 1 : 2;
     state.orbit = Orbit::from(scene.cameras[o.camera]);
     glfwSetWindowUserPointer(window, &state);
     glfwSetKeyCallback(window, [](GLFWwindow* w, int key, int, int action, int) {
@@ -274,7 +274,8 @@ int runWindow(const Scene& scene, const WindowOptions& o) {
         view.exposure = o.exposure > 0 ? o.exposure : autoExposure(scene, scene.lights[state.light]);
         ShadowSettings shadows = state.shadows;
         shadows.enabled = state.technique != 0;
-        shadows.filterLinear = state.technique == 2;
+        if (state.technique == 1) shadows.filter = ShadowFilter::Hard;
+        else if (state.technique == 2 && shadows.filter == ShadowFilter::Hard) shadows.filter = ShadowFilter::Bilinear;
 
         uint32_t index = 0;
         if (VkResult r = vkAcquireNextImageKHR(ctx.device(), swapchain->handle, UINT64_MAX, acquired, VK_NULL_HANDLE, &index);

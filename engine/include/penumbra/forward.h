@@ -14,6 +14,7 @@
 #include <penumbra/graph.h>
 #include <penumbra/resources.h>
 #include <penumbra/scene.h>
+#include <penumbra/shadows.h>
 
 #include <map>
 #include <memory>
@@ -24,19 +25,7 @@ struct ForwardRendererInfo {
     VkFormat colorFormat = VK_FORMAT_R8G8B8A8_UNORM;
     VkFormat depthFormat = VK_FORMAT_D32_SFLOAT;  // the main pass's depth buffer
     uint32_t framesInFlight = 2;                  // uniform ring slots
-    bool aov = false;  // also build the main-pass pipelines that write AOV targets (contracts/aov.md)
-};
-
-// Shadow-map knobs of the shadowed light.
-struct ShadowSettings {
-    bool enabled = true;
-    uint32_t resolution = 2048;
-    VkFormat format = VK_FORMAT_D32_SFLOAT;
-    float biasConstant = 0.0f;       // raster depth bias, in units of the format's minimum step
-    float biasSlope = 1.5f;          // raster slope bias (vkCmdSetDepthBias slope factor)
-    float normalOffsetTexels = 1.5f; // receiver offset along N, in shadow-map texels of world size
-    float strength = 1.0f;           // 0: no darkening, 1: full
-    bool filterLinear = true;        // hardware 2x2 PCF through a comparison sampler
+    bool aov = false;  // the main pass also writes AOV targets (contracts/aov.md), every frame
 };
 
 struct FrameView {
@@ -62,8 +51,8 @@ struct ForwardOutputs {
     AovTargets aov;         // new versions of the AOV targets, when asked for
     glm::dvec3 origin{0.0}; // world position of camera-relative space (the camera)
     glm::dmat4 view{1.0}, proj{1.0};  // the camera's matrices, world space
-    glm::dmat4 lightClipFromWorld{1.0};
-    std::string shadowReason;  // why the light got, or did not get, a map
+    ShadowPlan shadow;      // the light's map: projections, size, and why it got one or not
+    bool shadowCached = false;  // the map was kept from an earlier frame: no light pass ran
 };
 
 class ForwardRenderer {
@@ -79,21 +68,37 @@ public:
     Result<void> upload(VkCommandBuffer cmd, const Scene& scene);
     void releaseUploads();
 
-    // Adds the light pass (if the light casts shadows and settings.enabled) and the main pass.
-    // `color` must be a colour image of view.width x view.height in info.colorFormat. With `aov`,
-    // the main pass also writes those targets (requires info.aov).
+    // Adds the light passes the plan calls for (planShadow(): none when the light casts no
+    // shadow or cannot reach the view, none when its cached map is still valid) and the main
+    // pass. `color` must be a colour image of view.width x view.height in info.colorFormat; `aov`
+    // is given exactly when info.aov. Pipelines for a light type upload() did not see are made
+    // here, once.
     ForwardOutputs addPasses(RenderGraph& graph, ImageHandle color, const FrameView& view,
                              const Light& light, const ShadowSettings& settings,
                              const AovTargets* aov = nullptr);
 
     size_t textureBytes() const { return textureBytes_; }
+    // Bytes held by cached shadow maps (persistent across frames; transients are the graph's).
+    size_t cachedShadowBytes() const;
 
 private:
+    enum Variant { Unshadowed, Shadow2D, ShadowCube, VariantCount };
     explicit ForwardRenderer(const Context& ctx) : ctx_(ctx) {}
     Result<void> init(const ForwardRendererInfo& info);
     Result<void> createDepthPipelines(VkFormat format);
+    struct CachedMap {
+        Image image{};
+        VkImageView sampledView = VK_NULL_HANDLE;  // 2D array or cube, all layers
+        uint64_t key = 0;
+        uint64_t lastFrame = 0;
+        ResourceState state{};
+    };
+    CachedMap* cachedMap(uint64_t key, const ShadowPlan& plan, VkFormat format, bool& reuse);
+    void destroyCached(CachedMap& m);
+    void collectGarbage();
     Result<void> uploadTextures(VkCommandBuffer cmd, const Scene& scene);
-    void drawMain(VkCommandBuffer cmd, bool aov, bool shadowed, const glm::dvec3& origin) const;
+    void drawMain(VkCommandBuffer cmd, Variant variant, const glm::dvec3& origin) const;
+    Result<void> ensureMainPipelines(Variant variant, bool blend);
     void drawDepth(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat format) const;
 
     struct DrawItem {
@@ -117,19 +122,20 @@ private:
     size_t textureBytes_ = 0;
     std::vector<DrawItem> draws_;  // opaque and masked first, then blended
     Bounds bounds_{};
+    ShadowScene shadowScene_{};
     VkDescriptorSetLayout setLayoutLit_ = VK_NULL_HANDLE, setLayoutShadowed_ = VK_NULL_HANDLE,
                           setLayoutDepth_ = VK_NULL_HANDLE;
     VkPipelineLayout layoutLit_ = VK_NULL_HANDLE, layoutShadowed_ = VK_NULL_HANDLE, layoutDepth_ = VK_NULL_HANDLE;
-    MainPipelines main_[2][2]{};  // [aov][shadowed]
+    MainPipelines main_[VariantCount]{};  // made for the light types and materials a scene needs
+    bool hasBlend_ = false;
+    std::map<uint64_t, CachedMap> cache_;
+    std::vector<std::pair<uint64_t, CachedMap>> graveyard_;  // destroyed once the GPU is done
+    uint64_t uploadGeneration_ = 0;
     std::map<VkFormat, std::pair<VkPipeline, VkPipeline>> depthPipes_;  // opaque, alpha-masked
     VkSampler shadowSamplerLinear_ = VK_NULL_HANDLE, shadowSamplerNearest_ = VK_NULL_HANDLE,
-              textureSampler_ = VK_NULL_HANDLE;
+              depthSampler_ = VK_NULL_HANDLE, textureSampler_ = VK_NULL_HANDLE;
     uint32_t uniformStride_ = 256;
     uint64_t frame_ = 0;
 };
-
-// Light-space fit of a directional light around world-space bounds: an orthographic projection
-// (Vulkan clip, depth 0..1) whose box encloses `bounds`, looking along `direction`.
-glm::dmat4 fitDirectionalLight(const glm::dvec3& direction, const Bounds& bounds);
 
 }  // namespace penumbra
