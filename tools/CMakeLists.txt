@@ -16,11 +16,18 @@ target_link_libraries(penumbra_toolkit PUBLIC penumbra::standalone penumbra::glt
                       PRIVATE PkgConfig::STB nlohmann_json::nlohmann_json)
 penumbra_set_warnings(penumbra_toolkit)
 
+# The CPU ray-cast reference (Embree 3) for tests, benchmarks and the baker.
+find_package(embree 3 CONFIG REQUIRED)
+add_library(penumbra_reference STATIC reference/reference.cpp)
+target_include_directories(penumbra_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/reference)
+target_link_libraries(penumbra_reference PUBLIC penumbra_toolkit PRIVATE embree)
+penumbra_set_warnings(penumbra_reference)
+
 # The interactive window (--window) when GLFW and X11 are there; headless use never needs them.
 find_package(glfw3 3.3 CONFIG QUIET)
 find_package(X11 QUIET)
 add_executable(penumbra-view view/main.cpp)
-target_link_libraries(penumbra-view PRIVATE penumbra_toolkit)
+target_link_libraries(penumbra-view PRIVATE penumbra_toolkit penumbra_reference)
 if(glfw3_FOUND AND X11_FOUND)
   target_sources(penumbra-view PRIVATE view/window.cpp)
   # window.cpp calls the loader's swapchain entry points directly.

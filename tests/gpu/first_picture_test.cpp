@@ -200,7 +200,7 @@ TEST_F(FirstPicture, AovPositionNormalAndVisibilityMatchTheRayCast) {
     req.width = 320;
     req.height = 240;
     req.aov = true;
-    req.shadows.filterLinear = false;
+    req.shadows.filter = ShadowFilter::Hard;
     auto frame = tools::renderOffscreen(test::device(), *scene, req);
     ASSERT_TRUE(frame) << frame.error().describe();
     const View view = makeView(*scene, req.width, req.height);

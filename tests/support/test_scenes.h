@@ -1,0 +1,115 @@
+// Synthetic scenes for shadow correctness at the extremes (issue #5): each built from geometry
+// whose expected shadows are obvious, and checked against the ray-cast reference.
+#pragma once
+
+#include <penumbra/scene.h>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <cmath>
+
+namespace penumbra::test {
+
+inline uint32_t addBox(Scene& s, glm::dvec3 center, glm::dvec3 size, glm::vec3 color, bool receiver = false) {
+    s.meshes.push_back(makeBox({0.5f, 0.5f, 0.5f}));
+    Material m;
+    m.baseColor = glm::vec4(color, 1.0f);
+    s.materials.push_back(m);
+    MeshInstance inst;
+    inst.mesh = uint32_t(s.meshes.size() - 1);
+    inst.material = uint32_t(s.materials.size() - 1);
+    inst.worldFromObject = glm::scale(glm::translate(glm::dmat4(1.0), center), size);
+    inst.receiver = receiver;
+    s.instances.push_back(inst);
+    return uint32_t(s.instances.size() - 1);
+}
+
+inline Camera lookAt(glm::dvec3 from, glm::dvec3 to, double znear, double zfar, double yfov = 0.8) {
+    Camera c;
+    c.position = from;
+    c.target = to;
+    c.znear = znear;
+    c.zfar = zfar;
+    c.yfov = yfov;
+    return c;
+}
+
+inline Light sunFromElevation(double elevationDeg, double azimuthDeg) {
+    Light l = defaultSun();
+    const double e = glm::radians(elevationDeg), a = glm::radians(azimuthDeg);
+    l.direction = -glm::dvec3(std::cos(e) * std::cos(a), std::sin(e), std::cos(e) * std::sin(a));
+    return l;
+}
+
+// Thin poles (4 cm square, 1.5 m tall) on a ground slab under a sun 3 degrees above the horizon.
+inline Scene grazingPoles() {
+    Scene s;
+    s.name = "grazing_poles";
+    addBox(s, {0, -0.05, 0}, {40, 0.1, 40}, {0.8f, 0.8f, 0.8f}, true);
+    for (int i = 0; i < 5; ++i) addBox(s, {-2.0 + i, 0.75, -1.0 + 0.4 * i}, {0.04, 1.5, 0.04}, {0.7f, 0.3f, 0.2f});
+    s.lights.push_back(sunFromElevation(3.0, 200.0));
+    s.cameras.push_back(lookAt({9.0, 5.0, 2.0}, {-2.0, 0.0, 0.0}, 0.1, 60.0));
+    return s;
+}
+
+// A slab 2 mm above the ground under a high sun: its contact shadow must stay.
+inline Scene hoveringSlab() {
+    Scene s;
+    s.name = "hovering_slab";
+    addBox(s, {0, -0.05, 0}, {8, 0.1, 8}, {0.8f, 0.8f, 0.8f}, true);
+    addBox(s, {0, 0.002 + 0.025, 0}, {0.8, 0.05, 0.8}, {0.3f, 0.5f, 0.8f});
+    s.lights.push_back(sunFromElevation(35.0, 225.0));  // the shadow falls toward the camera
+    s.cameras.push_back(lookAt({1.6, 1.2, 1.9}, {0.0, 0.0, 0.0}, 0.05, 20.0));
+    return s;
+}
+
+// A 1 cm wall with a point light behind it: no light may pass through to the floor in front.
+inline Scene thinWall() {
+    Scene s;
+    s.name = "thin_wall";
+    addBox(s, {0, -0.05, 0}, {10, 0.1, 10}, {0.8f, 0.8f, 0.8f}, true);
+    addBox(s, {0, 1.0, 0}, {3.0, 2.0, 0.01}, {0.7f, 0.7f, 0.6f});
+    Light p;
+    p.type = LightType::Point;
+    p.position = {0.3, 1.2, -0.6};
+    p.intensity = 3.0f;
+    s.lights.push_back(p);
+    s.cameras.push_back(lookAt({2.5, 2.5, 3.5}, {0.0, 0.3, -0.5}, 0.05, 30.0));
+    return s;
+}
+
+// Everything uniformly scaled about the origin (x0.001 tiny, x1000 huge).
+inline Scene scaled(Scene s, double k, const char* name) {
+    s.name = name;
+    for (MeshInstance& inst : s.instances) inst.worldFromObject = glm::scale(glm::dmat4(1.0), glm::dvec3(k)) * inst.worldFromObject;
+    for (Camera& c : s.cameras) {
+        c.position *= k;
+        c.target *= k;
+        c.znear *= k;
+        c.zfar *= k;
+        c.xmag *= k;
+        c.ymag *= k;
+    }
+    for (Light& l : s.lights) {
+        l.position *= k;
+        l.radius *= float(k);
+        if (l.range > 0) l.range *= float(k);
+    }
+    return s;
+}
+
+// A camera with near 0.01 m and far 1 km (ratio 1e5) over a 2 km ground with casters near and far.
+inline Scene deepView() {
+    Scene s;
+    s.name = "deep_view";
+    addBox(s, {0, -0.5, 0}, {2000, 1.0, 2000}, {0.8f, 0.8f, 0.8f}, true);
+    for (int i = 0; i < 8; ++i) {
+        const double d = 2.0 * std::pow(2.2, i);
+        addBox(s, {0.3 * d, d * 0.05, -d}, {d * 0.1, d * 0.1, d * 0.1}, {0.7f, 0.4f, 0.3f});
+    }
+    s.lights.push_back(sunFromElevation(35.0, 60.0));
+    s.cameras.push_back(lookAt({0.0, 1.6, 1.0}, {0.6, 0.0, -8.0}, 0.01, 1000.0, 0.9));
+    return s;
+}
+
+}  // namespace penumbra::test
