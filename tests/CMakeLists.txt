@@ -21,7 +21,8 @@ set_tests_properties(${cpu_shadow_tests} PROPERTIES LABELS "cpu;shadow")
 set_tests_properties(${cpu_scene_tests} ${cpu_gltf_tests} PROPERTIES LABELS "cpu;scene")
 
 add_executable(penumbra_gpu_tests gpu/gpu_fixture.cpp gpu/foundation_test.cpp gpu/graph_gpu_test.cpp
-               gpu/first_picture_test.cpp gpu/scene_gpu_test.cpp gpu/shadow_reference_test.cpp)
+               gpu/first_picture_test.cpp gpu/scene_gpu_test.cpp gpu/shadow_reference_test.cpp
+               gpu/shadow_behaviour_test.cpp)
 target_link_libraries(penumbra_gpu_tests PRIVATE penumbra_toolkit penumbra_reference nlohmann_json::nlohmann_json GTest::gtest)
 target_include_directories(penumbra_gpu_tests PRIVATE support)
 target_compile_definitions(penumbra_gpu_tests PRIVATE PENUMBRA_ASSETS_DIR="${PENUMBRA_ASSETS_DIR}")
@@ -31,7 +32,7 @@ gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/foundation_test.cpp TEST_L
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/graph_gpu_test.cpp TEST_LIST gpu_graph_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/first_picture_test.cpp TEST_LIST gpu_shadow_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/scene_gpu_test.cpp TEST_LIST gpu_scene_tests)
-gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/shadow_reference_test.cpp TEST_LIST gpu_shadowref_tests)
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/shadow_reference_test.cpp gpu/shadow_behaviour_test.cpp TEST_LIST gpu_shadowref_tests)
 set_tests_properties(${gpu_shadowref_tests} PROPERTIES LABELS "gpu;shadow" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_foundation_tests} PROPERTIES LABELS "gpu" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_graph_tests} PROPERTIES LABELS "gpu;graph" ENVIRONMENT "${gpu_env}")

@@ -1,0 +1,183 @@
+// How shadow maps behave over frames, read back from the GPU: a camera moving in sub-texel steps
+// leaves the map's world-space content unchanged (texel snapping); an unchanged light keeps its
+// cached map with no light pass; a light that cannot shadow the view gets no pass and no memory.
+#include "gpu_fixture.h"
+
+#include "offscreen.h"
+
+#include <penumbra/forward.h>
+#include <penumbra/resources.h>
+
+#include <cstring>
+
+using namespace penumbra;
+
+namespace {
+
+struct Frame {
+    ForwardOutputs out;
+    std::vector<float> map;  // layer 0, when read back
+    GraphStats stats{};
+    std::vector<std::string> passes;
+};
+
+class Harness {
+public:
+    explicit Harness(const Scene& scene) : scene_(scene) {
+        const Context& ctx = test::device().context();
+        renderer_ = std::move(*ForwardRenderer::create(ctx, {VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_D32_SFLOAT, 2, false}));
+        target_ = *createImage(ctx, {VK_FORMAT_R8G8B8A8_UNORM, 160, 90, 1, 1, false, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT},
+                               "test.target");
+        Result<void> up;
+        EXPECT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) { up = renderer_->upload(cmd, scene); }));
+        EXPECT_TRUE(up);
+        renderer_->releaseUploads();
+        graph_ = std::make_unique<RenderGraph>(&ctx);
+    }
+    ~Harness() {
+        graph_.reset();
+        renderer_.reset();
+        destroyImage(test::device().context(), target_);
+        destroyBuffer(test::device().context(), readback_);
+    }
+
+    Frame render(const Camera& camera, const ShadowSettings& settings, bool readMap) {
+        const Context& ctx = test::device().context();
+        Frame f;
+        RenderGraph& g = *graph_;
+        g.reset();
+        ImportedImageDesc d;
+        d.image = target_.image;
+        d.view = target_.view;
+        d.format = VK_FORMAT_R8G8B8A8_UNORM;
+        d.width = 160;
+        d.height = 90;
+        d.usage = target_.desc.usage;
+        d.final = {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE};
+        const ImageHandle color = g.importImage("target", d);
+        FrameView view;
+        view.camera = camera;
+        view.width = 160;
+        view.height = 90;
+        f.out = renderer_->addPasses(g, color, view, scene_.lights[0], settings);
+        const uint32_t res = f.out.shadow.resolution;
+        if (readMap && f.out.shadowMap.valid()) {
+            if (!readback_.buffer) readback_ = *createBuffer(ctx, VkDeviceSize(res) * res * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                                             MemoryUsage::Readback, "test.map.readback");
+            struct Data { ImageHandle map; };
+            g.addPass<Data>("readback",
+                [&](PassBuilder& b, Data& data) { data.map = b.read(f.out.shadowMap, ImageRead::TransferSrc); },
+                [this, res](PassContext& pc, const Data& data) {
+                    recordImageReadback(pc.context(), pc.cmd(), pc.image(data.map), VK_FORMAT_D32_SFLOAT, res, res, 0, readback_);
+                });
+        }
+        EXPECT_TRUE(g.compile());
+        Result<void> executed;
+        EXPECT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) { executed = g.execute(cmd); }));
+        EXPECT_TRUE(executed);
+        f.stats = g.stats();
+        for (uint32_t p : g.order()) f.passes.push_back(g.passName(p));
+        if (readMap && f.out.shadowMap.valid()) {
+            EXPECT_TRUE(invalidateBuffer(ctx, readback_));
+            f.map.resize(size_t(res) * res);
+            std::memcpy(f.map.data(), readback_.mapped, f.map.size() * 4);
+        }
+        return f;
+    }
+
+private:
+    Scene scene_;
+    std::unique_ptr<ForwardRenderer> renderer_;
+    std::unique_ptr<RenderGraph> graph_;
+    Image target_{};
+    Buffer readback_{};
+};
+
+bool hasPrefix(const std::vector<std::string>& passes, const std::string& prefix) {
+    for (const std::string& p : passes)
+        if (p.rfind(prefix, 0) == 0) return true;
+    return false;
+}
+
+}  // namespace
+
+class ShadowBehaviour : public penumbra::test::GpuTest {};
+
+// Sub-texel camera steps: the map shifts by whole texels only, so after undoing the shift its
+// texels are bit-identical where both maps see the scene.
+TEST_F(ShadowBehaviour, SubTexelCameraMotionLeavesTheMapsWorldContentUnchanged) {
+    Scene scene = *builtinScene("default");
+    Harness h(scene);
+    ShadowSettings settings;
+    settings.cascades = 1;
+    settings.maxDistance = 6.0f;  // a fit smaller than the scene: it follows the camera
+    settings.cache = false;
+    settings.resolution = 1024;
+    const Camera base = scene.cameras[0];
+    const Frame first = h.render(base, settings, true);
+    ASSERT_TRUE(first.out.shadow.rendered);
+    const double texel = first.out.shadow.texelWorld[0];
+    const uint32_t res = first.out.shadow.resolution;
+    size_t compared = 0, shifted = 0;
+    for (int step = 1; step <= 6; ++step) {
+        Camera moved = base;
+        const glm::dvec3 delta = glm::dvec3(0.43, 0.0, -0.29) * texel * double(step) * 1.7;
+        moved.position += delta;
+        moved.target += delta;
+        const Frame f = h.render(moved, settings, true);
+        // The integer texel shift between the two maps, from their projections.
+        const int sx = int(std::lround((f.out.shadow.clipFromWorld[0][3][0] - first.out.shadow.clipFromWorld[0][3][0]) * res / 2));
+        const int sy = int(std::lround((f.out.shadow.clipFromWorld[0][3][1] - first.out.shadow.clipFromWorld[0][3][1]) * res / 2));
+        shifted += (sx != 0 || sy != 0);
+        size_t differ = 0;
+        for (uint32_t y = 0; y < res; ++y)
+            for (uint32_t x = 0; x < res; ++x) {
+                // A world point at texel (x, y) of the first map is at (x - sx, y + sy) in the new one
+                // (clip y grows down the rows in Vulkan, hence the sign).
+                const int nx = int(x) - sx, ny = int(y) + sy;
+                if (nx < 0 || ny < 0 || nx >= int(res) || ny >= int(res)) continue;
+                ++compared;
+                differ += first.map[size_t(y) * res + x] != f.map[size_t(ny) * res + size_t(nx)];
+            }
+        EXPECT_EQ(differ, 0u) << "step " << step << " shift " << sx << "," << sy;
+    }
+    EXPECT_GT(shifted, 0u) << "the steps should have crossed at least one texel";
+    EXPECT_GT(compared, size_t(res) * res);
+}
+
+TEST_F(ShadowBehaviour, AnUnchangedLightKeepsItsCachedMapWithoutALightPass) {
+    Scene scene = *builtinScene("cube_on_plane");
+    Harness h(scene);
+    ShadowSettings settings;  // cache on by default
+    const Frame a = h.render(scene.cameras[0], settings, false);
+    EXPECT_FALSE(a.out.shadowCached);
+    EXPECT_TRUE(hasPrefix(a.passes, "shadow."));
+    const Frame b = h.render(scene.cameras[0], settings, false);
+    EXPECT_TRUE(b.out.shadowCached);
+    EXPECT_FALSE(hasPrefix(b.passes, "shadow.")) << "no light pass for a cached map";
+    settings.biasSlope = 2.0f;  // a knob that changes the map's contents invalidates it
+    const Frame c = h.render(scene.cameras[0], settings, false);
+    EXPECT_FALSE(c.out.shadowCached);
+    EXPECT_TRUE(hasPrefix(c.passes, "shadow."));
+}
+
+TEST_F(ShadowBehaviour, ALightThatCannotShadowTheViewGetsNoPassAndNoMemory) {
+    Scene scene = *builtinScene("cube_on_plane");
+    Harness h(scene);
+    ShadowSettings settings;
+    settings.cache = false;  // maps are graph transients: their bytes show in the graph's stats
+    const Frame lit = h.render(scene.cameras[0], settings, false);
+    ASSERT_TRUE(lit.out.shadow.rendered);
+    scene.lights[0].castsShadow = false;
+    Harness h2(scene);
+    const Frame none = h2.render(scene.cameras[0], settings, false);
+    EXPECT_FALSE(none.out.shadow.rendered);
+    EXPECT_FALSE(hasPrefix(none.passes, "shadow."));
+    const VkDeviceSize mapBytes = VkDeviceSize(lit.out.shadow.resolution) * lit.out.shadow.resolution * 4;
+    // The map's allocation (the driver's size for it, at least its texels) is all the difference;
+    // what is left is the main pass's own depth buffer.
+    EXPECT_GE(lit.stats.transientBytesUnaliased - none.stats.transientBytesUnaliased, mapBytes);
+    EXPECT_LT(none.stats.transientBytesUnaliased, mapBytes / 100);
+    std::printf("with map %llu transient bytes, without %llu\n", static_cast<unsigned long long>(lit.stats.transientBytesUnaliased),
+                static_cast<unsigned long long>(none.stats.transientBytesUnaliased));
+}
