@@ -14,6 +14,7 @@ add_library(penumbra
   src/scene.cpp
   src/scene_builtin.cpp
   src/shadow_plan.cpp
+  src/shadow_pass.cpp
   src/forward.cpp
   src/forward_pipelines.cpp
 )

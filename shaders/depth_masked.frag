@@ -13,6 +13,6 @@ layout(location = 0) in vec2 texCoord;
 
 void main() {
     float alpha = draw.material.y;
-    if (draw.material.z > -0.5) alpha *= texture(baseColorMap, texCoord).a;
+    alpha *= texture(baseColorMap, texCoord).a;
     if (alpha < draw.material.x) discard;
 }

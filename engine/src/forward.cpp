@@ -28,15 +28,6 @@ struct FrameUniforms {
     ShadowUniforms shadow;
 };
 
-// FNV-1a over the values that decide a shadow map's contents.
-struct KeyHash {
-    uint64_t h = 1469598103934665603ull;
-    template <class T>
-    void add(const T& v) {
-        const auto* p = reinterpret_cast<const unsigned char*>(&v);
-        for (size_t i = 0; i < sizeof v; ++i) h = (h ^ p[i]) * 1099511628211ull;
-    }
-};
 
 struct DrawPush {
     glm::mat4 worldFromObject;
@@ -45,11 +36,6 @@ struct DrawPush {
 };
 static_assert(sizeof(DrawPush) == PENUMBRA_PUSH_CONSTANT_BYTES);
 
-struct DepthPush {
-    glm::mat4 lightClipFromObject;
-    glm::vec4 material;
-};
-static_assert(sizeof(DepthPush) == PENUMBRA_DEPTH_PUSH_CONSTANT_BYTES);
 
 void setViewport(const VulkanFunctions& vk, VkCommandBuffer cmd, VkExtent2D area) {
     const VkViewport viewport{0, 0, float(area.width), float(area.height), 0.0f, 1.0f};
@@ -117,14 +103,9 @@ Result<void> ForwardRenderer::init(const ForwardRendererInfo& info) {
     Error err;
     setLayoutLit_ = take(createSetLayout(ctx_, true, false, "penumbra.forward.set"), err);
     setLayoutShadowed_ = take(createSetLayout(ctx_, true, true, "penumbra.forward.set.shadowed"), err);
-    setLayoutDepth_ = take(createSetLayout(ctx_, false, false, "penumbra.depth.set"), err);
     const VkShaderStageFlags both = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
     layoutLit_ = take(createLayout(ctx_, setLayoutLit_, sizeof(DrawPush), both, "penumbra.forward.layout"), err);
     layoutShadowed_ = take(createLayout(ctx_, setLayoutShadowed_, sizeof(DrawPush), both, "penumbra.forward.layout.shadowed"), err);
-    layoutDepth_ = take(createLayout(ctx_, setLayoutDepth_, sizeof(DepthPush), both, "penumbra.depth.layout"), err);
-    shadowSamplerLinear_ = take(createShadowSampler(ctx_, true, "penumbra.shadow.sampler.linear"), err);
-    shadowSamplerNearest_ = take(createShadowSampler(ctx_, false, "penumbra.shadow.sampler.nearest"), err);
-    depthSampler_ = take(createDepthSampler(ctx_, "penumbra.shadow.sampler.depth"), err);
     textureSampler_ = take(createTextureSampler(ctx_, "penumbra.texture.sampler"), err);
     if (!err.message.empty()) return std::unexpected(err);
 
@@ -134,12 +115,9 @@ Result<void> ForwardRenderer::init(const ForwardRendererInfo& info) {
                             MemoryUsage::Upload, "penumbra.forward.uniforms");
     if (!ubo) return std::unexpected(ubo.error());
     uniforms_ = *ubo;
-    // Light-pass pipelines for every depth format the device can render, made up front so that
-    // addPasses() never creates Vulkan objects.
-    for (const FormatCaps* caps : {&ctx_.caps().d32, &ctx_.caps().d16}) {
-        if (!caps->attachment) continue;
-        if (auto ok = createDepthPipelines(caps->format); !ok) return ok;
-    }
+    auto shadowPass = ShadowPass::create(ctx_, info.framesInFlight);
+    if (!shadowPass) return std::unexpected(shadowPass.error());
+    shadowPass_ = std::move(*shadowPass);
     return {};
 }
 
@@ -172,34 +150,6 @@ Result<void> ForwardRenderer::ensureMainPipelines(Variant variant, bool blend) {
     return {};
 }
 
-Result<void> ForwardRenderer::createDepthPipelines(VkFormat format) {
-    Error err;
-    VkShaderModule vert = take(shaders::createModule(ctx_, shaders::Id::DepthVert, "depth.vert"), err);
-    VkShaderModule maskedVert = take(shaders::createModule(ctx_, shaders::Id::DepthMaskedVert, "depth_masked.vert"), err);
-    VkShaderModule maskedFrag = take(shaders::createModule(ctx_, shaders::Id::DepthMaskedFrag, "depth_masked.frag"), err);
-    std::pair<VkPipeline, VkPipeline> pipes{};
-    if (err.message.empty()) {
-        PipelineDesc d;
-        d.layout = layoutDepth_;
-        d.vert = vert;
-        d.depth = format;
-        d.depthBias = true;
-        d.depthClamp = ctx_.caps().depthClamp;  // pancaking: casters in front of the near plane still cast
-        d.attributes = false;                   // positions only
-        pipes.first = take(createPipeline(ctx_, d, std::string("penumbra.depth.") + formatName(format)), err);
-        d.vert = maskedVert;
-        d.frag = maskedFrag;
-        d.attributes = true;
-        d.uvOnly = true;
-        pipes.second = take(createPipeline(ctx_, d, std::string("penumbra.depth.masked.") + formatName(format)), err);
-    }
-    for (VkShaderModule m : {vert, maskedVert, maskedFrag})
-        if (m) ctx_.vk().vkDestroyShaderModule(ctx_.device(), m, nullptr);
-    depthPipes_[format] = pipes;
-    if (!err.message.empty()) return std::unexpected(err);
-    return {};
-}
-
 ForwardRenderer::~ForwardRenderer() {
     const VulkanFunctions& vk = ctx_.vk();
     const VkDevice dev = ctx_.device();
@@ -207,17 +157,13 @@ ForwardRenderer::~ForwardRenderer() {
     for (Buffer* b : {&positions_, &attributes_, &indices_, &uniforms_}) destroyBuffer(ctx_, *b);
     for (Image& t : textures_) destroyImage(ctx_, t);
     destroyImage(ctx_, white_);
-    for (auto& [k, m] : cache_) destroyCached(m);
-    for (auto& [f, m] : graveyard_) destroyCached(m);
-    for (auto& [f, p] : depthPipes_)
-        for (VkPipeline pipe : {p.first, p.second}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
+    shadowPass_.reset();
     for (MainPipelines& m : main_)
         for (VkPipeline p : {m.opaque, m.blend}) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
-    for (VkPipelineLayout l : {layoutLit_, layoutShadowed_, layoutDepth_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
-    for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_, setLayoutDepth_})
+    for (VkPipelineLayout l : {layoutLit_, layoutShadowed_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
+    for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_})
         if (l) vk.vkDestroyDescriptorSetLayout(dev, l, nullptr);
-    for (VkSampler s : {shadowSamplerLinear_, shadowSamplerNearest_, depthSampler_, textureSampler_})
-        if (s) vk.vkDestroySampler(dev, s, nullptr);
+    if (textureSampler_) vk.vkDestroySampler(dev, textureSampler_, nullptr);
 }
 
 Result<void> ForwardRenderer::uploadTextures(VkCommandBuffer cmd, const Scene& scene) {
@@ -310,7 +256,30 @@ Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) {
         *u.dst = *buffer;
         staging_.push_back(stage);
     }
-    return uploadTextures(cmd, scene);
+    if (auto ok = uploadTextures(cmd, scene); !ok) return ok;
+    // The light pass's casters: this renderer's buffers, positions alone unless alpha-masked.
+    casters_.clear();
+    for (const DrawItem& d : draws_) {
+        if (!d.castsShadow) continue;
+        ShadowCaster c;
+        c.positions = positions_.buffer;
+        c.indices = indices_.buffer;
+        c.count = d.indexCount;
+        c.firstIndex = d.firstIndex;
+        c.vertexOffset = d.vertexOffset;
+        c.worldFromObject = d.worldFromObject;
+        if (d.alphaMode == AlphaMode::Mask) {
+            c.alphaTexture = d.texture >= 0 ? textures_[size_t(d.texture)].view : white_.view;
+            c.alphaSampler = textureSampler_;
+            c.uvs = attributes_.buffer;
+            c.uvsOffset = d.texCoord == 1 ? offsetof(Attributes, uv1) : offsetof(Attributes, uv0);
+            c.uvStride = sizeof(Attributes);
+            c.alphaCutoff = d.alphaCutoff;
+            c.alpha = d.baseColor.a;
+        }
+        casters_.push_back(c);
+    }
+    return {};
 }
 
 void ForwardRenderer::releaseUploads() {
@@ -361,120 +330,25 @@ void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, const glm:
     }
 }
 
-void ForwardRenderer::drawDepth(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat format) const {
-    const VulkanFunctions& vk = ctx_.vk();
-    const auto& pipes = depthPipes_.at(format);
-    const VkBuffer buffers[2] = {positions_.buffer, attributes_.buffer};
-    const VkDeviceSize offsets[2] = {0, 0};
-    vk.vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
-    vk.vkCmdBindIndexBuffer(cmd, indices_.buffer, 0, VK_INDEX_TYPE_UINT32);
-    vk.vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);  // both faces cast: open meshes and thin walls stay opaque
-    vk.vkCmdSetFrontFace(cmd, VK_FRONT_FACE_COUNTER_CLOCKWISE);
-    for (int masked = 0; masked < 2; ++masked) {
-        bool bound = false;
-        int32_t boundTexture = -2;
-        for (const DrawItem& d : draws_) {
-            if (!d.castsShadow || (d.alphaMode == AlphaMode::Mask) != bool(masked)) continue;
-            if (!bound) {
-                vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, masked ? pipes.second : pipes.first);
-                bound = true;
-            }
-            if (masked && d.texture != boundTexture) {
-                const Image& tex = d.texture >= 0 ? textures_[size_t(d.texture)] : white_;
-                const VkDescriptorImageInfo image{textureSampler_, tex.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-                VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-                write.dstBinding = PENUMBRA_BINDING_BASE_COLOR;
-                write.descriptorCount = 1;
-                write.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-                write.pImageInfo = &image;
-                vk.vkCmdPushDescriptorSetKHR(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layoutDepth_, PENUMBRA_SET_FRAME, 1, &write);
-                boundTexture = d.texture;
-            }
-            const DepthPush push{glm::mat4(lightClip * d.worldFromObject),
-                                 {d.alphaCutoff, d.baseColor.a, d.texture < 0 ? -1.0f : float(d.texCoord), 0.0f}};
-            vk.vkCmdPushConstants(cmd, layoutDepth_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
-                                  sizeof push, &push);
-            vk.vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
-        }
-    }
-}
-
-size_t ForwardRenderer::cachedShadowBytes() const {
-    size_t bytes = 0;
-    for (const auto& [k, m] : cache_)
-        bytes += size_t(m.image.desc.width) * m.image.desc.height * m.image.desc.layers * bytesPerTexel(m.image.desc.format);
-    return bytes;
-}
-
-void ForwardRenderer::destroyCached(CachedMap& m) {
-    if (m.sampledView) ctx_.vk().vkDestroyImageView(ctx_.device(), m.sampledView, nullptr);
-    m.sampledView = VK_NULL_HANDLE;
-    destroyImage(ctx_, m.image);
-}
-
-void ForwardRenderer::collectGarbage() {
-    // A map unused for longer than the frames in flight is evicted; evicted maps are destroyed
-    // once no frame that used them can still be running.
-    for (auto it = cache_.begin(); it != cache_.end();) {
-        if (it->second.lastFrame + info_.framesInFlight < frame_) {
-            graveyard_.emplace_back(frame_, it->second);
-            it = cache_.erase(it);
-        } else {
-            ++it;
-        }
-    }
-    for (auto it = graveyard_.begin(); it != graveyard_.end();) {
-        if (it->first + info_.framesInFlight < frame_) {
-            destroyCached(it->second);
-            it = graveyard_.erase(it);
-        } else {
-            ++it;
-        }
-    }
-}
-
-ForwardRenderer::CachedMap* ForwardRenderer::cachedMap(uint64_t key, const ShadowPlan& plan, VkFormat format, bool& reuse) {
-    reuse = false;
-    if (auto it = cache_.find(key); it != cache_.end()) {
-        reuse = true;
-        it->second.lastFrame = frame_;
-        return &it->second;
-    }
-    const bool cube = plan.type == LightType::Point;
-    ImageDesc desc{format, plan.resolution, plan.resolution, plan.layers, 1, cube,
-                   VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT};
-    auto image = createImage(ctx_, desc, "penumbra.shadow.cached");
-    if (!image) return nullptr;
-    CachedMap m;
-    m.image = *image;
-    m.key = key;
-    m.lastFrame = frame_;
-    auto view = createImageView(ctx_, m.image.image, format, cube ? VK_IMAGE_VIEW_TYPE_CUBE : VK_IMAGE_VIEW_TYPE_2D_ARRAY, 0,
-                                plan.layers, 1, "penumbra.shadow.cached.sampled");
-    if (!view) {
-        destroyImage(ctx_, m.image);
-        return nullptr;
-    }
-    m.sampledView = *view;
-    return &cache_.emplace(key, m).first->second;
-}
+size_t ForwardRenderer::cachedShadowBytes() const { return shadowPass_->cachedBytes(); }
 
 ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color, const FrameView& view,
                                           const Light& light, const ShadowSettings& settings, const AovTargets* aov) {
     PENUMBRA_CHECK(view.width > 0 && view.height > 0, "ForwardRenderer::addPasses: empty view");
     PENUMBRA_CHECK(positions_.buffer != VK_NULL_HANDLE, "ForwardRenderer::addPasses: upload() a scene first");
     PENUMBRA_CHECK((aov != nullptr) == info_.aov, "ForwardRenderer::addPasses: pass AOV targets exactly when ForwardRendererInfo::aov");
-    PENUMBRA_CHECK(!settings.enabled || depthPipes_.count(settings.format),
-                   std::string("ShadowSettings::format ") + formatName(settings.format) + " is not a depth format this device can render");
     ++frame_;
-    collectGarbage();
     ForwardOutputs out;
     const double aspect = double(view.width) / double(view.height);
     out.origin = view.camera.position;
     out.view = viewMatrix(view.camera);
     out.proj = projectionMatrix(view.camera, aspect);
     const glm::dmat4 toWorld = glm::translate(glm::dmat4(1.0), out.origin);  // camera-relative -> world
-    out.shadow = planShadow(light, shadowScene_, view.camera, view.width, view.height, settings, ctx_.caps().depthClamp);
+    const ShadowPassOutputs shadow = shadowPass_->addPasses(graph, light, shadowScene_, view.camera, view.width, view.height,
+                                                            settings, casters_, uploadGeneration_);
+    out.shadow = shadow.plan;
+    out.shadowCached = shadow.cached;
+    out.shadowMap = shadow.map;
     const ShadowPlan& plan = out.shadow;
     const Variant variant = !plan.rendered ? Unshadowed : plan.type == LightType::Point ? ShadowCube : Shadow2D;
     // A light type upload() did not see: its pipelines are made now, once.
@@ -492,71 +366,12 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
     u.lightColor = glm::vec4(light.color * light.intensity * view.exposure, light.range);
     u.spotCones = glm::vec4(std::cos(light.outerConeAngle), std::cos(light.innerConeAngle), 0.0f, 0.0f);
     u.ambient = glm::vec4(view.ambient, 1.0f);
-    u.shadow = makeShadowUniforms(plan, settings, light, view.camera, /*hardwareBilinear=*/true);
+    u.shadow = shadow.uniforms;
     std::memcpy(static_cast<char*>(uniforms_.mapped) + size_t(slot) * uniformStride_, &u, sizeof u);
     const VkDescriptorBufferInfo uboInfo{uniforms_.buffer, VkDeviceSize(slot) * uniformStride_, sizeof(FrameUniforms)};
 
-    ImageHandle map;
-    VkImageView cachedView = VK_NULL_HANDLE;
-    if (plan.rendered) {
-        KeyHash key;
-        for (uint32_t i = 0; i < plan.layers; ++i) key.add(plan.clipFromWorld[i]);
-        key.add(plan.resolution);
-        key.add(plan.layers);
-        key.add(settings.format);
-        key.add(settings.biasConstant);
-        key.add(settings.biasSlope);
-        key.add(uploadGeneration_);
-        bool reuse = false;
-        CachedMap* cached = settings.cache ? cachedMap(key.h, plan, settings.format, reuse) : nullptr;
-        const bool cube = plan.type == LightType::Point;
-        if (cached) {
-            ImportedImageDesc d;
-            d.image = cached->image.image;
-            d.view = cached->sampledView;
-            d.format = settings.format;
-            d.width = d.height = plan.resolution;
-            d.layers = plan.layers;
-            d.usage = cached->image.desc.usage;
-            const ResourceState sampled{VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
-                                        VK_ACCESS_2_SHADER_SAMPLED_READ_BIT};
-            d.initial = reuse ? sampled : ResourceState{VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE};
-            d.final = sampled;
-            map = graph.importImage("shadow.map", d);
-            cachedView = cached->sampledView;
-            out.shadowCached = reuse;
-        }
-        if (!out.shadowCached) {
-            static const char* const faces[6] = {"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
-            for (uint32_t layer = 0; layer < plan.layers; ++layer) {
-                std::string name = std::string("shadow.") + lightTypeName(plan.type);
-                if (cube) name += std::string(".") + faces[layer];
-                else if (plan.layers > 1) name += ".c" + std::to_string(layer);
-                struct ShadowData { ImageHandle map; };
-                const auto& pass = graph.addPass<ShadowData>(
-                    name,
-                    [&](PassBuilder& b, ShadowData& d) {
-                        if (!map.valid()) {
-                            TransientImageDesc t{settings.format, plan.resolution, plan.resolution, plan.layers, 1, cube, !cube};
-                            map = b.createImage("shadow.map", t);
-                        }
-                        AttachmentOptions att;
-                        att.clear.depthStencil = {1.0f, 0};
-                        att.baseLayer = layer;
-                        att.layerCount = 1;
-                        d.map = b.writeDepth(map, att);
-                    },
-                    [this, settings, lightClip = plan.clipFromWorld[layer]](PassContext& ctx, const ShadowData&) {
-                        const VulkanFunctions& vk = ctx.context().vk();
-                        setViewport(vk, ctx.cmd(), ctx.renderArea());
-                        vk.vkCmdSetDepthBias(ctx.cmd(), settings.biasConstant, 0.0f, settings.biasSlope);
-                        drawDepth(ctx.cmd(), lightClip, settings.format);
-                    });
-                map = pass.map;
-            }
-        }
-        out.shadowMap = map;
-    }
+    const ImageHandle map = shadow.map;
+    const VkImageView cachedView = shadow.cachedView;
 
     struct MainData { ImageHandle color, depth, shadow, position, normalV; };
     const auto& main = graph.addPass<MainData>(
@@ -578,9 +393,8 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             d.depth = b.writeDepth(d.depth, depthAtt);
             if (map.valid()) d.shadow = b.read(map, ImageRead::CompareSampled, kStageFragment);
         },
-        [this, variant, uboInfo, cachedView, hard = settings.filter == ShadowFilter::Hard || settings.filter == ShadowFilter::Box ||
-                                                   (settings.filter == ShadowFilter::Bilinear && settings.shaderBilinear),
-         origin = out.origin](PassContext& ctx, const MainData& d) {
+        [this, variant, uboInfo, cachedView, compare = shadowPass_->compareSampler(settings), origin = out.origin](
+            PassContext& ctx, const MainData& d) {
             const VulkanFunctions& vk = ctx.context().vk();
             const VkPipelineLayout layout = variant != Unshadowed ? layoutShadowed_ : layoutLit_;
             setViewport(vk, ctx.cmd(), ctx.renderArea());
@@ -596,9 +410,8 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             VkDescriptorImageInfo compareInfo{}, depthInfo{};
             if (variant != Unshadowed) {
                 const VkImageView mapView = cachedView ? cachedView : ctx.view(d.shadow);
-                // Hard and box filters compare at texel centres: the nearest comparison sampler.
-                compareInfo = {hard ? shadowSamplerNearest_ : shadowSamplerLinear_, mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
-                depthInfo = {depthSampler_, mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
+                compareInfo = {compare, mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
+                depthInfo = {shadowPass_->depthSampler(), mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
                 writes[1].dstBinding = PENUMBRA_BINDING_SHADOW_MAP;
                 writes[1].pImageInfo = &compareInfo;
                 writes[2].dstBinding = PENUMBRA_BINDING_SHADOW_DEPTH;

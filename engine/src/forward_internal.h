@@ -14,7 +14,8 @@ struct PipelineDesc {
     VkFormat color = VK_FORMAT_UNDEFINED, depth = VK_FORMAT_UNDEFINED;
     bool depthBias = false, depthClamp = false;
     bool attributes = true;    // binding 1 (normal, uv0, uv1); false: positions only
-    bool uvOnly = false;       // binding 1 but only the uvs (alpha-masked light pass)
+    bool uvOnly = false;       // binding 1 holds only uv0 at offset 0 (alpha-masked light pass)
+    bool dynamicStride = false;  // vertex strides come from vkCmdBindVertexBuffers2
     bool blend = false;        // alpha blending on attachment 0, no depth writes, AOVs masked off
 };
 

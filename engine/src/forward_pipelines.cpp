@@ -16,7 +16,8 @@ Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, con
     std::vector<VkVertexInputAttributeDescription> attrs = {{PENUMBRA_LOCATION_POSITION, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}};
     if (d.attributes && !d.uvOnly)
         attrs.push_back({PENUMBRA_LOCATION_NORMAL, 1, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Attributes, normal)});
-    if (d.attributes) {
+    if (d.attributes && d.uvOnly) attrs.push_back({PENUMBRA_LOCATION_UV0, 1, VK_FORMAT_R32G32_SFLOAT, 0});
+    if (d.attributes && !d.uvOnly) {
         attrs.push_back({PENUMBRA_LOCATION_UV0, 1, VK_FORMAT_R32G32_SFLOAT, offsetof(Attributes, uv0)});
         attrs.push_back({PENUMBRA_LOCATION_UV1, 1, VK_FORMAT_R32G32_SFLOAT, offsetof(Attributes, uv1)});
     }
@@ -61,6 +62,7 @@ Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, con
     std::vector<VkDynamicState> dynamics = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR,
                                             VK_DYNAMIC_STATE_CULL_MODE, VK_DYNAMIC_STATE_FRONT_FACE};
     if (d.depthBias) dynamics.push_back(VK_DYNAMIC_STATE_DEPTH_BIAS);
+    if (d.dynamicStride) dynamics.push_back(VK_DYNAMIC_STATE_VERTEX_INPUT_BINDING_STRIDE);
     VkPipelineDynamicStateCreateInfo dynamic{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
     dynamic.dynamicStateCount = uint32_t(dynamics.size());
     dynamic.pDynamicStates = dynamics.data();

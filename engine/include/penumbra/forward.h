@@ -14,6 +14,7 @@
 #include <penumbra/graph.h>
 #include <penumbra/resources.h>
 #include <penumbra/scene.h>
+#include <penumbra/shadow_pass.h>
 #include <penumbra/shadows.h>
 
 #include <map>
@@ -85,21 +86,10 @@ private:
     enum Variant { Unshadowed, Shadow2D, ShadowCube, VariantCount };
     explicit ForwardRenderer(const Context& ctx) : ctx_(ctx) {}
     Result<void> init(const ForwardRendererInfo& info);
-    Result<void> createDepthPipelines(VkFormat format);
-    struct CachedMap {
-        Image image{};
-        VkImageView sampledView = VK_NULL_HANDLE;  // 2D array or cube, all layers
-        uint64_t key = 0;
-        uint64_t lastFrame = 0;
-        ResourceState state{};
-    };
-    CachedMap* cachedMap(uint64_t key, const ShadowPlan& plan, VkFormat format, bool& reuse);
-    void destroyCached(CachedMap& m);
-    void collectGarbage();
+
     Result<void> uploadTextures(VkCommandBuffer cmd, const Scene& scene);
     void drawMain(VkCommandBuffer cmd, Variant variant, const glm::dvec3& origin) const;
     Result<void> ensureMainPipelines(Variant variant, bool blend);
-    void drawDepth(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat format) const;
 
     struct DrawItem {
         uint32_t firstIndex, indexCount;
@@ -123,17 +113,14 @@ private:
     std::vector<DrawItem> draws_;  // opaque and masked first, then blended
     Bounds bounds_{};
     ShadowScene shadowScene_{};
-    VkDescriptorSetLayout setLayoutLit_ = VK_NULL_HANDLE, setLayoutShadowed_ = VK_NULL_HANDLE,
-                          setLayoutDepth_ = VK_NULL_HANDLE;
-    VkPipelineLayout layoutLit_ = VK_NULL_HANDLE, layoutShadowed_ = VK_NULL_HANDLE, layoutDepth_ = VK_NULL_HANDLE;
+    VkDescriptorSetLayout setLayoutLit_ = VK_NULL_HANDLE, setLayoutShadowed_ = VK_NULL_HANDLE;
+    VkPipelineLayout layoutLit_ = VK_NULL_HANDLE, layoutShadowed_ = VK_NULL_HANDLE;
     MainPipelines main_[VariantCount]{};  // made for the light types and materials a scene needs
     bool hasBlend_ = false;
-    std::map<uint64_t, CachedMap> cache_;
-    std::vector<std::pair<uint64_t, CachedMap>> graveyard_;  // destroyed once the GPU is done
+    std::unique_ptr<ShadowPass> shadowPass_;
+    std::vector<ShadowCaster> casters_;
     uint64_t uploadGeneration_ = 0;
-    std::map<VkFormat, std::pair<VkPipeline, VkPipeline>> depthPipes_;  // opaque, alpha-masked
-    VkSampler shadowSamplerLinear_ = VK_NULL_HANDLE, shadowSamplerNearest_ = VK_NULL_HANDLE,
-              depthSampler_ = VK_NULL_HANDLE, textureSampler_ = VK_NULL_HANDLE;
+    VkSampler textureSampler_ = VK_NULL_HANDLE;
     uint32_t uniformStride_ = 256;
     uint64_t frame_ = 0;
 };

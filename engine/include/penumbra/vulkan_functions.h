@@ -80,6 +80,7 @@ namespace penumbra {
     X(vkCmdEndRendering)                \
     X(vkCmdBindPipeline)                \
     X(vkCmdBindVertexBuffers)           \
+    X(vkCmdBindVertexBuffers2)          \
     X(vkCmdBindIndexBuffer)             \
     X(vkCmdDraw)                        \
     X(vkCmdDrawIndexed)                 \

@@ -1,0 +1,288 @@
+#include <penumbra/shadow_pass.h>
+#include <penumbra/shader_interface.h>
+
+#include "forward_internal.h"
+#include "shaders.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace penumbra {
+
+using namespace forward;
+
+namespace {
+
+struct DepthPush {
+    glm::mat4 lightClipFromObject;
+    glm::vec4 material;  // x alpha cutoff, y alpha, z 1: textured
+};
+static_assert(sizeof(DepthPush) == PENUMBRA_DEPTH_PUSH_CONSTANT_BYTES);
+
+// FNV-1a over the values that decide a shadow map's contents.
+struct KeyHash {
+    uint64_t h = 1469598103934665603ull;
+    template <class T>
+    void add(const T& v) {
+        const auto* p = reinterpret_cast<const unsigned char*>(&v);
+        for (size_t i = 0; i < sizeof v; ++i) h = (h ^ p[i]) * 1099511628211ull;
+    }
+};
+
+}  // namespace
+
+Result<std::unique_ptr<ShadowPass>> ShadowPass::create(const Context& ctx, uint32_t framesInFlight) {
+    std::unique_ptr<ShadowPass> p(new ShadowPass(ctx));
+    if (auto ok = p->init(framesInFlight); !ok) return std::unexpected(ok.error());
+    return p;
+}
+
+Result<void> ShadowPass::init(uint32_t framesInFlight) {
+    PENUMBRA_CHECK(framesInFlight >= 1, "ShadowPass: framesInFlight must be at least 1");
+    framesInFlight_ = framesInFlight;
+    Error err;
+    setLayout_ = take(createSetLayout(ctx_, false, false, "penumbra.depth.set"), err);
+    layout_ = take(createLayout(ctx_, setLayout_, sizeof(DepthPush), VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
+                                "penumbra.depth.layout"), err);
+    compareLinear_ = take(createShadowSampler(ctx_, true, "penumbra.shadow.sampler.linear"), err);
+    compareNearest_ = take(createShadowSampler(ctx_, false, "penumbra.shadow.sampler.nearest"), err);
+    depthSampler_ = take(createDepthSampler(ctx_, "penumbra.shadow.sampler.depth"), err);
+    if (!err.message.empty()) return std::unexpected(err);
+    // Light-pass pipelines for every depth format the device can render, made up front.
+    for (const FormatCaps* caps : {&ctx_.caps().d32, &ctx_.caps().d16}) {
+        if (!caps->attachment) continue;
+        if (auto ok = createPipelines(caps->format); !ok) return ok;
+    }
+    return {};
+}
+
+Result<void> ShadowPass::createPipelines(VkFormat format) {
+    Error err;
+    VkShaderModule vert = take(shaders::createModule(ctx_, shaders::Id::DepthVert, "depth.vert"), err);
+    VkShaderModule maskedVert = take(shaders::createModule(ctx_, shaders::Id::DepthMaskedVert, "depth_masked.vert"), err);
+    VkShaderModule maskedFrag = take(shaders::createModule(ctx_, shaders::Id::DepthMaskedFrag, "depth_masked.frag"), err);
+    std::pair<VkPipeline, VkPipeline> pipes{};
+    if (err.message.empty()) {
+        PipelineDesc d;
+        d.layout = layout_;
+        d.vert = vert;
+        d.depth = format;
+        d.depthBias = true;
+        d.depthClamp = ctx_.caps().depthClamp;  // pancaking: casters in front of the near plane still cast
+        d.attributes = false;                   // positions only
+        d.dynamicStride = true;                 // the host's vertex layout
+        pipes.first = take(createPipeline(ctx_, d, std::string("penumbra.depth.") + formatName(format)), err);
+        d.vert = maskedVert;
+        d.frag = maskedFrag;
+        d.attributes = true;
+        d.uvOnly = true;
+        pipes.second = take(createPipeline(ctx_, d, std::string("penumbra.depth.masked.") + formatName(format)), err);
+    }
+    for (VkShaderModule m : {vert, maskedVert, maskedFrag})
+        if (m) ctx_.vk().vkDestroyShaderModule(ctx_.device(), m, nullptr);
+    pipes_[format] = pipes;
+    if (!err.message.empty()) return std::unexpected(err);
+    return {};
+}
+
+ShadowPass::~ShadowPass() {
+    const VulkanFunctions& vk = ctx_.vk();
+    const VkDevice dev = ctx_.device();
+    for (auto& [k, m] : cache_) destroyCached(m);
+    for (auto& [f, m] : graveyard_) destroyCached(m);
+    for (auto& [f, p] : pipes_)
+        for (VkPipeline pipe : {p.first, p.second}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
+    if (layout_) vk.vkDestroyPipelineLayout(dev, layout_, nullptr);
+    if (setLayout_) vk.vkDestroyDescriptorSetLayout(dev, setLayout_, nullptr);
+    for (VkSampler s : {compareLinear_, compareNearest_, depthSampler_}) if (s) vk.vkDestroySampler(dev, s, nullptr);
+}
+
+VkSampler ShadowPass::compareSampler(const ShadowSettings& s) const {
+    // Hard and box filters compare at texel centres; the others want the 2x2 filtered compare.
+    const bool nearest = s.filter == ShadowFilter::Hard || s.filter == ShadowFilter::Box ||
+                         (s.filter == ShadowFilter::Bilinear && s.shaderBilinear);
+    return nearest ? compareNearest_ : compareLinear_;
+}
+
+size_t ShadowPass::cachedBytes() const {
+    size_t bytes = 0;
+    for (const auto& [k, m] : cache_)
+        bytes += size_t(m.image.desc.width) * m.image.desc.height * m.image.desc.layers * bytesPerTexel(m.image.desc.format);
+    return bytes;
+}
+
+void ShadowPass::destroyCached(CachedMap& m) {
+    if (m.sampledView) ctx_.vk().vkDestroyImageView(ctx_.device(), m.sampledView, nullptr);
+    m.sampledView = VK_NULL_HANDLE;
+    destroyImage(ctx_, m.image);
+}
+
+void ShadowPass::collectGarbage() {
+    // A map unused for longer than the frames in flight is evicted; evicted maps are destroyed
+    // once no frame that used them can still be running.
+    for (auto it = cache_.begin(); it != cache_.end();) {
+        if (it->second.lastFrame + framesInFlight_ < frame_) {
+            graveyard_.emplace_back(frame_, it->second);
+            it = cache_.erase(it);
+        } else {
+            ++it;
+        }
+    }
+    for (auto it = graveyard_.begin(); it != graveyard_.end();) {
+        if (it->first + framesInFlight_ < frame_) {
+            destroyCached(it->second);
+            it = graveyard_.erase(it);
+        } else {
+            ++it;
+        }
+    }
+}
+
+ShadowPass::CachedMap* ShadowPass::cachedMap(uint64_t key, const ShadowPlan& plan, VkFormat format, bool& reuse) {
+    reuse = false;
+    if (auto it = cache_.find(key); it != cache_.end()) {
+        reuse = true;
+        it->second.lastFrame = frame_;
+        return &it->second;
+    }
+    const bool cube = plan.type == LightType::Point;
+    ImageDesc desc{format, plan.resolution, plan.resolution, plan.layers, 1, cube,
+                   VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT};
+    auto image = createImage(ctx_, desc, "penumbra.shadow.cached");
+    if (!image) return nullptr;
+    CachedMap m;
+    m.image = *image;
+    m.lastFrame = frame_;
+    auto view = createImageView(ctx_, m.image.image, format, cube ? VK_IMAGE_VIEW_TYPE_CUBE : VK_IMAGE_VIEW_TYPE_2D_ARRAY, 0,
+                                plan.layers, 1, "penumbra.shadow.cached.sampled");
+    if (!view) {
+        destroyImage(ctx_, m.image);
+        return nullptr;
+    }
+    m.sampledView = *view;
+    return &cache_.emplace(key, m).first->second;
+}
+
+void ShadowPass::draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat format,
+                      std::span<const ShadowCaster> casters) const {
+    const VulkanFunctions& vk = ctx_.vk();
+    const auto& pipes = pipes_.at(format);
+    vk.vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);  // both faces cast: open meshes and thin walls stay opaque
+    vk.vkCmdSetFrontFace(cmd, VK_FRONT_FACE_COUNTER_CLOCKWISE);
+    for (int masked = 0; masked < 2; ++masked) {
+        bool bound = false;
+        for (const ShadowCaster& c : casters) {
+            if ((c.alphaTexture != VK_NULL_HANDLE) != bool(masked) || c.count == 0) continue;
+            if (!bound) {
+                vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, masked ? pipes.second : pipes.first);
+                bound = true;
+            }
+            const VkBuffer buffers[2] = {c.positions, c.uvs};
+            const VkDeviceSize offsets[2] = {c.positionsOffset, c.uvsOffset};
+            const VkDeviceSize strides[2] = {c.positionStride, c.uvStride};
+            vk.vkCmdBindVertexBuffers2(cmd, 0, masked ? 2 : 1, buffers, offsets, nullptr, strides);
+            if (masked) {
+                const VkDescriptorImageInfo image{c.alphaSampler, c.alphaTexture, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+                VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+                write.dstBinding = PENUMBRA_BINDING_BASE_COLOR;
+                write.descriptorCount = 1;
+                write.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+                write.pImageInfo = &image;
+                vk.vkCmdPushDescriptorSetKHR(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, PENUMBRA_SET_FRAME, 1, &write);
+            }
+            const DepthPush push{glm::mat4(lightClip * c.worldFromObject), {c.alphaCutoff, c.alpha, 1.0f, 0.0f}};
+            vk.vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
+            if (c.indices) {
+                vk.vkCmdBindIndexBuffer(cmd, c.indices, c.indicesOffset, c.indexType);
+                vk.vkCmdDrawIndexed(cmd, c.count, 1, c.firstIndex, c.vertexOffset, 0);
+            } else {
+                vk.vkCmdDraw(cmd, c.count, 1, uint32_t(c.vertexOffset), 0);
+            }
+        }
+    }
+}
+
+ShadowPassOutputs ShadowPass::addPasses(RenderGraph& graph, const Light& light, const ShadowScene& scene,
+                                        const Camera& camera, uint32_t viewWidth, uint32_t viewHeight,
+                                        const ShadowSettings& settings, std::span<const ShadowCaster> casters,
+                                        uint64_t castersVersion) {
+    PENUMBRA_CHECK(!settings.enabled || pipes_.count(settings.format),
+                   std::string("ShadowSettings::format ") + formatName(settings.format) + " is not a depth format this device can render");
+    for (const ShadowCaster& c : casters)
+        PENUMBRA_CHECK(c.positions != VK_NULL_HANDLE && (!c.alphaTexture || (c.uvs && c.alphaSampler)),
+                       "ShadowCaster: positions are required, and uvs and a sampler with an alpha texture");
+    ++frame_;
+    collectGarbage();
+    ShadowPassOutputs out;
+    out.plan = planShadow(light, scene, camera, viewWidth, viewHeight, settings, ctx_.caps().depthClamp);
+    out.uniforms = makeShadowUniforms(out.plan, settings, light, camera, /*hardwareBilinear=*/true);
+    const ShadowPlan& plan = out.plan;
+    if (!plan.rendered) return out;
+    KeyHash key;
+    for (uint32_t i = 0; i < plan.layers; ++i) key.add(plan.clipFromWorld[i]);
+    key.add(plan.resolution);
+    key.add(plan.layers);
+    key.add(settings.format);
+    key.add(settings.biasConstant);
+    key.add(settings.biasSlope);
+    key.add(castersVersion);
+    bool reuse = false;
+    CachedMap* cached = settings.cache ? cachedMap(key.h, plan, settings.format, reuse) : nullptr;
+    const bool cube = plan.type == LightType::Point;
+    ImageHandle map;
+    if (cached) {
+        ImportedImageDesc d;
+        d.image = cached->image.image;
+        d.view = cached->sampledView;
+        d.format = settings.format;
+        d.width = d.height = plan.resolution;
+        d.layers = plan.layers;
+        d.usage = cached->image.desc.usage;
+        const ResourceState sampled{VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                                    VK_ACCESS_2_SHADER_SAMPLED_READ_BIT};
+        d.initial = reuse ? sampled : ResourceState{VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE};
+        d.final = sampled;
+        map = graph.importImage("shadow.map", d);
+        out.cachedView = cached->sampledView;
+        out.cached = reuse;
+    }
+    if (!out.cached) {
+        auto list = std::make_shared<std::vector<ShadowCaster>>(casters.begin(), casters.end());
+        static const char* const faces[6] = {"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
+        for (uint32_t layer = 0; layer < plan.layers; ++layer) {
+            std::string name = std::string("shadow.") + lightTypeName(plan.type);
+            if (cube) name += std::string(".") + faces[layer];
+            else if (plan.layers > 1) name += ".c" + std::to_string(layer);
+            struct ShadowData { ImageHandle map; };
+            const auto& pass = graph.addPass<ShadowData>(
+                name,
+                [&](PassBuilder& b, ShadowData& d) {
+                    if (!map.valid()) {
+                        TransientImageDesc t{settings.format, plan.resolution, plan.resolution, plan.layers, 1, cube, !cube};
+                        t.extraUsage = VK_IMAGE_USAGE_TRANSFER_SRC_BIT;  // dumps (penumbra-dump, dumpImage)
+                        map = b.createImage("shadow.map", t);
+                    }
+                    AttachmentOptions att;
+                    att.clear.depthStencil = {1.0f, 0};
+                    att.baseLayer = layer;
+                    att.layerCount = 1;
+                    d.map = b.writeDepth(map, att);
+                },
+                [this, settings, list, lightClip = plan.clipFromWorld[layer]](PassContext& ctx, const ShadowData&) {
+                    const VulkanFunctions& vk = ctx.context().vk();
+                    const VkExtent2D area = ctx.renderArea();
+                    const VkViewport viewport{0, 0, float(area.width), float(area.height), 0.0f, 1.0f};
+                    const VkRect2D scissor{{0, 0}, area};
+                    vk.vkCmdSetViewport(ctx.cmd(), 0, 1, &viewport);
+                    vk.vkCmdSetScissor(ctx.cmd(), 0, 1, &scissor);
+                    vk.vkCmdSetDepthBias(ctx.cmd(), settings.biasConstant, 0.0f, settings.biasSlope);
+                    draw(ctx.cmd(), lightClip, settings.format, *list);
+                });
+            map = pass.map;
+        }
+    }
+    out.map = map;
+    return out;
+}
+
+}  // namespace penumbra
