@@ -93,6 +93,13 @@ add_test(NAME view.gltf.outputs
                  --stats ${CMAKE_CURRENT_BINARY_DIR}/out/view_duck.json)
 set_tests_properties(view.gltf.outputs PROPERTIES LABELS "gpu;scene")
 
+# The embedding sample, its own device with validation on.
+if(TARGET penumbra-embed-sample)
+  add_test(NAME sample.embed.validated COMMAND penumbra-embed-sample --validate --frames 3
+                                              --out ${CMAKE_CURRENT_BINARY_DIR}/out/embed.png)
+  set_tests_properties(sample.embed.validated PROPERTIES LABELS "gpu;shadow")
+endif()
+
 # The window under Xvfb against the headless render of the same view.
 find_program(XVFB_RUN xvfb-run)
 if(PENUMBRA_HAVE_WINDOW AND XVFB_RUN)

@@ -1,7 +1,7 @@
 # Tools and their shared helpers (offscreen rendering, scene input, PNG/EXR/JSON output, argument
 # parsing).
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET GLOBAL stb)
 find_package(OpenEXR REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)
 
