@@ -14,7 +14,7 @@ set(PENUMBRA_SHADER_SOURCES
 penumbra_compile_shaders(
   OUT_HEADERS spv_headers
   INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/engine/include
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_common.glsl ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_shadow.glsl ${CMAKE_CURRENT_SOURCE_DIR}/lit.frag.glsl
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_common.glsl ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_shadow.glsl ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_shadow_types.glsl ${CMAKE_CURRENT_SOURCE_DIR}/lit.frag.glsl
           ${PROJECT_SOURCE_DIR}/engine/include/penumbra/shader_interface.h
   SOURCES ${PENUMBRA_SHADER_SOURCES})
 add_custom_target(penumbra_shaders DEPENDS ${spv_headers})

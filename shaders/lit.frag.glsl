@@ -46,10 +46,10 @@ void main() {
     float visibility = 1.0;
 #if defined(PENUMBRA_SHADOW_2D)
     if (ndotl > 0.0 || dot(ng, l) > 0.0)
-        visibility = penumbraShadow2D(frame.shadow, shadowMap, shadowDepth, wsPosition, dot(n, ng) > 0.0 ? n : ng, gl_FragCoord.xy);
+        visibility = penumbraShadow2D(shadowMap, shadowDepth, wsPosition, dot(n, ng) > 0.0 ? n : ng, gl_FragCoord.xy);
 #elif defined(PENUMBRA_SHADOW_CUBE)
     if (ndotl > 0.0 || dot(ng, l) > 0.0)
-        visibility = penumbraShadowCube(frame.shadow, shadowMap, shadowDepth, wsPosition, dot(n, ng) > 0.0 ? n : ng, gl_FragCoord.xy);
+        visibility = penumbraShadowCube(shadowMap, shadowDepth, wsPosition, dot(n, ng) > 0.0 ? n : ng, gl_FragCoord.xy);
 #endif
     vec3 shade = mix(vec3(1.0), mix(frame.shadow.color.rgb, vec3(1.0), visibility), frame.shadow.params.x);
     vec3 direct = frame.lightColor.rgb * penumbraAttenuation(wsPosition) * ndotl * shade;

@@ -4,7 +4,24 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 find_package(nlohmann_json REQUIRED CONFIG)
-set(PENUMBRA_ASSETS_DIR "${PROJECT_SOURCE_DIR}/../shared/assets/gltf" CACHE PATH "The shared glTF sample models")
+# The shared glTF sample models: beside the checkout (../shared), or where PENUMBRA_ASSETS_DIR
+# (cache or environment) points. Without them configure warns and the model tests fail, naming
+# the missing manifest.
+if(NOT PENUMBRA_ASSETS_DIR)
+  foreach(candidate "$ENV{PENUMBRA_ASSETS_DIR}" "${PROJECT_SOURCE_DIR}/../shared/assets/gltf" "/work/shared/assets/gltf")
+    if(candidate AND EXISTS "${candidate}/manifest.json")
+      set(PENUMBRA_ASSETS_DIR "${candidate}")
+      break()
+    endif()
+  endforeach()
+endif()
+if(PENUMBRA_ASSETS_DIR)
+  get_filename_component(PENUMBRA_ASSETS_DIR "${PENUMBRA_ASSETS_DIR}" ABSOLUTE)
+  message(STATUS "penumbra: shared glTF models in ${PENUMBRA_ASSETS_DIR}")
+else()
+  message(WARNING "penumbra: no shared glTF models found (set PENUMBRA_ASSETS_DIR); the model tests will fail")
+  set(PENUMBRA_ASSETS_DIR "/nonexistent")
+endif()
 
 add_executable(penumbra_cpu_tests cpu/graph_test.cpp cpu/scene_test.cpp cpu/gltf_test.cpp cpu/shadow_plan_test.cpp)
 target_link_libraries(penumbra_cpu_tests PRIVATE penumbra::penumbra penumbra::gltf nlohmann_json::nlohmann_json GTest::gtest_main)

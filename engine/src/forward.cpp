@@ -121,9 +121,10 @@ Result<void> ForwardRenderer::init(const ForwardRendererInfo& info) {
     return {};
 }
 
-Result<void> ForwardRenderer::ensureMainPipelines(Variant variant, bool blend) {
-    MainPipelines& m = main_[variant];
-    if (m.opaque && (!blend || m.blend)) return {};
+Result<std::pair<VkPipeline, VkPipeline>> ForwardRenderer::ensureMainPipelines(Variant variant, int filterCode, bool blend) {
+    if (variant == Unshadowed) filterCode = -1;
+    MainPipelines& m = main_[{variant, filterCode}];
+    if (m.opaque && (!blend || m.blend)) return std::pair{m.opaque, m.blend};
     using shaders::Id;
     const Id fragIds[2][VariantCount] = {{Id::LitFrag, Id::LitShadow2dFrag, Id::LitShadowCubeFrag},
                                          {Id::LitAovFrag, Id::LitShadow2dAovFrag, Id::LitShadowCubeAovFrag}};
@@ -139,7 +140,9 @@ Result<void> ForwardRenderer::ensureMainPipelines(Variant variant, bool blend) {
         d.colorCount = info_.aov ? 3 : 1;
         d.color = info_.colorFormat;
         d.depth = info_.depthFormat;
-        const std::string name = std::string("penumbra.forward") + variantNames[variant] + (info_.aov ? ".aov" : "");
+        d.filterSpec = filterCode;
+        const std::string name = std::string("penumbra.forward") + variantNames[variant] + (info_.aov ? ".aov" : "") +
+                                 (filterCode >= 0 ? ".f" + std::to_string(filterCode) : std::string());
         if (!m.opaque) m.opaque = take(createPipeline(ctx_, d, name), err);
         d.blend = true;
         if (blend && !m.blend) m.blend = take(createPipeline(ctx_, d, name + ".blend"), err);
@@ -147,7 +150,7 @@ Result<void> ForwardRenderer::ensureMainPipelines(Variant variant, bool blend) {
     for (VkShaderModule mod : {vert, frag})
         if (mod) ctx_.vk().vkDestroyShaderModule(ctx_.device(), mod, nullptr);
     if (!err.message.empty()) return std::unexpected(err);
-    return {};
+    return std::pair{m.opaque, m.blend};
 }
 
 ForwardRenderer::~ForwardRenderer() {
@@ -158,7 +161,7 @@ ForwardRenderer::~ForwardRenderer() {
     for (Image& t : textures_) destroyImage(ctx_, t);
     destroyImage(ctx_, white_);
     shadowPass_.reset();
-    for (MainPipelines& m : main_)
+    for (auto& [key, m] : main_)
         for (VkPipeline p : {m.opaque, m.blend}) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
     for (VkPipelineLayout l : {layoutLit_, layoutShadowed_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
     for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_})
@@ -234,10 +237,12 @@ Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) {
     ++uploadGeneration_;
     // The main-pass pipelines this scene's lights and materials need, and no others.
     hasBlend_ = std::any_of(draws_.begin(), draws_.end(), [](const DrawItem& d) { return d.alphaMode == AlphaMode::Blend; });
-    if (auto ok = ensureMainPipelines(Unshadowed, hasBlend_); !ok) return ok;
+    const int defaultFilter = shaderFilterCode(ShadowSettings{}.filter, false, true);
+    if (auto ok = ensureMainPipelines(Unshadowed, -1, hasBlend_); !ok) return std::unexpected(ok.error());
     for (const Light& l : scene.lights) {
         if (!l.castsShadow) continue;
-        if (auto ok = ensureMainPipelines(l.type == LightType::Point ? ShadowCube : Shadow2D, hasBlend_); !ok) return ok;
+        if (auto ok = ensureMainPipelines(l.type == LightType::Point ? ShadowCube : Shadow2D, defaultFilter, hasBlend_); !ok)
+            return std::unexpected(ok.error());
     }
     for (Buffer* b : {&positions_, &attributes_, &indices_}) destroyBuffer(ctx_, *b);
     const VkPipelineStageFlags2 vertexStage = VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT;
@@ -293,7 +298,8 @@ glm::vec4 materialParams(float cutoff, AlphaMode mode, int32_t texture, uint32_t
 }
 }  // namespace
 
-void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, const glm::dvec3& origin) const {
+void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, VkPipeline opaque, VkPipeline blend,
+                               const glm::dvec3& origin) const {
     const VulkanFunctions& vk = ctx_.vk();
     const VkPipelineLayout layout = shadowed != Unshadowed ? layoutShadowed_ : layoutLit_;
     const VkBuffer buffers[2] = {positions_.buffer, attributes_.buffer};
@@ -304,7 +310,7 @@ void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, const glm:
     VkPipeline bound = VK_NULL_HANDLE;
     int32_t boundTexture = -2;
     for (const DrawItem& d : draws_) {
-        const VkPipeline pipe = d.alphaMode == AlphaMode::Blend ? main_[shadowed].blend : main_[shadowed].opaque;
+        const VkPipeline pipe = d.alphaMode == AlphaMode::Blend ? blend : opaque;
         if (pipe != bound) {
             vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
             bound = pipe;
@@ -352,8 +358,9 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
     const ShadowPlan& plan = out.shadow;
     const Variant variant = !plan.rendered ? Unshadowed : plan.type == LightType::Point ? ShadowCube : Shadow2D;
     // A light type upload() did not see: its pipelines are made now, once.
-    if (auto ok = ensureMainPipelines(variant, hasBlend_); !ok)
-        PENUMBRA_CHECK(false, "ForwardRenderer: cannot create main-pass pipelines: " + ok.error().describe());
+    auto pipes = ensureMainPipelines(variant, shaderFilterCode(settings.filter, settings.shaderBilinear, true), hasBlend_);
+    if (!pipes) PENUMBRA_CHECK(false, "ForwardRenderer: cannot create main-pass pipelines: " + pipes.error().describe());
+    const auto [pipeOpaque, pipeBlend] = *pipes;
 
     const uint32_t slot = static_cast<uint32_t>(frame_ % info_.framesInFlight);
     FrameUniforms u{};
@@ -393,7 +400,8 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             d.depth = b.writeDepth(d.depth, depthAtt);
             if (map.valid()) d.shadow = b.read(map, ImageRead::CompareSampled, kStageFragment);
         },
-        [this, variant, uboInfo, cachedView, compare = shadowPass_->compareSampler(settings), origin = out.origin](
+        [this, variant, uboInfo, cachedView, compare = shadowPass_->compareSampler(settings), origin = out.origin,
+         pipeOpaque, pipeBlend](
             PassContext& ctx, const MainData& d) {
             const VulkanFunctions& vk = ctx.context().vk();
             const VkPipelineLayout layout = variant != Unshadowed ? layoutShadowed_ : layoutLit_;
@@ -419,7 +427,7 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             }
             vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME,
                                          variant != Unshadowed ? 3 : 1, writes);
-            drawMain(ctx.cmd(), variant, origin);
+            drawMain(ctx.cmd(), variant, pipeOpaque, pipeBlend, origin);
         });
     out.color = main.color;
     out.depth = main.depth;

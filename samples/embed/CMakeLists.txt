@@ -3,7 +3,7 @@
 penumbra_compile_shaders(
   OUT_HEADERS embed_spv
   INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/shaders/include ${PROJECT_SOURCE_DIR}/engine/include
-  DEPENDS ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow.glsl
+  DEPENDS ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow.glsl ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow_types.glsl
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/host.vert ${CMAKE_CURRENT_SOURCE_DIR}/host.frag)
 add_custom_target(embed_shaders DEPENDS ${embed_spv})
 add_executable(penumbra-embed-sample main.cpp)

@@ -1,6 +1,6 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-#include "penumbra_shadow.glsl"
+#include "penumbra_shadow_types.glsl"
 
 layout(set = 0, binding = 0, std140) uniform Host {
     mat4 clipFromWorld;
@@ -8,6 +8,8 @@ layout(set = 0, binding = 0, std140) uniform Host {
     vec4 toLight;
     PenumbraShadow shadow;
 } host;
+#define PENUMBRA_SHADOW_DATA host.shadow
+#include "penumbra_shadow.glsl"
 // The map Penumbra's light pass rendered, bound twice: compare and plain nearest.
 layout(set = 0, binding = 1) uniform sampler2DArrayShadow shadowMap;
 layout(set = 0, binding = 2) uniform sampler2DArray shadowDepth;
@@ -21,6 +23,6 @@ layout(location = 0) out vec4 outColor;
 void main() {
     vec3 n = normalize(wsNormal);
     float ndotl = max(dot(n, host.toLight.xyz), 0.0);
-    float v = ndotl > 0.0 ? penumbraShadow2D(host.shadow, shadowMap, shadowDepth, wsPosition, n, gl_FragCoord.xy) : 0.0;
+    float v = ndotl > 0.0 ? penumbraShadow2D(shadowMap, shadowDepth, wsPosition, n, gl_FragCoord.xy) : 0.0;
     outColor = vec4(draw.color.rgb * (0.15 + 0.85 * ndotl * v), 1.0);
 }

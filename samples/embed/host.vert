@@ -2,7 +2,7 @@
 // The host's own main pass: its own vertex layout (interleaved position + normal, 24 bytes) and
 // uniform block, which embeds Penumbra's PenumbraShadow struct.
 #extension GL_GOOGLE_include_directive : require
-#include "penumbra_shadow.glsl"
+#include "penumbra_shadow_types.glsl"
 
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
@@ -13,6 +13,8 @@ layout(set = 0, binding = 0, std140) uniform Host {
     vec4 toLight;           // xyz: unit direction toward the sun
     PenumbraShadow shadow;  // filled from penumbra::ShadowUniforms
 } host;
+#define PENUMBRA_SHADOW_DATA host.shadow
+#include "penumbra_shadow.glsl"
 
 layout(push_constant) uniform Draw { mat4 worldFromObject; vec4 color; } draw;
 

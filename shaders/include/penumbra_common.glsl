@@ -8,7 +8,7 @@
 #extension GL_GOOGLE_include_directive : require
 #include "penumbra/shader_interface.h"
 
-#include "penumbra_shadow.glsl"
+#include "penumbra_shadow_types.glsl"
 
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_FRAME_UBO, std140) uniform FrameUniforms {
     mat4 clipFromWorld;       // camera view-projection (Vulkan clip, depth 0..1), camera-relative
@@ -19,6 +19,9 @@ layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_FRAME_UBO, std140) u
     vec4 ambient;             // rgb
     PenumbraShadow shadow;    // the selected light's shadow map
 } frame;
+
+#define PENUMBRA_SHADOW_DATA frame.shadow
+#include "penumbra_shadow.glsl"
 
 // Unit vector toward the light and the light's attenuation at a position (KHR_lights_punctual:
 // inverse square with the recommended range window, and the squared linear cone ramp).

@@ -1,36 +1,30 @@
 // penumbra_shadow.glsl: shadow-map lookups and filters, for Penumbra's main pass and for a host's.
-// Installed with the headers (include/penumbra/glsl/). Include it after declaring nothing else
-// named penumbra*; positions are camera-relative world space (world minus the camera position).
+// Installed with the headers (include/penumbra/glsl/). Positions are camera-relative world space
+// (world minus the camera position).
 //
-// The host fills a PenumbraShadow block (C++: penumbra::ShadowUniforms, shadows_gpu.h) inside any
-// uniform buffer, binds the map twice (a comparison sampler and a plain nearest sampler on the same
-// view), and calls penumbraShadow2D() (directional cascades, spot) or penumbraShadowCube() (point).
-// Both return visibility 0..1 toward the light; multiply it into the direct light.
+// Use: include penumbra_shadow_types.glsl, declare a PenumbraShadow member in any uniform block
+// (filled from penumbra::ShadowUniforms), #define PENUMBRA_SHADOW_DATA to that member (e.g.
+// `host.shadow`), include this file, bind the map twice (a comparison sampler and a plain nearest
+// sampler on the same view), and call penumbraShadow2D() (directional cascades, spot) or
+// penumbraShadowCube() (point). Both return visibility 0..1 toward the light.
+// The block is read in place through the macro, never copied into a function argument: a copied
+// struct with dynamically indexed arrays lands in per-invocation scratch memory, which costs
+// software rasterisers (lavapipe) more than the filtering itself.
 #ifndef PENUMBRA_SHADOW_GLSL
 #define PENUMBRA_SHADOW_GLSL
 
-#define PENUMBRA_FILTER_HARD 0
-#define PENUMBRA_FILTER_BILINEAR 1
-#define PENUMBRA_FILTER_BOX 2
-#define PENUMBRA_FILTER_POISSON 3
-#define PENUMBRA_FILTER_PCSS 4
-#define PENUMBRA_FILTER_BILINEAR_SHADER 5
+#include "penumbra_shadow_types.glsl"
 
-struct PenumbraShadow {
-    mat4 clipFromWorld[6];  // camera-relative world -> light clip, per cascade / spot / cube face
-    vec4 splits;            // directional: view depth at the far end of each cascade
-    vec4 texelWorld[2];     // per layer: ortho texel size (m); perspective: at distance 1
-    vec4 depthRange[2];     // per layer: ortho far - near (m)
-    vec4 params;            // x strength, y normal offset (texels), z filter, w resolution
-    vec4 kernel;            // x box size / disk taps, y disk radius (texels), z pcss blocker taps, w pcss filter taps
-    vec4 layout_;           // x layers, y cascade blend fraction, z near, w far (perspective)
-    vec4 light;             // xyz camera-relative light position, w light size: radius (m) or tan(angular radius)
-    vec4 color;             // rgb: colour of full shadow; w: pcss max radius (texels)
-    vec4 viewForward;       // xyz: camera forward (view depth = dot(P, forward)); w: 1 ortho, 0 perspective
-};
+// The filter as a specialization constant (-1: read params.z at run time). A pipeline made for one
+// filter loses every other filter's code, which software rasterisers need to run fast.
+#ifndef PENUMBRA_SHADOW_DATA
+#error "define PENUMBRA_SHADOW_DATA to the PenumbraShadow block before including penumbra_shadow.glsl"
+#endif
+layout(constant_id = 0) const int penumbraFilterSpec = -1;
+int penumbraFilterMode() { return penumbraFilterSpec >= 0 ? penumbraFilterSpec : int(PENUMBRA_SHADOW_DATA.params.z); }
 
-float penumbraTexelWorld(PenumbraShadow s, int layer) { return s.texelWorld[layer / 4][layer % 4]; }
-float penumbraDepthRange(PenumbraShadow s, int layer) { return s.depthRange[layer / 4][layer % 4]; }
+float penumbraTexelWorld(int layer) { return PENUMBRA_SHADOW_DATA.texelWorld[layer / 4][layer % 4]; }
+float penumbraDepthRange(int layer) { return PENUMBRA_SHADOW_DATA.depthRange[layer / 4][layer % 4]; }
 
 // Interleaved gradient noise (Jimenez 2014): a per-pixel disk rotation with little structure.
 float penumbraNoise(vec2 fragCoord) { return fract(52.9829189 * fract(dot(fragCoord, vec2(0.06711056, 0.00583715)))); }
@@ -60,9 +54,9 @@ float penumbraBilinear2D(sampler2DArrayShadow cmp, vec2 uv, float layer, float z
 }
 
 // Linear depth (metres from the light's near plane or position) of a stored depth value.
-float penumbraLinearDepth(PenumbraShadow s, int layer, float z) {
-    if (s.viewForward.w > 0.5) return z * penumbraDepthRange(s, layer);
-    float n = s.layout_.z, f = s.layout_.w;
+float penumbraLinearDepth(int layer, float z) {
+    if (PENUMBRA_SHADOW_DATA.viewForward.w > 0.5) return z * penumbraDepthRange(layer);
+    float n = PENUMBRA_SHADOW_DATA.layout_.z, f = PENUMBRA_SHADOW_DATA.layout_.w;
     return n * f / (f - z * (f - n));
 }
 
@@ -73,16 +67,16 @@ float penumbraTap2D(sampler2DArrayShadow cmp, vec3 ts, vec2 offsetUv, vec2 dz, f
     return penumbraCompare2D(cmp, ts.xy + offsetUv, layer, clamp(z, 0.0, 1.0));
 }
 
-float penumbraFilter2D(PenumbraShadow s, sampler2DArrayShadow cmp, sampler2DArray depth, vec3 ts, vec2 dz, int layer,
+float penumbraFilter2D(sampler2DArrayShadow cmp, sampler2DArray depth, vec3 ts, vec2 dz, int layer,
                        vec2 fragCoord) {
-    int filterMode = int(s.params.z);
-    float res = s.params.w;
+    int filterMode = penumbraFilterMode();
+    float res = PENUMBRA_SHADOW_DATA.params.w;
     float L = float(layer);
     if (filterMode == PENUMBRA_FILTER_HARD || filterMode == PENUMBRA_FILTER_BILINEAR)
         return penumbraCompare2D(cmp, ts.xy, L, ts.z);
     if (filterMode == PENUMBRA_FILTER_BILINEAR_SHADER) return penumbraBilinear2D(cmp, ts.xy, L, ts.z, res);
     if (filterMode == PENUMBRA_FILTER_BOX) {
-        int n = int(s.kernel.x), h = n / 2;
+        int n = int(PENUMBRA_SHADOW_DATA.kernel.x), h = n / 2;
         float sum = 0.0;
         for (int y = -h; y <= h; ++y)
             for (int x = -h; x <= h; ++x) sum += penumbraTap2D(cmp, ts, vec2(x, y) / res, dz, L);
@@ -90,20 +84,20 @@ float penumbraFilter2D(PenumbraShadow s, sampler2DArrayShadow cmp, sampler2DArra
     }
     float rotation = penumbraNoise(fragCoord) * 6.2831853;
     if (filterMode == PENUMBRA_FILTER_POISSON) {
-        int n = int(s.kernel.x);
+        int n = int(PENUMBRA_SHADOW_DATA.kernel.x);
         float sum = 0.0;
         for (int i = 0; i < n; ++i)
-            sum += penumbraTap2D(cmp, ts, penumbraVogel(i, n, rotation) * s.kernel.y / res, dz, L);
+            sum += penumbraTap2D(cmp, ts, penumbraVogel(i, n, rotation) * PENUMBRA_SHADOW_DATA.kernel.y / res, dz, L);
         return sum / float(n);
     }
     // PCSS: blocker search, penumbra estimate from similar triangles, then a variable disk.
-    float dR = penumbraLinearDepth(s, layer, ts.z);
-    float texelAtReceiver = s.viewForward.w > 0.5 ? penumbraTexelWorld(s, layer) : penumbraTexelWorld(s, layer) * dR;
-    float maxRadius = s.color.w;
-    float search = s.viewForward.w > 0.5 ? dR * s.light.w / texelAtReceiver
-                                         : s.light.w * (dR - s.layout_.z) / (s.layout_.z * texelAtReceiver);
+    float dR = penumbraLinearDepth(layer, ts.z);
+    float texelAtReceiver = PENUMBRA_SHADOW_DATA.viewForward.w > 0.5 ? penumbraTexelWorld(layer) : penumbraTexelWorld(layer) * dR;
+    float maxRadius = PENUMBRA_SHADOW_DATA.color.w;
+    float search = PENUMBRA_SHADOW_DATA.viewForward.w > 0.5 ? dR * PENUMBRA_SHADOW_DATA.light.w / texelAtReceiver
+                                         : PENUMBRA_SHADOW_DATA.light.w * (dR - PENUMBRA_SHADOW_DATA.layout_.z) / (PENUMBRA_SHADOW_DATA.layout_.z * texelAtReceiver);
     search = clamp(search, 1.0, maxRadius);
-    int nb = int(s.kernel.z);
+    int nb = int(PENUMBRA_SHADOW_DATA.kernel.z);
     float blockerSum = 0.0, blockers = 0.0;
     for (int i = 0; i < nb; ++i) {
         float d = texture(depth, vec3(ts.xy + penumbraVogel(i, nb, rotation) * search / res, L)).r;
@@ -113,56 +107,56 @@ float penumbraFilter2D(PenumbraShadow s, sampler2DArrayShadow cmp, sampler2DArra
         }
     }
     if (blockers == 0.0) return 1.0;
-    float dB = penumbraLinearDepth(s, layer, blockerSum / blockers);
-    float penumbra = s.viewForward.w > 0.5 ? (dR - dB) * s.light.w / texelAtReceiver
-                                           : s.light.w * (dR - dB) / (max(dB, 1e-6) * texelAtReceiver);
+    float dB = penumbraLinearDepth(layer, blockerSum / blockers);
+    float penumbra = PENUMBRA_SHADOW_DATA.viewForward.w > 0.5 ? (dR - dB) * PENUMBRA_SHADOW_DATA.light.w / texelAtReceiver
+                                           : PENUMBRA_SHADOW_DATA.light.w * (dR - dB) / (max(dB, 1e-6) * texelAtReceiver);
     float radius = clamp(penumbra, 1.0, maxRadius);
-    int nf = int(s.kernel.w);
+    int nf = int(PENUMBRA_SHADOW_DATA.kernel.w);
     float sum = 0.0;
     for (int i = 0; i < nf; ++i) sum += penumbraTap2D(cmp, ts, penumbraVogel(i, nf, rotation) * radius / res, dz, L);
     return sum / float(nf);
 }
 
-float penumbraLayer2D(PenumbraShadow s, sampler2DArrayShadow cmp, sampler2DArray depth, vec3 wsPos, vec3 wsN,
+float penumbraLayer2D(sampler2DArrayShadow cmp, sampler2DArray depth, vec3 wsPos, vec3 wsN,
                       int layer, vec2 fragCoord) {
     // The normal offset is in texels of the map's world size at the receiver.
-    float texel = penumbraTexelWorld(s, layer);
-    if (s.viewForward.w < 0.5) texel *= length(wsPos - s.light.xyz);
-    vec3 p = wsPos + wsN * (s.params.y * texel);
-    vec4 cs = s.clipFromWorld[layer] * vec4(p, 1.0);
+    float texel = penumbraTexelWorld(layer);
+    if (PENUMBRA_SHADOW_DATA.viewForward.w < 0.5) texel *= length(wsPos - PENUMBRA_SHADOW_DATA.light.xyz);
+    vec3 p = wsPos + wsN * (PENUMBRA_SHADOW_DATA.params.y * texel);
+    vec4 cs = PENUMBRA_SHADOW_DATA.clipFromWorld[layer] * vec4(p, 1.0);
     if (cs.w <= 0.0) return 1.0;
     vec3 ndc = cs.xyz / cs.w;
     vec3 ts = vec3(ndc.xy * 0.5 + 0.5, ndc.z);
     if (any(lessThan(ts.xy, vec2(0.0))) || any(greaterThan(ts.xy, vec2(1.0))) || ts.z > 1.0) return 1.0;
     // The receiver plane's depth gradient in uv: map two tangent steps and solve the 2x2 system.
     vec2 dz = vec2(0.0);
-    if (int(s.params.z) >= PENUMBRA_FILTER_BOX && int(s.params.z) <= PENUMBRA_FILTER_PCSS) {
+    if (penumbraFilterMode() >= PENUMBRA_FILTER_BOX && penumbraFilterMode() <= PENUMBRA_FILTER_PCSS) {
         vec3 t1 = normalize(cross(abs(wsN.y) < 0.9 ? vec3(0, 1, 0) : vec3(1, 0, 0), wsN));
         vec3 t2 = cross(wsN, t1);
         float step = texel * 4.0;
-        vec4 c1 = s.clipFromWorld[layer] * vec4(p + t1 * step, 1.0), c2 = s.clipFromWorld[layer] * vec4(p + t2 * step, 1.0);
+        vec4 c1 = PENUMBRA_SHADOW_DATA.clipFromWorld[layer] * vec4(p + t1 * step, 1.0), c2 = PENUMBRA_SHADOW_DATA.clipFromWorld[layer] * vec4(p + t2 * step, 1.0);
         vec3 d1 = vec3(c1.xy / c1.w * 0.5 + 0.5, c1.z / c1.w) - ts, d2 = vec3(c2.xy / c2.w * 0.5 + 0.5, c2.z / c2.w) - ts;
         float det = d1.x * d2.y - d2.x * d1.y;
         if (abs(det) > 1e-12) dz = vec2(d1.z * d2.y - d2.z * d1.y, d2.z * d1.x - d1.z * d2.x) / det;
     }
-    return penumbraFilter2D(s, cmp, depth, vec3(ts.xy, max(ts.z, 0.0)), dz, layer, fragCoord);
+    return penumbraFilter2D(cmp, depth, vec3(ts.xy, max(ts.z, 0.0)), dz, layer, fragCoord);
 }
 
-float penumbraShadow2D(PenumbraShadow s, sampler2DArrayShadow cmp, sampler2DArray depth, vec3 wsPos, vec3 wsN,
+float penumbraShadow2D(sampler2DArrayShadow cmp, sampler2DArray depth, vec3 wsPos, vec3 wsN,
                        vec2 fragCoord) {
-    int layers = int(s.layout_.x);
-    if (s.viewForward.w < 0.5 || layers == 1) return penumbraLayer2D(s, cmp, depth, wsPos, wsN, 0, fragCoord);
+    int layers = int(PENUMBRA_SHADOW_DATA.layout_.x);
+    if (PENUMBRA_SHADOW_DATA.viewForward.w < 0.5 || layers == 1) return penumbraLayer2D(cmp, depth, wsPos, wsN, 0, fragCoord);
     // Cascades by view depth, blended over the last cascadeBlend of each one.
-    float viewDepth = dot(wsPos, s.viewForward.xyz);
+    float viewDepth = dot(wsPos, PENUMBRA_SHADOW_DATA.viewForward.xyz);
     int c = 0;
-    while (c < layers - 1 && viewDepth > s.splits[c]) ++c;
-    float v = penumbraLayer2D(s, cmp, depth, wsPos, wsN, c, fragCoord);
+    while (c < layers - 1 && viewDepth > PENUMBRA_SHADOW_DATA.splits[c]) ++c;
+    float v = penumbraLayer2D(cmp, depth, wsPos, wsN, c, fragCoord);
     if (c < layers - 1) {
-        float start = c == 0 ? 0.0 : s.splits[c - 1];
-        float blendStart = s.splits[c] - (s.splits[c] - start) * s.layout_.y;
+        float start = c == 0 ? 0.0 : PENUMBRA_SHADOW_DATA.splits[c - 1];
+        float blendStart = PENUMBRA_SHADOW_DATA.splits[c] - (PENUMBRA_SHADOW_DATA.splits[c] - start) * PENUMBRA_SHADOW_DATA.layout_.y;
         if (viewDepth > blendStart) {
-            float t = (viewDepth - blendStart) / max(s.splits[c] - blendStart, 1e-6);
-            v = mix(v, penumbraLayer2D(s, cmp, depth, wsPos, wsN, c + 1, fragCoord), t);
+            float t = (viewDepth - blendStart) / max(PENUMBRA_SHADOW_DATA.splits[c] - blendStart, 1e-6);
+            v = mix(v, penumbraLayer2D(cmp, depth, wsPos, wsN, c + 1, fragCoord), t);
         }
     }
     return v;
@@ -171,33 +165,33 @@ float penumbraShadow2D(PenumbraShadow s, sampler2DArrayShadow cmp, sampler2DArra
 // ---- Cube maps (point lights) ----
 
 // Stored depth of a light-to-point vector in the cube face that direction selects.
-float penumbraCubeDepth(PenumbraShadow s, vec3 v) {
+float penumbraCubeDepth(vec3 v) {
     float m = max(abs(v.x), max(abs(v.y), abs(v.z)));
-    float n = s.layout_.z, f = s.layout_.w;
+    float n = PENUMBRA_SHADOW_DATA.layout_.z, f = PENUMBRA_SHADOW_DATA.layout_.w;
     return f * (m - n) / ((f - n) * m);
 }
 
 // A cube tap toward direction d compares against the depth of the receiver plane (point v on it,
 // normal nrm, light at the origin) where d meets it.
-float penumbraCubeTap(PenumbraShadow s, samplerCubeShadow cmp, vec3 d, vec3 v, vec3 nrm, float z) {
+float penumbraCubeTap(samplerCubeShadow cmp, vec3 d, vec3 v, vec3 nrm, float z) {
     float denom = dot(d, nrm);
     float zt = z;
     if (abs(denom) > 1e-4 * length(d)) {
         float t = dot(v, nrm) / denom;
-        if (t > 0.0) zt = clamp(penumbraCubeDepth(s, d * t), z - 0.05, z + 0.05);
+        if (t > 0.0) zt = clamp(penumbraCubeDepth(d * t), z - 0.05, z + 0.05);
     }
     return texture(cmp, vec4(d, clamp(zt, 0.0, 1.0)));
 }
 
-float penumbraShadowCube(PenumbraShadow s, samplerCubeShadow cmp, samplerCube depth, vec3 wsPos, vec3 wsN, vec2 fragCoord) {
-    vec3 v0 = wsPos - s.light.xyz;
+float penumbraShadowCube(samplerCubeShadow cmp, samplerCube depth, vec3 wsPos, vec3 wsN, vec2 fragCoord) {
+    vec3 v0 = wsPos - PENUMBRA_SHADOW_DATA.light.xyz;
     float m0 = max(abs(v0.x), max(abs(v0.y), abs(v0.z)));
-    float res = s.params.w;
-    vec3 v = v0 + wsN * (s.params.y * 2.0 * m0 / res);
+    float res = PENUMBRA_SHADOW_DATA.params.w;
+    vec3 v = v0 + wsN * (PENUMBRA_SHADOW_DATA.params.y * 2.0 * m0 / res);
     float m = max(abs(v.x), max(abs(v.y), abs(v.z)));
-    float z = penumbraCubeDepth(s, v);
+    float z = penumbraCubeDepth(v);
     if (z > 1.0) return 1.0;
-    int filterMode = int(s.params.z);
+    int filterMode = penumbraFilterMode();
     if (filterMode == PENUMBRA_FILTER_HARD || filterMode == PENUMBRA_FILTER_BILINEAR ||
         filterMode == PENUMBRA_FILTER_BILINEAR_SHADER)
         return texture(cmp, vec4(v, z));
@@ -208,28 +202,28 @@ float penumbraShadowCube(PenumbraShadow s, samplerCubeShadow cmp, samplerCube de
     vec3 t2 = majorY || majorX ? vec3(0, 0, 1) : vec3(0, 1, 0);
     float texel = 2.0 * m / res;
     if (filterMode == PENUMBRA_FILTER_BOX) {
-        int n = int(s.kernel.x), h = n / 2;
+        int n = int(PENUMBRA_SHADOW_DATA.kernel.x), h = n / 2;
         float sum = 0.0;
         for (int y = -h; y <= h; ++y)
-            for (int x = -h; x <= h; ++x) sum += penumbraCubeTap(s, cmp, v + (t1 * float(x) + t2 * float(y)) * texel, v, wsN, z);
+            for (int x = -h; x <= h; ++x) sum += penumbraCubeTap(cmp, v + (t1 * float(x) + t2 * float(y)) * texel, v, wsN, z);
         return sum / float(n * n);
     }
     float rotation = penumbraNoise(fragCoord) * 6.2831853;
     if (filterMode == PENUMBRA_FILTER_POISSON) {
-        int n = int(s.kernel.x);
+        int n = int(PENUMBRA_SHADOW_DATA.kernel.x);
         float sum = 0.0;
         for (int i = 0; i < n; ++i) {
-            vec2 o = penumbraVogel(i, n, rotation) * s.kernel.y;
-            sum += penumbraCubeTap(s, cmp, v + (t1 * o.x + t2 * o.y) * texel, v, wsN, z);
+            vec2 o = penumbraVogel(i, n, rotation) * PENUMBRA_SHADOW_DATA.kernel.y;
+            sum += penumbraCubeTap(cmp, v + (t1 * o.x + t2 * o.y) * texel, v, wsN, z);
         }
         return sum / float(n);
     }
     // PCSS with distances along the face axis.
-    float n0 = s.layout_.z, f0 = s.layout_.w;
+    float n0 = PENUMBRA_SHADOW_DATA.layout_.z, f0 = PENUMBRA_SHADOW_DATA.layout_.w;
     float dR = m;
-    float maxRadius = s.color.w;
-    float search = clamp(s.light.w * (dR - n0) / (n0 * texel), 1.0, maxRadius);
-    int nb = int(s.kernel.z);
+    float maxRadius = PENUMBRA_SHADOW_DATA.color.w;
+    float search = clamp(PENUMBRA_SHADOW_DATA.light.w * (dR - n0) / (n0 * texel), 1.0, maxRadius);
+    int nb = int(PENUMBRA_SHADOW_DATA.kernel.z);
     float blockerSum = 0.0, blockers = 0.0;
     for (int i = 0; i < nb; ++i) {
         vec2 o = penumbraVogel(i, nb, rotation) * search;
@@ -242,12 +236,12 @@ float penumbraShadowCube(PenumbraShadow s, samplerCubeShadow cmp, samplerCube de
     if (blockers == 0.0) return 1.0;
     float zb = blockerSum / blockers;
     float dB = n0 * f0 / (f0 - zb * (f0 - n0));
-    float radius = clamp(s.light.w * (dR - dB) / (max(dB, 1e-6) * texel), 1.0, maxRadius);
-    int nf = int(s.kernel.w);
+    float radius = clamp(PENUMBRA_SHADOW_DATA.light.w * (dR - dB) / (max(dB, 1e-6) * texel), 1.0, maxRadius);
+    int nf = int(PENUMBRA_SHADOW_DATA.kernel.w);
     float sum = 0.0;
     for (int i = 0; i < nf; ++i) {
         vec2 o = penumbraVogel(i, nf, rotation) * radius;
-        sum += penumbraCubeTap(s, cmp, v + (t1 * o.x + t2 * o.y) * texel, v, wsN, z);
+        sum += penumbraCubeTap(cmp, v + (t1 * o.x + t2 * o.y) * texel, v, wsN, z);
     }
     return sum / float(nf);
 }

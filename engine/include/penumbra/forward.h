@@ -88,8 +88,9 @@ private:
     Result<void> init(const ForwardRendererInfo& info);
 
     Result<void> uploadTextures(VkCommandBuffer cmd, const Scene& scene);
-    void drawMain(VkCommandBuffer cmd, Variant variant, const glm::dvec3& origin) const;
-    Result<void> ensureMainPipelines(Variant variant, bool blend);
+    void drawMain(VkCommandBuffer cmd, Variant variant, VkPipeline opaque, VkPipeline blend, const glm::dvec3& origin) const;
+    // The main-pass pipelines of a variant, specialised for one shader filter code.
+    Result<std::pair<VkPipeline, VkPipeline>> ensureMainPipelines(Variant variant, int filterCode, bool blend);
 
     struct DrawItem {
         uint32_t firstIndex, indexCount;
@@ -115,7 +116,7 @@ private:
     ShadowScene shadowScene_{};
     VkDescriptorSetLayout setLayoutLit_ = VK_NULL_HANDLE, setLayoutShadowed_ = VK_NULL_HANDLE;
     VkPipelineLayout layoutLit_ = VK_NULL_HANDLE, layoutShadowed_ = VK_NULL_HANDLE;
-    MainPipelines main_[VariantCount]{};  // made for the light types and materials a scene needs
+    std::map<std::pair<int, int>, MainPipelines> main_;  // (variant, filter): made as scenes and settings need them
     bool hasBlend_ = false;
     std::unique_ptr<ShadowPass> shadowPass_;
     std::vector<ShadowCaster> casters_;

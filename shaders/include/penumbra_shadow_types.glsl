@@ -1,0 +1,27 @@
+// penumbra_shadow_types.glsl: the PenumbraShadow block a main pass samples shadow maps with.
+// C++ mirror: penumbra::ShadowUniforms (penumbra/shadows.h). Include this, declare the block inside
+// your uniform buffer, then #define PENUMBRA_SHADOW_DATA to name it and include penumbra_shadow.glsl.
+#ifndef PENUMBRA_SHADOW_TYPES_GLSL
+#define PENUMBRA_SHADOW_TYPES_GLSL
+
+#define PENUMBRA_FILTER_HARD 0
+#define PENUMBRA_FILTER_BILINEAR 1
+#define PENUMBRA_FILTER_BOX 2
+#define PENUMBRA_FILTER_POISSON 3
+#define PENUMBRA_FILTER_PCSS 4
+#define PENUMBRA_FILTER_BILINEAR_SHADER 5
+
+struct PenumbraShadow {
+    mat4 clipFromWorld[6];  // camera-relative world -> light clip, per cascade / spot / cube face
+    vec4 splits;            // directional: view depth at the far end of each cascade
+    vec4 texelWorld[2];     // per layer: ortho texel size (m); perspective: at distance 1
+    vec4 depthRange[2];     // per layer: ortho far - near (m)
+    vec4 params;            // x strength, y normal offset (texels), z filter, w resolution
+    vec4 kernel;            // x box size / disk taps, y disk radius (texels), z pcss blocker taps, w pcss filter taps
+    vec4 layout_;           // x layers, y cascade blend fraction, z near, w far (perspective)
+    vec4 light;             // xyz camera-relative light position, w light size: radius (m) or tan(angular radius)
+    vec4 color;             // rgb: colour of full shadow; w: pcss max radius (texels)
+    vec4 viewForward;       // xyz: camera forward (view depth = dot(P, forward)); w: 1 ortho, 0 perspective
+};
+
+#endif
