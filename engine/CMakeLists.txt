@@ -47,13 +47,21 @@ if(PENUMBRA_GLTF)
   set(penumbra_gltf_target penumbra_gltf)
 endif()
 
+# penumbra_dump: EXR output, atomic files and GraphDump (links OpenEXR; the core does not).
+find_package(OpenEXR REQUIRED CONFIG)
+add_library(penumbra_dump src/dump.cpp src/dump_exr.cpp src/dump_files.cpp)
+add_library(penumbra::dump ALIAS penumbra_dump)
+target_link_libraries(penumbra_dump PUBLIC penumbra PRIVATE OpenEXR::OpenEXR)
+set_target_properties(penumbra_dump PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME dump)
+penumbra_set_warnings(penumbra_dump)
+
 # ---- Install: headers, the GLSL include, targets, config and version files ----
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/penumbra DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_common.glsl ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow.glsl ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow_types.glsl
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/penumbra/glsl)
-install(TARGETS penumbra penumbra_standalone ${penumbra_gltf_target} EXPORT penumbraTargets
+install(TARGETS penumbra penumbra_standalone penumbra_dump ${penumbra_gltf_target} EXPORT penumbraTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

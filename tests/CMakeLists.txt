@@ -39,8 +39,8 @@ set_tests_properties(${cpu_scene_tests} ${cpu_gltf_tests} PROPERTIES LABELS "cpu
 
 add_executable(penumbra_gpu_tests gpu/gpu_fixture.cpp gpu/foundation_test.cpp gpu/graph_gpu_test.cpp
                gpu/first_picture_test.cpp gpu/scene_gpu_test.cpp gpu/shadow_reference_test.cpp
-               gpu/shadow_behaviour_test.cpp)
-target_link_libraries(penumbra_gpu_tests PRIVATE penumbra_toolkit penumbra_reference nlohmann_json::nlohmann_json GTest::gtest)
+               gpu/shadow_behaviour_test.cpp gpu/dump_test.cpp)
+target_link_libraries(penumbra_gpu_tests PRIVATE penumbra_toolkit penumbra_reference penumbra_dumpmaps nlohmann_json::nlohmann_json GTest::gtest)
 target_include_directories(penumbra_gpu_tests PRIVATE support)
 target_compile_definitions(penumbra_gpu_tests PRIVATE PENUMBRA_ASSETS_DIR="${PENUMBRA_ASSETS_DIR}")
 penumbra_set_warnings(penumbra_gpu_tests)
@@ -49,6 +49,8 @@ gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/foundation_test.cpp TEST_L
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/graph_gpu_test.cpp TEST_LIST gpu_graph_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/first_picture_test.cpp TEST_LIST gpu_shadow_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/scene_gpu_test.cpp TEST_LIST gpu_scene_tests)
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/dump_test.cpp TEST_LIST gpu_dump_tests)
+set_tests_properties(${gpu_dump_tests} PROPERTIES LABELS "gpu;dump" ENVIRONMENT "${gpu_env}")
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/shadow_reference_test.cpp gpu/shadow_behaviour_test.cpp TEST_LIST gpu_shadowref_tests)
 set_tests_properties(${gpu_shadowref_tests} PROPERTIES LABELS "gpu;shadow" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_foundation_tests} PROPERTIES LABELS "gpu" ENVIRONMENT "${gpu_env}")
@@ -116,6 +118,27 @@ if(TARGET penumbra-embed-sample)
                                               --out ${CMAKE_CURRENT_BINARY_DIR}/out/embed.png)
   set_tests_properties(sample.embed.validated PROPERTIES LABELS "gpu;shadow")
 endif()
+
+# penumbra-dump: files that Debian's OpenEXR tools accept, and its bad input.
+add_test(NAME dump.files.openexr_tools
+         COMMAND ${CMAKE_COMMAND} -DDUMP=$<TARGET_FILE:penumbra-dump> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/out/dump
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/dump_files.cmake)
+set_tests_properties(dump.files.openexr_tools PROPERTIES LABELS "gpu;dump")
+function(penumbra_bad_dump name needle)
+  string(REPLACE ";" "|" cmd "$<TARGET_FILE:penumbra-dump>;${ARGN}")
+  add_test(NAME dump.bad.${name}
+           COMMAND ${CMAKE_COMMAND} "-DCMD=${cmd}" "-DNEEDLE=${needle}" -DOUT=${bad_dir}/light0.exr
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_failure.cmake)
+  set_tests_properties(dump.bad.${name} PROPERTIES LABELS "cpu;dump" FIXTURES_REQUIRED bad_inputs RESOURCE_LOCK bad_out)
+endfunction()
+penumbra_bad_dump(missing_scene "no such file" ${bad_dir}/missing.glb --out ${bad_dir})
+penumbra_bad_dump(light_index "--light 7 is out of range" default --light 7 --out ${bad_dir})
+penumbra_bad_dump(no_shadow_light "has no shadow-casting light" ${bad_dir}/no_shadow_light.glb --out ${bad_dir})
+penumbra_bad_dump(not_a_directory "is not a directory" default --out ${bad_dir}/nowhere)
+add_test(NAME dump.bad.full_disk
+         COMMAND ${CMAKE_COMMAND} -DDUMP=$<TARGET_FILE:penumbra-dump> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/out/dump_full
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/dump_full_disk.cmake)
+set_tests_properties(dump.bad.full_disk PROPERTIES LABELS "gpu;dump")
 
 # The window under Xvfb against the headless render of the same view.
 find_program(XVFB_RUN xvfb-run)

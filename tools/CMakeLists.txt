@@ -9,10 +9,10 @@ add_executable(penumbra_image_diff common/image_diff.cpp)
 target_link_libraries(penumbra_image_diff PRIVATE PkgConfig::STB)
 penumbra_set_warnings(penumbra_image_diff)
 
-add_library(penumbra_toolkit STATIC common/offscreen.cpp common/image_io.cpp common/args.cpp common/exr_io.cpp
+add_library(penumbra_toolkit STATIC common/offscreen.cpp common/image_io.cpp common/args.cpp
             common/aov_io.cpp common/scene_input.cpp)
 target_include_directories(penumbra_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
-target_link_libraries(penumbra_toolkit PUBLIC penumbra::standalone penumbra::gltf OpenEXR::OpenEXR
+target_link_libraries(penumbra_toolkit PUBLIC penumbra::standalone penumbra::gltf penumbra::dump
                       PRIVATE PkgConfig::STB nlohmann_json::nlohmann_json)
 penumbra_set_warnings(penumbra_toolkit)
 
@@ -40,3 +40,12 @@ else()
 endif()
 penumbra_set_warnings(penumbra-view)
 install(TARGETS penumbra-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+add_library(penumbra_dumpmaps STATIC dump/dump_maps.cpp)
+target_include_directories(penumbra_dumpmaps PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dump)
+target_link_libraries(penumbra_dumpmaps PUBLIC penumbra_toolkit)
+penumbra_set_warnings(penumbra_dumpmaps)
+add_executable(penumbra-dump dump/main.cpp)
+target_link_libraries(penumbra-dump PRIVATE penumbra_dumpmaps)
+penumbra_set_warnings(penumbra-dump)
+install(TARGETS penumbra-dump RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

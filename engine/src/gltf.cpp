@@ -371,6 +371,8 @@ Result<void> visitNode(Loader& L, int index, const glm::dmat4& parent, int depth
                 !(light.innerConeAngle >= 0 && light.innerConeAngle < light.outerConeAngle))
                 return L.fail("light " + std::to_string(li) + " has invalid cone angles (need 0 <= inner < outer <= pi/2)");
         }
+        if (node.extras.IsObject() && node.extras.Has("penumbra_casts_shadow") && node.extras.Get("penumbra_casts_shadow").IsBool())
+            light.castsShadow = node.extras.Get("penumbra_casts_shadow").Get<bool>();
         if (!(light.intensity >= 0) || !(light.range >= 0) || !std::isfinite(light.intensity))
             return L.fail("light " + std::to_string(li) + " has a negative or non-finite intensity or range");
         s.lights.push_back(light);

@@ -764,6 +764,13 @@ bool RenderGraph::culled(PassId pass) const {
     PENUMBRA_CHECK(pass.index < impl_->compiled.alive.size(), "culled(): unknown pass or not compiled");
     return !impl_->compiled.alive[pass.index];
 }
+RenderGraph::ImageInfo RenderGraph::imageInfo(ImageHandle image) const {
+    PENUMBRA_CHECK(image.index < impl_->resources.size() && impl_->resources[image.index].image,
+                   "RenderGraph::imageInfo: not an image handle of this frame");
+    const ResourceNode& r = impl_->resources[image.index];
+    return {r.name, r.format(), r.width(), r.height(), r.layers(), !r.imported && r.image_.cube, r.imported};
+}
+
 std::string RenderGraph::passName(uint32_t pass) const {
     return pass < impl_->passes.size() ? impl_->passes[pass].name : "(final)";
 }

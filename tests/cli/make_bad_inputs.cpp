@@ -65,6 +65,12 @@ int main(int argc, char** argv) {
         ok &= write(dir + "/bad_mode.glb", b.glb());
     }
     ok &= write(dir + "/good.glb", quadScene().glb());
+    {
+        GltfBuilder b = quadScene();
+        const int l = b.light({{"type", "directional"}});
+        b.node({{"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}, {"extras", {{"penumbra_casts_shadow", false}}}});
+        ok &= write(dir + "/no_shadow_light.glb", b.glb());
+    }
     if (!ok) {
         std::fprintf(stderr, "penumbra_make_bad_inputs: cannot write into %s\n", dir.c_str());
         return 1;

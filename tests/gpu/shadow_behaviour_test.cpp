@@ -135,7 +135,10 @@ TEST_F(ShadowBehaviour, SubTexelCameraMotionLeavesTheMapsWorldContentUnchanged) 
                 // A world point at texel (x, y) of the first map is at (x - sx, y + sy) in the new one
                 // (clip y grows down the rows in Vulkan, hence the sign).
                 const int nx = int(x) - sx, ny = int(y) + sy;
-                if (nx < 0 || ny < 0 || nx >= int(res) || ny >= int(res)) continue;
+                // Away from both maps' borders, where clipping at the frustum edge may round
+                // differently once the grid has moved.
+                auto inside = [&](int a) { return a >= 2 && a < int(res) - 2; };
+                if (!inside(nx) || !inside(ny) || !inside(int(x)) || !inside(int(y))) continue;
                 ++compared;
                 differ += first.map[size_t(y) * res + x] != f.map[size_t(ny) * res + size_t(nx)];
             }

@@ -1,6 +1,6 @@
 #include "aov_io.h"
 
-#include "exr_io.h"
+#include <penumbra/dump.h>
 
 #include <nlohmann/json.hpp>
 

@@ -2,6 +2,7 @@
 // rename), so a failed write never leaves a half-written file.
 #pragma once
 
+#include <penumbra/dump.h>
 #include <penumbra/result.h>
 
 #include <cstdint>
@@ -18,22 +19,10 @@ struct Rgba8Image {
 Result<void> writePng(const std::string& path, const Rgba8Image& image);
 Result<std::string> encodePng(const Rgba8Image& image);
 
-// Writes `bytes` to `path` through `path.tmp.<pid>` and rename(); Errc::Io names the path.
-Result<void> writeFileAtomic(const std::string& path, const std::string& bytes);
-
-struct PendingFile {
-    std::string path;
-    std::string bytes;
-};
-
-// Writes several files as one step: each to its temporary name first; only when every one of them
-// is complete are they renamed into place. On failure the temporaries are removed and no
-// destination is touched. A destination that exists and is not a regular file (/dev/full,
-// /dev/stdout, a FIFO) is written in place instead, never renamed over.
-Result<void> writeFilesAtomic(const std::vector<PendingFile>& files);
-
-// Fails early (before expensive work) when `path` cannot be created: its directory is missing or
-// unwritable, or the path is a directory. Creates and removes a temporary file next to it.
-Result<void> checkWritable(const std::string& path);
+// Atomic output lives in penumbra/dump.h; the tools use it under these names.
+using penumbra::checkWritable;
+using penumbra::PendingFile;
+using penumbra::writeFileAtomic;
+using penumbra::writeFilesAtomic;
 
 }  // namespace penumbra::tools

@@ -97,7 +97,8 @@ FrameRenderer::~FrameRenderer() {
 }
 
 Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameView& view, const Light& light,
-                                             const ShadowSettings& shadows, bool readback) {
+                                             const ShadowSettings& shadows, bool readback,
+                                             const std::function<void(RenderGraph&, const ForwardOutputs&)>& beforeCompile) {
     const Context& ctx = device_.context();
     RenderGraph& graph = *graph_;
     graph.reset();
@@ -122,6 +123,7 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
         aov.normalVisibility = graph.importImage("aov.normal_v", imported);
     }
     const ForwardOutputs out = renderer_->addPasses(graph, color, view, light, shadows, aov_ ? &aov : nullptr);
+    if (beforeCompile) beforeCompile(graph, out);
     if (auto c = graph.compile(); !c) return std::unexpected(c.error());
     if (auto e = graph.execute(cmd); !e) return std::unexpected(e.error());
     if (readback) {

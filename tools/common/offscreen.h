@@ -10,6 +10,7 @@
 #include <penumbra/graph.h>
 #include <penumbra/standalone.h>
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -63,8 +64,10 @@ public:
 
     // Records one frame into `cmd`: the graph's passes, then (with `readback`) copies of the
     // targets into host buffers. The colour target ends in TRANSFER_SRC_OPTIMAL.
+    // `beforeCompile` may add passes to the frame (dumps, readbacks of the shadow map).
     Result<ForwardOutputs> record(VkCommandBuffer cmd, const FrameView& view, const Light& light,
-                                  const ShadowSettings& shadows, bool readback);
+                                  const ShadowSettings& shadows, bool readback,
+                                  const std::function<void(RenderGraph&, const ForwardOutputs&)>& beforeCompile = {});
     // After the frame's command buffer completed: its pass timings, then the read-back pixels.
     std::vector<PassTiming> timings() { return graph_->readTimings(); }
     Result<void> readPixels(RenderResult& result, const glm::dvec3& origin);

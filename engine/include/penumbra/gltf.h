@@ -9,7 +9,8 @@
 // TEXCOORD_1, in any component type the spec allows (normalized integers too); base colour factor
 // and texture; alpha mode, cutoff and double-sidedness; perspective and orthographic cameras;
 // KHR_lights_punctual lights (intensity in lux or candela, range, cone half-angles). A node extra
-// {"penumbra_receiver": true} marks a planar-shadow receiver.
+// {"penumbra_receiver": true} marks a planar-shadow receiver; on a light's node,
+// {"penumbra_casts_shadow": false} turns its shadow off.
 // Required extensions: those that encode geometry or images Penumbra cannot decode (Draco,
 // meshopt, Basis/KTX2, WebP) are errors; any other required extension loads with a warning, since
 // it changes appearance only (KHR_materials_*, KHR_texture_transform, ...).

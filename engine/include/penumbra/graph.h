@@ -294,6 +294,15 @@ public:
     // Empty when timing is off or the results are not available yet.
     std::vector<PassTiming> readTimings();
 
+    // What an image handle of the current declarations is (valid right after its declaration).
+    struct ImageInfo {
+        std::string name;
+        VkFormat format = VK_FORMAT_UNDEFINED;
+        uint32_t width = 0, height = 0, layers = 1;
+        bool cube = false, imported = false;
+    };
+    ImageInfo imageInfo(ImageHandle image) const;
+
     // ---- Introspection (valid after compile) ----
     const GraphStats& stats() const;
     const std::vector<uint32_t>& order() const;          // surviving passes, in execution order

@@ -1,4 +1,4 @@
-#include "exr_io.h"
+#include <penumbra/dump.h>
 
 #include <ImfChannelList.h>
 #include <ImfFloatAttribute.h>
@@ -20,7 +20,7 @@
 #include <cstring>
 #include <exception>
 
-namespace penumbra::tools {
+namespace penumbra {
 
 namespace {
 
@@ -154,4 +154,4 @@ Result<std::vector<ExrPart>> readExr(const std::string& path) {
     }
 }
 
-}  // namespace penumbra::tools
+}  // namespace penumbra

@@ -1,0 +1,114 @@
+// penumbra-dump SCENE [--light I|all] [--camera I] [--out DIR] [--shadow-res N] [--cascades K]
+//               [--format d32|d16] [--png] [--ground] [--bias-constant C] [--bias-slope S]
+// Writes each light's shadow map as DIR/light<I>.exr (docs/debugging.md). Exit status: 0 ok,
+// 2 bad input (missing scene, light out of range, no shadow-casting light, unwritable directory,
+// full disk; nothing is written), 1 other failure.
+#include "args.h"
+#include "dump_maps.h"
+#include "image_io.h"
+#include "scene_input.h"
+
+#include <cstdio>
+#include <filesystem>
+
+using namespace penumbra;
+
+namespace {
+constexpr const char* kUsage =
+    "usage: penumbra-dump SCENE [options]\n"
+    "  SCENE               a .gltf/.glb file or a built-in scene name\n"
+    "  --light I|all       which light (default all)\n"
+    "  --camera I          the view the maps are fitted to (default 0)\n"
+    "  --out DIR           output directory (default .)\n"
+    "  --shadow-res N      map resolution (default 2048)\n"
+    "  --cascades K        directional cascades 1..4 (default: from the depth range)\n"
+    "  --format d32|d16    depth format (default d32)\n"
+    "  --bias-constant C --bias-slope S   raster depth bias (defaults 0 and 1.5)\n"
+    "  --png               also write previews (near white, far black)\n"
+    "  --ground            add a ground plane under the scene\n";
+
+int fail(int code, const std::string& m) {
+    std::fprintf(stderr, "penumbra-dump: %s\n", m.c_str());
+    return code;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+    auto args = tools::Args::parse(argc, argv, {"png", "ground", "help", "validate"},
+                                   {"light", "camera", "out", "shadow-res", "cascades", "format", "bias-constant", "bias-slope"});
+    if (!args) return fail(2, args.error().message);
+    if (args->flag("help")) {
+        std::fputs(kUsage, stdout);
+        return 0;
+    }
+    if (args->positional().size() != 1) return fail(2, std::string("expected one SCENE\n") + kUsage);
+    const std::string sceneName = args->positional()[0];
+    auto res = args->integer("shadow-res", 2048, 16, 16384);
+    auto cascades = args->integer("cascades", 0, 1, 4);
+    auto camera = args->integer("camera", 0, 0, 1 << 20);
+    ShadowSettings settings;
+    auto biasC = args->number("bias-constant", settings.biasConstant, -1e6, 1e6);
+    auto biasS = args->number("bias-slope", settings.biasSlope, -1e3, 1e3);
+    for (const Result<long>* r : {&res, &cascades, &camera})
+        if (!*r) return fail(2, r->error().message);
+    for (const Result<double>* r : {&biasC, &biasS})
+        if (!*r) return fail(2, r->error().message);
+    settings.resolution = uint32_t(*res);
+    settings.cascades = args->has("cascades") ? uint32_t(*cascades) : 0;
+    settings.biasConstant = float(*biasC);
+    settings.biasSlope = float(*biasS);
+    const std::string format = args->string("format", "d32");
+    if (format == "d16") settings.format = VK_FORMAT_D16_UNORM;
+    else if (format != "d32") return fail(2, "--format '" + format + "' is not one of d32, d16");
+    const std::string dir = args->string("out", ".");
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) return fail(2, "--out '" + dir + "' is not a directory");
+    if (auto ok = tools::checkWritable(dir + "/light0.exr"); !ok) return fail(2, "--out: " + ok.error().message);
+
+    std::vector<std::string> warnings;
+    tools::SceneInput input;
+    input.ground = args->flag("ground");
+    auto scene = tools::loadSceneInput(sceneName, input, warnings);
+    for (const std::string& w : warnings) std::fprintf(stderr, "penumbra-dump: warning: %s\n", w.c_str());
+    if (!scene) return fail(2, scene.error().message);
+    if (*camera >= long(scene->cameras.size()))
+        return fail(2, "--camera " + std::to_string(*camera) + " is out of range: " + sceneName + " has " +
+                           std::to_string(scene->cameras.size()) + " camera(s)");
+    std::vector<uint32_t> lights;
+    const std::string which = args->string("light", "all");
+    if (which == "all") {
+        for (uint32_t i = 0; i < scene->lights.size(); ++i)
+            if (scene->lights[i].castsShadow) lights.push_back(i);
+        if (lights.empty()) return fail(2, sceneName + " has no shadow-casting light");
+    } else {
+        auto index = args->integer("light", 0, 0, long(scene->lights.size()) - 1);
+        if (!index) return fail(2, index.error().message + " (" + sceneName + " has " + std::to_string(scene->lights.size()) + " light(s))");
+        if (!scene->lights[size_t(*index)].castsShadow) return fail(2, "light " + which + " of " + sceneName + " casts no shadow");
+        lights.push_back(uint32_t(*index));
+    }
+
+    StandaloneOptions options;
+    options.validate = args->flag("validate");
+    auto device = StandaloneDevice::create(options);
+    if (!device) return fail(1, device.error().describe());
+    std::vector<tools::PendingFile> files;
+    for (uint32_t l : lights) {
+        auto md = tools::dumpShadowMap(**device, *scene, sceneName, l, uint32_t(*camera), 960, 540, settings);
+        if (!md) return fail(md.error().code == Errc::InvalidArgument ? 2 : 1, md.error().describe());
+        auto bytes = encodeExr(md->parts);
+        if (!bytes) return fail(1, bytes.error().message);
+        const std::string base = dir + "/light" + std::to_string(l);
+        files.push_back({base + ".exr", std::move(*bytes)});
+        for (const ExrPart& p : args->flag("png") ? md->parts : std::vector<ExrPart>{}) {
+            auto png = tools::encodePng(tools::previewOf(p));
+            if (!png) return fail(1, png.error().message);
+            files.push_back({base + (p.name.empty() ? "" : "_" + p.name) + ".png", std::move(*png)});
+        }
+        std::printf("light %u (%s): %s, %u layer(s) of %u^2 -> %s.exr\n", l, lightTypeName(scene->lights[l].type),
+                    md->plan.reason.c_str(), md->plan.layers, md->plan.resolution, base.c_str());
+    }
+    if (auto w = tools::writeFilesAtomic(files); !w) return fail(2, w.error().message);
+    if ((*device)->validationMessageCount() > 0)
+        return fail(1, std::to_string((*device)->validationMessageCount()) + " validation message(s)");
+    return 0;
+}
