@@ -3,6 +3,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace penumbra::tools {
@@ -136,6 +137,24 @@ Rgba8Image previewOf(const ExrPart& part) {
         img.pixels[i * 4] = img.pixels[i * 4 + 1] = img.pixels[i * 4 + 2] = g;
     }
     return img;
+}
+
+Rgba8Image cubeCross(const std::vector<ExrPart>& faces) {
+    const uint32_t n = faces.at(0).width;
+    Rgba8Image out;
+    out.width = 4 * n;
+    out.height = 3 * n;
+    out.pixels.assign(size_t(out.width) * out.height * 4, 0);
+    for (size_t i = 3; i < out.pixels.size(); i += 4) out.pixels[i] = 255;
+    // Face index (Vulkan order +X -X +Y -Y +Z -Z) -> cell (column, row) of the cross.
+    const int cell[6][2] = {{2, 1}, {0, 1}, {1, 0}, {1, 2}, {1, 1}, {3, 1}};
+    for (size_t f = 0; f < 6 && f < faces.size(); ++f) {
+        const Rgba8Image face = previewOf(faces[f]);
+        for (uint32_t y = 0; y < n; ++y)
+            std::memcpy(&out.pixels[((size_t(cell[f][1]) * n + y) * out.width + size_t(cell[f][0]) * n) * 4],
+                        &face.pixels[size_t(y) * n * 4], size_t(n) * 4);
+    }
+    return out;
 }
 
 }  // namespace penumbra::tools

@@ -27,5 +27,8 @@ Result<MapDump> dumpShadowMap(StandaloneDevice& device, const Scene& scene, cons
 
 // The PNG preview: distance tone-mapped, near white, far black, unwritten texels black.
 Rgba8Image previewOf(const ExrPart& part);
+// A cube's six previews in the horizontal cross (+Y above, then -X +Z +X -Z, -Y below), each
+// face as stored: as a cube sampler reads it.
+Rgba8Image cubeCross(const std::vector<ExrPart>& faces);
 
 }  // namespace penumbra::tools

@@ -24,7 +24,7 @@ constexpr const char* kUsage =
     "  --cascades K        directional cascades 1..4 (default: from the depth range)\n"
     "  --format d32|d16    depth format (default d32)\n"
     "  --bias-constant C --bias-slope S   raster depth bias (defaults 0 and 1.5)\n"
-    "  --png               also write previews (near white, far black)\n"
+    "  --png               also write previews (near white, far black; a cube also as a cross)\n"
     "  --ground            add a ground plane under the scene\n";
 
 int fail(int code, const std::string& m) {
@@ -103,6 +103,11 @@ int main(int argc, char** argv) {
             auto png = tools::encodePng(tools::previewOf(p));
             if (!png) return fail(1, png.error().message);
             files.push_back({base + (p.name.empty() ? "" : "_" + p.name) + ".png", std::move(*png)});
+        }
+        if (args->flag("png") && md->plan.type == LightType::Point) {
+            auto png = tools::encodePng(tools::cubeCross(md->parts));
+            if (!png) return fail(1, png.error().message);
+            files.push_back({base + "_cube.png", std::move(*png)});
         }
         std::printf("light %u (%s): %s, %u layer(s) of %u^2 -> %s.exr\n", l, lightTypeName(scene->lights[l].type),
                     md->plan.reason.c_str(), md->plan.layers, md->plan.resolution, base.c_str());
