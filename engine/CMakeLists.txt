@@ -13,6 +13,7 @@ add_library(penumbra
   src/shaders.cpp
   src/scene.cpp
   src/scene_builtin.cpp
+  src/planar.cpp
   src/shadow_plan.cpp
   src/shadow_pass.cpp
   src/forward.cpp

@@ -23,7 +23,8 @@ else()
   set(PENUMBRA_ASSETS_DIR "/nonexistent")
 endif()
 
-add_executable(penumbra_cpu_tests cpu/graph_test.cpp cpu/scene_test.cpp cpu/gltf_test.cpp cpu/shadow_plan_test.cpp)
+add_executable(penumbra_cpu_tests cpu/graph_test.cpp cpu/scene_test.cpp cpu/gltf_test.cpp cpu/shadow_plan_test.cpp
+               cpu/planar_test.cpp)
 target_link_libraries(penumbra_cpu_tests PRIVATE penumbra::penumbra penumbra::gltf nlohmann_json::nlohmann_json GTest::gtest_main)
 target_include_directories(penumbra_cpu_tests PRIVATE support)
 target_compile_definitions(penumbra_cpu_tests PRIVATE PENUMBRA_ASSETS_DIR="${PENUMBRA_ASSETS_DIR}")
@@ -34,6 +35,8 @@ gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/scene_test.cpp TEST_LIST c
 set_tests_properties(${cpu_graph_tests} PROPERTIES LABELS "cpu;graph")
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/gltf_test.cpp TEST_LIST cpu_gltf_tests)
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/shadow_plan_test.cpp TEST_LIST cpu_shadow_tests)
+gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/planar_test.cpp TEST_LIST cpu_planar_tests)
+set_tests_properties(${cpu_planar_tests} PROPERTIES LABELS "cpu;planar")
 set_tests_properties(${cpu_shadow_tests} PROPERTIES LABELS "cpu;shadow")
 set_tests_properties(${cpu_scene_tests} ${cpu_gltf_tests} PROPERTIES LABELS "cpu;scene")
 
