@@ -17,6 +17,7 @@ add_library(penumbra
   src/shadow_plan.cpp
   src/shadow_pass.cpp
   src/forward.cpp
+  src/forward_planar.cpp
   src/forward_pipelines.cpp
 )
 add_library(penumbra::penumbra ALIAS penumbra)

@@ -16,6 +16,7 @@ struct EnabledFeatures {
     bool depthBiasClamp = false;
     bool samplerAnisotropy = false;
     bool independentBlend = false;
+    bool shaderClipDistance = false;
 };
 
 EnabledFeatures readEnabledFeatures(const VkPhysicalDeviceFeatures2* chain) {
@@ -25,6 +26,7 @@ EnabledFeatures readEnabledFeatures(const VkPhysicalDeviceFeatures2* chain) {
     f.depthBiasClamp = chain->features.depthBiasClamp;
     f.samplerAnisotropy = chain->features.samplerAnisotropy;
     f.independentBlend = chain->features.independentBlend;
+    f.shaderClipDistance = chain->features.shaderClipDistance;
     for (auto* next = static_cast<const VkBaseInStructure*>(chain->pNext); next; next = next->pNext) {
         if (next->sType == VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES) {
             auto* v13 = reinterpret_cast<const VkPhysicalDeviceVulkan13Features*>(next);
@@ -114,6 +116,7 @@ Result<std::unique_ptr<Context>> Context::create(const ContextCreateInfo& info) 
     caps.depthBiasClamp = enabled.depthBiasClamp;
     caps.samplerAnisotropy = enabled.samplerAnisotropy;
     caps.independentBlend = enabled.independentBlend;
+    caps.shaderClipDistance = enabled.shaderClipDistance;
     for (const char* ext : kRequiredExtensions) {
         bool found = false;
         for (const char* e : info.enabledDeviceExtensions) found |= std::strcmp(e, ext) == 0;

@@ -161,6 +161,10 @@ ForwardRenderer::~ForwardRenderer() {
     for (Image& t : textures_) destroyImage(ctx_, t);
     destroyImage(ctx_, white_);
     shadowPass_.reset();
+    for (VkPipeline p : planarPipes_) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
+    if (layoutPlanar_) vk.vkDestroyPipelineLayout(dev, layoutPlanar_, nullptr);
+    if (setLayoutPlanar_) vk.vkDestroyDescriptorSetLayout(dev, setLayoutPlanar_, nullptr);
+    destroyBuffer(ctx_, planarUniforms_);
     for (auto& [key, m] : main_)
         for (VkPipeline p : {m.opaque, m.blend}) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
     for (VkPipelineLayout l : {layoutLit_, layoutShadowed_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
@@ -221,7 +225,8 @@ Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) {
         if (m.indices.empty()) continue;
         DrawItem d{meshStart[inst.mesh].first, static_cast<uint32_t>(m.indices.size()), meshStart[inst.mesh].second,
                    inst.worldFromObject, mat.baseColor, mat.baseColorTexture, mat.baseColorTexCoord, mat.alphaMode,
-                   mat.alphaCutoff, mat.doubleSided, inst.castsShadow, glm::determinant(glm::dmat3(inst.worldFromObject)) < 0};
+                   mat.alphaCutoff, mat.doubleSided, inst.castsShadow, glm::determinant(glm::dmat3(inst.worldFromObject)) < 0,
+                   inst.receiver};
         if (mat.alphaMode == AlphaMode::Blend && !mat.castsShadowWhenBlended) d.castsShadow = false;
         draws_.push_back(d);
     }
@@ -235,6 +240,7 @@ Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) {
         if (inst.castsShadow && (mat.alphaMode != AlphaMode::Blend || mat.castsShadowWhenBlended)) shadowScene_.casters.add(b);
     }
     ++uploadGeneration_;
+    buildReceivers(scene);
     // The main-pass pipelines this scene's lights and materials need, and no others.
     hasBlend_ = std::any_of(draws_.begin(), draws_.end(), [](const DrawItem& d) { return d.alphaMode == AlphaMode::Blend; });
     const int defaultFilter = shaderFilterCode(ShadowSettings{}.filter, false, true);
@@ -299,7 +305,7 @@ glm::vec4 materialParams(float cutoff, AlphaMode mode, int32_t texture, uint32_t
 }  // namespace
 
 void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, VkPipeline opaque, VkPipeline blend,
-                               const glm::dvec3& origin) const {
+                               const glm::dvec3& origin, int which) const {
     const VulkanFunctions& vk = ctx_.vk();
     const VkPipelineLayout layout = shadowed != Unshadowed ? layoutShadowed_ : layoutLit_;
     const VkBuffer buffers[2] = {positions_.buffer, attributes_.buffer};
@@ -310,6 +316,7 @@ void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, VkPipeline
     VkPipeline bound = VK_NULL_HANDLE;
     int32_t boundTexture = -2;
     for (const DrawItem& d : draws_) {
+        if ((which == 1 && !d.receiver) || (which == 2 && d.receiver)) continue;
         const VkPipeline pipe = d.alphaMode == AlphaMode::Blend ? blend : opaque;
         if (pipe != bound) {
             vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
@@ -339,7 +346,8 @@ void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, VkPipeline
 size_t ForwardRenderer::cachedShadowBytes() const { return shadowPass_->cachedBytes(); }
 
 ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color, const FrameView& view,
-                                          const Light& light, const ShadowSettings& settings, const AovTargets* aov) {
+                                          const Light& light, const ShadowSettings& settings, const AovTargets* aov,
+                                          const PlanarSettings& planar) {
     PENUMBRA_CHECK(view.width > 0 && view.height > 0, "ForwardRenderer::addPasses: empty view");
     PENUMBRA_CHECK(positions_.buffer != VK_NULL_HANDLE, "ForwardRenderer::addPasses: upload() a scene first");
     PENUMBRA_CHECK((aov != nullptr) == info_.aov, "ForwardRenderer::addPasses: pass AOV targets exactly when ForwardRendererInfo::aov");
@@ -350,6 +358,8 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
     out.view = viewMatrix(view.camera);
     out.proj = projectionMatrix(view.camera, aspect);
     const glm::dmat4 toWorld = glm::translate(glm::dmat4(1.0), out.origin);  // camera-relative -> world
+    if (planar.enabled)
+        if (auto ok = ensurePlanarPipelines(); !ok) PENUMBRA_CHECK(false, "ForwardRenderer: " + ok.error().describe());
     const ShadowPassOutputs shadow = shadowPass_->addPasses(graph, light, shadowScene_, view.camera, view.width, view.height,
                                                             settings, casters_, uploadGeneration_);
     out.shadow = shadow.plan;
@@ -401,7 +411,7 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             if (map.valid()) d.shadow = b.read(map, ImageRead::CompareSampled, kStageFragment);
         },
         [this, variant, uboInfo, cachedView, compare = shadowPass_->compareSampler(settings), origin = out.origin,
-         pipeOpaque, pipeBlend](
+         pipeOpaque, pipeBlend, planar, light, slot, clipRel = out.proj * out.view * toWorld](
             PassContext& ctx, const MainData& d) {
             const VulkanFunctions& vk = ctx.context().vk();
             const VkPipelineLayout layout = variant != Unshadowed ? layoutShadowed_ : layoutLit_;
@@ -427,7 +437,18 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             }
             vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME,
                                          variant != Unshadowed ? 3 : 1, writes);
-            drawMain(ctx.cmd(), variant, pipeOpaque, pipeBlend, origin);
+            if (!planar.enabled || receivers_.empty()) {
+                drawMain(ctx.cmd(), variant, pipeOpaque, pipeBlend, origin);
+                return;
+            }
+            // Receivers, their flattened shadows, then everything else (both offset paths).
+            drawMain(ctx.cmd(), variant, pipeOpaque, pipeBlend, origin, 1);
+            VkWriteDescriptorSet frameUbo = writes[0];
+            vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layoutPlanar_, PENUMBRA_SET_FRAME, 1, &frameUbo);
+            drawPlanar(ctx.cmd(), origin, clipRel, light, planar, slot);
+            vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME,
+                                         variant != Unshadowed ? 3 : 1, writes);
+            drawMain(ctx.cmd(), variant, pipeOpaque, pipeBlend, origin, 2);
         });
     out.color = main.color;
     out.depth = main.depth;

@@ -16,6 +16,7 @@ struct PipelineDesc {
     bool attributes = true;    // binding 1 (normal, uv0, uv1); false: positions only
     bool uvOnly = false;       // binding 1 holds only uv0 at offset 0 (alpha-masked light pass)
     bool dynamicStride = false;  // vertex strides come from vkCmdBindVertexBuffers2
+    bool depthTest = true, depthWrite = true;
     int filterSpec = -1;       // fragment specialization constant 0 (the shadow filter), -1: none
     bool blend = false;        // alpha blending on attachment 0, no depth writes, AOVs masked off
 };

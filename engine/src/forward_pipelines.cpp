@@ -45,8 +45,8 @@ Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, con
     VkPipelineMultisampleStateCreateInfo multisample{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
     multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
     VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
-    depth.depthTestEnable = VK_TRUE;
-    depth.depthWriteEnable = d.blend ? VK_FALSE : VK_TRUE;
+    depth.depthTestEnable = d.depthTest;
+    depth.depthWriteEnable = d.blend || !d.depthWrite ? VK_FALSE : VK_TRUE;
     depth.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
     VkPipelineColorBlendAttachmentState blendAttachments[3]{};
     for (VkPipelineColorBlendAttachmentState& a : blendAttachments) a.colorWriteMask = d.blend ? 0u : 0xfu;

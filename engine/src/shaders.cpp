@@ -10,6 +10,9 @@
 #include "spv/lit_shadow2d_frag.h"
 #include "spv/lit_shadowcube_frag.h"
 #include "spv/lit_vert.h"
+#include "spv/planar_aov_frag.h"
+#include "spv/planar_frag.h"
+#include "spv/planar_vert.h"
 
 namespace penumbra::shaders {
 
@@ -25,6 +28,9 @@ std::span<const uint32_t> spirv(Id id) {
         case Id::DepthVert: return depth_vert_spv;
         case Id::DepthMaskedVert: return depth_masked_vert_spv;
         case Id::DepthMaskedFrag: return depth_masked_frag_spv;
+        case Id::PlanarVert: return planar_vert_spv;
+        case Id::PlanarFrag: return planar_frag_spv;
+        case Id::PlanarAovFrag: return planar_aov_frag_spv;
     }
     return {};
 }

@@ -210,6 +210,7 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
     features.features.depthBiasClamp = supported.depthBiasClamp;
     features.features.samplerAnisotropy = supported.samplerAnisotropy;
     features.features.independentBlend = supported.independentBlend;
+    features.features.shaderClipDistance = supported.shaderClipDistance;
 
     const float priority = 1.0f;
     VkDeviceQueueCreateInfo queueInfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};

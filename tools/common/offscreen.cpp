@@ -43,7 +43,7 @@ float autoExposure(const Scene& scene, const Light& light) {
 }
 
 Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& dev, const Scene& scene, uint32_t width,
-                                                             uint32_t height, bool aov, bool timing) {
+                                                             uint32_t height, bool aov, bool timing, VkFormat mainDepth) {
     if (width == 0 || height == 0 || width > 16384 || height > 16384)
         return makeError(Errc::InvalidArgument, "image size " + std::to_string(width) + "x" + std::to_string(height) +
                                                     " is outside 1..16384");
@@ -52,7 +52,7 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
     f->width_ = width;
     f->height_ = height;
     f->aov_ = aov;
-    auto renderer = ForwardRenderer::create(ctx, {kColorFormat, VK_FORMAT_D32_SFLOAT, 2, aov});
+    auto renderer = ForwardRenderer::create(ctx, {kColorFormat, mainDepth, 2, aov});
     if (!renderer) return std::unexpected(renderer.error());
     f->renderer_ = std::move(*renderer);
     const VkImageUsageFlags usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
@@ -98,7 +98,8 @@ FrameRenderer::~FrameRenderer() {
 
 Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameView& view, const Light& light,
                                              const ShadowSettings& shadows, bool readback,
-                                             const std::function<void(RenderGraph&, const ForwardOutputs&)>& beforeCompile) {
+                                             const std::function<void(RenderGraph&, const ForwardOutputs&)>& beforeCompile,
+                                             const PlanarSettings& planar) {
     const Context& ctx = device_.context();
     RenderGraph& graph = *graph_;
     graph.reset();
@@ -122,7 +123,7 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
         imported.view = aovImages_[1].view;
         aov.normalVisibility = graph.importImage("aov.normal_v", imported);
     }
-    const ForwardOutputs out = renderer_->addPasses(graph, color, view, light, shadows, aov_ ? &aov : nullptr);
+    const ForwardOutputs out = renderer_->addPasses(graph, color, view, light, shadows, aov_ ? &aov : nullptr, planar);
     if (beforeCompile) beforeCompile(graph, out);
     if (auto c = graph.compile(); !c) return std::unexpected(c.error());
     if (auto e = graph.execute(cmd); !e) return std::unexpected(e.error());
@@ -168,7 +169,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
     if (req.camera >= scene.cameras.size())
         return makeError(Errc::InvalidArgument, "camera index " + std::to_string(req.camera) + " is out of range (scene '" +
                                                     scene.name + "' has " + std::to_string(scene.cameras.size()) + ")");
-    auto frames = FrameRenderer::create(dev, scene, req.width, req.height, req.aov, req.timing);
+    auto frames = FrameRenderer::create(dev, scene, req.width, req.height, req.aov, req.timing, req.mainDepth);
     if (!frames) return std::unexpected(frames.error());
     FrameView view;
     view.camera = scene.cameras[req.camera];
@@ -183,7 +184,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
     for (uint32_t f = 0; f < count; ++f) {
         Result<ForwardOutputs> out;
         auto submitted = dev.submitAndWait(
-            [&](VkCommandBuffer cmd) { out = (*frames)->record(cmd, view, scene.lights[req.light], req.shadows, f + 1 == count); });
+            [&](VkCommandBuffer cmd) { out = (*frames)->record(cmd, view, scene.lights[req.light], req.shadows, f + 1 == count, {}, req.planar); });
         if (!out) return std::unexpected(out.error());
         if (!submitted) return std::unexpected(submitted.error());
         result.view = out->view;

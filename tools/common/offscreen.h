@@ -23,8 +23,10 @@ struct RenderRequest {
     uint32_t light = 0;
     uint32_t camera = 0;
     ShadowSettings shadows{};
+    PlanarSettings planar{};  // planar projected shadows (shadows.enabled is then usually false)
     bool timing = false;
     bool aov = false;       // also read back the AOV targets (contracts/aov.md)
+    VkFormat mainDepth = VK_FORMAT_D32_SFLOAT;  // the main pass's depth buffer
     float exposure = 0.0f;  // 0: automatic (the selected light gives about 1 at the scene's centre)
 };
 
@@ -59,7 +61,8 @@ float autoExposure(const Scene& scene, const Light& light);
 class FrameRenderer {
 public:
     static Result<std::unique_ptr<FrameRenderer>> create(StandaloneDevice& device, const Scene& scene, uint32_t width,
-                                                         uint32_t height, bool aov, bool timing);
+                                                         uint32_t height, bool aov, bool timing,
+                                                         VkFormat mainDepth = VK_FORMAT_D32_SFLOAT);
     ~FrameRenderer();
 
     // Records one frame into `cmd`: the graph's passes, then (with `readback`) copies of the
@@ -67,7 +70,8 @@ public:
     // `beforeCompile` may add passes to the frame (dumps, readbacks of the shadow map).
     Result<ForwardOutputs> record(VkCommandBuffer cmd, const FrameView& view, const Light& light,
                                   const ShadowSettings& shadows, bool readback,
-                                  const std::function<void(RenderGraph&, const ForwardOutputs&)>& beforeCompile = {});
+                                  const std::function<void(RenderGraph&, const ForwardOutputs&)>& beforeCompile = {},
+                                  const PlanarSettings& planar = {});
     // After the frame's command buffer completed: its pass timings, then the read-back pixels.
     std::vector<PassTiming> timings() { return graph_->readTimings(); }
     Result<void> readPixels(RenderResult& result, const glm::dvec3& origin);

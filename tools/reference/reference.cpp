@@ -179,8 +179,24 @@ std::string ShadowMetrics::describe() const {
     return buf;
 }
 
+std::vector<uint32_t> pickInstances(const RayCaster& everything, const glm::dmat4& view, const glm::dmat4& proj,
+                                    uint32_t width, uint32_t height) {
+    const glm::dmat4 worldFromClip = glm::inverse(proj * view);
+    const glm::dvec3 eye = glm::dvec3(glm::inverse(view)[3]);
+    std::vector<uint32_t> out(size_t(width) * height, UINT32_MAX);
+    for (uint32_t y = 0; y < height; ++y)
+        for (uint32_t x = 0; x < width; ++x) {
+            const double nx = (x + 0.5) / width * 2 - 1, ny = (y + 0.5) / height * 2 - 1;
+            const glm::dvec4 a = worldFromClip * glm::dvec4(nx, ny, 0.0, 1.0), b = worldFromClip * glm::dvec4(nx, ny, 1.0, 1.0);
+            const glm::dvec3 pa = glm::dvec3(a) / a.w, pb = glm::dvec3(b) / b.w;
+            const auto hit = everything.intersect(eye, glm::normalize(pb - pa));
+            if (hit) out[size_t(y) * width + x] = hit->instance;
+        }
+    return out;
+}
+
 ShadowMetrics compareVisibility(const tools::AovImages& aov, const RayCaster& caster, const Light& light, int softSamples,
-                                int boundaryPx, std::vector<float>* exactOut) {
+                                int boundaryPx, std::vector<float>* exactOut, const std::vector<uint8_t>* mask) {
     const uint32_t w = aov.width, h = aov.height;
     std::vector<float> exact(size_t(w) * h, -1.0f);
     const bool soft = (light.type == LightType::Directional ? light.angularRadius : light.radius) > 0;
@@ -189,6 +205,7 @@ ShadowMetrics compareVisibility(const tools::AovImages& aov, const RayCaster& ca
         for (uint32_t x = 0; x < w; ++x) {
             const size_t i = size_t(y) * w + x;
             if (aov.position[i * 4 + 3] < 0.5f) continue;
+            if (mask && !(*mask)[i]) continue;
             ++m.covered;
             // World P from the camera-relative copy when there is one (float world coordinates
             // far from the origin step in millimetres).

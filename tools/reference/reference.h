@@ -64,7 +64,14 @@ struct ShadowMetrics {
 // Acne: exactly lit (visibility >= 0.5 for soft lights) at least `boundaryPx` pixels from an exact
 // boundary, yet V < 0.5; leaks the reverse. Also writes the per-pixel exact visibility into
 // `exactOut` when given (row-major, -1 where not judged).
+// `mask`, when given, limits the judged pixels to those where it is non-zero.
 ShadowMetrics compareVisibility(const tools::AovImages& aov, const RayCaster& caster, const Light& light,
-                                int softSamples = 64, int boundaryPx = 2, std::vector<float>* exactOut = nullptr);
+                                int softSamples = 64, int boundaryPx = 2, std::vector<float>* exactOut = nullptr,
+                                const std::vector<uint8_t>* mask = nullptr);
+
+// Which instance the camera ray through each pixel centre meets first (UINT32_MAX: none), from
+// the frame's view and projection: independent of what the renderer wrote.
+std::vector<uint32_t> pickInstances(const RayCaster& everything, const glm::dmat4& view, const glm::dmat4& proj,
+                                    uint32_t width, uint32_t height);
 
 }  // namespace penumbra::reference

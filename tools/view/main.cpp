@@ -28,7 +28,11 @@ constexpr const char* kUsage =
     "  --aov FILE.exr        write per-pixel P, N, V, A (contracts/aov.md)\n"
     "  --stats FILE.json     write camera, lights, knobs and timings (contracts/aov.md)\n"
     "  --width N --height N  image size, 1..16384 (default 960x540)\n"
-    "  --technique T         none | hard | pcf | box | poisson | pcss (default pcf: 2x2 PCF)\n"
+    "  --technique T         none | hard | pcf | box | poisson | pcss | planar (default pcf: 2x2 PCF)\n"
+    "  --planar-offset P     planar: bias (depth bias, default) | order (receiver, shadow without\n"
+    "                        depth test, then the rest); --planar-opacity O 0..1 (default 1)\n"
+    "  --planar-bias-constant C --planar-bias-slope S   bias path (defaults -4, -1)\n"
+    "  --planar-no-lift      bias path without lifting the projection plane\n"
     "  --pcf-taps N          box filter size N x N: 3, 5, 7 (default 3)\n"
     "  --poisson-taps N      Vogel-disk taps, 4..64 (default 16); --poisson-radius R texels (2)\n"
     "  --pcss-blocker-taps N --pcss-filter-taps N   PCSS taps, 4..64 (16, 32)\n"
@@ -67,13 +71,14 @@ int fail(int code, const std::string& message) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    auto args = tools::Args::parse(argc, argv, {"validate", "help", "ground", "window", "shader-bilinear", "no-cache", "check"},
+    auto args = tools::Args::parse(argc, argv, {"validate", "help", "ground", "window", "shader-bilinear", "no-cache", "check", "planar-no-lift"},
                                    {"out", "aov", "stats", "width", "height", "technique", "shadow-res", "shadow-format",
                                     "bias-constant", "bias-slope", "normal-offset", "light", "camera", "light-radius",
                                     "sun-angle", "exposure", "frames", "graph-dot", "screenshot", "pcf-taps",
                                     "poisson-taps", "poisson-radius", "pcss-blocker-taps", "pcss-filter-taps", "cascades",
                                     "cascade-lambda", "shadow-distance", "shadow-strength", "shadow-color",
-                                    "texels-per-pixel"});
+                                    "texels-per-pixel", "planar-offset", "planar-opacity", "planar-bias-constant",
+                                    "planar-bias-slope"});
     if (!args) return fail(2, args.error().message);
     if (args->flag("help")) {
         std::fputs(kUsage, stdout);
@@ -154,7 +159,24 @@ int main(int argc, char** argv) {
     else if (technique == "box") req.shadows.filter = ShadowFilter::Box;
     else if (technique == "poisson") req.shadows.filter = ShadowFilter::Poisson;
     else if (technique == "pcss") req.shadows.filter = ShadowFilter::Pcss;
-    else return fail(2, "--technique '" + technique + "' is not available (none, hard, pcf, box, poisson, pcss)");
+    else if (technique == "planar") {
+        req.shadows.enabled = false;
+        req.planar.enabled = true;
+    } else return fail(2, "--technique '" + technique + "' is not available (none, hard, pcf, box, poisson, pcss, planar)");
+    const std::string planarOffset = args->string("planar-offset", "bias");
+    if (planarOffset == "order") req.planar.offset = PlanarOffset::Ordering;
+    else if (planarOffset != "bias") return fail(2, "--planar-offset '" + planarOffset + "' is not one of bias, order");
+    auto opacity = args->number("planar-opacity", 1.0, 0.0, 1.0);
+    if (!opacity) return fail(2, opacity.error().message);
+    req.planar.opacity = float(*opacity);
+    auto pbc = args->number("planar-bias-constant", req.planar.biasConstant, -1e6, 1e6);
+    auto pbs = args->number("planar-bias-slope", req.planar.biasSlope, -1e3, 1e3);
+    if (!pbc) return fail(2, pbc.error().message);
+    if (!pbs) return fail(2, pbs.error().message);
+    req.planar.biasConstant = float(*pbc);
+    req.planar.biasSlope = float(*pbs);
+    req.planar.lift = !args->flag("planar-no-lift");
+    req.planar.color = req.shadows.color;
 
     // Outputs are checked before any work, and written together at the end.
     if (args->has("screenshot") && !args->flag("window")) return fail(2, "--screenshot needs --window");

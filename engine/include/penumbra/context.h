@@ -55,6 +55,7 @@ struct Capabilities {
     float timestampPeriodNs = 0;        // 0: the queue family has no timestamps
     bool depthClamp = false;            // pancaking for directional casters
     bool independentBlend = false;      // AOV targets beside a blended colour target
+    bool shaderClipDistance = false;    // planar shadows clip anti-shadows exactly
     bool depthBiasClamp = false;
     bool samplerAnisotropy = false;
     bool pushDescriptors = false;       // VK_KHR_push_descriptor (required)

@@ -12,6 +12,7 @@
 
 #include <penumbra/context.h>
 #include <penumbra/graph.h>
+#include <penumbra/planar.h>
 #include <penumbra/resources.h>
 #include <penumbra/scene.h>
 #include <penumbra/shadow_pass.h>
@@ -76,7 +77,7 @@ public:
     // here, once.
     ForwardOutputs addPasses(RenderGraph& graph, ImageHandle color, const FrameView& view,
                              const Light& light, const ShadowSettings& settings,
-                             const AovTargets* aov = nullptr);
+                             const AovTargets* aov = nullptr, const PlanarSettings& planar = {});
 
     size_t textureBytes() const { return textureBytes_; }
     // Bytes held by cached shadow maps (persistent across frames; transients are the graph's).
@@ -88,7 +89,9 @@ private:
     Result<void> init(const ForwardRendererInfo& info);
 
     Result<void> uploadTextures(VkCommandBuffer cmd, const Scene& scene);
-    void drawMain(VkCommandBuffer cmd, Variant variant, VkPipeline opaque, VkPipeline blend, const glm::dvec3& origin) const;
+    // Draws the main pass; `which`: 0 everything, 1 receivers only, 2 all but receivers.
+    void drawMain(VkCommandBuffer cmd, Variant variant, VkPipeline opaque, VkPipeline blend, const glm::dvec3& origin,
+                  int which = 0) const;
     // The main-pass pipelines of a variant, specialised for one shader filter code.
     Result<std::pair<VkPipeline, VkPipeline>> ensureMainPipelines(Variant variant, int filterCode, bool blend);
 
@@ -102,7 +105,20 @@ private:
         AlphaMode alphaMode;
         float alphaCutoff;
         bool doubleSided, castsShadow, mirrored;
+        bool receiver = false;
     };
+    // A planar-shadow receiver: its plane (the face of its mesh that looks most upward) and that
+    // face's convex outline, in world space.
+    struct Receiver {
+        Plane plane;
+        glm::dvec3 axisU{1, 0, 0}, axisV{0, 0, 1}, origin{0.0};
+        std::vector<glm::dvec2> outline;  // counter-clockwise in (u, v)
+        glm::vec4 albedo{1.0f};
+    };
+    void buildReceivers(const Scene& scene);
+    Result<void> ensurePlanarPipelines();
+    void drawPlanar(VkCommandBuffer cmd, const glm::dvec3& origin, const glm::dmat4& clipFromWorld, const Light& light,
+                    const PlanarSettings& planar, VkDeviceSize slot) const;
     struct MainPipelines { VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE; };
     const Context& ctx_;
     ForwardRendererInfo info_{};
@@ -119,6 +135,12 @@ private:
     std::map<std::pair<int, int>, MainPipelines> main_;  // (variant, filter): made as scenes and settings need them
     bool hasBlend_ = false;
     std::unique_ptr<ShadowPass> shadowPass_;
+    std::vector<Receiver> receivers_;
+    VkDescriptorSetLayout setLayoutPlanar_ = VK_NULL_HANDLE;
+    VkPipelineLayout layoutPlanar_ = VK_NULL_HANDLE;
+    VkPipeline planarPipes_[2]{};   // [PlanarOffset]: depth-tested with bias, depth test off
+    Buffer planarUniforms_{};
+    uint32_t planarStride_ = 0;
     std::vector<ShadowCaster> casters_;
     uint64_t uploadGeneration_ = 0;
     VkSampler textureSampler_ = VK_NULL_HANDLE;

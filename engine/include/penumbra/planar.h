@@ -23,6 +23,21 @@
 
 namespace penumbra {
 
+// How the flattened shadow is kept off its receiver without a stencil buffer.
+enum class PlanarOffset {
+    DepthBias,  // depth test on, pushed toward the camera by vkCmdSetDepthBias plus a plane lift
+    Ordering,   // receiver first, then the shadow with the depth test off, then the rest
+};
+
+struct PlanarSettings {
+    bool enabled = false;
+    PlanarOffset offset = PlanarOffset::DepthBias;
+    glm::vec3 color{0.0f};   // the colour full shadow tints the direct light to
+    float opacity = 1.0f;    // 1: the direct light is fully replaced by `color`
+    float biasConstant = -4.0f, biasSlope = -1.0f;  // DepthBias: toward the camera
+    bool lift = true;  // DepthBias: also lift the projection plane by a few depth steps (D32F needs it)
+};
+
 struct Plane {
     glm::dvec3 normal{0.0, 1.0, 0.0};  // unit
     double d = 0.0;                    // n.x + d = 0
