@@ -425,6 +425,35 @@ int main(int argc, char** argv) {
                    std::to_string(m.leakFraction) + " mae " + std::to_string(m.meanAbsError) + "\n";
         }
     }
+    // 4. Planar projected shadows beside a shadow map on the same scene with one receiver, and the
+    //    two offset paths beside each other (whole frame: light pass + main pass).
+    std::printf("\nplanar (%s, 640x360)     frame ms  main ms  mismatch on the receiver\n", "planar scene");
+    const Scene planarScene = *builtinScene("planar");
+    auto everything = reference::RayCaster::create(planarScene, false);
+    auto occluders = reference::RayCaster::create(planarScene, true);
+    struct PlanarCase { const char* name; bool planar; PlanarOffset offset; };
+    for (const PlanarCase& c : {PlanarCase{"shadow map (cube, pcf)", false, PlanarOffset::DepthBias},
+                                PlanarCase{"planar, depth bias", true, PlanarOffset::DepthBias},
+                                PlanarCase{"planar, ordering", true, PlanarOffset::Ordering}}) {
+        tools::RenderRequest req;
+        req.width = 640;
+        req.height = 360;
+        req.frames = o.frames;
+        req.timing = true;
+        req.aov = true;
+        req.shadows.cache = false;
+        req.shadows.enabled = !c.planar;
+        req.planar.enabled = c.planar;
+        req.planar.offset = c.offset;
+        auto r = tools::renderOffscreen(**dev, planarScene, req);
+        if (!r || !everything || !occluders) return 1;
+        const auto picked = reference::pickInstances(**everything, r->view, r->proj, req.width, req.height);
+        std::vector<uint8_t> mask(picked.size());
+        for (size_t i = 0; i < picked.size(); ++i) mask[i] = picked[i] != UINT32_MAX && planarScene.instances[picked[i]].receiver;
+        const auto m = reference::compareVisibility(r->aov, **occluders, planarScene.lights[0], 1, 2, nullptr, &mask);
+        std::printf("%-26s %8.2f %8.2f  %7.3f%%\n", c.name, r->frameMs, r->medianMs["main"], m.mismatch * 100);
+        csv += std::string("planar,") + c.name + "," + std::to_string(r->frameMs) + ",,," + "mismatch " + std::to_string(m.mismatch) + "\n";
+    }
     if (!o.csv.empty()) std::ofstream(o.csv) << csv;
     return 0;
 }
