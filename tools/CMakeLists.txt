@@ -49,3 +49,25 @@ add_executable(penumbra-dump dump/main.cpp)
 target_link_libraries(penumbra-dump PRIVATE penumbra_dumpmaps)
 penumbra_set_warnings(penumbra-dump)
 install(TARGETS penumbra-dump RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The benchmarks' floors, and penumbra-bench (the speed/accuracy report, docs/tradeoffs.md).
+penumbra_compile_shaders(
+  OUT_HEADERS floor_spv
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_depth.vert ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_compare.vert
+          ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_compare.frag)
+add_custom_target(floor_shaders DEPENDS ${floor_spv})
+add_library(penumbra_floors STATIC bench/floors.cpp)
+add_dependencies(penumbra_floors floor_shaders)
+target_include_directories(penumbra_floors PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bench PRIVATE ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(penumbra_floors PUBLIC penumbra_toolkit)
+penumbra_set_warnings(penumbra_floors)
+add_executable(penumbra-bench bench/main.cpp)
+target_link_libraries(penumbra-bench PRIVATE penumbra_floors penumbra_reference nlohmann_json::nlohmann_json)
+if(NOT PENUMBRA_ASSETS_DIR)
+  set(bench_assets "${PROJECT_SOURCE_DIR}/../shared/assets/gltf")
+else()
+  set(bench_assets "${PENUMBRA_ASSETS_DIR}")
+endif()
+target_compile_definitions(penumbra-bench PRIVATE PENUMBRA_ASSETS_DIR="${bench_assets}")
+penumbra_set_warnings(penumbra-bench)
+install(TARGETS penumbra-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

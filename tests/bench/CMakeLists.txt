@@ -8,15 +8,9 @@ add_test(NAME bench.graph.smoke COMMAND penumbra_bench_graph --benchmark_min_tim
 set_tests_properties(bench.graph.smoke PROPERTIES LABELS "cpu;graph;bench")
 
 # Shadow-map GPU costs against floors measured in the same run (docs/shadow-maps.md).
-penumbra_compile_shaders(
-  OUT_HEADERS bench_spv
-  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bare_depth.vert ${CMAKE_CURRENT_SOURCE_DIR}/bare_compare.vert
-          ${CMAKE_CURRENT_SOURCE_DIR}/bare_compare.frag)
-add_custom_target(bench_shaders DEPENDS ${bench_spv})
 add_executable(penumbra_bench_shadow shadow_bench.cpp)
-add_dependencies(penumbra_bench_shadow bench_shaders)
-target_include_directories(penumbra_bench_shadow PRIVATE ${PROJECT_BINARY_DIR}/generated ${PROJECT_SOURCE_DIR}/tests/support)
-target_link_libraries(penumbra_bench_shadow PRIVATE penumbra_toolkit penumbra_reference)
+target_include_directories(penumbra_bench_shadow PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(penumbra_bench_shadow PRIVATE penumbra_floors penumbra_reference)
 penumbra_set_warnings(penumbra_bench_shadow)
 add_test(NAME bench.shadow.quick COMMAND penumbra_bench_shadow --quick)
 set_tests_properties(bench.shadow.quick PROPERTIES LABELS "gpu;shadow;bench")

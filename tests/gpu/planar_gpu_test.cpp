@@ -3,7 +3,7 @@
 // the shadow's edges), for both stencil-free offset paths, D32F and D16 depth; uniform darkness
 // where projected triangles overlap; nothing drawn outside the receiver; no anti-shadows.
 #include "gpu_fixture.h"
-#include "test_scenes.h"
+#include "extreme_scenes.h"
 
 #include "offscreen.h"
 #include "reference.h"

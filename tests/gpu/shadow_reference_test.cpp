@@ -2,7 +2,7 @@
 // AOVs compared with exact visibility toward the light (contracts/aov.md metrics). Targets at the
 // default settings: acne 0 and leaks at most 0.05% of judged pixels on every scene.
 #include "gpu_fixture.h"
-#include "test_scenes.h"
+#include "extreme_scenes.h"
 
 #include "aov_io.h"
 #include "offscreen.h"

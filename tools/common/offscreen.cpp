@@ -3,6 +3,7 @@
 #include <penumbra/resources.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 
@@ -179,12 +180,16 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
     RenderResult result;
     result.exposure = view.exposure;
     std::map<std::string, std::vector<double>> samples;
-    std::vector<double> frameTotals;
+    std::vector<double> frameTotals, cpuTimes;
     const uint32_t count = std::max(req.frames, 1u);
     for (uint32_t f = 0; f < count; ++f) {
         Result<ForwardOutputs> out;
         auto submitted = dev.submitAndWait(
-            [&](VkCommandBuffer cmd) { out = (*frames)->record(cmd, view, scene.lights[req.light], req.shadows, f + 1 == count, {}, req.planar); });
+            [&](VkCommandBuffer cmd) {
+                const auto t0 = std::chrono::steady_clock::now();
+                out = (*frames)->record(cmd, view, scene.lights[req.light], req.shadows, f + 1 == count, {}, req.planar);
+                cpuTimes.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+            });
         if (!out) return std::unexpected(out.error());
         if (!submitted) return std::unexpected(submitted.error());
         result.view = out->view;
@@ -202,6 +207,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
     if (auto r = (*frames)->readPixels(result, result.origin); !r) return std::unexpected(r.error());
     for (auto& [pass, v] : samples) result.medianMs[pass] = median(v);
     result.frameMs = median(frameTotals);
+    result.cpuMs = median(cpuTimes);
     RenderGraph& graph = (*frames)->graph();
     result.graphDot = graph.dumpDot();
     result.graphText = graph.dumpText();

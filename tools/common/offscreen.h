@@ -43,6 +43,7 @@ struct RenderResult {
     Rgba8Image linear;                        // the colour target as rendered (linear RGB)
     std::map<std::string, double> medianMs;   // per pass, over the frames rendered
     double frameMs = 0;                       // median of the per-frame sum
+    double cpuMs = 0;                         // median CPU time to declare, compile and record a frame
     std::string graphDot, graphText;
     GraphStats stats{};
     AovImages aov;                            // filled when RenderRequest::aov

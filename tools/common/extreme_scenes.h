@@ -1,4 +1,4 @@
-// Synthetic scenes for shadow correctness at the extremes (issue #5): each built from geometry
+// Synthetic scenes at the extremes (shadow tests, penumbra-bench): each built from geometry
 // whose expected shadows are obvious, and checked against the ray-cast reference.
 #pragma once
 

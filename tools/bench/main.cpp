@@ -1,0 +1,438 @@
+// penumbra-bench [--scenes a,b,...] [--out DIR] [--quick] [--frames N] [--fresh]
+// The speed/accuracy matrix (docs/tradeoffs.md): every technique and knob over the built-in
+// scenes, the extremes and the shared models, each cell timed on the GPU (median of N frames,
+// timestamp queries) and on the CPU, its shadow memory counted, and its error measured against the
+// Embree ray-cast reference with the metrics of contracts/aov.md. Writes DIR/results.csv,
+// DIR/results.json, a Pareto plot per scene (DIR/pareto_<scene>.svg) and DIR/presets.md; with a
+// results.csv already in DIR it resumes, skipping the cells it holds (--fresh starts over).
+// Exit status: 0 ok, 2 bad arguments, 1 failure.
+#include "args.h"
+#include "extreme_scenes.h"
+#include "floors.h"
+#include "image_io.h"
+#include "offscreen.h"
+#include "reference.h"
+#include "scene_input.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <unistd.h>
+
+using namespace penumbra;
+
+namespace {
+
+struct Config {
+    std::string id;           // unique within a scene
+    std::string technique;    // hard, pcf, box, poisson, pcss, planar
+    ShadowSettings shadows;
+    PlanarSettings planar;
+    std::string family;       // resolution, filter, format, bias, cascades, peer, planar
+};
+
+const char* kColumns =
+    "scene,config,family,technique,resolution,format,filter,taps,cascades,bias_constant,bias_slope,normal_offset,"
+    "light_ms,main_ms,frame_ms,cpu_ms,shadow_bytes,floor_depth_ms,light_ratio,mismatch,acne,leak,mae,error,judged";
+
+Config make(const std::string& id, const std::string& family, ShadowFilter f, uint32_t res = 2048,
+            VkFormat fmt = VK_FORMAT_D32_SFLOAT) {
+    Config c;
+    c.id = id;
+    c.family = family;
+    c.technique = shadowFilterName(f);
+    c.shadows.filter = f;
+    c.shadows.resolution = res;
+    c.shadows.format = fmt;
+    c.shadows.cache = false;  // every frame renders its map: the cost is the light pass's
+    return c;
+}
+
+std::vector<Config> configs(bool quick) {
+    std::vector<Config> out;
+    for (uint32_t r : quick ? std::vector<uint32_t>{256, 1024} : std::vector<uint32_t>{256, 512, 1024, 2048, 4096})
+        out.push_back(make("pcf_" + std::to_string(r), "resolution", ShadowFilter::Bilinear, r));
+    if (quick) return out;
+    out.push_back(make("hard_2048", "filter", ShadowFilter::Hard));
+    Config shader = make("pcf_shader_2048", "filter", ShadowFilter::Bilinear);
+    shader.shadows.shaderBilinear = true;
+    out.push_back(shader);
+    for (uint32_t n : {3u, 5u, 7u}) {
+        Config c = make("box" + std::to_string(n) + "_2048", "filter", ShadowFilter::Box);
+        c.shadows.pcfSize = n;
+        out.push_back(c);
+    }
+    for (uint32_t t : {8u, 16u, 32u}) {
+        Config c = make("poisson" + std::to_string(t) + "_2048", "filter", ShadowFilter::Poisson);
+        c.shadows.poissonTaps = t;
+        out.push_back(c);
+    }
+    for (uint32_t t : {8u, 16u}) {
+        Config c = make("pcss" + std::to_string(t) + "_2048", "filter", ShadowFilter::Pcss);
+        c.shadows.pcssBlockerTaps = t;
+        c.shadows.pcssFilterTaps = 2 * t;
+        out.push_back(c);
+    }
+    for (uint32_t r : {1024u, 2048u}) out.push_back(make("pcf_d16_" + std::to_string(r), "format", ShadowFilter::Bilinear, r, VK_FORMAT_D16_UNORM));
+    for (float off : {0.0f, 1.5f}) {
+        Config c = make("pcf_offset" + std::to_string(int(off * 10)), "bias", ShadowFilter::Bilinear);
+        c.shadows.normalOffsetTexels = off;
+        out.push_back(c);
+    }
+    for (uint32_t k : {1u, 2u, 4u}) {
+        Config c = make("pcf_cascades" + std::to_string(k), "cascades", ShadowFilter::Bilinear);
+        c.shadows.cascades = k;
+        out.push_back(c);
+    }
+    // Peers' defaults, as points for comparison.
+    Config willems = make("willems", "peer", ShadowFilter::Box, 2048, VK_FORMAT_D16_UNORM);
+    willems.shadows.pcfSize = 3;
+    willems.shadows.biasConstant = 1.25f;
+    willems.shadows.biasSlope = 1.75f;
+    willems.shadows.normalOffsetTexels = 0.0f;
+    out.push_back(willems);
+    // Filament: 1024^2, hardware 2x2 PCF, constant bias 0.001 m (converted per map below), normal bias 1.
+    Config filament = make("filament", "peer", ShadowFilter::Bilinear, 1024);
+    filament.shadows.biasSlope = 0.0f;
+    filament.shadows.normalOffsetTexels = 1.0f;
+    out.push_back(filament);
+    Config planar;
+    planar.id = "planar";
+    planar.family = "planar";
+    planar.technique = "planar";
+    planar.shadows.enabled = false;
+    planar.planar.enabled = true;
+    out.push_back(planar);
+    return out;
+}
+
+Scene field(size_t triangles) {
+    Scene s;
+    s.name = "dense";
+    test::addBox(s, {0, -0.05, 0}, {24, 0.1, 24}, {0.8f, 0.8f, 0.8f}, true);
+    s.meshes.push_back(makeSphere(0.3f, 64, 32));  // 4096 triangles
+    const uint32_t sphere = uint32_t(s.meshes.size() - 1);
+    const size_t count = std::max<size_t>(1, triangles / 4096);
+    const int side = int(std::ceil(std::sqrt(double(count))));
+    for (size_t k = 0; k < count; ++k) {
+        MeshInstance inst;
+        inst.mesh = sphere;
+        const double step = 20.0 / side;
+        inst.worldFromObject = glm::translate(glm::dmat4(1.0), {-10 + step * (double(k % size_t(side)) + 0.5), 0.45,
+                                                              -10 + step * (double(k / size_t(side)) + 0.5)});
+        s.instances.push_back(inst);
+    }
+    s.lights.push_back(defaultSun());
+    s.cameras.push_back(test::lookAt({14, 11, 14}, {0, 0, 0}, 0.5, 80.0));
+    return s;
+}
+
+Result<Scene> sceneByName(const std::string& name) {
+    if (name == "grazing_poles") return test::grazingPoles();
+    if (name == "hovering_slab") return test::hoveringSlab();
+    if (name == "thin_wall") return test::thinWall();
+    if (name == "tiny") return test::scaled(*builtinScene("default"), 0.001, "tiny");
+    if (name == "huge") return test::scaled(*builtinScene("default"), 1000.0, "huge");
+    if (name == "deep_view") return test::deepView();
+    if (name == "dense") return field(1000000);
+    std::vector<std::string> warnings;
+    tools::SceneInput input;
+    input.ground = tools::isScenePath(name);
+    return tools::loadSceneInput(name, input, warnings);
+}
+
+std::vector<std::string> defaultScenes(bool quick) {
+    if (quick) return {"default", "hovering_slab"};
+    std::vector<std::string> s = {"default", "spotsoft", "pointroom", "planar", "far", "grazing_poles", "hovering_slab",
+                                  "thin_wall", "tiny", "huge", "deep_view", "dense"};
+    for (const char* m : {"Duck/Duck.glb", "SheenChair/SheenChair.gltf", "ToyCar/ToyCar.gltf"}) {
+        const std::string p = std::string(PENUMBRA_ASSETS_DIR) + "/" + m;
+        if (std::filesystem::exists(p)) s.push_back(p);
+    }
+    return s;
+}
+
+std::string sceneLabel(const std::string& name) {
+    return tools::isScenePath(name) ? std::filesystem::path(name).stem().string() : name;
+}
+
+struct Row {
+    std::map<std::string, std::string> v;
+    double num(const std::string& k) const { return std::atof(v.at(k).c_str()); }
+};
+
+std::vector<std::string> split(const std::string& s, char sep) {
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    for (std::string item; std::getline(ss, item, sep);) out.push_back(item);
+    return out;
+}
+
+// Non-dominated rows (lower frame_ms and lower error), sorted by time.
+std::vector<const Row*> paretoFront(const std::vector<const Row*>& rows) {
+    std::vector<const Row*> front;
+    for (const Row* a : rows) {
+        bool dominated = false;
+        for (const Row* b : rows)
+            dominated |= b != a && b->num("frame_ms") <= a->num("frame_ms") && b->num("error") <= a->num("error") &&
+                         (b->num("frame_ms") < a->num("frame_ms") || b->num("error") < a->num("error"));
+        if (!dominated) front.push_back(a);
+    }
+    std::sort(front.begin(), front.end(), [](const Row* a, const Row* b) { return a->num("frame_ms") < b->num("frame_ms"); });
+    return front;
+}
+
+std::string svgPlot(const std::string& title, const std::vector<const Row*>& rows, const std::vector<const Row*>& front) {
+    const double W = 720, H = 440, L = 70, R = 20, T = 40, B = 50;
+    double tMax = 1e-9, eMax = 1e-12, eMin = 1e30;
+    for (const Row* r : rows) {
+        tMax = std::max(tMax, r->num("frame_ms"));
+        eMax = std::max(eMax, r->num("error"));
+        if (r->num("error") > 0) eMin = std::min(eMin, r->num("error"));
+    }
+    if (eMin > eMax) eMin = eMax / 10;
+    const double lo = std::log10(std::max(eMin * 0.5, 1e-7)), hi = std::log10(eMax * 2);
+    auto X = [&](double t) { return L + (W - L - R) * t / (tMax * 1.05); };
+    auto Y = [&](double e) {
+        const double v = std::log10(std::max(e, std::pow(10.0, lo)));
+        return T + (H - T - B) * (1 - (v - lo) / (hi - lo));
+    };
+    std::ostringstream s;
+    s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' font-family='sans-serif' font-size='11'>\n"
+      << "<rect width='100%' height='100%' fill='white'/>\n<text x='" << L << "' y='22' font-size='14'>" << title << "</text>\n"
+      << "<line x1='" << L << "' y1='" << H - B << "' x2='" << W - R << "' y2='" << H - B << "' stroke='black'/>\n"
+      << "<line x1='" << L << "' y1='" << T << "' x2='" << L << "' y2='" << H - B << "' stroke='black'/>\n"
+      << "<text x='" << (W / 2) << "' y='" << H - 12 << "'>frame GPU ms (light + main)</text>\n"
+      << "<text x='14' y='" << H / 2 << "' transform='rotate(-90 14 " << H / 2 << ")'>error (log)</text>\n";
+    for (int d = int(std::ceil(lo)); d <= int(std::floor(hi)); ++d)
+        s << "<text x='" << L - 44 << "' y='" << Y(std::pow(10.0, d)) + 4 << "'>1e" << d << "</text>\n";
+    for (int k = 0; k <= 4; ++k)
+        s << "<text x='" << X(tMax * k / 4) - 8 << "' y='" << H - B + 16 << "'>" << std::lround(tMax * k / 4) << "</text>\n";
+    s << "<polyline fill='none' stroke='#d33' stroke-width='2' points='";
+    for (const Row* r : front) s << X(r->num("frame_ms")) << "," << Y(r->num("error")) << " ";
+    s << "'/>\n";
+    for (const Row* r : rows) {
+        const bool peer = r->v.at("family") == "peer";
+        s << "<circle cx='" << X(r->num("frame_ms")) << "' cy='" << Y(r->num("error")) << "' r='4' fill='"
+          << (peer ? "#2a2" : "#36c") << "'/><text x='" << X(r->num("frame_ms")) + 6 << "' y='" << Y(r->num("error")) - 4
+          << "' fill='#555'>" << r->v.at("config") << "</text>\n";
+    }
+    s << "</svg>\n";
+    return s.str();
+}
+
+void progress(size_t done, size_t total, double elapsed) {
+    if (!isatty(2)) return;
+    const int width = 30;
+    const int filled = total ? int(width * done / total) : width;
+    const double eta = done ? elapsed / double(done) * double(total - done) : 0;
+    std::fprintf(stderr, "\r[%s%s] %zu/%zu  elapsed %.0fs  ETA %.0fs ", std::string(size_t(filled), '#').c_str(),
+                 std::string(size_t(width - filled), '.').c_str(), done, total, elapsed, eta);
+    if (done == total) std::fputc('\n', stderr);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    auto args = tools::Args::parse(argc, argv, {"quick", "fresh", "help"}, {"scenes", "out", "frames"});
+    if (!args) {
+        std::fprintf(stderr, "penumbra-bench: %s\n", args.error().message.c_str());
+        return 2;
+    }
+    if (args->flag("help") || !args->positional().empty()) {
+        std::fputs("usage: penumbra-bench [--scenes a,b,...] [--out DIR] [--quick] [--frames N] [--fresh]\n", stdout);
+        return args->flag("help") ? 0 : 2;
+    }
+    const bool quick = args->flag("quick");
+    auto framesArg = args->integer("frames", quick ? 3 : 21, 3, 1000);
+    if (!framesArg) {
+        std::fprintf(stderr, "penumbra-bench: %s\n", framesArg.error().message.c_str());
+        return 2;
+    }
+    const uint32_t frames = uint32_t(*framesArg);
+    const std::string dir = args->string("out", "bench-out");
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (auto ok = tools::checkWritable(dir + "/results.csv"); !ok) {
+        std::fprintf(stderr, "penumbra-bench: --out: %s\n", ok.error().message.c_str());
+        return 2;
+    }
+    const std::vector<std::string> scenes = args->has("scenes") ? split(args->string("scenes"), ',') : defaultScenes(quick);
+    const std::vector<Config> cfgs = configs(quick);
+
+    // Resume: keep the rows already measured.
+    std::vector<Row> rows;
+    std::set<std::string> done;
+    const std::string csvPath = dir + "/results.csv";
+    if (!args->flag("fresh")) {
+        std::ifstream in(csvPath);
+        std::string header, line;
+        if (std::getline(in, header) && header == kColumns) {
+            const auto cols = split(header, ',');
+            while (std::getline(in, line)) {
+                const auto vals = split(line, ',');
+                if (vals.size() != cols.size()) continue;
+                Row r;
+                for (size_t i = 0; i < cols.size(); ++i) r.v[cols[i]] = vals[i];
+                done.insert(r.v["scene"] + "/" + r.v["config"]);
+                rows.push_back(r);
+            }
+        }
+    }
+    auto device = StandaloneDevice::create({});
+    if (!device) {
+        std::fprintf(stderr, "penumbra-bench: %s\n", device.error().describe().c_str());
+        return 1;
+    }
+    tools::Floors floors(**device);
+    const uint32_t W = quick ? 320 : 640, H = quick ? 180 : 360;
+    size_t total = scenes.size() * cfgs.size(), count = 0;
+    const auto start = std::chrono::steady_clock::now();
+    auto flush = [&] {
+        std::string csv = std::string(kColumns) + "\n";
+        const auto cols = split(kColumns, ',');
+        for (const Row& r : rows) {
+            for (size_t i = 0; i < cols.size(); ++i) csv += (i ? "," : "") + r.v.at(cols[i]);
+            csv += "\n";
+        }
+        return tools::writeFileAtomic(csvPath, csv);
+    };
+    for (const std::string& name : scenes) {
+        auto scene = sceneByName(name);
+        if (!scene) {
+            std::fprintf(stderr, "penumbra-bench: %s\n", scene.error().message.c_str());
+            return 2;
+        }
+        auto occluders = reference::RayCaster::create(*scene, true);
+        auto everything = reference::RayCaster::create(*scene, false);
+        if (!occluders || !everything) return 1;
+        const Light& light = scene->lights[0];
+        const bool soft = (light.type == LightType::Directional ? light.angularRadius : light.radius) > 0;
+        const std::string label = sceneLabel(name);
+        for (const Config& c : cfgs) {
+            progress(count++, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+            if (done.count(label + "/" + c.id)) continue;
+            bool hasReceiver = false;
+            for (const MeshInstance& i : scene->instances) hasReceiver |= i.receiver;
+            if (c.planar.enabled && (!hasReceiver || light.type == LightType::Spot)) continue;  // planar needs a receiver
+            tools::RenderRequest req;
+            req.width = W;
+            req.height = H;
+            req.frames = frames;
+            req.timing = true;
+            req.aov = true;
+            req.shadows = c.shadows;
+            req.planar = c.planar;
+            if (c.id == "filament") {
+                // 0.001 m of constant bias in raster units of the fitted map: a D32 step near depth 1 is
+                // 2^-24 of the depth range.
+                const ShadowPlan plan = planShadow(light, {scene->worldBounds(), scene->worldBounds()}, scene->cameras[0], W, H,
+                                                   c.shadows, true);
+                const double range = plan.type == LightType::Directional ? plan.depthRange[0] : plan.farPlane - plan.nearPlane;
+                req.shadows.biasConstant = float(0.001 / std::max(range, 1e-9) * std::ldexp(1.0, 24));
+            }
+            auto r = tools::renderOffscreen(**device, *scene, req);
+            if (!r) {
+                std::fprintf(stderr, "penumbra-bench: %s/%s: %s\n", label.c_str(), c.id.c_str(), r.error().describe().c_str());
+                return 1;
+            }
+            std::vector<uint8_t> mask;
+            if (c.planar.enabled) {
+                const auto picked = reference::pickInstances(**everything, r->view, r->proj, W, H);
+                mask.resize(picked.size());
+                for (size_t i = 0; i < picked.size(); ++i) mask[i] = picked[i] != UINT32_MAX && scene->instances[picked[i]].receiver;
+            }
+            const auto m = reference::compareVisibility(r->aov, **occluders, light, 64, 2, nullptr, mask.empty() ? nullptr : &mask);
+            double lightMs = 0;
+            for (const auto& [pass, ms] : r->medianMs)
+                if (pass.rfind("shadow.", 0) == 0) lightMs += ms;
+            const double floorMs = r->shadow.rendered ? floors.depthPass(*scene, r->shadow, std::min(frames, 7u)) : 0.0;
+            const size_t bytes = r->shadow.rendered ? size_t(r->shadow.resolution) * r->shadow.resolution * r->shadow.layers *
+                                                          (c.shadows.format == VK_FORMAT_D16_UNORM ? 2 : 4)
+                                                    : 0;
+            const double error = soft ? m.meanAbsError : m.mismatch + 10.0 * (m.acneFraction + m.leakFraction);
+            Row row;
+            auto num = [](double v) {
+                char b[32];
+                std::snprintf(b, sizeof b, "%.6g", std::isfinite(v) ? v : 0.0);
+                return std::string(b);
+            };
+            row.v = {{"scene", label}, {"config", c.id}, {"family", c.family}, {"technique", c.technique},
+                     {"resolution", std::to_string(c.planar.enabled ? 0 : c.shadows.resolution)},
+                     {"format", c.planar.enabled ? "-" : formatName(c.shadows.format)}, {"filter", c.technique},
+                     {"taps", std::to_string(c.shadows.filter == ShadowFilter::Box ? c.shadows.pcfSize * c.shadows.pcfSize
+                                             : c.shadows.filter == ShadowFilter::Poisson ? c.shadows.poissonTaps
+                                             : c.shadows.filter == ShadowFilter::Pcss ? c.shadows.pcssBlockerTaps + c.shadows.pcssFilterTaps
+                                                                                      : 1u)},
+                     {"cascades", std::to_string(r->shadow.type == LightType::Directional ? r->shadow.layers : 0)},
+                     {"bias_constant", num(req.shadows.biasConstant)}, {"bias_slope", num(c.shadows.biasSlope)},
+                     {"normal_offset", num(c.shadows.normalOffsetTexels)}, {"light_ms", num(lightMs)},
+                     {"main_ms", num(r->medianMs["main"])}, {"frame_ms", num(r->frameMs)}, {"cpu_ms", num(r->cpuMs)},
+                     {"shadow_bytes", std::to_string(bytes)}, {"floor_depth_ms", num(floorMs)},
+                     {"light_ratio", num(floorMs > 0 ? lightMs / floorMs : 0.0)}, {"mismatch", num(m.mismatch)},
+                     {"acne", num(m.acneFraction)}, {"leak", num(m.leakFraction)}, {"mae", num(m.meanAbsError)},
+                     {"error", num(error)}, {"judged", std::to_string(m.judged)}};
+            rows.push_back(row);
+            if (auto ok = flush(); !ok) {  // after every cell, so an interrupted run can resume
+                std::fprintf(stderr, "penumbra-bench: %s\n", ok.error().message.c_str());
+                return 2;
+            }
+        }
+    }
+    progress(total, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+
+    // JSON, plots, and presets from the data.
+    nlohmann::json j = nlohmann::json::array();
+    for (const Row& r : rows) j.push_back(r.v);
+    std::vector<tools::PendingFile> files = {{dir + "/results.json", j.dump(1) + "\n"}};
+    std::map<std::string, std::vector<const Row*>> byScene;
+    for (const Row& r : rows) byScene[r.v.at("scene")].push_back(&r);
+    for (const auto& [scene, list] : byScene)
+        files.push_back({dir + "/pareto_" + scene + ".svg", svgPlot(scene + ": error against GPU time", list, paretoFront(list))});
+    // Presets: average time and error of each shadow-map config over the scenes that ran them all.
+    std::map<std::string, std::pair<double, double>> sums;
+    std::map<std::string, int> n;
+    for (const Row& r : rows) {
+        if (r.v.at("technique") == "planar" || r.v.at("family") == "peer") continue;
+        sums[r.v.at("config")].first += r.num("frame_ms");
+        sums[r.v.at("config")].second += r.num("error");
+        ++n[r.v.at("config")];
+    }
+    std::vector<Row> avg;
+    for (const auto& [cfg, s] : sums) {
+        Row r;
+        r.v = {{"config", cfg}, {"family", "avg"}, {"frame_ms", std::to_string(s.first / n[cfg])}, {"error", std::to_string(s.second / n[cfg])}};
+        avg.push_back(r);
+    }
+    std::vector<const Row*> avgPtr;
+    for (const Row& r : avg) avgPtr.push_back(&r);
+    const auto front = paretoFront(avgPtr);
+    std::string presets = "| preset | config | mean frame ms | mean error |\n|---|---|---:|---:|\n";
+    if (!front.empty()) {
+        const char* names[4] = {"low", "medium", "high", "ultra"};
+        for (int k = 0; k < 4; ++k) {
+            const Row* p = front[std::min(front.size() - 1, size_t(std::lround(double(k) * double(front.size() - 1) / 3.0)))];
+            char line[256];
+            std::snprintf(line, sizeof line, "| %s | %s | %.2f | %.5f |\n", names[k], p->v.at("config").c_str(), p->num("frame_ms"), p->num("error"));
+            presets += line;
+        }
+    }
+    presets += "\nPareto front over the scene-averaged configs:";
+    for (const Row* r : front) presets += " " + r->v.at("config");
+    presets += "\n";
+    files.push_back({dir + "/presets.md", presets});
+    if (auto ok = tools::writeFilesAtomic(files); !ok) {
+        std::fprintf(stderr, "penumbra-bench: %s\n", ok.error().message.c_str());
+        return 2;
+    }
+    std::printf("%zu cells in %s/results.csv\n%s", rows.size(), dir.c_str(), presets.c_str());
+    return 0;
+}
