@@ -42,7 +42,8 @@ set_tests_properties(${cpu_scene_tests} ${cpu_gltf_tests} PROPERTIES LABELS "cpu
 
 add_executable(penumbra_gpu_tests gpu/gpu_fixture.cpp gpu/foundation_test.cpp gpu/graph_gpu_test.cpp
                gpu/first_picture_test.cpp gpu/scene_gpu_test.cpp gpu/shadow_reference_test.cpp
-               gpu/shadow_behaviour_test.cpp gpu/dump_test.cpp gpu/planar_gpu_test.cpp)
+               gpu/shadow_behaviour_test.cpp gpu/dump_test.cpp gpu/planar_gpu_test.cpp
+               gpu/stability_test.cpp)
 target_link_libraries(penumbra_gpu_tests PRIVATE penumbra_toolkit penumbra_reference penumbra_dumpmaps nlohmann_json::nlohmann_json GTest::gtest)
 target_include_directories(penumbra_gpu_tests PRIVATE support)
 target_compile_definitions(penumbra_gpu_tests PRIVATE PENUMBRA_ASSETS_DIR="${PENUMBRA_ASSETS_DIR}")
@@ -54,6 +55,8 @@ gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/first_picture_test.cpp TES
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/scene_gpu_test.cpp TEST_LIST gpu_scene_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/dump_test.cpp TEST_LIST gpu_dump_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/planar_gpu_test.cpp TEST_LIST gpu_planar_tests)
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/stability_test.cpp TEST_LIST gpu_stability_tests)
+set_tests_properties(${gpu_stability_tests} PROPERTIES LABELS "gpu;shadow;stability" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_planar_tests} PROPERTIES LABELS "gpu;planar" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_dump_tests} PROPERTIES LABELS "gpu;dump" ENVIRONMENT "${gpu_env}")
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/shadow_reference_test.cpp gpu/shadow_behaviour_test.cpp TEST_LIST gpu_shadowref_tests)
@@ -144,6 +147,12 @@ add_test(NAME dump.bad.full_disk
          COMMAND ${CMAKE_COMMAND} -DDUMP=$<TARGET_FILE:penumbra-dump> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/out/dump_full
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/dump_full_disk.cmake)
 set_tests_properties(dump.bad.full_disk PROPERTIES LABELS "gpu;dump")
+
+# penumbra-bench --quick: the matrix runs and its CSV has every column and no NaN.
+add_test(NAME bench.tradeoffs.quick
+         COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:penumbra-bench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/out/bench-quick
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_quick.cmake)
+set_tests_properties(bench.tradeoffs.quick PROPERTIES LABELS "gpu;bench")
 
 # The window under Xvfb against the headless render of the same view.
 find_program(XVFB_RUN xvfb-run)

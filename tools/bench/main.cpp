@@ -41,7 +41,8 @@ struct Config {
 
 const char* kColumns =
     "scene,config,family,technique,resolution,format,filter,taps,cascades,bias_constant,bias_slope,normal_offset,"
-    "light_ms,main_ms,frame_ms,cpu_ms,shadow_bytes,floor_depth_ms,light_ratio,mismatch,acne,leak,mae,error,judged";
+    "light_ms,main_ms,frame_ms,cpu_ms,shadow_bytes,floor_depth_ms,light_ratio,filter_ms,floor_compare_ms,filter_ratio,"
+    "mismatch,acne,leak,mae,error,judged";
 
 Config make(const std::string& id, const std::string& family, ShadowFilter f, uint32_t res = 2048,
             VkFormat fmt = VK_FORMAT_D32_SFLOAT) {
@@ -190,6 +191,45 @@ std::vector<const Row*> paretoFront(const std::vector<const Row*>& rows) {
     return front;
 }
 
+// The same plot as a PNG (points, the front and axes; the SVG carries the labels).
+tools::Rgba8Image pngPlot(const std::vector<const Row*>& rows, const std::vector<const Row*>& front) {
+    const int W = 720, H = 440, L = 70, R = 20, T = 40, B = 50;
+    tools::Rgba8Image img{uint32_t(W), uint32_t(H), std::vector<uint8_t>(size_t(W) * H * 4, 255)};
+    double tMax = 1e-9, eMax = 1e-12, eMin = 1e30;
+    for (const Row* r : rows) {
+        tMax = std::max(tMax, r->num("frame_ms"));
+        eMax = std::max(eMax, r->num("error"));
+        if (r->num("error") > 0) eMin = std::min(eMin, r->num("error"));
+    }
+    if (eMin > eMax) eMin = eMax / 10;
+    const double lo = std::log10(std::max(eMin * 0.5, 1e-7)), hi = std::log10(eMax * 2);
+    auto X = [&](double t) { return L + (W - L - R) * t / (tMax * 1.05); };
+    auto Y = [&](double e) { return T + (H - T - B) * (1 - (std::log10(std::max(e, std::pow(10.0, lo))) - lo) / (hi - lo)); };
+    auto put = [&](int x, int y, uint8_t r, uint8_t g, uint8_t b) {
+        if (x < 0 || y < 0 || x >= W || y >= H) return;
+        uint8_t* p = &img.pixels[(size_t(y) * W + size_t(x)) * 4];
+        p[0] = r, p[1] = g, p[2] = b;
+    };
+    auto line = [&](double x0, double y0, double x1, double y1, uint8_t r, uint8_t g, uint8_t b) {
+        const int n = int(std::max(std::abs(x1 - x0), std::abs(y1 - y0))) + 1;
+        for (int i = 0; i <= n; ++i)
+            for (int w = -1; w <= 0; ++w) put(int(x0 + (x1 - x0) * i / n) + w, int(y0 + (y1 - y0) * i / n), r, g, b);
+    };
+    line(L, H - B, W - R, H - B, 0, 0, 0);
+    line(L, T, L, H - B, 0, 0, 0);
+    for (int d = int(std::ceil(lo)); d <= int(std::floor(hi)); ++d) line(L - 6, Y(std::pow(10.0, d)), L, Y(std::pow(10.0, d)), 0, 0, 0);
+    for (size_t i = 1; i < front.size(); ++i)
+        line(X(front[i - 1]->num("frame_ms")), Y(front[i - 1]->num("error")), X(front[i]->num("frame_ms")), Y(front[i]->num("error")), 220, 50, 50);
+    for (const Row* r : rows) {
+        const bool peer = r->v.at("family") == "peer";
+        const int cx = int(X(r->num("frame_ms"))), cy = int(Y(r->num("error")));
+        for (int dy = -3; dy <= 3; ++dy)
+            for (int dx = -3; dx <= 3; ++dx)
+                if (dx * dx + dy * dy <= 9) put(cx + dx, cy + dy, peer ? 40 : 50, peer ? 160 : 100, peer ? 40 : 200);
+    }
+    return img;
+}
+
 std::string svgPlot(const std::string& title, const std::vector<const Row*>& rows, const std::vector<const Row*>& front) {
     const double W = 720, H = 440, L = 70, R = 20, T = 40, B = 50;
     double tMax = 1e-9, eMax = 1e-12, eMin = 1e30;
@@ -317,6 +357,7 @@ int main(int argc, char** argv) {
         const Light& light = scene->lights[0];
         const bool soft = (light.type == LightType::Directional ? light.angularRadius : light.radius) > 0;
         const std::string label = sceneLabel(name);
+        double baseMainMs = -1;
         for (const Config& c : cfgs) {
             progress(count++, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
             if (done.count(label + "/" + c.id)) continue;
@@ -359,6 +400,21 @@ int main(int argc, char** argv) {
                                                           (c.shadows.format == VK_FORMAT_D16_UNORM ? 2 : 4)
                                                     : 0;
             const double error = soft ? m.meanAbsError : m.mismatch + 10.0 * (m.acneFraction + m.leakFraction);
+            // The filter's cost over an unshadowed main pass, against the bare compare floor.
+            if (baseMainMs < 0) {
+                tools::RenderRequest none = req;
+                none.shadows.enabled = false;
+                none.planar.enabled = false;
+                none.aov = true;
+                auto b = tools::renderOffscreen(**device, *scene, none);
+                baseMainMs = b ? b->medianMs["main"] : 0.0;
+            }
+            const uint32_t taps = c.shadows.filter == ShadowFilter::Box ? c.shadows.pcfSize * c.shadows.pcfSize
+                                  : c.shadows.filter == ShadowFilter::Poisson ? c.shadows.poissonTaps
+                                  : c.shadows.filter == ShadowFilter::Pcss ? c.shadows.pcssBlockerTaps + c.shadows.pcssFilterTaps
+                                  : c.shadows.shaderBilinear ? 4u : 1u;
+            const double filterMs = std::max(r->medianMs["main"] - baseMainMs, 0.0);
+            const double compareMs = r->shadow.rendered ? floors.comparePass(taps, W, H, std::min(frames, 7u)) : 0.0;
             Row row;
             auto num = [](double v) {
                 char b[32];
@@ -377,7 +433,9 @@ int main(int argc, char** argv) {
                      {"normal_offset", num(c.shadows.normalOffsetTexels)}, {"light_ms", num(lightMs)},
                      {"main_ms", num(r->medianMs["main"])}, {"frame_ms", num(r->frameMs)}, {"cpu_ms", num(r->cpuMs)},
                      {"shadow_bytes", std::to_string(bytes)}, {"floor_depth_ms", num(floorMs)},
-                     {"light_ratio", num(floorMs > 0 ? lightMs / floorMs : 0.0)}, {"mismatch", num(m.mismatch)},
+                     {"light_ratio", num(floorMs > 0 ? lightMs / floorMs : 0.0)}, {"filter_ms", num(filterMs)},
+                     {"floor_compare_ms", num(compareMs)}, {"filter_ratio", num(compareMs > 0 ? filterMs / compareMs : 0.0)},
+                     {"mismatch", num(m.mismatch)},
                      {"acne", num(m.acneFraction)}, {"leak", num(m.leakFraction)}, {"mae", num(m.meanAbsError)},
                      {"error", num(error)}, {"judged", std::to_string(m.judged)}};
             rows.push_back(row);
@@ -395,8 +453,12 @@ int main(int argc, char** argv) {
     std::vector<tools::PendingFile> files = {{dir + "/results.json", j.dump(1) + "\n"}};
     std::map<std::string, std::vector<const Row*>> byScene;
     for (const Row& r : rows) byScene[r.v.at("scene")].push_back(&r);
-    for (const auto& [scene, list] : byScene)
-        files.push_back({dir + "/pareto_" + scene + ".svg", svgPlot(scene + ": error against GPU time", list, paretoFront(list))});
+    for (const auto& [scene, list] : byScene) {
+        const auto front = paretoFront(list);
+        files.push_back({dir + "/pareto_" + scene + ".svg", svgPlot(scene + ": error against GPU time", list, front)});
+        auto png = tools::encodePng(pngPlot(list, front));
+        if (png) files.push_back({dir + "/pareto_" + scene + ".png", std::move(*png)});
+    }
     // Presets: average time and error of each shadow-map config over the scenes that ran them all.
     std::map<std::string, std::pair<double, double>> sums;
     std::map<std::string, int> n;
@@ -415,15 +477,33 @@ int main(int argc, char** argv) {
     std::vector<const Row*> avgPtr;
     for (const Row& r : avg) avgPtr.push_back(&r);
     const auto front = paretoFront(avgPtr);
-    std::string presets = "| preset | config | mean frame ms | mean error |\n|---|---|---:|---:|\n";
+    // low: the fastest point of the front; ultra: its most accurate; high: the front point nearest
+    // the middle in log error; medium: the library's defaults (2048^2 D32, 2x2 PCF), with how far
+    // it is from the front (the front's error at its time, interpolated).
+    std::string presets = "| preset | config | mean frame ms | mean error | on the front |\n|---|---|---:|---:|---|\n";
+    auto onFront = [&](const Row* p) {
+        for (const Row* f : front) if (f == p) return std::string("yes");
+        // The front's error at p's time: the best error among front points no slower than p.
+        double best = 1e300;
+        for (const Row* f : front) if (f->num("frame_ms") <= p->num("frame_ms")) best = std::min(best, f->num("error"));
+        char b[96];
+        std::snprintf(b, sizeof b, "no: %.2fx the front's error at its cost", best < 1e300 && best > 0 ? p->num("error") / best : 0.0);
+        return std::string(b);
+    };
+    auto line = [&](const char* name, const Row* p) {
+        char b[256];
+        std::snprintf(b, sizeof b, "| %s | %s | %.2f | %.5f | %s |\n", name, p->v.at("config").c_str(), p->num("frame_ms"),
+                      p->num("error"), onFront(p).c_str());
+        presets += b;
+    };
     if (!front.empty()) {
-        const char* names[4] = {"low", "medium", "high", "ultra"};
-        for (int k = 0; k < 4; ++k) {
-            const Row* p = front[std::min(front.size() - 1, size_t(std::lround(double(k) * double(front.size() - 1) / 3.0)))];
-            char line[256];
-            std::snprintf(line, sizeof line, "| %s | %s | %.2f | %.5f |\n", names[k], p->v.at("config").c_str(), p->num("frame_ms"), p->num("error"));
-            presets += line;
-        }
+        const Row* defaults = nullptr;
+        for (const Row& r : avg) if (r.v.at("config") == "pcf_2048") defaults = &r;
+        const Row* mid = front[front.size() / 2];
+        line("low", front.front());
+        if (defaults) line("medium (defaults)", defaults);
+        line("high", front.size() > 2 ? front[front.size() - 2] : mid);
+        line("ultra", front.back());
     }
     presets += "\nPareto front over the scene-averaged configs:";
     for (const Row* r : front) presets += " " + r->v.at("config");
