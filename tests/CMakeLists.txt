@@ -72,6 +72,13 @@ add_test(NAME view.default.validated
          COMMAND penumbra-view default --out ${CMAKE_CURRENT_BINARY_DIR}/out/view_default.png
                  --graph-dot ${CMAKE_CURRENT_BINARY_DIR}/out/view_default.dot --validate --frames 2)
 set_tests_properties(view.default.validated PROPERTIES LABELS "gpu;scene")
+# Light-map baking (CPU: Embree).
+add_executable(penumbra_bake_tests cpu/bake_test.cpp)
+target_link_libraries(penumbra_bake_tests PRIVATE penumbra_bake GTest::gtest_main)
+penumbra_set_warnings(penumbra_bake_tests)
+gtest_add_tests(TARGET penumbra_bake_tests SOURCES cpu/bake_test.cpp TEST_LIST cpu_bake_tests)
+set_tests_properties(${cpu_bake_tests} PROPERTIES LABELS "cpu;lightmap")
+
 # Bad input: each case exits 2 with a message naming the input and the problem, and writes
 # nothing (tests/cli/expect_failure.cmake). The corpus is generated into the build tree.
 add_executable(penumbra_make_bad_inputs cli/make_bad_inputs.cpp)

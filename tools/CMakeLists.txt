@@ -71,3 +71,13 @@ endif()
 target_compile_definitions(penumbra-bench PRIVATE PENUMBRA_ASSETS_DIR="${bench_assets}")
 penumbra_set_warnings(penumbra-bench)
 install(TARGETS penumbra-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Light-map baking (Embree) and penumbra-bake.
+add_library(penumbra_bake STATIC bake/bake.cpp)
+target_include_directories(penumbra_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bake)
+target_link_libraries(penumbra_bake PUBLIC penumbra_reference)
+penumbra_set_warnings(penumbra_bake)
+add_executable(penumbra-bake bake/main.cpp)
+target_link_libraries(penumbra-bake PRIVATE penumbra_bake)
+penumbra_set_warnings(penumbra-bake)
+install(TARGETS penumbra-bake RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -59,6 +59,7 @@ struct MeshInstance {
     bool castsShadow = true;
     bool receiver = false;     // a planar-shadow receiver (its mesh must be planar)
     bool dynamic = false;      // moves at run time: never baked into light maps
+    bool lightmapped = false;  // uv1 addresses a baked light map (set by the baker)
 };
 
 enum class LightType { Directional, Point, Spot };
