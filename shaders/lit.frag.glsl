@@ -12,6 +12,7 @@ layout(push_constant) uniform Draw {
 } draw;
 
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_BASE_COLOR) uniform sampler2D baseColorMap;
+layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_LIGHT_MAP) uniform sampler2D lightMap;
 #if defined(PENUMBRA_SHADOW_2D)
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_MAP) uniform sampler2DArrayShadow shadowMap;
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_DEPTH) uniform sampler2DArray shadowDepth;
@@ -23,6 +24,7 @@ layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_DEPTH) unifor
 layout(location = 0) in vec3 wsPosition;
 layout(location = 1) in vec3 wsNormal;
 layout(location = 2) in vec2 texCoord;
+layout(location = 3) in vec2 lightMapCoord;
 layout(location = 0) out vec4 outColor;
 #ifdef PENUMBRA_AOV
 layout(location = 1) out vec4 outPosition;  // xyz: camera-relative P, w: 1 (coverage)
@@ -53,9 +55,17 @@ void main() {
 #endif
     vec3 shade = mix(vec3(1.0), mix(frame.shadow.color.rgb, vec3(1.0), visibility), frame.shadow.params.x);
     vec3 direct = frame.lightColor.rgb * penumbraAttenuation(wsPosition) * ndotl * shade;
+    float aovVisibility = dot(ng, l) > 0.0 ? visibility : 0.0;
+    if (draw.material.w > 0.5 && frame.lightMapParams.y > 0.5) {
+        // Light-mapped (static): the baked irradiance of every static light, shadows included,
+        // darkened only by dynamic casters' shadow map (static shadows are in the map already).
+        vec4 baked = texture(lightMap, lightMapCoord);
+        direct = baked.rgb * frame.lightMapParams.x * shade;
+        aovVisibility = baked.a * visibility;
+    }
     outColor = vec4(albedo.rgb * (frame.ambient.rgb + direct), albedo.a);
 #ifdef PENUMBRA_AOV
     outPosition = vec4(wsPosition, 1.0);
-    outNormalV = vec4(ng, dot(ng, l) > 0.0 ? visibility : 0.0);
+    outNormalV = vec4(ng, aovVisibility);
 #endif
 }

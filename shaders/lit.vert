@@ -10,12 +10,13 @@ layout(location = PENUMBRA_LOCATION_UV1) in vec2 uv1;
 layout(push_constant) uniform Draw {
     mat4 worldFromObject;  // camera-relative
     vec4 baseColor;
-    vec4 material;         // x: alpha cutoff, y: PENUMBRA_ALPHA_*, z: texture set (-1: none)
+    vec4 material;         // x: alpha cutoff, y: PENUMBRA_ALPHA_*, z: texture set (-1: none), w: 1 light-mapped
 } draw;
 
 layout(location = 0) out vec3 wsPosition;
 layout(location = 1) out vec3 wsNormal;
 layout(location = 2) out vec2 texCoord;
+layout(location = 3) out vec2 lightMapCoord;
 
 void main() {
     vec4 ws = draw.worldFromObject * vec4(osPosition, 1.0);
@@ -23,5 +24,6 @@ void main() {
     // Normals go through the inverse transpose, so non-uniform and negative scales stay right.
     wsNormal = transpose(inverse(mat3(draw.worldFromObject))) * osNormal;
     texCoord = draw.material.z > 0.5 ? uv1 : uv0;
+    lightMapCoord = uv1;
     gl_Position = frame.clipFromWorld * ws;
 }

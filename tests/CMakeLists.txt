@@ -43,8 +43,8 @@ set_tests_properties(${cpu_scene_tests} ${cpu_gltf_tests} PROPERTIES LABELS "cpu
 add_executable(penumbra_gpu_tests gpu/gpu_fixture.cpp gpu/foundation_test.cpp gpu/graph_gpu_test.cpp
                gpu/first_picture_test.cpp gpu/scene_gpu_test.cpp gpu/shadow_reference_test.cpp
                gpu/shadow_behaviour_test.cpp gpu/dump_test.cpp gpu/planar_gpu_test.cpp
-               gpu/stability_test.cpp)
-target_link_libraries(penumbra_gpu_tests PRIVATE penumbra_toolkit penumbra_reference penumbra_dumpmaps nlohmann_json::nlohmann_json GTest::gtest)
+               gpu/stability_test.cpp gpu/lightmap_gpu_test.cpp)
+target_link_libraries(penumbra_gpu_tests PRIVATE penumbra_toolkit penumbra_reference penumbra_dumpmaps penumbra_bake nlohmann_json::nlohmann_json GTest::gtest)
 target_include_directories(penumbra_gpu_tests PRIVATE support)
 target_compile_definitions(penumbra_gpu_tests PRIVATE PENUMBRA_ASSETS_DIR="${PENUMBRA_ASSETS_DIR}")
 penumbra_set_warnings(penumbra_gpu_tests)
@@ -56,6 +56,8 @@ gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/scene_gpu_test.cpp TEST_LI
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/dump_test.cpp TEST_LIST gpu_dump_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/planar_gpu_test.cpp TEST_LIST gpu_planar_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/stability_test.cpp TEST_LIST gpu_stability_tests)
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/lightmap_gpu_test.cpp TEST_LIST gpu_lightmap_tests)
+set_tests_properties(${gpu_lightmap_tests} PROPERTIES LABELS "gpu;lightmap" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_stability_tests} PROPERTIES LABELS "gpu;shadow;stability" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_planar_tests} PROPERTIES LABELS "gpu;planar" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_dump_tests} PROPERTIES LABELS "gpu;dump" ENVIRONMENT "${gpu_env}")

@@ -23,11 +23,16 @@ target_include_directories(penumbra_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(penumbra_reference PUBLIC penumbra_toolkit PRIVATE embree)
 penumbra_set_warnings(penumbra_reference)
 
+# Light-map baking (Embree) and penumbra-bake.
+add_library(penumbra_bake STATIC bake/bake.cpp)
+target_include_directories(penumbra_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bake)
+target_link_libraries(penumbra_bake PUBLIC penumbra_reference)
+penumbra_set_warnings(penumbra_bake)
 # The interactive window (--window) when GLFW and X11 are there; headless use never needs them.
 find_package(glfw3 3.3 CONFIG QUIET)
 find_package(X11 QUIET)
 add_executable(penumbra-view view/main.cpp)
-target_link_libraries(penumbra-view PRIVATE penumbra_toolkit penumbra_reference)
+target_link_libraries(penumbra-view PRIVATE penumbra_toolkit penumbra_reference penumbra_bake)
 if(glfw3_FOUND AND X11_FOUND)
   target_sources(penumbra-view PRIVATE view/window.cpp)
   # window.cpp calls the loader's swapchain entry points directly.
@@ -72,11 +77,6 @@ target_compile_definitions(penumbra-bench PRIVATE PENUMBRA_ASSETS_DIR="${bench_a
 penumbra_set_warnings(penumbra-bench)
 install(TARGETS penumbra-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# Light-map baking (Embree) and penumbra-bake.
-add_library(penumbra_bake STATIC bake/bake.cpp)
-target_include_directories(penumbra_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bake)
-target_link_libraries(penumbra_bake PUBLIC penumbra_reference)
-penumbra_set_warnings(penumbra_bake)
 add_executable(penumbra-bake bake/main.cpp)
 target_link_libraries(penumbra-bake PRIVATE penumbra_bake)
 penumbra_set_warnings(penumbra-bake)

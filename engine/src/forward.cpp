@@ -25,6 +25,7 @@ struct FrameUniforms {
     glm::vec4 lightColor;
     glm::vec4 spotCones;
     glm::vec4 ambient;
+    glm::vec4 lightMapParams;
     ShadowUniforms shadow;
 };
 
@@ -171,6 +172,8 @@ ForwardRenderer::~ForwardRenderer() {
     for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_})
         if (l) vk.vkDestroyDescriptorSetLayout(dev, l, nullptr);
     if (textureSampler_) vk.vkDestroySampler(dev, textureSampler_, nullptr);
+    for (VkSampler s : lightMapSamplers_) if (s) vk.vkDestroySampler(dev, s, nullptr);
+    destroyImage(ctx_, lightMap_);
 }
 
 Result<void> ForwardRenderer::uploadTextures(VkCommandBuffer cmd, const Scene& scene) {
@@ -226,18 +229,22 @@ Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) {
         DrawItem d{meshStart[inst.mesh].first, static_cast<uint32_t>(m.indices.size()), meshStart[inst.mesh].second,
                    inst.worldFromObject, mat.baseColor, mat.baseColorTexture, mat.baseColorTexCoord, mat.alphaMode,
                    mat.alphaCutoff, mat.doubleSided, inst.castsShadow, glm::determinant(glm::dmat3(inst.worldFromObject)) < 0,
-                   inst.receiver};
+                   inst.receiver, inst.lightmapped, inst.dynamic};
         if (mat.alphaMode == AlphaMode::Blend && !mat.castsShadowWhenBlended) d.castsShadow = false;
         draws_.push_back(d);
     }
     std::stable_partition(draws_.begin(), draws_.end(), [](const DrawItem& d) { return d.alphaMode != AlphaMode::Blend; });
     bounds_ = scene.worldBounds();
     shadowScene_ = {};
+    dynamicShadowScene_ = {};
     for (const MeshInstance& inst : scene.instances) {
         const Bounds b = scene.instanceBounds(inst);
         shadowScene_.receivers.add(b);
         const Material& mat = scene.materials[inst.material];
-        if (inst.castsShadow && (mat.alphaMode != AlphaMode::Blend || mat.castsShadowWhenBlended)) shadowScene_.casters.add(b);
+        if (inst.castsShadow && (mat.alphaMode != AlphaMode::Blend || mat.castsShadowWhenBlended)) {
+            shadowScene_.casters.add(b);
+            if (inst.dynamic) dynamicShadowScene_.casters.add(b);
+        }
     }
     ++uploadGeneration_;
     buildReceivers(scene);
@@ -270,6 +277,7 @@ Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) {
     if (auto ok = uploadTextures(cmd, scene); !ok) return ok;
     // The light pass's casters: this renderer's buffers, positions alone unless alpha-masked.
     casters_.clear();
+    dynamicCasters_.clear();
     for (const DrawItem& d : draws_) {
         if (!d.castsShadow) continue;
         ShadowCaster c;
@@ -289,7 +297,9 @@ Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) {
             c.alpha = d.baseColor.a;
         }
         casters_.push_back(c);
+        if (d.dynamic) dynamicCasters_.push_back(c);
     }
+    dynamicShadowScene_.receivers = shadowScene_.receivers;
     return {};
 }
 
@@ -299,8 +309,8 @@ void ForwardRenderer::releaseUploads() {
 }
 
 namespace {
-glm::vec4 materialParams(float cutoff, AlphaMode mode, int32_t texture, uint32_t texCoord) {
-    return {cutoff, float(static_cast<int>(mode)), texture < 0 ? -1.0f : float(texCoord), 0.0f};
+glm::vec4 materialParams(float cutoff, AlphaMode mode, int32_t texture, uint32_t texCoord, bool lightmapped) {
+    return {cutoff, float(static_cast<int>(mode)), texture < 0 ? -1.0f : float(texCoord), lightmapped ? 1.0f : 0.0f};
 }
 }  // namespace
 
@@ -337,17 +347,40 @@ void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, VkPipeline
         // A mirroring transform (det < 0) turns counter-clockwise triangles clockwise on screen.
         vk.vkCmdSetFrontFace(cmd, d.mirrored ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE);
         const DrawPush push{glm::mat4(relative * d.worldFromObject), d.baseColor,
-                            materialParams(d.alphaCutoff, d.alphaMode, d.texture, d.texCoord)};
+                            materialParams(d.alphaCutoff, d.alphaMode, d.texture, d.texCoord, d.lightmapped)};
         vk.vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
         vk.vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
     }
+}
+
+Result<void> ForwardRenderer::uploadLightMap(VkCommandBuffer cmd, uint32_t width, uint32_t height, std::span<const float> rgba) {
+    if (width == 0 || height == 0 || rgba.size() != size_t(width) * height * 4)
+        return makeError(Errc::InvalidArgument, "uploadLightMap: " + std::to_string(rgba.size()) + " floats for " +
+                                                    std::to_string(width) + "x" + std::to_string(height) + " RGBA texels");
+    destroyImage(ctx_, lightMap_);
+    Buffer stage;
+    auto img = createImageWithData(ctx_, cmd, {VK_FORMAT_R32G32B32A32_SFLOAT, width, height}, std::as_bytes(rgba),
+                                   "penumbra.lightmap", stage);
+    if (!img) return std::unexpected(img.error());
+    lightMap_ = *img;
+    staging_.push_back(stage);
+    for (int linear = 0; linear < 2; ++linear) {
+        if (lightMapSamplers_[linear]) continue;
+        VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+        info.magFilter = info.minFilter = linear ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
+        info.addressModeU = info.addressModeV = info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+        if (VkResult r = ctx_.vk().vkCreateSampler(ctx_.device(), &info, nullptr, &lightMapSamplers_[linear]); r != VK_SUCCESS)
+            return vulkanError(r, "vkCreateSampler(penumbra.lightmap.sampler)");
+    }
+    return {};
 }
 
 size_t ForwardRenderer::cachedShadowBytes() const { return shadowPass_->cachedBytes(); }
 
 ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color, const FrameView& view,
                                           const Light& light, const ShadowSettings& settings, const AovTargets* aov,
-                                          const PlanarSettings& planar) {
+                                          const PlanarSettings& planar, const LightMapSettings& lightMap) {
+    PENUMBRA_CHECK(!lightMap.enabled || lightMap_.image, "ForwardRenderer::addPasses: light maps need uploadLightMap() first");
     PENUMBRA_CHECK(view.width > 0 && view.height > 0, "ForwardRenderer::addPasses: empty view");
     PENUMBRA_CHECK(positions_.buffer != VK_NULL_HANDLE, "ForwardRenderer::addPasses: upload() a scene first");
     PENUMBRA_CHECK((aov != nullptr) == info_.aov, "ForwardRenderer::addPasses: pass AOV targets exactly when ForwardRendererInfo::aov");
@@ -360,8 +393,11 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
     const glm::dmat4 toWorld = glm::translate(glm::dmat4(1.0), out.origin);  // camera-relative -> world
     if (planar.enabled)
         if (auto ok = ensurePlanarPipelines(); !ok) PENUMBRA_CHECK(false, "ForwardRenderer: " + ok.error().describe());
-    const ShadowPassOutputs shadow = shadowPass_->addPasses(graph, light, shadowScene_, view.camera, view.width, view.height,
-                                                            settings, casters_, uploadGeneration_);
+    // With light maps, only dynamic objects cast into the shadow map (static ones are baked).
+    const ShadowPassOutputs shadow =
+        shadowPass_->addPasses(graph, light, lightMap.enabled ? dynamicShadowScene_ : shadowScene_, view.camera, view.width,
+                               view.height, settings, lightMap.enabled ? dynamicCasters_ : casters_,
+                               uploadGeneration_ * 2 + (lightMap.enabled ? 1 : 0));
     out.shadow = shadow.plan;
     out.shadowCached = shadow.cached;
     out.shadowMap = shadow.map;
@@ -383,6 +419,7 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
     u.lightColor = glm::vec4(light.color * light.intensity * view.exposure, light.range);
     u.spotCones = glm::vec4(std::cos(light.outerConeAngle), std::cos(light.innerConeAngle), 0.0f, 0.0f);
     u.ambient = glm::vec4(view.ambient, 1.0f);
+    u.lightMapParams = glm::vec4(view.exposure, lightMap.enabled ? 1.0f : 0.0f, 0.0f, 0.0f);
     u.shadow = shadow.uniforms;
     std::memcpy(static_cast<char*>(uniforms_.mapped) + size_t(slot) * uniformStride_, &u, sizeof u);
     const VkDescriptorBufferInfo uboInfo{uniforms_.buffer, VkDeviceSize(slot) * uniformStride_, sizeof(FrameUniforms)};
@@ -411,12 +448,12 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             if (map.valid()) d.shadow = b.read(map, ImageRead::CompareSampled, kStageFragment);
         },
         [this, variant, uboInfo, cachedView, compare = shadowPass_->compareSampler(settings), origin = out.origin,
-         pipeOpaque, pipeBlend, planar, light, slot, clipRel = out.proj * out.view * toWorld](
+         pipeOpaque, pipeBlend, planar, light, slot, clipRel = out.proj * out.view * toWorld, lightMapLinear = lightMap.linear](
             PassContext& ctx, const MainData& d) {
             const VulkanFunctions& vk = ctx.context().vk();
             const VkPipelineLayout layout = variant != Unshadowed ? layoutShadowed_ : layoutLit_;
             setViewport(vk, ctx.cmd(), ctx.renderArea());
-            VkWriteDescriptorSet writes[3]{};
+            VkWriteDescriptorSet writes[4]{};
             for (VkWriteDescriptorSet& w : writes) {
                 w = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
                 w.descriptorCount = 1;
@@ -435,8 +472,17 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
                 writes[2].dstBinding = PENUMBRA_BINDING_SHADOW_DEPTH;
                 writes[2].pImageInfo = &depthInfo;
             }
-            vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME,
-                                         variant != Unshadowed ? 3 : 1, writes);
+            // The light map (a white placeholder when there is none: light-mapped draws then never read it).
+            const VkDescriptorImageInfo lightMapInfo{lightMapSamplers_[lightMapLinear ? 1 : 0] ? lightMapSamplers_[lightMapLinear ? 1 : 0] : textureSampler_,
+                                                     lightMap_.image ? lightMap_.view : white_.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+            VkWriteDescriptorSet& lm = writes[variant != Unshadowed ? 3 : 1];
+            lm = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+            lm.dstBinding = PENUMBRA_BINDING_LIGHT_MAP;
+            lm.descriptorCount = 1;
+            lm.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+            lm.pImageInfo = &lightMapInfo;
+            const uint32_t writeCount = variant != Unshadowed ? 4 : 2;
+            vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, writeCount, writes);
             if (!planar.enabled || receivers_.empty()) {
                 drawMain(ctx.cmd(), variant, pipeOpaque, pipeBlend, origin);
                 return;
@@ -446,8 +492,7 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             VkWriteDescriptorSet frameUbo = writes[0];
             vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layoutPlanar_, PENUMBRA_SET_FRAME, 1, &frameUbo);
             drawPlanar(ctx.cmd(), origin, clipRel, light, planar, slot);
-            vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME,
-                                         variant != Unshadowed ? 3 : 1, writes);
+            vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, writeCount, writes);
             drawMain(ctx.cmd(), variant, pipeOpaque, pipeBlend, origin, 2);
         });
     out.color = main.color;

@@ -17,6 +17,7 @@ layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_FRAME_UBO, std140) u
     vec4 lightColor;          // rgb: colour x intensity x exposure; w: range (0: infinite)
     vec4 spotCones;           // x: cos(outer), y: cos(inner)
     vec4 ambient;             // rgb
+    vec4 lightMapParams;      // x: exposure (lux to display), y: 1 when light maps are on
     PenumbraShadow shadow;    // the selected light's shadow map
 } frame;
 

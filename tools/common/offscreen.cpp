@@ -44,7 +44,8 @@ float autoExposure(const Scene& scene, const Light& light) {
 }
 
 Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& dev, const Scene& scene, uint32_t width,
-                                                             uint32_t height, bool aov, bool timing, VkFormat mainDepth) {
+                                                             uint32_t height, bool aov, bool timing, VkFormat mainDepth,
+                                                             const RenderRequest* lightMapFrom) {
     if (width == 0 || height == 0 || width > 16384 || height > 16384)
         return makeError(Errc::InvalidArgument, "image size " + std::to_string(width) + "x" + std::to_string(height) +
                                                     " is outside 1..16384");
@@ -75,7 +76,13 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
         f->aovReadback_[i] = *buf;
     }
     Result<void> uploaded;
-    if (auto up = dev.submitAndWait([&](VkCommandBuffer cmd) { uploaded = f->renderer_->upload(cmd, scene); }); !up)
+    if (auto up = dev.submitAndWait([&](VkCommandBuffer cmd) {
+            uploaded = f->renderer_->upload(cmd, scene);
+            if (uploaded && lightMapFrom && lightMapFrom->lightMapTexels)
+                uploaded = f->renderer_->uploadLightMap(cmd, lightMapFrom->lightMapWidth, lightMapFrom->lightMapHeight,
+                                                        *lightMapFrom->lightMapTexels);
+        });
+        !up)
         return std::unexpected(up.error());
     f->renderer_->releaseUploads();
     if (!uploaded) return std::unexpected(uploaded.error());
@@ -100,7 +107,7 @@ FrameRenderer::~FrameRenderer() {
 Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameView& view, const Light& light,
                                              const ShadowSettings& shadows, bool readback,
                                              const std::function<void(RenderGraph&, const ForwardOutputs&)>& beforeCompile,
-                                             const PlanarSettings& planar) {
+                                             const PlanarSettings& planar, const LightMapSettings& lightMap) {
     const Context& ctx = device_.context();
     RenderGraph& graph = *graph_;
     graph.reset();
@@ -124,7 +131,7 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
         imported.view = aovImages_[1].view;
         aov.normalVisibility = graph.importImage("aov.normal_v", imported);
     }
-    const ForwardOutputs out = renderer_->addPasses(graph, color, view, light, shadows, aov_ ? &aov : nullptr, planar);
+    const ForwardOutputs out = renderer_->addPasses(graph, color, view, light, shadows, aov_ ? &aov : nullptr, planar, lightMap);
     if (beforeCompile) beforeCompile(graph, out);
     if (auto c = graph.compile(); !c) return std::unexpected(c.error());
     if (auto e = graph.execute(cmd); !e) return std::unexpected(e.error());
@@ -170,7 +177,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
     if (req.camera >= scene.cameras.size())
         return makeError(Errc::InvalidArgument, "camera index " + std::to_string(req.camera) + " is out of range (scene '" +
                                                     scene.name + "' has " + std::to_string(scene.cameras.size()) + ")");
-    auto frames = FrameRenderer::create(dev, scene, req.width, req.height, req.aov, req.timing, req.mainDepth);
+    auto frames = FrameRenderer::create(dev, scene, req.width, req.height, req.aov, req.timing, req.mainDepth, &req);
     if (!frames) return std::unexpected(frames.error());
     FrameView view;
     view.camera = scene.cameras[req.camera];
@@ -187,7 +194,8 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         auto submitted = dev.submitAndWait(
             [&](VkCommandBuffer cmd) {
                 const auto t0 = std::chrono::steady_clock::now();
-                out = (*frames)->record(cmd, view, scene.lights[req.light], req.shadows, f + 1 == count, {}, req.planar);
+                out = (*frames)->record(cmd, view, scene.lights[req.light], req.shadows, f + 1 == count, {}, req.planar,
+                                        req.lightMap);
                 cpuTimes.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
             });
         if (!out) return std::unexpected(out.error());

@@ -24,6 +24,10 @@ struct RenderRequest {
     uint32_t camera = 0;
     ShadowSettings shadows{};
     PlanarSettings planar{};  // planar projected shadows (shadows.enabled is then usually false)
+    LightMapSettings lightMap{};
+    // The light map to upload with the scene (RGBA floats: irradiance, baked visibility), if any.
+    uint32_t lightMapWidth = 0, lightMapHeight = 0;
+    const std::vector<float>* lightMapTexels = nullptr;
     bool timing = false;
     bool aov = false;       // also read back the AOV targets (contracts/aov.md)
     VkFormat mainDepth = VK_FORMAT_D32_SFLOAT;  // the main pass's depth buffer
@@ -63,7 +67,8 @@ class FrameRenderer {
 public:
     static Result<std::unique_ptr<FrameRenderer>> create(StandaloneDevice& device, const Scene& scene, uint32_t width,
                                                          uint32_t height, bool aov, bool timing,
-                                                         VkFormat mainDepth = VK_FORMAT_D32_SFLOAT);
+                                                         VkFormat mainDepth = VK_FORMAT_D32_SFLOAT,
+                                                         const RenderRequest* lightMapFrom = nullptr);
     ~FrameRenderer();
 
     // Records one frame into `cmd`: the graph's passes, then (with `readback`) copies of the
@@ -72,7 +77,7 @@ public:
     Result<ForwardOutputs> record(VkCommandBuffer cmd, const FrameView& view, const Light& light,
                                   const ShadowSettings& shadows, bool readback,
                                   const std::function<void(RenderGraph&, const ForwardOutputs&)>& beforeCompile = {},
-                                  const PlanarSettings& planar = {});
+                                  const PlanarSettings& planar = {}, const LightMapSettings& lightMap = {});
     // After the frame's command buffer completed: its pass timings, then the read-back pixels.
     std::vector<PassTiming> timings() { return graph_->readTimings(); }
     Result<void> readPixels(RenderResult& result, const glm::dvec3& origin);

@@ -6,6 +6,7 @@
 #include "args.h"
 #include "image_io.h"
 #include "offscreen.h"
+#include "bake.h"
 #include "reference.h"
 #include "scene_input.h"
 #ifdef PENUMBRA_HAVE_WINDOW
@@ -33,6 +34,7 @@ constexpr const char* kUsage =
     "                        depth test, then the rest); --planar-opacity O 0..1 (default 1)\n"
     "  --planar-bias-constant C --planar-bias-slope S   bias path (defaults -4, -1)\n"
     "  --planar-no-lift      bias path without lifting the projection plane\n"
+    "  --lightmap-filter F   lightmap: linear (default) | nearest; --texel-size M (default 0.05 m)\n"
     "  --pcf-taps N          box filter size N x N: 3, 5, 7 (default 3)\n"
     "  --poisson-taps N      Vogel-disk taps, 4..64 (default 16); --poisson-radius R texels (2)\n"
     "  --pcss-blocker-taps N --pcss-filter-taps N   PCSS taps, 4..64 (16, 32)\n"
@@ -78,7 +80,7 @@ int main(int argc, char** argv) {
                                     "poisson-taps", "poisson-radius", "pcss-blocker-taps", "pcss-filter-taps", "cascades",
                                     "cascade-lambda", "shadow-distance", "shadow-strength", "shadow-color",
                                     "texels-per-pixel", "planar-offset", "planar-opacity", "planar-bias-constant",
-                                    "planar-bias-slope"});
+                                    "planar-bias-slope", "lightmap-filter", "texel-size"});
     if (!args) return fail(2, args.error().message);
     if (args->flag("help")) {
         std::fputs(kUsage, stdout);
@@ -159,10 +161,17 @@ int main(int argc, char** argv) {
     else if (technique == "box") req.shadows.filter = ShadowFilter::Box;
     else if (technique == "poisson") req.shadows.filter = ShadowFilter::Poisson;
     else if (technique == "pcss") req.shadows.filter = ShadowFilter::Pcss;
-    else if (technique == "planar") {
+    else if (technique == "lightmap") {
+        req.lightMap.enabled = true;
+    } else if (technique == "planar") {
         req.shadows.enabled = false;
         req.planar.enabled = true;
-    } else return fail(2, "--technique '" + technique + "' is not available (none, hard, pcf, box, poisson, pcss, planar)");
+    } else return fail(2, "--technique '" + technique + "' is not available (none, hard, pcf, box, poisson, pcss, planar, lightmap)");
+    const std::string lmFilter = args->string("lightmap-filter", "linear");
+    if (lmFilter != "linear" && lmFilter != "nearest") return fail(2, "--lightmap-filter '" + lmFilter + "' is not one of linear, nearest");
+    req.lightMap.linear = lmFilter == "linear";
+    auto texelSize = args->number("texel-size", 0.05, 1e-4, 1e3);
+    if (!texelSize) return fail(2, texelSize.error().message);
     const std::string planarOffset = args->string("planar-offset", "bias");
     if (planarOffset == "order") req.planar.offset = PlanarOffset::Ordering;
     else if (planarOffset != "bias") return fail(2, "--planar-offset '" + planarOffset + "' is not one of bias, order");
@@ -223,6 +232,27 @@ int main(int argc, char** argv) {
 #else
         return fail(2, "--window: this penumbra-view was built without GLFW (Debian: libglfw3-dev)");
 #endif
+    }
+
+    // Light maps: bake the static lights now (Embree), then render the baked scene.
+    std::vector<float> lightMapTexels;
+    if (req.lightMap.enabled) {
+        bake::BakeSettings bs;
+        bs.texelSize = *texelSize;
+        auto baked = bake::bakeLightMap(*scene, bs);
+        if (!baked) return fail(2, baked.error().message);
+        *scene = std::move(baked->scene);
+        const bake::LightMap& m = baked->map;
+        lightMapTexels.resize(size_t(m.width) * m.height * 4);
+        for (size_t i = 0; i < size_t(m.width) * m.height; ++i) {
+            for (int c = 0; c < 3; ++c) lightMapTexels[i * 4 + size_t(c)] = m.irradiance[i * 3 + size_t(c)];
+            lightMapTexels[i * 4 + 3] = m.visibility[i];
+        }
+        req.lightMapWidth = m.width;
+        req.lightMapHeight = m.height;
+        req.lightMapTexels = &lightMapTexels;
+        std::fprintf(stderr, "penumbra-view: baked a %ux%u light map (%zu charts, %zu collapsed) in %.2fs\n", m.width, m.height,
+                     m.charts, m.chartsClustered, m.bakeSeconds);
     }
 
     StandaloneOptions options;

@@ -30,6 +30,14 @@ struct ForwardRendererInfo {
     bool aov = false;  // the main pass also writes AOV targets (contracts/aov.md), every frame
 };
 
+// Light maps at run time: light-mapped instances (MeshInstance::lightmapped, uv1 into the map
+// given to uploadLightMap) take their direct light from the map; only dynamic instances cast into
+// the shadow map, so static shadows are never applied twice.
+struct LightMapSettings {
+    bool enabled = false;
+    bool linear = true;  // bilinear or nearest filtering of the map (the lecture shows both)
+};
+
 struct FrameView {
     Camera camera;
     uint32_t width = 0, height = 0;
@@ -77,7 +85,12 @@ public:
     // here, once.
     ForwardOutputs addPasses(RenderGraph& graph, ImageHandle color, const FrameView& view,
                              const Light& light, const ShadowSettings& settings,
-                             const AovTargets* aov = nullptr, const PlanarSettings& planar = {});
+                             const AovTargets* aov = nullptr, const PlanarSettings& planar = {},
+                             const LightMapSettings& lightMap = {});
+
+    // Uploads a light map: RGBA float texels (rgb irradiance in lux, a the baked visibility of
+    // light 0), row 0 first. Replaces any earlier one; freed with the renderer.
+    Result<void> uploadLightMap(VkCommandBuffer cmd, uint32_t width, uint32_t height, std::span<const float> rgba);
 
     size_t textureBytes() const { return textureBytes_; }
     // Bytes held by cached shadow maps (persistent across frames; transients are the graph's).
@@ -106,6 +119,7 @@ private:
         float alphaCutoff;
         bool doubleSided, castsShadow, mirrored;
         bool receiver = false;
+        bool lightmapped = false, dynamic = false;
     };
     // A planar-shadow receiver: its plane (the face of its mesh that looks most upward) and that
     // face's convex outline, in world space.
@@ -141,7 +155,10 @@ private:
     VkPipeline planarPipes_[2]{};   // [PlanarOffset]: depth-tested with bias, depth test off
     Buffer planarUniforms_{};
     uint32_t planarStride_ = 0;
-    std::vector<ShadowCaster> casters_;
+    std::vector<ShadowCaster> casters_, dynamicCasters_;
+    ShadowScene dynamicShadowScene_{};
+    Image lightMap_{};
+    VkSampler lightMapSamplers_[2]{};  // nearest, linear
     uint64_t uploadGeneration_ = 0;
     VkSampler textureSampler_ = VK_NULL_HANDLE;
     uint32_t uniformStride_ = 256;
