@@ -222,7 +222,10 @@ void planLocal(ShadowPlan& plan, const Light& light, const ShadowScene& scene, c
     all.add(scene.casters);
     double far = farthestCorner(light.position, all) * 1.01;
     if (range > 0) far = std::min(far, range);
-    const double near = std::max(distanceToBox(light.position, scene.casters) * 0.5, far * 1e-3);
+    // D16 holds 65536 steps: a perspective map keeps near at far / 50 so the far end still
+    // resolves centimetres (D32F resolves them down to far / 1000).
+    const double nearFraction = s.format == VK_FORMAT_D16_UNORM ? 0.02 : 1e-3;
+    const double near = std::max(distanceToBox(light.position, scene.casters) * 0.5, far * nearFraction);
     plan.nearPlane = near;
     plan.farPlane = far;
     const uint32_t res = boundByScreen(s.resolution, screenCoverage(visible, camera, w, h), s.texelsPerPixel);

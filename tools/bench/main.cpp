@@ -335,6 +335,8 @@ int main(int argc, char** argv) {
     tools::Floors floors(**device);
     const uint32_t W = quick ? 320 : 640, H = quick ? 180 : 360;
     size_t total = scenes.size() * cfgs.size(), count = 0;
+    std::map<std::string, double> depthFloors;
+    std::map<uint32_t, double> compareFloors;
     const auto start = std::chrono::steady_clock::now();
     auto flush = [&] {
         std::string csv = std::string(kColumns) + "\n";
@@ -395,7 +397,13 @@ int main(int argc, char** argv) {
             double lightMs = 0;
             for (const auto& [pass, ms] : r->medianMs)
                 if (pass.rfind("shadow.", 0) == 0) lightMs += ms;
-            const double floorMs = r->shadow.rendered ? floors.depthPass(*scene, r->shadow, std::min(frames, 7u)) : 0.0;
+            // Floors, measured once per distinct map (scene, size, layers) and per tap count.
+            double floorMs = 0;
+            if (r->shadow.rendered) {
+                const std::string key = label + "/" + std::to_string(r->shadow.resolution) + "x" + std::to_string(r->shadow.layers);
+                if (!depthFloors.count(key)) depthFloors[key] = floors.depthPass(*scene, r->shadow, std::min(frames, 7u));
+                floorMs = depthFloors[key];
+            }
             const size_t bytes = r->shadow.rendered ? size_t(r->shadow.resolution) * r->shadow.resolution * r->shadow.layers *
                                                           (c.shadows.format == VK_FORMAT_D16_UNORM ? 2 : 4)
                                                     : 0;
@@ -414,7 +422,8 @@ int main(int argc, char** argv) {
                                   : c.shadows.filter == ShadowFilter::Pcss ? c.shadows.pcssBlockerTaps + c.shadows.pcssFilterTaps
                                   : c.shadows.shaderBilinear ? 4u : 1u;
             const double filterMs = std::max(r->medianMs["main"] - baseMainMs, 0.0);
-            const double compareMs = r->shadow.rendered ? floors.comparePass(taps, W, H, std::min(frames, 7u)) : 0.0;
+            if (r->shadow.rendered && !compareFloors.count(taps)) compareFloors[taps] = floors.comparePass(taps, W, H, std::min(frames, 7u));
+            const double compareMs = r->shadow.rendered ? compareFloors[taps] : 0.0;
             Row row;
             auto num = [](double v) {
                 char b[32];
