@@ -32,38 +32,6 @@ struct Options {
     std::string csv;
 };
 
-// A ground plane and a grid of spheres of about `triangles` triangles in all.
-Scene casterField(size_t triangles, LightType type) {
-    Scene s;
-    s.name = "field";
-    test::addBox(s, {0, -0.05, 0}, {24, 0.1, 24}, {0.8f, 0.8f, 0.8f}, true);
-    s.meshes.push_back(makeSphere(0.3f, 32, 16));  // 1024 triangles
-    const uint32_t sphere = uint32_t(s.meshes.size() - 1);
-    const size_t count = std::max<size_t>(1, triangles / 1024);
-    const int side = int(std::ceil(std::sqrt(double(count))));
-    size_t made = 0;
-    for (int i = 0; i < side && made < count; ++i)
-        for (int j = 0; j < side && made < count; ++j, ++made) {
-            MeshInstance inst;
-            inst.mesh = sphere;
-            inst.material = 0;
-            const double step = 20.0 / side;
-            inst.worldFromObject = glm::translate(glm::dmat4(1.0), {-10 + step * (i + 0.5), 0.4, -10 + step * (j + 0.5)}) *
-                                   glm::scale(glm::dmat4(1.0), glm::dvec3(std::min(1.0, step * 1.2)));
-            s.instances.push_back(inst);
-        }
-    Light l;
-    l.type = type;
-    if (type == LightType::Directional) l = defaultSun();
-    l.position = {0.5, 6.0, 0.3};
-    l.direction = {0, -1, 0};
-    l.outerConeAngle = 1.1f;
-    l.intensity = 30.0f;
-    s.lights.push_back(l);
-    s.cameras.push_back(test::lookAt({14, 11, 14}, {0, 0, 0}, 0.5, 80.0));
-    return s;
-}
-
 double lightPassMs(const tools::RenderResult& r) {
     double t = 0;
     for (const auto& [pass, ms] : r.medianMs)
@@ -108,7 +76,7 @@ int main(int argc, char** argv) {
         for (size_t tris : {1000ul, 100000ul, 1000000ul}) lightCases.push_back({t, 2048, tris});
     }
     for (const LightCase& c : lightCases) {
-        const Scene scene = casterField(c.tris, c.type);
+        const Scene scene = test::casterField(c.tris, c.type);
         tools::RenderRequest req;
         req.width = 320;
         req.height = 180;

@@ -115,27 +115,6 @@ std::vector<Config> configs(bool quick) {
     return out;
 }
 
-Scene field(size_t triangles) {
-    Scene s;
-    s.name = "dense";
-    test::addBox(s, {0, -0.05, 0}, {24, 0.1, 24}, {0.8f, 0.8f, 0.8f}, true);
-    s.meshes.push_back(makeSphere(0.3f, 64, 32));  // 4096 triangles
-    const uint32_t sphere = uint32_t(s.meshes.size() - 1);
-    const size_t count = std::max<size_t>(1, triangles / 4096);
-    const int side = int(std::ceil(std::sqrt(double(count))));
-    for (size_t k = 0; k < count; ++k) {
-        MeshInstance inst;
-        inst.mesh = sphere;
-        const double step = 20.0 / side;
-        inst.worldFromObject = glm::translate(glm::dmat4(1.0), {-10 + step * (double(k % size_t(side)) + 0.5), 0.45,
-                                                              -10 + step * (double(k / size_t(side)) + 0.5)});
-        s.instances.push_back(inst);
-    }
-    s.lights.push_back(defaultSun());
-    s.cameras.push_back(test::lookAt({14, 11, 14}, {0, 0, 0}, 0.5, 80.0));
-    return s;
-}
-
 Result<Scene> sceneByName(const std::string& name) {
     if (name == "grazing_poles") return test::grazingPoles();
     if (name == "hovering_slab") return test::hoveringSlab();
@@ -143,7 +122,11 @@ Result<Scene> sceneByName(const std::string& name) {
     if (name == "tiny") return test::scaled(*builtinScene("default"), 0.001, "tiny");
     if (name == "huge") return test::scaled(*builtinScene("default"), 1000.0, "huge");
     if (name == "deep_view") return test::deepView();
-    if (name == "dense") return field(1000000);
+    if (name == "dense") {
+        Scene s = test::casterField(1000000, LightType::Directional);
+        s.name = "dense";
+        return s;
+    }
     std::vector<std::string> warnings;
     tools::SceneInput input;
     input.ground = tools::isScenePath(name);
@@ -191,20 +174,33 @@ std::vector<const Row*> paretoFront(const std::vector<const Row*>& rows) {
     return front;
 }
 
+// Linear time on x, log error on y, shared by the SVG and the PNG.
+struct PlotScale {
+    double W, H, L, R, T, B, tMax = 1e-9, lo = 0, hi = 1;
+    PlotScale(const std::vector<const Row*>& rows, double w, double h, double l, double r, double t, double b)
+        : W(w), H(h), L(l), R(r), T(t), B(b) {
+        double eMax = 1e-12, eMin = 1e30;
+        for (const Row* row : rows) {
+            tMax = std::max(tMax, row->num("frame_ms"));
+            eMax = std::max(eMax, row->num("error"));
+            if (row->num("error") > 0) eMin = std::min(eMin, row->num("error"));
+        }
+        if (eMin > eMax) eMin = eMax / 10;
+        lo = std::log10(std::max(eMin * 0.5, 1e-7));
+        hi = std::log10(eMax * 2);
+    }
+    double x(double t) const { return L + (W - L - R) * t / (tMax * 1.05); }
+    double y(double e) const { return T + (H - T - B) * (1 - (std::log10(std::max(e, std::pow(10.0, lo))) - lo) / (hi - lo)); }
+};
+
 // The same plot as a PNG (points, the front and axes; the SVG carries the labels).
 tools::Rgba8Image pngPlot(const std::vector<const Row*>& rows, const std::vector<const Row*>& front) {
     const int W = 720, H = 440, L = 70, R = 20, T = 40, B = 50;
     tools::Rgba8Image img{uint32_t(W), uint32_t(H), std::vector<uint8_t>(size_t(W) * H * 4, 255)};
-    double tMax = 1e-9, eMax = 1e-12, eMin = 1e30;
-    for (const Row* r : rows) {
-        tMax = std::max(tMax, r->num("frame_ms"));
-        eMax = std::max(eMax, r->num("error"));
-        if (r->num("error") > 0) eMin = std::min(eMin, r->num("error"));
-    }
-    if (eMin > eMax) eMin = eMax / 10;
-    const double lo = std::log10(std::max(eMin * 0.5, 1e-7)), hi = std::log10(eMax * 2);
-    auto X = [&](double t) { return L + (W - L - R) * t / (tMax * 1.05); };
-    auto Y = [&](double e) { return T + (H - T - B) * (1 - (std::log10(std::max(e, std::pow(10.0, lo))) - lo) / (hi - lo)); };
+    const PlotScale sc(rows, W, H, L, R, T, B);
+    const double lo = sc.lo, hi = sc.hi;
+    auto X = [&](double t) { return sc.x(t); };
+    auto Y = [&](double e) { return sc.y(e); };
     auto put = [&](int x, int y, uint8_t r, uint8_t g, uint8_t b) {
         if (x < 0 || y < 0 || x >= W || y >= H) return;
         uint8_t* p = &img.pixels[(size_t(y) * W + size_t(x)) * 4];
@@ -232,19 +228,10 @@ tools::Rgba8Image pngPlot(const std::vector<const Row*>& rows, const std::vector
 
 std::string svgPlot(const std::string& title, const std::vector<const Row*>& rows, const std::vector<const Row*>& front) {
     const double W = 720, H = 440, L = 70, R = 20, T = 40, B = 50;
-    double tMax = 1e-9, eMax = 1e-12, eMin = 1e30;
-    for (const Row* r : rows) {
-        tMax = std::max(tMax, r->num("frame_ms"));
-        eMax = std::max(eMax, r->num("error"));
-        if (r->num("error") > 0) eMin = std::min(eMin, r->num("error"));
-    }
-    if (eMin > eMax) eMin = eMax / 10;
-    const double lo = std::log10(std::max(eMin * 0.5, 1e-7)), hi = std::log10(eMax * 2);
-    auto X = [&](double t) { return L + (W - L - R) * t / (tMax * 1.05); };
-    auto Y = [&](double e) {
-        const double v = std::log10(std::max(e, std::pow(10.0, lo)));
-        return T + (H - T - B) * (1 - (v - lo) / (hi - lo));
-    };
+    const PlotScale sc(rows, W, H, L, R, T, B);
+    const double lo = sc.lo, hi = sc.hi, tMax = sc.tMax;
+    auto X = [&](double t) { return sc.x(t); };
+    auto Y = [&](double e) { return sc.y(e); };
     std::ostringstream s;
     s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' font-family='sans-serif' font-size='11'>\n"
       << "<rect width='100%' height='100%' fill='white'/>\n<text x='" << L << "' y='22' font-size='14'>" << title << "</text>\n"

@@ -6,6 +6,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace penumbra::test {
@@ -109,6 +110,38 @@ inline Scene deepView() {
     }
     s.lights.push_back(sunFromElevation(35.0, 60.0));
     s.cameras.push_back(lookAt({0.0, 1.6, 1.0}, {0.6, 0.0, -8.0}, 0.01, 1000.0, 0.9));
+    return s;
+}
+
+// A ground plane and a grid of spheres (1,024 triangles each) of about `triangles` triangles in
+// all, under a light of `type` (a sun, or a point or spot light above the middle looking down).
+inline Scene casterField(size_t triangles, LightType type) {
+    Scene s;
+    s.name = "field";
+    addBox(s, {0, -0.05, 0}, {24, 0.1, 24}, {0.8f, 0.8f, 0.8f}, true);
+    s.meshes.push_back(makeSphere(0.3f, 32, 16));
+    const uint32_t sphere = uint32_t(s.meshes.size() - 1);
+    const size_t count = std::max<size_t>(1, triangles / 1024);
+    const int side = int(std::ceil(std::sqrt(double(count))));
+    for (size_t k = 0; k < count; ++k) {
+        MeshInstance inst;
+        inst.mesh = sphere;
+        const double step = 20.0 / side;
+        inst.worldFromObject = glm::translate(glm::dmat4(1.0), {-10 + step * (double(k / size_t(side)) + 0.5), 0.4,
+                                                              -10 + step * (double(k % size_t(side)) + 0.5)}) *
+                               glm::scale(glm::dmat4(1.0), glm::dvec3(std::min(1.0, step * 1.2)));
+        s.instances.push_back(inst);
+    }
+    Light l = defaultSun();
+    if (type != LightType::Directional) {
+        l.type = type;
+        l.position = {0.5, 6.0, 0.3};
+        l.direction = {0, -1, 0};
+        l.outerConeAngle = 1.1f;
+        l.intensity = 30.0f;
+    }
+    s.lights.push_back(l);
+    s.cameras.push_back(lookAt({14, 11, 14}, {0, 0, 0}, 0.5, 80.0));
     return s;
 }
 
