@@ -62,6 +62,9 @@ void main() {
         vec4 baked = texture(lightMap, lightMapCoord);
         direct = baked.rgb * frame.lightMapParams.x * shade;
         aovVisibility = baked.a * visibility;
+        int lightMapView = int(frame.lightMapParams.z);
+        if (lightMapView == 1) albedo.rgb = vec3(1.0);                  // the light map alone
+        if (lightMapView == 2) direct = vec3(1.0) - frame.ambient.rgb;  // the base colour alone
     }
     outColor = vec4(albedo.rgb * (frame.ambient.rgb + direct), albedo.a);
 #ifdef PENUMBRA_AOV

@@ -163,6 +163,19 @@ add_test(NAME bench.tradeoffs.quick
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_quick.cmake)
 set_tests_properties(bench.tradeoffs.quick PROPERTIES LABELS "gpu;bench")
 
+# penumbra-bake's bad input.
+function(penumbra_bad_bake name needle)
+  string(REPLACE ";" "|" cmd "$<TARGET_FILE:penumbra-bake>;${ARGN}")
+  add_test(NAME bake.bad.${name}
+           COMMAND ${CMAKE_COMMAND} "-DCMD=${cmd}" "-DNEEDLE=${needle}" -DOUT=${bad_dir}/bake_out.exr
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_failure.cmake)
+  set_tests_properties(bake.bad.${name} PROPERTIES LABELS "cpu;lightmap" FIXTURES_REQUIRED bad_inputs RESOURCE_LOCK bad_out)
+endfunction()
+penumbra_bad_bake(missing_scene "no such file" ${bad_dir}/missing.glb --out ${bad_dir}/bake_out.exr)
+penumbra_bad_bake(texel_size "--texel-size" lightmapped --texel-size 0 --out ${bad_dir}/bake_out.exr)
+penumbra_bad_bake(unwritable "/nonexistent-dir/lm.exr" lightmapped --out /nonexistent-dir/lm.exr)
+penumbra_bad_bake(malformed "malformed.gltf" ${bad_dir}/malformed.gltf --out ${bad_dir}/bake_out.exr)
+
 # The window under Xvfb against the headless render of the same view.
 find_program(XVFB_RUN xvfb-run)
 if(PENUMBRA_HAVE_WINDOW AND XVFB_RUN)

@@ -419,7 +419,7 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
     u.lightColor = glm::vec4(light.color * light.intensity * view.exposure, light.range);
     u.spotCones = glm::vec4(std::cos(light.outerConeAngle), std::cos(light.innerConeAngle), 0.0f, 0.0f);
     u.ambient = glm::vec4(view.ambient, 1.0f);
-    u.lightMapParams = glm::vec4(view.exposure, lightMap.enabled ? 1.0f : 0.0f, 0.0f, 0.0f);
+    u.lightMapParams = glm::vec4(view.exposure, lightMap.enabled ? 1.0f : 0.0f, float(int(lightMap.view)), 0.0f);
     u.shadow = shadow.uniforms;
     std::memcpy(static_cast<char*>(uniforms_.mapped) + size_t(slot) * uniformStride_, &u, sizeof u);
     const VkDescriptorBufferInfo uboInfo{uniforms_.buffer, VkDeviceSize(slot) * uniformStride_, sizeof(FrameUniforms)};

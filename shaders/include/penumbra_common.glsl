@@ -17,7 +17,8 @@ layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_FRAME_UBO, std140) u
     vec4 lightColor;          // rgb: colour x intensity x exposure; w: range (0: infinite)
     vec4 spotCones;           // x: cos(outer), y: cos(inner)
     vec4 ambient;             // rgb
-    vec4 lightMapParams;      // x: exposure (lux to display), y: 1 when light maps are on
+    vec4 lightMapParams;      // x: exposure (lux to display), y: 1 when light maps are on,
+                              // z: view (0 both, 1 light map only, 2 base colour only)
     PenumbraShadow shadow;    // the selected light's shadow map
 } frame;
 

@@ -35,6 +35,7 @@ constexpr const char* kUsage =
     "  --planar-bias-constant C --planar-bias-slope S   bias path (defaults -4, -1)\n"
     "  --planar-no-lift      bias path without lifting the projection plane\n"
     "  --lightmap-filter F   lightmap: linear (default) | nearest; --texel-size M (default 0.05 m)\n"
+    "  --lightmap-view V     lightmap: both (default) | lightmap (the map alone) | texture\n"
     "  --pcf-taps N          box filter size N x N: 3, 5, 7 (default 3)\n"
     "  --poisson-taps N      Vogel-disk taps, 4..64 (default 16); --poisson-radius R texels (2)\n"
     "  --pcss-blocker-taps N --pcss-filter-taps N   PCSS taps, 4..64 (16, 32)\n"
@@ -80,7 +81,7 @@ int main(int argc, char** argv) {
                                     "poisson-taps", "poisson-radius", "pcss-blocker-taps", "pcss-filter-taps", "cascades",
                                     "cascade-lambda", "shadow-distance", "shadow-strength", "shadow-color",
                                     "texels-per-pixel", "planar-offset", "planar-opacity", "planar-bias-constant",
-                                    "planar-bias-slope", "lightmap-filter", "texel-size"});
+                                    "planar-bias-slope", "lightmap-filter", "texel-size", "lightmap-view"});
     if (!args) return fail(2, args.error().message);
     if (args->flag("help")) {
         std::fputs(kUsage, stdout);
@@ -170,6 +171,10 @@ int main(int argc, char** argv) {
     const std::string lmFilter = args->string("lightmap-filter", "linear");
     if (lmFilter != "linear" && lmFilter != "nearest") return fail(2, "--lightmap-filter '" + lmFilter + "' is not one of linear, nearest");
     req.lightMap.linear = lmFilter == "linear";
+    const std::string lmView = args->string("lightmap-view", "both");
+    if (lmView == "lightmap") req.lightMap.view = LightMapSettings::View::LightMapOnly;
+    else if (lmView == "texture") req.lightMap.view = LightMapSettings::View::BaseColourOnly;
+    else if (lmView != "both") return fail(2, "--lightmap-view '" + lmView + "' is not one of both, lightmap, texture");
     auto texelSize = args->number("texel-size", 0.05, 1e-4, 1e3);
     if (!texelSize) return fail(2, texelSize.error().message);
     const std::string planarOffset = args->string("planar-offset", "bias");

@@ -36,6 +36,7 @@ struct ForwardRendererInfo {
 struct LightMapSettings {
     bool enabled = false;
     bool linear = true;  // bilinear or nearest filtering of the map (the lecture shows both)
+    enum class View { Both, LightMapOnly, BaseColourOnly } view = View::Both;  // debugging views
 };
 
 struct FrameView {
