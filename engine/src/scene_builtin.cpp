@@ -35,6 +35,16 @@ struct Builder {
         s.instances.push_back(inst);
         return s.instances.back();
     }
+    // A closed room of inner size w x d x h (10 cm slabs) around the origin; the floor receives.
+    void room(uint32_t unitBox, double w, double d, double h, glm::vec3 floor, glm::vec3 wall) {
+        const double t = 0.1;
+        add(unitBox, at({0, -t / 2, 0}, 0, {w + 2 * t, t, d + 2 * t}), floor, "floor").receiver = true;
+        add(unitBox, at({0, h + t / 2, 0}, 0, {w + 2 * t, t, d + 2 * t}), wall, "ceiling");
+        add(unitBox, at({-(w + t) / 2, h / 2, 0}, 0, {t, h, d}), wall, "wall.west");
+        add(unitBox, at({(w + t) / 2, h / 2, 0}, 0, {t, h, d}), wall, "wall.east");
+        add(unitBox, at({0, h / 2, -(d + t) / 2}, 0, {w + 2 * t, h, t}), wall, "wall.north");
+        add(unitBox, at({0, h / 2, (d + t) / 2}, 0, {w + 2 * t, h, t}), wall, "wall.south");
+    }
     void camera(glm::dvec3 pos, glm::dvec3 target, double znear, double zfar, double yfov = 0.8) {
         Camera c;
         c.name = s.name;
@@ -100,14 +110,8 @@ Scene pointRoom() {
     b.s.name = "pointroom";
     const uint32_t unit = b.mesh(makeBox({0.5f, 0.5f, 0.5f}, "box"));
     const uint32_t ball = b.mesh(makeSphere(0.25f, 32, 16));
-    const glm::vec3 wall{0.82f, 0.80f, 0.76f}, wood{0.55f, 0.38f, 0.24f};
-    const double w = 6.0, d = 6.0, h = 3.0, t = 0.1;  // inner size and wall thickness
-    b.add(unit, at({0, -t / 2, 0}, 0, {w + 2 * t, t, d + 2 * t}), {0.6f, 0.58f, 0.55f}, "floor").receiver = true;
-    b.add(unit, at({0, h + t / 2, 0}, 0, {w + 2 * t, t, d + 2 * t}), wall, "ceiling");
-    b.add(unit, at({-(w + t) / 2, h / 2, 0}, 0, {t, h, d}), wall, "wall.west");
-    b.add(unit, at({(w + t) / 2, h / 2, 0}, 0, {t, h, d}), wall, "wall.east");
-    b.add(unit, at({0, h / 2, -(d + t) / 2}, 0, {w + 2 * t, h, t}), wall, "wall.north");
-    b.add(unit, at({0, h / 2, (d + t) / 2}, 0, {w + 2 * t, h, t}), wall, "wall.south");
+    const glm::vec3 wood{0.55f, 0.38f, 0.24f};
+    b.room(unit, 6.0, 6.0, 3.0, {0.6f, 0.58f, 0.55f}, {0.82f, 0.80f, 0.76f});
     // A table with four legs, two chairs, a cabinet and a ball.
     b.add(unit, at({0.4, 0.75, -0.3}, 0, {1.6, 0.06, 0.9}), wood, "table.top");
     for (int i = 0; i < 4; ++i)
@@ -162,14 +166,7 @@ Scene lightmapped() {
     b.s.name = "lightmapped";
     const uint32_t unit = b.mesh(makeBox({0.5f, 0.5f, 0.5f}, "box"));
     const uint32_t ball = b.mesh(makeSphere(0.3f, 32, 16));
-    const glm::vec3 wall{0.8f, 0.78f, 0.72f};
-    const double w = 5.0, d = 4.0, h = 2.6, t = 0.1;
-    b.add(unit, at({0, -t / 2, 0}, 0, {w + 2 * t, t, d + 2 * t}), {0.62f, 0.55f, 0.45f}, "floor").receiver = true;
-    b.add(unit, at({0, h + t / 2, 0}, 0, {w + 2 * t, t, d + 2 * t}), wall, "ceiling");
-    b.add(unit, at({-(w + t) / 2, h / 2, 0}, 0, {t, h, d}), wall, "wall.west");
-    b.add(unit, at({(w + t) / 2, h / 2, 0}, 0, {t, h, d}), wall, "wall.east");
-    b.add(unit, at({0, h / 2, -(d + t) / 2}, 0, {w + 2 * t, h, t}), wall, "wall.north");
-    b.add(unit, at({0, h / 2, (d + t) / 2}, 0, {w + 2 * t, h, t}), wall, "wall.south");
+    b.room(unit, 5.0, 4.0, 2.6, {0.62f, 0.55f, 0.45f}, {0.8f, 0.78f, 0.72f});
     b.add(unit, at({-1.2, 0.4, -0.8}, 0.4, {0.8, 0.8, 0.8}), {0.7f, 0.35f, 0.3f}, "crate");
     b.add(unit, at({1.3, 0.6, -1.2}, -0.2, {0.5, 1.2, 0.5}), {0.35f, 0.5f, 0.7f}, "pillar");
     b.add(ball, at({0.4, 0.3, 0.6}), {0.9f, 0.8f, 0.35f}, "ball").dynamic = true;
