@@ -229,6 +229,8 @@ int main(int argc, char** argv) {
         w.light = req.light;
         w.camera = req.camera;
         w.shadows = req.shadows;
+        w.planar = req.planar;
+        if (req.lightMap.enabled) return fail(2, "--window: --technique lightmap is headless only for now");
         w.exposure = req.exposure;
         w.frames = args->has("frames") ? req.frames : 0;
         w.screenshot = args->string("screenshot");

@@ -287,7 +287,7 @@ int runWindow(const Scene& scene, const WindowOptions& o) {
         VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
         begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
         vkBeginCommandBuffer(cmd, &begin);
-        auto out = (*frames)->record(cmd, view, scene.lights[state.light], shadows, false);
+        auto out = (*frames)->record(cmd, view, scene.lights[state.light], shadows, false, {}, o.planar);
         if (!out) {
             vkEndCommandBuffer(cmd);
             status = fail(out.error().describe());
