@@ -13,6 +13,7 @@ layout(push_constant) uniform Draw {
 
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_BASE_COLOR) uniform sampler2D baseColorMap;
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_LIGHT_MAP) uniform sampler2D lightMap;
+layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_PLANAR_MASK) uniform sampler2D planarMask;
 #if defined(PENUMBRA_SHADOW_2D)
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_MAP) uniform sampler2DArrayShadow shadowMap;
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_DEPTH) uniform sampler2DArray shadowDepth;
@@ -56,7 +57,22 @@ void main() {
     vec3 shade = mix(vec3(1.0), mix(frame.shadow.color.rgb, vec3(1.0), visibility), frame.shadow.params.x);
     vec3 direct = frame.lightColor.rgb * penumbraAttenuation(wsPosition) * ndotl * shade;
     float aovVisibility = dot(ng, l) > 0.0 ? visibility : 0.0;
-    if (draw.material.w > 0.5 && frame.lightMapParams.y > 0.5) {
+    int flags = int(draw.material.w + 0.5);  // 1: light-mapped, 2: planar receiver
+    // Planar shadows: the mask pass marked, per light, where a flattened caster covers this
+    // receiver; writing 1 twice is still 1, so overlaps never darken twice.
+    vec4 mask = vec4(0.0);
+    if ((flags & 2) != 0 && frame.planarShade.w > 0.5) {
+        mask = texelFetch(planarMask, ivec2(gl_FragCoord.xy), 0);
+        direct *= mix(vec3(1.0), frame.planarShade.rgb, mask.r);
+        aovVisibility = dot(ng, l) > 0.0 ? 1.0 - mask.r * frame.extraCount.y : 0.0;  // y: opacity
+    }
+    for (int i = 0; i < int(frame.extraCount.x); ++i) {
+        vec3 li = penumbraExtraToLight(i, wsPosition);
+        vec3 extra = frame.extraColor[i].rgb * penumbraExtraAttenuation(i, wsPosition) * max(dot(n, li), 0.0);
+        if ((flags & 2) != 0 && frame.planarShade.w > 0.5) extra *= mix(vec3(1.0), frame.planarShade.rgb, mask[i + 1]);
+        direct += extra;
+    }
+    if ((flags & 1) != 0 && frame.lightMapParams.y > 0.5) {
         // Light-mapped (static): the baked irradiance of every static light, shadows included,
         // darkened only by dynamic casters' shadow map (static shadows are in the map already).
         vec4 baked = texture(lightMap, lightMapCoord);

@@ -17,6 +17,12 @@ using namespace forward;
 
 namespace {
 
+constexpr size_t kMaxExtraLights = 3;  // beside the selected light: one mask channel each
+
+int shaderLightType(LightType t) {
+    return t == LightType::Directional ? PENUMBRA_LIGHT_DIRECTIONAL : t == LightType::Point ? PENUMBRA_LIGHT_POINT : PENUMBRA_LIGHT_SPOT;
+}
+
 // std140 mirror of FrameUniforms in shaders/include/penumbra_common.glsl.
 struct FrameUniforms {
     glm::mat4 clipFromWorld;
@@ -26,6 +32,10 @@ struct FrameUniforms {
     glm::vec4 spotCones;
     glm::vec4 ambient;
     glm::vec4 lightMapParams;
+    glm::vec4 planarShade;   // rgb: direct light multiplier in a planar shadow, w: masks on
+    glm::vec4 extraCount;    // x: extra lights, y: planar opacity (the AOV's V in a planar shadow)
+    glm::vec4 extraPosition[kMaxExtraLights], extraDirection[kMaxExtraLights], extraColor[kMaxExtraLights],
+        extraCones[kMaxExtraLights];
     ShadowUniforms shadow;
 };
 
@@ -162,8 +172,10 @@ ForwardRenderer::~ForwardRenderer() {
     for (Image& t : textures_) destroyImage(ctx_, t);
     destroyImage(ctx_, white_);
     shadowPass_.reset();
-    for (VkPipeline p : planarPipes_) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
-    if (layoutPlanar_) vk.vkDestroyPipelineLayout(dev, layoutPlanar_, nullptr);
+    for (auto& channels : planarPipes_)
+        for (VkPipeline p : channels) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
+    if (maskDepthPipe_) vk.vkDestroyPipeline(dev, maskDepthPipe_, nullptr);
+    for (VkPipelineLayout l : {layoutPlanar_, layoutMaskDepth_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
     if (setLayoutPlanar_) vk.vkDestroyDescriptorSetLayout(dev, setLayoutPlanar_, nullptr);
     destroyBuffer(ctx_, planarUniforms_);
     for (auto& [key, m] : main_)
@@ -309,13 +321,15 @@ void ForwardRenderer::releaseUploads() {
 }
 
 namespace {
-glm::vec4 materialParams(float cutoff, AlphaMode mode, int32_t texture, uint32_t texCoord, bool lightmapped) {
-    return {cutoff, float(static_cast<int>(mode)), texture < 0 ? -1.0f : float(texCoord), lightmapped ? 1.0f : 0.0f};
+// w: flags, 1 light-mapped, 2 reads the planar mask.
+glm::vec4 materialParams(float cutoff, AlphaMode mode, int32_t texture, uint32_t texCoord, bool lightmapped, bool planarReceiver) {
+    return {cutoff, float(static_cast<int>(mode)), texture < 0 ? -1.0f : float(texCoord),
+            float((lightmapped ? 1 : 0) + (planarReceiver ? 2 : 0))};
 }
 }  // namespace
 
 void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, VkPipeline opaque, VkPipeline blend,
-                               const glm::dvec3& origin, int which) const {
+                               const glm::dvec3& origin, bool planarMask) const {
     const VulkanFunctions& vk = ctx_.vk();
     const VkPipelineLayout layout = shadowed != Unshadowed ? layoutShadowed_ : layoutLit_;
     const VkBuffer buffers[2] = {positions_.buffer, attributes_.buffer};
@@ -326,7 +340,6 @@ void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, VkPipeline
     VkPipeline bound = VK_NULL_HANDLE;
     int32_t boundTexture = -2;
     for (const DrawItem& d : draws_) {
-        if ((which == 1 && !d.receiver) || (which == 2 && d.receiver)) continue;
         const VkPipeline pipe = d.alphaMode == AlphaMode::Blend ? blend : opaque;
         if (pipe != bound) {
             vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
@@ -347,7 +360,7 @@ void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, VkPipeline
         // A mirroring transform (det < 0) turns counter-clockwise triangles clockwise on screen.
         vk.vkCmdSetFrontFace(cmd, d.mirrored ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE);
         const DrawPush push{glm::mat4(relative * d.worldFromObject), d.baseColor,
-                            materialParams(d.alphaCutoff, d.alphaMode, d.texture, d.texCoord, d.lightmapped)};
+                            materialParams(d.alphaCutoff, d.alphaMode, d.texture, d.texCoord, d.lightmapped, planarMask && d.receiver)};
         vk.vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
         vk.vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
     }
@@ -391,6 +404,7 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
     out.view = viewMatrix(view.camera);
     out.proj = projectionMatrix(view.camera, aspect);
     const glm::dmat4 toWorld = glm::translate(glm::dmat4(1.0), out.origin);  // camera-relative -> world
+    PENUMBRA_CHECK(planar.moreLights.size() <= kMaxExtraLights, "ForwardRenderer::addPasses: at most 3 PlanarSettings::moreLights");
     if (planar.enabled)
         if (auto ok = ensurePlanarPipelines(); !ok) PENUMBRA_CHECK(false, "ForwardRenderer: " + ok.error().describe());
     // With light maps, only dynamic objects cast into the shadow map (static ones are baked).
@@ -412,14 +426,22 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
     FrameUniforms u{};
     u.clipFromWorld = glm::mat4(out.proj * out.view * toWorld);
     u.lightDirection = glm::vec4(glm::vec3(glm::normalize(light.direction)), 0.0f);
-    const int type = light.type == LightType::Directional ? PENUMBRA_LIGHT_DIRECTIONAL
-                     : light.type == LightType::Point     ? PENUMBRA_LIGHT_POINT
-                                                          : PENUMBRA_LIGHT_SPOT;
-    u.lightPosition = glm::vec4(glm::vec3(light.position - out.origin), float(type));
+    u.lightPosition = glm::vec4(glm::vec3(light.position - out.origin), float(shaderLightType(light.type)));
     u.lightColor = glm::vec4(light.color * light.intensity * view.exposure, light.range);
     u.spotCones = glm::vec4(std::cos(light.outerConeAngle), std::cos(light.innerConeAngle), 0.0f, 0.0f);
     u.ambient = glm::vec4(view.ambient, 1.0f);
     u.lightMapParams = glm::vec4(view.exposure, lightMap.enabled ? 1.0f : 0.0f, float(int(lightMap.view)), 0.0f);
+    const bool masks = planar.enabled && !receivers_.empty();
+    u.planarShade = glm::vec4(glm::mix(glm::vec3(1.0f), planar.color, planar.opacity), masks ? 1.0f : 0.0f);
+    const size_t extras = planar.enabled ? planar.moreLights.size() : 0;
+    u.extraCount = glm::vec4(float(extras), planar.opacity, 0.0f, 0.0f);
+    for (size_t i = 0; i < extras; ++i) {
+        const Light& x = planar.moreLights[i];
+        u.extraPosition[i] = glm::vec4(glm::vec3(x.position - out.origin), float(shaderLightType(x.type)));
+        u.extraDirection[i] = glm::vec4(glm::vec3(glm::normalize(x.direction)), 0.0f);
+        u.extraColor[i] = glm::vec4(x.color * x.intensity * view.exposure, x.range);
+        u.extraCones[i] = glm::vec4(std::cos(x.outerConeAngle), std::cos(x.innerConeAngle), 0.0f, 0.0f);
+    }
     u.shadow = shadow.uniforms;
     std::memcpy(static_cast<char*>(uniforms_.mapped) + size_t(slot) * uniformStride_, &u, sizeof u);
     const VkDescriptorBufferInfo uboInfo{uniforms_.buffer, VkDeviceSize(slot) * uniformStride_, sizeof(FrameUniforms)};
@@ -427,7 +449,32 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
     const ImageHandle map = shadow.map;
     const VkImageView cachedView = shadow.cachedView;
 
-    struct MainData { ImageHandle color, depth, shadow, position, normalV; };
+    // Planar shadows: a mask pass before the main pass marks, per light (one channel each), where
+    // flattened casters cover a receiver the camera sees; the receivers read it in the main pass.
+    ImageHandle planarMask;
+    if (masks) {
+        struct MaskData { ImageHandle mask, depth; };
+        std::vector<Light> maskLights{light};
+        maskLights.insert(maskLights.end(), planar.moreLights.begin(), planar.moreLights.end());
+        const auto& maskPass = graph.addPass<MaskData>(
+            "planar.mask",
+            [&](PassBuilder& b, MaskData& d) {
+                AttachmentOptions zero;
+                zero.clear.color = {{0.0f, 0.0f, 0.0f, 0.0f}};
+                d.mask = b.writeColor(b.createImage("planar.mask", {VK_FORMAT_R8G8B8A8_UNORM, view.width, view.height}), zero);
+                AttachmentOptions depthAtt;
+                depthAtt.clear.depthStencil = {1.0f, 0};
+                depthAtt.store = false;
+                d.depth = b.writeDepth(b.createImage("planar.mask.depth", {info_.depthFormat, view.width, view.height}), depthAtt);
+            },
+            [this, maskLights, planar, slot, origin = out.origin, clipRel = out.proj * out.view * toWorld](PassContext& ctx, const MaskData&) {
+                setViewport(ctx.context().vk(), ctx.cmd(), ctx.renderArea());
+                drawPlanarMasks(ctx.cmd(), origin, clipRel, maskLights, planar, slot);
+            });
+        planarMask = maskPass.mask;
+    }
+
+    struct MainData { ImageHandle color, depth, shadow, position, normalV, mask; };
     const auto& main = graph.addPass<MainData>(
         "main",
         [&](PassBuilder& b, MainData& d) {
@@ -446,54 +493,44 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             depthAtt.store = false;
             d.depth = b.writeDepth(d.depth, depthAtt);
             if (map.valid()) d.shadow = b.read(map, ImageRead::CompareSampled, kStageFragment);
+            if (planarMask.valid()) d.mask = b.read(planarMask, ImageRead::Sampled, kStageFragment);
         },
         [this, variant, uboInfo, cachedView, compare = shadowPass_->compareSampler(settings), origin = out.origin,
-         pipeOpaque, pipeBlend, planar, light, slot, clipRel = out.proj * out.view * toWorld, lightMapLinear = lightMap.linear](
-            PassContext& ctx, const MainData& d) {
+         pipeOpaque, pipeBlend, lightMapLinear = lightMap.linear](PassContext& ctx, const MainData& d) {
             const VulkanFunctions& vk = ctx.context().vk();
             const VkPipelineLayout layout = variant != Unshadowed ? layoutShadowed_ : layoutLit_;
             setViewport(vk, ctx.cmd(), ctx.renderArea());
-            VkWriteDescriptorSet writes[4]{};
-            for (VkWriteDescriptorSet& w : writes) {
+            std::array<VkWriteDescriptorSet, 5> writes{};
+            uint32_t count = 0;
+            auto add = [&](uint32_t binding, VkDescriptorType type) -> VkWriteDescriptorSet& {
+                VkWriteDescriptorSet& w = writes[count++];
                 w = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+                w.dstBinding = binding;
                 w.descriptorCount = 1;
-                w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-            }
-            writes[0].dstBinding = PENUMBRA_BINDING_FRAME_UBO;
-            writes[0].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-            writes[0].pBufferInfo = &uboInfo;
+                w.descriptorType = type;
+                return w;
+            };
+            add(PENUMBRA_BINDING_FRAME_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER).pBufferInfo = &uboInfo;
             VkDescriptorImageInfo compareInfo{}, depthInfo{};
             if (variant != Unshadowed) {
                 const VkImageView mapView = cachedView ? cachedView : ctx.view(d.shadow);
                 compareInfo = {compare, mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
                 depthInfo = {shadowPass_->depthSampler(), mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
-                writes[1].dstBinding = PENUMBRA_BINDING_SHADOW_MAP;
-                writes[1].pImageInfo = &compareInfo;
-                writes[2].dstBinding = PENUMBRA_BINDING_SHADOW_DEPTH;
-                writes[2].pImageInfo = &depthInfo;
+                add(PENUMBRA_BINDING_SHADOW_MAP, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &compareInfo;
+                add(PENUMBRA_BINDING_SHADOW_DEPTH, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &depthInfo;
             }
-            // The light map (a white placeholder when there is none: light-mapped draws then never read it).
-            const VkDescriptorImageInfo lightMapInfo{lightMapSamplers_[lightMapLinear ? 1 : 0] ? lightMapSamplers_[lightMapLinear ? 1 : 0] : textureSampler_,
+            // The light map and the planar mask: white placeholders when there are none (the
+            // shader then never reads them).
+            const VkSampler lightMapSampler = lightMapSamplers_[lightMapLinear ? 1 : 0];
+            const VkDescriptorImageInfo lightMapInfo{lightMapSampler ? lightMapSampler : textureSampler_,
                                                      lightMap_.image ? lightMap_.view : white_.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-            VkWriteDescriptorSet& lm = writes[variant != Unshadowed ? 3 : 1];
-            lm = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-            lm.dstBinding = PENUMBRA_BINDING_LIGHT_MAP;
-            lm.descriptorCount = 1;
-            lm.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-            lm.pImageInfo = &lightMapInfo;
-            const uint32_t writeCount = variant != Unshadowed ? 4 : 2;
-            vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, writeCount, writes);
-            if (!planar.enabled || receivers_.empty()) {
-                drawMain(ctx.cmd(), variant, pipeOpaque, pipeBlend, origin);
-                return;
-            }
-            // Receivers, their flattened shadows, then everything else (both offset paths).
-            drawMain(ctx.cmd(), variant, pipeOpaque, pipeBlend, origin, 1);
-            VkWriteDescriptorSet frameUbo = writes[0];
-            vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layoutPlanar_, PENUMBRA_SET_FRAME, 1, &frameUbo);
-            drawPlanar(ctx.cmd(), origin, clipRel, light, planar, slot);
-            vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, writeCount, writes);
-            drawMain(ctx.cmd(), variant, pipeOpaque, pipeBlend, origin, 2);
+            add(PENUMBRA_BINDING_LIGHT_MAP, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &lightMapInfo;
+            const VkDescriptorImageInfo maskInfo =
+                d.mask.valid() ? VkDescriptorImageInfo{textureSampler_, ctx.view(d.mask), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL}
+                               : VkDescriptorImageInfo{textureSampler_, white_.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+            add(PENUMBRA_BINDING_PLANAR_MASK, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &maskInfo;
+            vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, count, writes.data());
+            drawMain(ctx.cmd(), variant, pipeOpaque, pipeBlend, origin, d.mask.valid());
         });
     out.color = main.color;
     out.depth = main.depth;

@@ -18,6 +18,7 @@ struct PipelineDesc {
     bool dynamicStride = false;  // vertex strides come from vkCmdBindVertexBuffers2
     bool depthTest = true, depthWrite = true;
     int filterSpec = -1;       // fragment specialization constant 0 (the shadow filter), -1: none
+    VkColorComponentFlags writeMask = 0xf;  // colour attachment 0 (planar masks write one channel)
     bool blend = false;        // alpha blending on attachment 0, no depth writes, AOVs masked off
 };
 

@@ -50,7 +50,7 @@ Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, con
     depth.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
     VkPipelineColorBlendAttachmentState blendAttachments[3]{};
     for (VkPipelineColorBlendAttachmentState& a : blendAttachments) a.colorWriteMask = d.blend ? 0u : 0xfu;
-    blendAttachments[0].colorWriteMask = 0xf;
+    blendAttachments[0].colorWriteMask = d.writeMask;
     if (d.blend) {
         blendAttachments[0].blendEnable = VK_TRUE;
         blendAttachments[0].srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
@@ -108,9 +108,12 @@ Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool
     }
     bindings.push_back({PENUMBRA_BINDING_BASE_COLOR, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
                         VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
-    if (ubo)
+    if (ubo) {
         bindings.push_back({PENUMBRA_BINDING_LIGHT_MAP, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
                             VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
+        bindings.push_back({PENUMBRA_BINDING_PLANAR_MASK, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
+                            VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
+    }
     VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     info.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
     info.bindingCount = uint32_t(bindings.size());

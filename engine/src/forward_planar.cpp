@@ -1,5 +1,6 @@
-// The forward renderer's planar projected shadows: receivers found at upload, the flattened
-// casters drawn inside the main pass between the receivers and the rest of the scene.
+// The forward renderer's planar projected shadows: receivers found at upload; a mask pass before
+// the main pass marks, per light, where flattened casters cover each receiver; the main pass's
+// receivers read the mask and take that light's direct term away.
 #include <penumbra/forward.h>
 #include <penumbra/shader_interface.h>
 
@@ -25,7 +26,7 @@ struct PlanarUniforms {
     glm::mat4 shadowFromWorld;
     glm::vec4 clipBeyondLight, clipLightSide, plane, axisU, axisV;
     glm::vec4 edges[kMaxEdges];
-    glm::vec4 counts, albedo, shade;
+    glm::vec4 counts;
 };
 
 // Convex hull (Andrew's monotone chain), counter-clockwise.
@@ -95,13 +96,12 @@ void ForwardRenderer::buildReceivers(const Scene& scene) {
         for (const glm::dvec3& p : faceVerts) uv.push_back({glm::dot(p - r.origin, r.axisU), glm::dot(p - r.origin, r.axisV)});
         r.outline = convexHull(uv);
         if (r.outline.size() < 3 || r.outline.size() > kMaxEdges) continue;
-        r.albedo = scene.materials[inst.material].baseColor;
         receivers_.push_back(r);
     }
 }
 
 Result<void> ForwardRenderer::ensurePlanarPipelines() {
-    if (planarPipes_[0]) return {};
+    if (planarPipes_[0][0]) return {};
     if (!ctx_.caps().shaderClipDistance)
         return makeError(Errc::MissingFeature, "planar shadows need the shaderClipDistance feature (enabled by the host)");
     Error err;
@@ -115,99 +115,114 @@ Result<void> ForwardRenderer::ensurePlanarPipelines() {
     if (VkResult r = ctx_.vk().vkCreateDescriptorSetLayout(ctx_.device(), &li, nullptr, &setLayoutPlanar_); r != VK_SUCCESS)
         return vulkanError(r, "vkCreateDescriptorSetLayout(penumbra.planar.set)");
     layoutPlanar_ = take(createLayout(ctx_, setLayoutPlanar_, 128, VK_SHADER_STAGE_VERTEX_BIT, "penumbra.planar.layout"), err);
+    layoutMaskDepth_ = take(createLayout(ctx_, VK_NULL_HANDLE, 80, VK_SHADER_STAGE_VERTEX_BIT, "penumbra.planar.depth.layout"), err);
     VkShaderModule vert = take(shaders::createModule(ctx_, shaders::Id::PlanarVert, "planar.vert"), err);
-    VkShaderModule frag = take(shaders::createModule(ctx_, info_.aov ? shaders::Id::PlanarAovFrag : shaders::Id::PlanarFrag, "planar.frag"), err);
+    VkShaderModule frag = take(shaders::createModule(ctx_, shaders::Id::PlanarMaskFrag, "planar_mask.frag"), err);
+    VkShaderModule depthVert = take(shaders::createModule(ctx_, shaders::Id::DepthVert, "depth.vert"), err);
     if (err.message.empty()) {
         PipelineDesc d;
+        d.layout = layoutMaskDepth_;
+        d.vert = depthVert;
+        d.colorCount = 1;
+        d.color = VK_FORMAT_R8G8B8A8_UNORM;
+        d.depth = info_.depthFormat;  // the main pass's format: the bias is measured for it;
+        d.attributes = false;
+        d.writeMask = 0;  // depth only
+        maskDepthPipe_ = take(createPipeline(ctx_, d, "penumbra.planar.receivers"), err);
         d.layout = layoutPlanar_;
         d.vert = vert;
         d.frag = frag;
-        d.colorCount = info_.aov ? 3 : 1;
-        d.color = info_.colorFormat;
-        d.depth = info_.depthFormat;
-        d.attributes = false;  // positions only
-        d.depthBias = true;
         d.depthWrite = false;
-        planarPipes_[int(PlanarOffset::DepthBias)] = take(createPipeline(ctx_, d, "penumbra.planar.bias"), err);
-        d.depthBias = false;
-        d.depthTest = false;
-        planarPipes_[int(PlanarOffset::Ordering)] = take(createPipeline(ctx_, d, "penumbra.planar.ordered"), err);
+        for (uint32_t k = 0; k < 4; ++k) {
+            d.writeMask = VkColorComponentFlags(1u << k);  // this light's channel
+            d.depthBias = true;
+            d.depthTest = true;
+            planarPipes_[int(PlanarOffset::DepthBias)][k] = take(createPipeline(ctx_, d, "penumbra.planar.bias"), err);
+            d.depthBias = false;
+            d.depthTest = false;
+            planarPipes_[int(PlanarOffset::Ordering)][k] = take(createPipeline(ctx_, d, "penumbra.planar.ordered"), err);
+        }
     }
-    for (VkShaderModule m : {vert, frag})
+    for (VkShaderModule m : {vert, frag, depthVert})
         if (m) ctx_.vk().vkDestroyShaderModule(ctx_.device(), m, nullptr);
     if (!err.message.empty()) return std::unexpected(err);
     const auto align = uint32_t(ctx_.caps().limits.minUniformBufferOffsetAlignment);
     planarStride_ = (uint32_t(sizeof(PlanarUniforms)) + align - 1) / align * align;
-    auto ubo = createBuffer(ctx_, VkDeviceSize(planarStride_) * kMaxReceivers * info_.framesInFlight,
+    auto ubo = createBuffer(ctx_, VkDeviceSize(planarStride_) * kMaxReceivers * 4 * info_.framesInFlight,
                             VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUsage::Upload, "penumbra.planar.uniforms");
     if (!ubo) return std::unexpected(ubo.error());
     planarUniforms_ = *ubo;
     return {};
 }
 
-void ForwardRenderer::drawPlanar(VkCommandBuffer cmd, const glm::dvec3& origin, const glm::dmat4& clipFromWorldRel,
-                                 const Light& light, const PlanarSettings& s, VkDeviceSize slot) const {
-    const VkDeviceSize base = slot * planarStride_ * kMaxReceivers;
+void ForwardRenderer::drawPlanarMasks(VkCommandBuffer cmd, const glm::dvec3& origin, const glm::dmat4& clipFromWorldRel,
+                                      const std::vector<Light>& lights, const PlanarSettings& s, VkDeviceSize slot) const {
+    const VkDeviceSize base = slot * planarStride_ * kMaxReceivers * 4;
     const VulkanFunctions& vk = ctx_.vk();
-    const glm::dvec4 lightH = light.type == LightType::Directional ? glm::dvec4(-glm::normalize(light.direction), 0.0)
-                                                                    : glm::dvec4(light.position - origin, 1.0);
-    vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, planarPipes_[int(s.offset)]);
     const VkDeviceSize zero = 0;
     vk.vkCmdBindVertexBuffers(cmd, 0, 1, &positions_.buffer, &zero);
     vk.vkCmdBindIndexBuffer(cmd, indices_.buffer, 0, VK_INDEX_TYPE_UINT32);
     vk.vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);
     vk.vkCmdSetFrontFace(cmd, VK_FRONT_FACE_COUNTER_CLOCKWISE);
-    if (s.offset == PlanarOffset::DepthBias) vk.vkCmdSetDepthBias(cmd, s.biasConstant, 0.0f, s.biasSlope);
     const glm::dmat4 relative = glm::translate(glm::dmat4(1.0), -origin);
-    for (size_t ri = 0; ri < receivers_.size(); ++ri) {
-        const Receiver& r = receivers_[ri];
-        // Camera-relative plane; the lit side is the side its normal points to.
-        Plane rel = r.plane;
-        rel.d = r.plane.d + glm::dot(r.plane.normal, origin);
-        if (glm::dot(glm::dvec4(rel.normal, rel.d), lightH) <= 0) continue;  // the light is not on the lit side
-        // DepthBias path: on top of the raster bias, lift the projection plane toward the light by
-        // a few depth steps at the receiver's distance (D32F constant bias is nearly a no-op).
-        Plane lifted = rel;
-        if (s.offset == PlanarOffset::DepthBias && s.lift) {
-            const double dist = std::abs(rel.d) + 1.0;
-            lifted.d -= std::max(dist * 2e-5, 1e-6);
-        }
-        auto shadowM = planarShadowMatrix(lifted, lightH);
-        if (!shadowM) continue;
-        const PlanarClip clip = clipDistances(rel, lightH);
-        PlanarUniforms u{};
-        u.shadowFromWorld = glm::mat4(*shadowM);
-        u.clipBeyondLight = glm::vec4(clip.beyondLight);
-        u.clipLightSide = glm::vec4(clip.lightSide);
-        u.plane = glm::vec4(glm::vec3(rel.normal), float(rel.d));
-        const glm::dvec3 o = r.origin - origin;
-        u.axisU = glm::vec4(glm::vec3(r.axisU), float(glm::dot(o, r.axisU)));
-        u.axisV = glm::vec4(glm::vec3(r.axisV), float(glm::dot(o, r.axisV)));
-        const size_t n = r.outline.size();
-        for (size_t e = 0; e < n; ++e) {
-            const glm::dvec2 a = r.outline[e], b = r.outline[(e + 1) % n];
-            const glm::dvec2 normal = glm::normalize(glm::dvec2(b.y - a.y, a.x - b.x));  // outward for CCW
-            u.edges[e] = glm::vec4(glm::vec2(normal), float(glm::dot(normal, a)), 0.0f);
-        }
-        u.counts = glm::vec4(float(n), 0, 0, 0);
-        u.albedo = r.albedo;
-        const glm::vec3 shade = glm::mix(glm::vec3(1.0f), s.color, s.opacity);
-        u.shade = glm::vec4(shade, 1.0f - s.opacity);
-        const VkDeviceSize offset = base + VkDeviceSize(planarStride_) * ri;
-        std::memcpy(static_cast<char*>(planarUniforms_.mapped) + offset, &u, sizeof u);
-        const VkDescriptorBufferInfo info{planarUniforms_.buffer, offset, sizeof(PlanarUniforms)};
-        VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-        w.dstBinding = PENUMBRA_BINDING_PLANAR_UBO;
-        w.descriptorCount = 1;
-        w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-        w.pBufferInfo = &info;
-        vk.vkCmdPushDescriptorSetKHR(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layoutPlanar_, PENUMBRA_SET_FRAME, 1, &w);
-        for (const DrawItem& d : draws_) {
-            if (!d.castsShadow || d.receiver) continue;
-            const glm::dmat4 model = relative * d.worldFromObject;
-            const glm::mat4 push[2] = {glm::mat4(clipFromWorldRel * *shadowM * model), glm::mat4(model)};
-            vk.vkCmdPushConstants(cmd, layoutPlanar_, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof push, push);
-            vk.vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
+    // The receivers' depth, so that masks land only where the receiver is what the camera sees.
+    vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, maskDepthPipe_);
+    for (const DrawItem& d : draws_) {
+        if (!d.receiver) continue;
+        const struct { glm::mat4 m; glm::vec4 unused; } push{glm::mat4(clipFromWorldRel * relative * d.worldFromObject), {}};
+        vk.vkCmdPushConstants(cmd, layoutMaskDepth_, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof push, &push);
+        vk.vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
+    }
+    for (size_t li = 0; li < lights.size() && li < 4; ++li) {
+        const Light& light = lights[li];
+        const glm::dvec4 lightH = light.type == LightType::Directional ? glm::dvec4(-glm::normalize(light.direction), 0.0)
+                                                                        : glm::dvec4(light.position - origin, 1.0);
+        vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, planarPipes_[int(s.offset)][li]);
+        if (s.offset == PlanarOffset::DepthBias) vk.vkCmdSetDepthBias(cmd, s.biasConstant, 0.0f, s.biasSlope);
+        for (size_t ri = 0; ri < receivers_.size(); ++ri) {
+            const Receiver& r = receivers_[ri];
+            // Camera-relative plane; the lit side is the side its normal points to.
+            Plane rel = r.plane;
+            rel.d = r.plane.d + glm::dot(r.plane.normal, origin);
+            if (glm::dot(glm::dvec4(rel.normal, rel.d), lightH) <= 0) continue;  // the light is not on the lit side
+            // DepthBias path: on top of the raster bias, lift the projection plane toward the light
+            // by a few depth steps at the receiver's distance (D32F constant bias is nearly a no-op).
+            Plane lifted = rel;
+            if (s.offset == PlanarOffset::DepthBias && s.lift) lifted.d -= std::max((std::abs(rel.d) + 1.0) * 2e-5, 1e-6);
+            auto shadowM = planarShadowMatrix(lifted, lightH);
+            if (!shadowM) continue;
+            const PlanarClip clip = clipDistances(rel, lightH);
+            PlanarUniforms u{};
+            u.shadowFromWorld = glm::mat4(*shadowM);
+            u.clipBeyondLight = glm::vec4(clip.beyondLight);
+            u.clipLightSide = glm::vec4(clip.lightSide);
+            u.plane = glm::vec4(glm::vec3(rel.normal), float(rel.d));
+            const glm::dvec3 o = r.origin - origin;
+            u.axisU = glm::vec4(glm::vec3(r.axisU), float(glm::dot(o, r.axisU)));
+            u.axisV = glm::vec4(glm::vec3(r.axisV), float(glm::dot(o, r.axisV)));
+            const size_t n = r.outline.size();
+            for (size_t e = 0; e < n; ++e) {
+                const glm::dvec2 a = r.outline[e], b = r.outline[(e + 1) % n];
+                const glm::dvec2 normal = glm::normalize(glm::dvec2(b.y - a.y, a.x - b.x));  // outward for CCW
+                u.edges[e] = glm::vec4(glm::vec2(normal), float(glm::dot(normal, a)), 0.0f);
+            }
+            u.counts = glm::vec4(float(n), 0, 0, 0);
+            const VkDeviceSize offset = base + VkDeviceSize(planarStride_) * (li * kMaxReceivers + ri);
+            std::memcpy(static_cast<char*>(planarUniforms_.mapped) + offset, &u, sizeof u);
+            const VkDescriptorBufferInfo info{planarUniforms_.buffer, offset, sizeof(PlanarUniforms)};
+            VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+            w.dstBinding = PENUMBRA_BINDING_PLANAR_UBO;
+            w.descriptorCount = 1;
+            w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+            w.pBufferInfo = &info;
+            vk.vkCmdPushDescriptorSetKHR(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layoutPlanar_, PENUMBRA_SET_FRAME, 1, &w);
+            for (const DrawItem& d : draws_) {
+                if (!d.castsShadow || d.receiver) continue;
+                const glm::dmat4 model = relative * d.worldFromObject;
+                const glm::mat4 push[2] = {glm::mat4(clipFromWorldRel * *shadowM * model), glm::mat4(model)};
+                vk.vkCmdPushConstants(cmd, layoutPlanar_, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof push, push);
+                vk.vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
+            }
         }
     }
 }

@@ -85,21 +85,54 @@ Scene cubeOnPlane() {
 }
 
 // Casters over a receiver plane, a point light close above them: planar projection's scene.
-Scene planarScene() {
+Builder planarGeometry() {
     Builder b;
-    b.s.name = "planar";
     const uint32_t plane = b.mesh(makePlane(4.0f)), box = b.mesh(makeBox({0.5f, 0.5f, 0.5f}));
     const uint32_t sphere = b.mesh(makeSphere(0.35f, 40, 20));
     b.add(plane, glm::dmat4(1.0), {0.78f, 0.78f, 0.74f}).receiver = true;
     b.add(box, at({-0.7, 0.6, 0.0}, 0.5, {0.6, 1.2, 0.6}), {0.75f, 0.30f, 0.25f});
     b.add(box, at({0.6, 0.25, 0.6}, -0.2, {0.9, 0.5, 0.5}), {0.30f, 0.55f, 0.35f});
     b.add(sphere, at({0.5, 0.95, -0.5}), {0.85f, 0.75f, 0.30f});
+    return b;
+}
+
+Scene planarScene() {
+    Builder b = planarGeometry();
+    b.s.name = "planar";
     Light point;
     point.name = "bulb";
     point.type = LightType::Point;
     point.position = {0.1, 2.4, 0.2};
     point.intensity = 5.0f;  // candela: about 0.9 lux on the floor below
     b.s.lights.push_back(point);
+    b.camera({3.2, 3.4, 4.2}, {0.0, 0.3, 0.0}, 0.1, 30.0);
+    return b.s;
+}
+
+// The planar scene under three lights (the bulb, a low sun, a warm lamp): planar shadows of
+// several lights at once, each light with its own shadows.
+Scene planarLights() {
+    Builder b = planarGeometry();
+    b.s.name = "planar_lights";
+    Light bulb;
+    bulb.name = "bulb";
+    bulb.type = LightType::Point;
+    bulb.position = {0.1, 2.4, 0.2};
+    bulb.intensity = 3.0f;  // about 0.55 lux on the floor below
+    b.s.lights.push_back(bulb);
+    Light sun = defaultSun();
+    sun.name = "low sun";
+    sun.direction = glm::normalize(glm::dvec3(0.8, -0.55, -0.25));
+    sun.intensity = 0.35f;
+    sun.color = {0.75f, 0.85f, 1.0f};
+    b.s.lights.push_back(sun);
+    Light lamp;
+    lamp.name = "lamp";
+    lamp.type = LightType::Point;
+    lamp.position = {-1.5, 1.5, 1.3};
+    lamp.intensity = 1.2f;
+    lamp.color = {1.0f, 0.75f, 0.45f};
+    b.s.lights.push_back(lamp);
     b.camera({3.2, 3.4, 4.2}, {0.0, 0.3, 0.0}, 0.1, 30.0);
     return b.s;
 }
@@ -199,14 +232,14 @@ const std::map<std::string, std::function<Scene()>>& registry() {
     static const std::map<std::string, std::function<Scene()>> scenes = {
         {"default", defaultScene}, {"cube_on_plane", cubeOnPlane}, {"planar", planarScene},
         {"pointroom", pointRoom},  {"spotsoft", spotSoft},         {"lightmapped", lightmapped},
-        {"far", farScene}};
+        {"far", farScene},         {"planar_lights", planarLights}};
     return scenes;
 }
 
 }  // namespace
 
 std::vector<std::string> builtinSceneNames() {
-    return {"default", "cube_on_plane", "planar", "pointroom", "spotsoft", "lightmapped", "far"};
+    return {"default", "cube_on_plane", "planar", "planar_lights", "pointroom", "spotsoft", "lightmapped", "far"};
 }
 
 Result<Scene> builtinScene(const std::string& name) {

@@ -10,8 +10,7 @@
 #include "spv/lit_shadow2d_frag.h"
 #include "spv/lit_shadowcube_frag.h"
 #include "spv/lit_vert.h"
-#include "spv/planar_aov_frag.h"
-#include "spv/planar_frag.h"
+#include "spv/planar_mask_frag.h"
 #include "spv/planar_vert.h"
 
 namespace penumbra::shaders {
@@ -29,8 +28,7 @@ std::span<const uint32_t> spirv(Id id) {
         case Id::DepthMaskedVert: return depth_masked_vert_spv;
         case Id::DepthMaskedFrag: return depth_masked_frag_spv;
         case Id::PlanarVert: return planar_vert_spv;
-        case Id::PlanarFrag: return planar_frag_spv;
-        case Id::PlanarAovFrag: return planar_aov_frag_spv;
+        case Id::PlanarMaskFrag: return planar_mask_frag_spv;
     }
     return {};
 }

@@ -9,7 +9,7 @@ namespace penumbra::shaders {
 
 enum class Id {
     LitVert, LitFrag, LitShadow2dFrag, LitShadowCubeFrag, LitAovFrag, LitShadow2dAovFrag, LitShadowCubeAovFrag,
-    DepthVert, DepthMaskedVert, DepthMaskedFrag, PlanarVert, PlanarFrag, PlanarAovFrag
+    DepthVert, DepthMaskedVert, DepthMaskedFrag, PlanarVert, PlanarMaskFrag
 };
 
 std::span<const uint32_t> spirv(Id id);

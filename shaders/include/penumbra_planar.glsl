@@ -1,4 +1,4 @@
-// The planar-shadow pass's uniforms (C++ mirror: PlanarUniforms in engine/src/forward.cpp).
+// The planar mask pass's uniforms (C++ mirror: PlanarUniforms in engine/src/forward_planar.cpp).
 #ifndef PENUMBRA_PLANAR_GLSL
 #define PENUMBRA_PLANAR_GLSL
 #extension GL_GOOGLE_include_directive : require
@@ -13,8 +13,6 @@ layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_PLANAR_UBO, std140) 
     vec4 axisV;
     vec4 edges[8];         // the receiver's convex outline: inside when dot(xy, uv) <= z for all
     vec4 counts;           // x: edges
-    vec4 albedo;           // the receiver's base colour
-    vec4 shade;            // rgb: what the direct light is multiplied by in shadow, w: V for the AOV
 } planar;
 
 #endif

@@ -168,14 +168,16 @@ int main(int argc, char** argv) {
     }
     // 4. Planar projected shadows beside a shadow map on the same scene with one receiver, and the
     //    two offset paths beside each other (whole frame: light pass + main pass).
-    std::printf("\nplanar (%s, 640x360)     frame ms  main ms  mismatch on the receiver\n", "planar scene");
+    std::printf("\nplanar (%s, 640x360)     frame ms  main ms  mask ms  mismatch on the receiver\n", "planar scene");
     const Scene planarScene = *builtinScene("planar");
     auto everything = reference::RayCaster::create(planarScene, false);
     auto occluders = reference::RayCaster::create(planarScene, true);
-    struct PlanarCase { const char* name; bool planar; PlanarOffset offset; };
-    for (const PlanarCase& c : {PlanarCase{"shadow map (cube, pcf)", false, PlanarOffset::DepthBias},
-                                PlanarCase{"planar, depth bias", true, PlanarOffset::DepthBias},
-                                PlanarCase{"planar, ordering", true, PlanarOffset::Ordering}}) {
+    struct PlanarCase { const char* name; bool planar; PlanarOffset offset; size_t moreLights; };
+    for (const PlanarCase& c : {PlanarCase{"shadow map (cube, pcf)", false, PlanarOffset::DepthBias, 0},
+                                PlanarCase{"planar, depth bias", true, PlanarOffset::DepthBias, 0},
+                                PlanarCase{"planar, ordering", true, PlanarOffset::Ordering, 0},
+                                PlanarCase{"planar, bias, 2 lights", true, PlanarOffset::DepthBias, 1},
+                                PlanarCase{"planar, bias, 4 lights", true, PlanarOffset::DepthBias, 3}}) {
         tools::RenderRequest req;
         req.width = 640;
         req.height = 360;
@@ -186,13 +188,15 @@ int main(int argc, char** argv) {
         req.shadows.enabled = !c.planar;
         req.planar.enabled = c.planar;
         req.planar.offset = c.offset;
+        for (size_t k = 0; k < c.moreLights; ++k) req.planar.moreLights.push_back(test::sunFromElevation(40.0 + 10.0 * double(k), 60.0 + 90.0 * double(k)));
         auto r = tools::renderOffscreen(**dev, planarScene, req);
         if (!r || !everything || !occluders) return 1;
         const auto picked = reference::pickInstances(**everything, r->view, r->proj, req.width, req.height);
         std::vector<uint8_t> mask(picked.size());
         for (size_t i = 0; i < picked.size(); ++i) mask[i] = picked[i] != UINT32_MAX && planarScene.instances[picked[i]].receiver;
         const auto m = reference::compareVisibility(r->aov, **occluders, planarScene.lights[0], 1, 2, nullptr, &mask);
-        std::printf("%-26s %8.2f %8.2f  %7.3f%%\n", c.name, r->frameMs, r->medianMs["main"], m.mismatch * 100);
+        std::printf("%-26s %8.2f %8.2f %8.2f  %7.3f%%\n", c.name, r->frameMs, r->medianMs["main"], r->medianMs["planar.mask"],
+                    m.mismatch * 100);
         csv += std::string("planar,") + c.name + "," + std::to_string(r->frameMs) + ",,," + "mismatch " + std::to_string(m.mismatch) + "\n";
     }
     if (!o.csv.empty()) std::ofstream(o.csv) << csv;

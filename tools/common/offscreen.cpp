@@ -33,13 +33,22 @@ Result<RenderResult> Offscreen::render(const Scene& scene, const RenderRequest& 
     return renderOffscreen(*device_, scene, req);
 }
 
-float autoExposure(const Scene& scene, const Light& light) {
-    double lux = double(light.intensity);
-    if (light.type != LightType::Directional) {
-        const Bounds b = scene.worldBounds();
-        const double d = std::max(glm::length(b.center() - light.position), 0.1);
-        lux = double(light.intensity) / (d * d);
-    }
+std::vector<Light> lightsBeside(const Scene& scene, uint32_t selected, size_t max) {
+    std::vector<Light> out;
+    for (size_t i = 0; i < scene.lights.size() && out.size() < max; ++i)
+        if (i != selected) out.push_back(scene.lights[i]);
+    return out;
+}
+
+float autoExposure(const Scene& scene, const Light& light, const std::vector<Light>& more) {
+    const glm::dvec3 centre = scene.worldBounds().center();
+    auto illuminance = [&](const Light& l) {
+        if (l.type == LightType::Directional) return double(l.intensity);
+        const double d = std::max(glm::length(centre - l.position), 0.1);
+        return double(l.intensity) / (d * d);
+    };
+    double lux = illuminance(light);
+    for (const Light& l : more) lux += illuminance(l);
     return lux > 0 ? float(0.8 / lux) : 1.0f;
 }
 
@@ -183,7 +192,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
     view.camera = scene.cameras[req.camera];
     view.width = req.width;
     view.height = req.height;
-    view.exposure = req.exposure > 0 ? req.exposure : autoExposure(scene, scene.lights[req.light]);
+    view.exposure = req.exposure > 0 ? req.exposure : autoExposure(scene, scene.lights[req.light], req.planar.enabled ? req.planar.moreLights : std::vector<Light>{});
     RenderResult result;
     result.exposure = view.exposure;
     std::map<std::string, std::vector<double>> samples;

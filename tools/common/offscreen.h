@@ -59,8 +59,13 @@ struct RenderResult {
 };
 
 // The exposure renderOffscreen() picks when none is asked for: 0.8 over the illuminance the light
-// gives at the scene's centre (lux for the sun, candela / d^2 for point and spot lights).
-float autoExposure(const Scene& scene, const Light& light);
+// (and `more`, the planar path's other lights) gives at the scene's centre (lux for the sun,
+// candela / d^2 for point and spot lights).
+float autoExposure(const Scene& scene, const Light& light, const std::vector<Light>& more = {});
+
+// The scene's lights other than `selected`, in order, at most `max` (PlanarSettings::moreLights:
+// planar shadows shade every light of the scene up to four).
+std::vector<Light> lightsBeside(const Scene& scene, uint32_t selected, size_t max = 3);
 
 // One scene on one device at one size: renderer, targets, readbacks and graph.
 class FrameRenderer {

@@ -221,6 +221,14 @@ int main(int argc, char** argv) {
         selected.angularRadius = float(*sunAngle);
     }
 
+    // Planar shadows shade up to four lights, each with its own shadows: the selected one first.
+    if (req.planar.enabled) {
+        req.planar.moreLights = tools::lightsBeside(*scene, req.light);
+        if (scene->lights.size() > 4)
+            std::fprintf(stderr, "penumbra-view: warning: %s has %zu lights; planar shadows shade the selected one and the next 3\n",
+                         sceneName.c_str(), scene->lights.size());
+    }
+
     if (args->flag("window")) {
 #ifdef PENUMBRA_HAVE_WINDOW
         tools::WindowOptions w;

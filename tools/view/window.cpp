@@ -271,7 +271,9 @@ int runWindow(const Scene& scene, const WindowOptions& o) {
         if (state.interacted) state.orbit.apply(view.camera);
         view.width = extent.width;
         view.height = extent.height;
-        view.exposure = o.exposure > 0 ? o.exposure : autoExposure(scene, scene.lights[state.light]);
+        PlanarSettings planar = o.planar;
+        if (planar.enabled) planar.moreLights = lightsBeside(scene, state.light);
+        view.exposure = o.exposure > 0 ? o.exposure : autoExposure(scene, scene.lights[state.light], planar.moreLights);
         ShadowSettings shadows = state.shadows;
         shadows.enabled = state.technique != 0;
         if (state.technique == 1) shadows.filter = ShadowFilter::Hard;
@@ -287,7 +289,7 @@ int runWindow(const Scene& scene, const WindowOptions& o) {
         VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
         begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
         vkBeginCommandBuffer(cmd, &begin);
-        auto out = (*frames)->record(cmd, view, scene.lights[state.light], shadows, false, {}, o.planar);
+        auto out = (*frames)->record(cmd, view, scene.lights[state.light], shadows, false, {}, planar);
         if (!out) {
             vkEndCommandBuffer(cmd);
             status = fail(out.error().describe());

@@ -103,9 +103,9 @@ private:
     Result<void> init(const ForwardRendererInfo& info);
 
     Result<void> uploadTextures(VkCommandBuffer cmd, const Scene& scene);
-    // Draws the main pass; `which`: 0 everything, 1 receivers only, 2 all but receivers.
+    // Draws the main pass; with `planarMask` the receivers read the planar mask.
     void drawMain(VkCommandBuffer cmd, Variant variant, VkPipeline opaque, VkPipeline blend, const glm::dvec3& origin,
-                  int which = 0) const;
+                  bool planarMask) const;
     // The main-pass pipelines of a variant, specialised for one shader filter code.
     Result<std::pair<VkPipeline, VkPipeline>> ensureMainPipelines(Variant variant, int filterCode, bool blend);
 
@@ -128,12 +128,12 @@ private:
         Plane plane;
         glm::dvec3 axisU{1, 0, 0}, axisV{0, 0, 1}, origin{0.0};
         std::vector<glm::dvec2> outline;  // counter-clockwise in (u, v)
-        glm::vec4 albedo{1.0f};
     };
     void buildReceivers(const Scene& scene);
     Result<void> ensurePlanarPipelines();
-    void drawPlanar(VkCommandBuffer cmd, const glm::dvec3& origin, const glm::dmat4& clipFromWorld, const Light& light,
-                    const PlanarSettings& planar, VkDeviceSize slot) const;
+    // The planar mask pass: receivers' depth, then each light's flattened casters into its channel.
+    void drawPlanarMasks(VkCommandBuffer cmd, const glm::dvec3& origin, const glm::dmat4& clipFromWorld,
+                         const std::vector<Light>& lights, const PlanarSettings& planar, VkDeviceSize slot) const;
     struct MainPipelines { VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE; };
     const Context& ctx_;
     ForwardRendererInfo info_{};
@@ -153,7 +153,9 @@ private:
     std::vector<Receiver> receivers_;
     VkDescriptorSetLayout setLayoutPlanar_ = VK_NULL_HANDLE;
     VkPipelineLayout layoutPlanar_ = VK_NULL_HANDLE;
-    VkPipeline planarPipes_[2]{};   // [PlanarOffset]: depth-tested with bias, depth test off
+    VkPipelineLayout layoutMaskDepth_ = VK_NULL_HANDLE;
+    VkPipeline maskDepthPipe_ = VK_NULL_HANDLE;  // receivers' depth for the mask pass
+    VkPipeline planarPipes_[2][4]{};  // [PlanarOffset][light channel]
     Buffer planarUniforms_{};
     uint32_t planarStride_ = 0;
     std::vector<ShadowCaster> casters_, dynamicCasters_;

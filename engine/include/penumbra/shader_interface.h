@@ -12,6 +12,7 @@
 #define PENUMBRA_BINDING_SHADOW_DEPTH 3   // the shadow map again, plain nearest sampler (PCSS)
 #define PENUMBRA_BINDING_PLANAR_UBO 4     // the planar-shadow pass's receiver block
 #define PENUMBRA_BINDING_LIGHT_MAP 5      // sampler2D: rgb irradiance (lux), a baked visibility
+#define PENUMBRA_BINDING_PLANAR_MASK 6    // sampler2D: per light (r g b a), 1 where a planar shadow lies
 
 // Vertex streams of every Penumbra mesh pipeline: binding 0 holds positions only (all the light
 // pass reads), binding 1 the shading attributes.

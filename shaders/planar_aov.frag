@@ -1,4 +1,0 @@
-#version 460
-#define PENUMBRA_AOV 1
-#extension GL_GOOGLE_include_directive : require
-#include "planar.frag.glsl"
