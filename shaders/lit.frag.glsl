@@ -64,7 +64,7 @@ void main() {
     if ((flags & 2) != 0 && frame.planarShade.w > 0.5) {
         mask = texelFetch(planarMask, ivec2(gl_FragCoord.xy), 0);
         direct *= mix(vec3(1.0), frame.planarShade.rgb, mask.r);
-        aovVisibility = dot(ng, l) > 0.0 ? 1.0 - mask.r * frame.extraCount.y : 0.0;  // y: opacity
+        aovVisibility *= 1.0 - mask.r * frame.extraCount.y;  // y: opacity
     }
     for (int i = 0; i < int(frame.extraCount.x); ++i) {
         vec3 li = penumbraExtraToLight(i, wsPosition);

@@ -405,6 +405,11 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
     out.proj = projectionMatrix(view.camera, aspect);
     const glm::dmat4 toWorld = glm::translate(glm::dmat4(1.0), out.origin);  // camera-relative -> world
     PENUMBRA_CHECK(planar.moreLights.size() <= kMaxExtraLights, "ForwardRenderer::addPasses: at most 3 PlanarSettings::moreLights");
+    for (const Light& x : planar.moreLights) {
+        const double sum = x.position.x + x.position.y + x.position.z + glm::length(x.direction) + double(x.intensity);
+        const bool finite = std::isfinite(sum) && glm::length(x.direction) > 0.0;  // NaN or inf anywhere makes the sum so
+        PENUMBRA_CHECK(finite, "ForwardRenderer::addPasses: PlanarSettings::moreLights has a light with a non-finite or zero position, direction or intensity");
+    }
     if (planar.enabled)
         if (auto ok = ensurePlanarPipelines(); !ok) PENUMBRA_CHECK(false, "ForwardRenderer: " + ok.error().describe());
     // With light maps, only dynamic objects cast into the shadow map (static ones are baked).
