@@ -472,9 +472,10 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
                 depthAtt.store = false;
                 d.depth = b.writeDepth(b.createImage("planar.mask.depth", {info_.depthFormat, view.width, view.height}), depthAtt);
             },
-            [this, maskLights, planar, slot, origin = out.origin, clipRel = out.proj * out.view * toWorld](PassContext& ctx, const MaskData&) {
+            [this, maskLights, planar, slot, camera = view.camera, origin = out.origin,
+             clipRel = out.proj * out.view * toWorld](PassContext& ctx, const MaskData&) {
                 setViewport(ctx.context().vk(), ctx.cmd(), ctx.renderArea());
-                drawPlanarMasks(ctx.cmd(), origin, clipRel, maskLights, planar, slot);
+                drawPlanarMasks(ctx.cmd(), camera, origin, clipRel, maskLights, planar, slot);
             });
         planarMask = maskPass.mask;
     }

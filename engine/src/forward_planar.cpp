@@ -96,6 +96,9 @@ void ForwardRenderer::buildReceivers(const Scene& scene) {
         for (const glm::dvec3& p : faceVerts) uv.push_back({glm::dot(p - r.origin, r.axisU), glm::dot(p - r.origin, r.axisV)});
         r.outline = convexHull(uv);
         if (r.outline.size() < 3 || r.outline.size() > kMaxEdges) continue;
+        glm::dvec2 mean{0.0};
+        for (const glm::dvec2& q : r.outline) mean += q / double(r.outline.size());
+        r.centre = r.origin + mean.x * r.axisU + mean.y * r.axisV;
         receivers_.push_back(r);
     }
 }
@@ -155,8 +158,26 @@ Result<void> ForwardRenderer::ensurePlanarPipelines() {
     return {};
 }
 
-void ForwardRenderer::drawPlanarMasks(VkCommandBuffer cmd, const glm::dvec3& origin, const glm::dmat4& clipFromWorldRel,
-                                      const std::vector<Light>& lights, const PlanarSettings& s, VkDeviceSize slot) const {
+// How far the DepthBias path lifts a receiver's projection plane toward the light: a few D32F depth
+// steps at the receiver's distance, for the format whose constant raster bias is nearly a no-op on
+// software rasterisers. With depth d = f/(f-n) (1 - n/z) near 1, one step (2^-24) spans
+// 2^-24 z^2 (f-n) / (n f) metres of view depth; orthographic depth is linear, 2^-24 (f-n). z is the
+// distance to the receiver's outline centre, kept within [plane distance, far]. Scale-free: a
+// scene shrunk 1000x with its camera gets a lift 1000x smaller. (D16 needs no lift: its constant
+// bias is exact, one step of 2^-16.)
+namespace {
+double planarLift(const Camera& camera, const glm::dvec3& centreRel, double planeDistance) {
+    constexpr double kSteps = 8.0, kStep = 1.0 / 16777216.0;
+    const double n = camera.znear, f = camera.zfar;
+    if (camera.projection == Projection::Orthographic) return kSteps * kStep * (f - n);
+    const double z = std::clamp(glm::length(centreRel), std::abs(planeDistance), f);
+    return kSteps * kStep * z * z * (f - n) / (n * f);
+}
+}  // namespace
+
+void ForwardRenderer::drawPlanarMasks(VkCommandBuffer cmd, const Camera& camera, const glm::dvec3& origin,
+                                      const glm::dmat4& clipFromWorldRel, const std::vector<Light>& lights,
+                                      const PlanarSettings& s, VkDeviceSize slot) const {
     const VkDeviceSize base = slot * planarStride_ * kMaxReceivers * 4;
     const VulkanFunctions& vk = ctx_.vk();
     const VkDeviceSize zero = 0;
@@ -188,7 +209,7 @@ void ForwardRenderer::drawPlanarMasks(VkCommandBuffer cmd, const glm::dvec3& ori
             // DepthBias path: on top of the raster bias, lift the projection plane toward the light
             // by a few depth steps at the receiver's distance (D32F constant bias is nearly a no-op).
             Plane lifted = rel;
-            if (s.offset == PlanarOffset::DepthBias && s.lift) lifted.d -= std::max((std::abs(rel.d) + 1.0) * 2e-5, 1e-6);
+            if (s.offset == PlanarOffset::DepthBias && s.lift) lifted.d -= planarLift(camera, r.centre - origin, rel.d);
             auto shadowM = planarShadowMatrix(lifted, lightH);
             if (!shadowM) continue;
             const PlanarClip clip = clipDistances(rel, lightH);

@@ -109,6 +109,36 @@ Scene threeLights() {
     return s;
 }
 
+// A floor and a wall, both receivers (the wall is a plane turned upright: an arbitrary plane),
+// casters between them under a sun from the front: shadows fall on both planes and stop at each
+// one's outline.
+Scene floorAndWall() {
+    Scene s;
+    s.name = "floor_and_wall";
+    auto addPlane = [&](const glm::dmat4& m, glm::vec3 color) {
+        s.meshes.push_back(makePlane(2.0f));
+        Material mat;
+        mat.baseColor = glm::vec4(color, 1.0f);
+        s.materials.push_back(mat);
+        MeshInstance inst;
+        inst.mesh = uint32_t(s.meshes.size() - 1);
+        inst.material = uint32_t(s.materials.size() - 1);
+        inst.worldFromObject = m;
+        inst.receiver = true;
+        s.instances.push_back(inst);
+    };
+    addPlane(glm::translate(glm::dmat4(1.0), {0.0, 0.0, 0.5}), {0.8f, 0.8f, 0.75f});  // z in [-1.5, 2.5]
+    // Upright at z = -1.5, facing +z: +y turned by 90 degrees about x.
+    addPlane(glm::rotate(glm::translate(glm::dmat4(1.0), {0.0, 2.0, -1.5}), glm::radians(90.0), glm::dvec3(1, 0, 0)),
+             {0.7f, 0.75f, 0.8f});
+    test::addBox(s, {-0.4, 0.8, -0.5}, {0.5, 1.6, 0.5}, {0.7f, 0.3f, 0.2f});
+    test::addBox(s, {0.8, 1.2, -0.6}, {0.6, 0.4, 0.6}, {0.2f, 0.5f, 0.7f});
+    test::addBox(s, {1.0, 0.4, 1.0}, {0.5, 0.8, 0.5}, {0.3f, 0.6f, 0.3f});  // its shadow stays on the floor
+    s.lights.push_back(test::sunFromElevation(40.0, 100.0));  // from the front: shadows fall toward the wall
+    s.cameras.push_back(test::lookAt({4.5, 2.6, 1.5}, {-0.3, 0.6, -0.6}, 0.1, 30.0));  // from the side
+    return s;
+}
+
 }  // namespace
 
 class PlanarGpu : public penumbra::test::GpuTest {};
@@ -261,5 +291,21 @@ TEST_F(PlanarGpu, SeveralLightsEachCastTheirOwnShadowsAndOverlapsLoseBothLights)
         EXPECT_GT(judged, 10000u);
         EXPECT_GT(both, 100u) << "the test needs pixels where two lights' shadows overlap";
         EXPECT_EQ(wrong, 0u) << "selected light " << selected << ": worst " << worst;
+    }
+}
+
+TEST_F(PlanarGpu, AFloorAndAnUprightWallBothReceiveAndClipTheirShadows) {
+    const Scene s = floorAndWall();
+    for (PlanarOffset offset : {PlanarOffset::DepthBias, PlanarOffset::Ordering}) {
+        const std::string name = offset == PlanarOffset::DepthBias ? "floor_wall_bias" : "floor_wall_order";
+        const PlanarRun r = runPlanar(s, name, offset);
+        expectExact(r, name);
+        // Both receivers must carry shadow (by the AOV's V), else the test proves nothing.
+        size_t shadowed[2] = {0, 0};
+        for (size_t i = 0; i < r.picked.size(); ++i)
+            if (r.picked[i] < 2 && r.frame.aov.normalVisibility[i * 4 + 3] < 0.5f) ++shadowed[r.picked[i]];
+        std::printf("%s: shadowed pixels on the floor %zu, on the wall %zu\n", name.c_str(), shadowed[0], shadowed[1]);
+        EXPECT_GT(shadowed[0], 200u) << name;
+        EXPECT_GT(shadowed[1], 200u) << name;
     }
 }

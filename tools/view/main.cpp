@@ -326,10 +326,14 @@ int main(int argc, char** argv) {
                         {"light", int64_t(req.light)},
                         {"camera", int64_t(req.camera)}};
         const ShadowPlan& plan = frame->shadow;
+        const std::string planarReason = "planar shadows (no map), mask channel ";
         stats.shadowMaps.push_back({req.light, plan.rendered, plan.rendered ? plan.resolution : 0,
-                                    plan.rendered ? shadowFormat : "", plan.reason});
-        for (uint32_t i = 0; i < scene->lights.size(); ++i)
-            if (i != req.light) stats.shadowMaps.push_back({i, false, 0, "", "not the selected light"});
+                                    plan.rendered ? shadowFormat : "", req.planar.enabled ? planarReason + "0" : plan.reason});
+        for (uint32_t i = 0, channel = 1; i < scene->lights.size(); ++i) {
+            if (i == req.light) continue;
+            const bool planarLight = req.planar.enabled && channel < 4;
+            stats.shadowMaps.push_back({i, false, 0, "", planarLight ? planarReason + std::to_string(channel++) : "not the selected light"});
+        }
         if (metrics) {
             stats.params["reference_mismatch"] = metrics->mismatch;
             stats.params["reference_acne"] = metrics->acneFraction;

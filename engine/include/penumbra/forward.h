@@ -128,11 +128,12 @@ private:
         Plane plane;
         glm::dvec3 axisU{1, 0, 0}, axisV{0, 0, 1}, origin{0.0};
         std::vector<glm::dvec2> outline;  // counter-clockwise in (u, v)
+        glm::dvec3 centre{0.0};           // the outline's vertex mean, world
     };
     void buildReceivers(const Scene& scene);
     Result<void> ensurePlanarPipelines();
     // The planar mask pass: receivers' depth, then each light's flattened casters into its channel.
-    void drawPlanarMasks(VkCommandBuffer cmd, const glm::dvec3& origin, const glm::dmat4& clipFromWorld,
+    void drawPlanarMasks(VkCommandBuffer cmd, const Camera& camera, const glm::dvec3& origin, const glm::dmat4& clipFromWorld,
                          const std::vector<Light>& lights, const PlanarSettings& planar, VkDeviceSize slot) const;
     struct MainPipelines { VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE; };
     const Context& ctx_;
