@@ -17,7 +17,7 @@ using namespace forward;
 
 namespace {
 
-constexpr size_t kMaxExtraLights = 3;  // beside the selected light: one mask channel each
+constexpr size_t kMaxExtraLights = kMaxPlanarLights - 1;  // beside the selected light
 
 int shaderLightType(LightType t) {
     return t == LightType::Directional ? PENUMBRA_LIGHT_DIRECTIONAL : t == LightType::Point ? PENUMBRA_LIGHT_POINT : PENUMBRA_LIGHT_SPOT;
@@ -172,9 +172,7 @@ ForwardRenderer::~ForwardRenderer() {
     for (Image& t : textures_) destroyImage(ctx_, t);
     destroyImage(ctx_, white_);
     shadowPass_.reset();
-    for (auto& channels : planarPipes_)
-        for (VkPipeline p : channels) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
-    if (maskDepthPipe_) vk.vkDestroyPipeline(dev, maskDepthPipe_, nullptr);
+    for (MaskPipelines& p : maskPipes_) destroyMaskPipelines(p);
     for (VkPipelineLayout l : {layoutPlanar_, layoutMaskDepth_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
     if (setLayoutPlanar_) vk.vkDestroyDescriptorSetLayout(dev, setLayoutPlanar_, nullptr);
     destroyBuffer(ctx_, planarUniforms_);
@@ -411,7 +409,7 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
         PENUMBRA_CHECK(finite, "ForwardRenderer::addPasses: PlanarSettings::moreLights has a light with a non-finite or zero position, direction or intensity");
     }
     if (planar.enabled)
-        if (auto ok = ensurePlanarPipelines(); !ok) PENUMBRA_CHECK(false, "ForwardRenderer: " + ok.error().describe());
+        if (auto ok = ensurePlanarPipelines(1 + planar.moreLights.size()); !ok) PENUMBRA_CHECK(false, "ForwardRenderer: " + ok.error().describe());
     // With light maps, only dynamic objects cast into the shadow map (static ones are baked).
     const ShadowPassOutputs shadow =
         shadowPass_->addPasses(graph, light, lightMap.enabled ? dynamicShadowScene_ : shadowScene_, view.camera, view.width,
@@ -466,7 +464,8 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             [&](PassBuilder& b, MaskData& d) {
                 AttachmentOptions zero;
                 zero.clear.color = {{0.0f, 0.0f, 0.0f, 0.0f}};
-                d.mask = b.writeColor(b.createImage("planar.mask", {VK_FORMAT_R8G8B8A8_UNORM, view.width, view.height}), zero);
+                // One channel per light: R8 for one, RG8 for two, RGBA8 for three or four.
+                d.mask = b.writeColor(b.createImage("planar.mask", {planarMaskFormat(maskLights.size()), view.width, view.height}), zero);
                 AttachmentOptions depthAtt;
                 depthAtt.clear.depthStencil = {1.0f, 0};
                 depthAtt.store = false;

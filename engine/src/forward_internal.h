@@ -49,4 +49,8 @@ T take(Result<T>&& r, Error& err) {
     return *r;
 }
 
+// Planar shadows: lights per frame (one mask channel each) and the mask's format for a count.
+constexpr size_t kMaxPlanarLights = 4;
+VkFormat planarMaskFormat(size_t lights);
+
 }  // namespace penumbra::forward

@@ -103,68 +103,86 @@ void ForwardRenderer::buildReceivers(const Scene& scene) {
     }
 }
 
-Result<void> ForwardRenderer::ensurePlanarPipelines() {
-    if (planarPipes_[0][0]) return {};
+VkFormat forward::planarMaskFormat(size_t lights) {
+    return lights <= 1 ? VK_FORMAT_R8_UNORM : lights == 2 ? VK_FORMAT_R8G8_UNORM : VK_FORMAT_R8G8B8A8_UNORM;
+}
+
+namespace {
+size_t maskFormatIndex(size_t lights) { return lights <= 1 ? 0 : lights == 2 ? 1 : 2; }
+size_t maskChannels(size_t lights) { return lights <= 2 ? std::max<size_t>(lights, 1) : 4; }
+}  // namespace
+
+Result<void> ForwardRenderer::ensurePlanarPipelines(size_t lights) {
+    MaskPipelines& pipes = maskPipes_[maskFormatIndex(lights)];
+    if (pipes.depth) return {};
     if (!ctx_.caps().shaderClipDistance)
         return makeError(Errc::MissingFeature, "planar shadows need the shaderClipDistance feature (enabled by the host)");
     Error err;
-    const VkDescriptorSetLayoutBinding bindings[2] = {
-        {PENUMBRA_BINDING_FRAME_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
-        {PENUMBRA_BINDING_PLANAR_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr}};
-    VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    li.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
-    li.bindingCount = 2;
-    li.pBindings = bindings;
-    if (VkResult r = ctx_.vk().vkCreateDescriptorSetLayout(ctx_.device(), &li, nullptr, &setLayoutPlanar_); r != VK_SUCCESS)
-        return vulkanError(r, "vkCreateDescriptorSetLayout(penumbra.planar.set)");
-    layoutPlanar_ = take(createLayout(ctx_, setLayoutPlanar_, 128, VK_SHADER_STAGE_VERTEX_BIT, "penumbra.planar.layout"), err);
-    layoutMaskDepth_ = take(createLayout(ctx_, VK_NULL_HANDLE, 80, VK_SHADER_STAGE_VERTEX_BIT, "penumbra.planar.depth.layout"), err);
+    if (!setLayoutPlanar_) {  // shared by every mask format: layouts and the receivers' uniforms
+        const VkDescriptorSetLayoutBinding binding{PENUMBRA_BINDING_PLANAR_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
+                                                   VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+        VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+        li.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
+        li.bindingCount = 1;
+        li.pBindings = &binding;
+        if (VkResult r = ctx_.vk().vkCreateDescriptorSetLayout(ctx_.device(), &li, nullptr, &setLayoutPlanar_); r != VK_SUCCESS)
+            return vulkanError(r, "vkCreateDescriptorSetLayout(penumbra.planar.set)");
+        ctx_.setName(setLayoutPlanar_, VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, "penumbra.planar.set");
+        layoutPlanar_ = take(createLayout(ctx_, setLayoutPlanar_, 128, VK_SHADER_STAGE_VERTEX_BIT, "penumbra.planar.layout"), err);
+        layoutMaskDepth_ = take(createLayout(ctx_, VK_NULL_HANDLE, 80, VK_SHADER_STAGE_VERTEX_BIT, "penumbra.planar.depth.layout"), err);
+        const auto align = uint32_t(ctx_.caps().limits.minUniformBufferOffsetAlignment);
+        planarStride_ = (uint32_t(sizeof(PlanarUniforms)) + align - 1) / align * align;
+        auto ubo = createBuffer(ctx_, VkDeviceSize(planarStride_) * kMaxReceivers * kMaxPlanarLights * info_.framesInFlight,
+                                VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUsage::Upload, "penumbra.planar.uniforms");
+        if (ubo) planarUniforms_ = *ubo;
+        else if (err.message.empty()) err = ubo.error();
+        if (!err.message.empty()) return std::unexpected(err);
+    }
     VkShaderModule vert = take(shaders::createModule(ctx_, shaders::Id::PlanarVert, "planar.vert"), err);
     VkShaderModule frag = take(shaders::createModule(ctx_, shaders::Id::PlanarMaskFrag, "planar_mask.frag"), err);
     VkShaderModule depthVert = take(shaders::createModule(ctx_, shaders::Id::DepthVert, "depth.vert"), err);
+    MaskPipelines made;
     if (err.message.empty()) {
         PipelineDesc d;
         d.layout = layoutMaskDepth_;
         d.vert = depthVert;
         d.colorCount = 1;
-        d.color = VK_FORMAT_R8G8B8A8_UNORM;
-        d.depth = info_.depthFormat;  // the main pass's format: the bias is measured for it;
+        d.color = planarMaskFormat(lights);
+        d.depth = info_.depthFormat;  // the main pass's format: the bias is measured for it
         d.attributes = false;
         d.writeMask = 0;  // depth only
-        maskDepthPipe_ = take(createPipeline(ctx_, d, "penumbra.planar.receivers"), err);
+        made.depth = take(createPipeline(ctx_, d, "penumbra.planar.receivers"), err);
         d.layout = layoutPlanar_;
         d.vert = vert;
         d.frag = frag;
         d.depthWrite = false;
-        for (uint32_t k = 0; k < 4; ++k) {
+        for (size_t k = 0; k < maskChannels(lights) && err.message.empty(); ++k) {
             d.writeMask = VkColorComponentFlags(1u << k);  // this light's channel
             d.depthBias = true;
             d.depthTest = true;
-            planarPipes_[int(PlanarOffset::DepthBias)][k] = take(createPipeline(ctx_, d, "penumbra.planar.bias"), err);
+            made.shadow[int(PlanarOffset::DepthBias)][k] = take(createPipeline(ctx_, d, "penumbra.planar.bias"), err);
             d.depthBias = false;
             d.depthTest = false;
-            planarPipes_[int(PlanarOffset::Ordering)][k] = take(createPipeline(ctx_, d, "penumbra.planar.ordered"), err);
+            made.shadow[int(PlanarOffset::Ordering)][k] = take(createPipeline(ctx_, d, "penumbra.planar.ordered"), err);
         }
     }
     for (VkShaderModule m : {vert, frag, depthVert})
         if (m) ctx_.vk().vkDestroyShaderModule(ctx_.device(), m, nullptr);
-    if (!err.message.empty()) return std::unexpected(err);
-    const auto align = uint32_t(ctx_.caps().limits.minUniformBufferOffsetAlignment);
-    planarStride_ = (uint32_t(sizeof(PlanarUniforms)) + align - 1) / align * align;
-    auto ubo = createBuffer(ctx_, VkDeviceSize(planarStride_) * kMaxReceivers * 4 * info_.framesInFlight,
-                            VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUsage::Upload, "penumbra.planar.uniforms");
-    if (!ubo) return std::unexpected(ubo.error());
-    planarUniforms_ = *ubo;
+    if (!err.message.empty()) {  // nothing half-made is kept: the next frame tries again
+        destroyMaskPipelines(made);
+        return std::unexpected(err);
+    }
+    pipes = made;
     return {};
 }
 
-// How far the DepthBias path lifts a receiver's projection plane toward the light: a few D32F depth
-// steps at the receiver's distance, for the format whose constant raster bias is nearly a no-op on
-// software rasterisers. With depth d = f/(f-n) (1 - n/z) near 1, one step (2^-24) spans
-// 2^-24 z^2 (f-n) / (n f) metres of view depth; orthographic depth is linear, 2^-24 (f-n). z is the
-// distance to the receiver's outline centre, kept within [plane distance, far]. Scale-free: a
-// scene shrunk 1000x with its camera gets a lift 1000x smaller. (D16 needs no lift: its constant
-// bias is exact, one step of 2^-16.)
+void ForwardRenderer::destroyMaskPipelines(MaskPipelines& p) const {
+    if (p.depth) ctx_.vk().vkDestroyPipeline(ctx_.device(), p.depth, nullptr);
+    for (auto& channels : p.shadow)
+        for (VkPipeline q : channels) if (q) ctx_.vk().vkDestroyPipeline(ctx_.device(), q, nullptr);
+    p = {};
+}
+
 namespace {
 double planarLift(const Camera& camera, const glm::dvec3& centreRel, double planeDistance) {
     constexpr double kSteps = 8.0, kStep = 1.0 / 16777216.0;
@@ -178,7 +196,8 @@ double planarLift(const Camera& camera, const glm::dvec3& centreRel, double plan
 void ForwardRenderer::drawPlanarMasks(VkCommandBuffer cmd, const Camera& camera, const glm::dvec3& origin,
                                       const glm::dmat4& clipFromWorldRel, const std::vector<Light>& lights,
                                       const PlanarSettings& s, VkDeviceSize slot) const {
-    const VkDeviceSize base = slot * planarStride_ * kMaxReceivers * 4;
+    const VkDeviceSize base = slot * planarStride_ * kMaxReceivers * kMaxPlanarLights;
+    const MaskPipelines& pipes = maskPipes_[maskFormatIndex(lights.size())];
     const VulkanFunctions& vk = ctx_.vk();
     const VkDeviceSize zero = 0;
     vk.vkCmdBindVertexBuffers(cmd, 0, 1, &positions_.buffer, &zero);
@@ -187,18 +206,18 @@ void ForwardRenderer::drawPlanarMasks(VkCommandBuffer cmd, const Camera& camera,
     vk.vkCmdSetFrontFace(cmd, VK_FRONT_FACE_COUNTER_CLOCKWISE);
     const glm::dmat4 relative = glm::translate(glm::dmat4(1.0), -origin);
     // The receivers' depth, so that masks land only where the receiver is what the camera sees.
-    vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, maskDepthPipe_);
+    vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.depth);
     for (const DrawItem& d : draws_) {
         if (!d.receiver) continue;
         const struct { glm::mat4 m; glm::vec4 unused; } push{glm::mat4(clipFromWorldRel * relative * d.worldFromObject), {}};
         vk.vkCmdPushConstants(cmd, layoutMaskDepth_, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof push, &push);
         vk.vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
     }
-    for (size_t li = 0; li < lights.size() && li < 4; ++li) {
+    for (size_t li = 0; li < lights.size() && li < kMaxPlanarLights; ++li) {
         const Light& light = lights[li];
         const glm::dvec4 lightH = light.type == LightType::Directional ? glm::dvec4(-glm::normalize(light.direction), 0.0)
                                                                         : glm::dvec4(light.position - origin, 1.0);
-        vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, planarPipes_[int(s.offset)][li]);
+        vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shadow[int(s.offset)][li]);
         if (s.offset == PlanarOffset::DepthBias) vk.vkCmdSetDepthBias(cmd, s.biasConstant, 0.0f, s.biasSlope);
         for (size_t ri = 0; ri < receivers_.size(); ++ri) {
             const Receiver& r = receivers_[ri];

@@ -205,92 +205,96 @@ TEST_F(PlanarGpu, OverlappingShadowsAreUniformlyDark) {
 }
 
 TEST_F(PlanarGpu, SeveralLightsEachCastTheirOwnShadowsAndOverlapsLoseBothLights) {
-    const Scene s = threeLights();
-    constexpr uint32_t kW = 320, kH = 180;
-    auto everything = reference::RayCaster::create(s, false);
-    auto casters = reference::RayCaster::create(s, true);
-    ASSERT_TRUE(everything && casters);
-    const glm::vec3 color{0.2f, 0.3f, 0.6f};
-    const float opacity = 0.8f, exposure = 0.3f;
-    for (uint32_t selected = 0; selected < 3; ++selected) {
-        tools::RenderRequest req;
-        req.width = kW;
-        req.height = kH;
-        req.aov = true;
-        req.light = selected;
-        req.exposure = exposure;
-        req.shadows.enabled = false;
-        req.planar.enabled = true;
-        req.planar.color = color;
-        req.planar.opacity = opacity;
-        req.planar.moreLights = tools::lightsBeside(s, selected);
-        auto frame = tools::renderOffscreen(test::device(), s, req);
-        ASSERT_TRUE(frame) << frame.error().describe();
-        const std::vector<uint32_t> picked = reference::pickInstances(**everything, frame->view, frame->proj, kW, kH);
-        std::vector<uint8_t> receiver(picked.size());
-        for (size_t i = 0; i < picked.size(); ++i) receiver[i] = picked[i] == 0;
-        // The AOV's V is the selected light's planar shadow: judged against that light's ray cast.
-        // Every light's exact visibility per pixel, for the colour check below.
-        std::vector<float> exact[3];
-        for (uint32_t l = 0; l < 3; ++l) {
-            const reference::ShadowMetrics m = reference::compareVisibility(frame->aov, **casters, s.lights[l], 1, 2, &exact[l], &receiver);
-            if (l != selected) continue;
-            std::printf("light %u selected: %s\n", l, m.describe().c_str());
-            EXPECT_GT(m.shadowed, 300u) << "light " << l;
-            // V is 1 - opacity in a planar shadow: the reference's 0/1 differs by 0.8 there, past 0.5.
-            EXPECT_LE(m.mismatch, 0.002) << "light " << l << ": " << m.describe();
-            EXPECT_EQ(m.acne + m.leaks, 0u) << "light " << l << ": " << m.describe();
-        }
-        (void)tools::writePng(test::outDir() + "/planar_three_lights_" + std::to_string(selected) + ".png",
-                              tools::encodeSrgb(frame->linear));
-        // Colour: away from every shadow edge (all 8 neighbours in the same shadows), the receiver
-        // is albedo x (ambient + sum of each light's direct term, times the shadow shade where that
-        // light is blocked), in double from the lights' own definitions.
-        const glm::dvec3 albedo{0.8, 0.7, 0.6}, ambient{FrameView{}.ambient};
-        const glm::dvec3 shade = glm::mix(glm::dvec3(1.0), glm::dvec3(color), double(opacity));
-        size_t judged = 0, wrong = 0, both = 0;
-        double worst = 0;
-        for (uint32_t y = 1; y + 1 < kH; ++y)
-            for (uint32_t x = 1; x + 1 < kW; ++x) {
-                const size_t i = size_t(y) * kW + x;
-                bool interior = true;
-                for (int dy = -1; dy <= 1 && interior; ++dy)
-                    for (int dx = -1; dx <= 1 && interior; ++dx) {
-                        const size_t j = size_t(int(y) + dy) * kW + size_t(int(x) + dx);
-                        interior = picked[j] == 0;
-                        for (uint32_t l = 0; l < 3 && interior; ++l) interior = exact[l][j] >= 0 && (exact[l][j] > 0.5f) == (exact[l][i] > 0.5f);
-                    }
-                if (!interior) continue;
-                const glm::dvec3 p{frame->aov.position[i * 4], frame->aov.position[i * 4 + 1], frame->aov.position[i * 4 + 2]};
-                const glm::dvec3 n{0.0, 1.0, 0.0};
-                glm::dvec3 direct{0.0};
-                int blocked = 0;
-                for (uint32_t l = 0; l < 3; ++l) {
-                    const Light& L = s.lights[l];
-                    glm::dvec3 e = glm::dvec3(L.color) * double(L.intensity) * double(exposure);
-                    glm::dvec3 toLight = -L.direction;
-                    if (L.type == LightType::Point) {
-                        const glm::dvec3 d = L.position - p;
-                        e /= glm::dot(d, d);
-                        toLight = glm::normalize(d);
-                    }
-                    const bool lit = exact[l][i] > 0.5f;
-                    blocked += !lit;
-                    direct += e * std::max(glm::dot(n, toLight), 0.0) * (lit ? glm::dvec3(1.0) : shade);
-                }
-                both += blocked >= 2;
-                const glm::dvec3 expected = glm::clamp(albedo * (ambient + direct), 0.0, 1.0);
-                double err = 0;
-                for (int c = 0; c < 3; ++c) err = std::max(err, std::abs(frame->linear.pixels[i * 4 + size_t(c)] / 255.0 - expected[c]));
-                worst = std::max(worst, err);
-                ++judged;
-                wrong += err > 2.0 / 255.0;
+    // Three lights (an RGBA8 mask), then the first two alone (RG8).
+    for (size_t count : {size_t(3), size_t(2)}) {
+        Scene s = threeLights();
+        s.lights.resize(count);
+        constexpr uint32_t kW = 320, kH = 180;
+        auto everything = reference::RayCaster::create(s, false);
+        auto casters = reference::RayCaster::create(s, true);
+        ASSERT_TRUE(everything && casters);
+        const glm::vec3 color{0.2f, 0.3f, 0.6f};
+        const float opacity = 0.8f, exposure = 0.3f;
+        for (uint32_t selected = 0; selected < count; ++selected) {
+            tools::RenderRequest req;
+            req.width = kW;
+            req.height = kH;
+            req.aov = true;
+            req.light = selected;
+            req.exposure = exposure;
+            req.shadows.enabled = false;
+            req.planar.enabled = true;
+            req.planar.color = color;
+            req.planar.opacity = opacity;
+            req.planar.moreLights = tools::lightsBeside(s, selected);
+            auto frame = tools::renderOffscreen(test::device(), s, req);
+            ASSERT_TRUE(frame) << frame.error().describe();
+            const std::vector<uint32_t> picked = reference::pickInstances(**everything, frame->view, frame->proj, kW, kH);
+            std::vector<uint8_t> receiver(picked.size());
+            for (size_t i = 0; i < picked.size(); ++i) receiver[i] = picked[i] == 0;
+            // The AOV's V is the selected light's planar shadow: judged against that light's ray cast.
+            // Every light's exact visibility per pixel, for the colour check below.
+            std::vector<float> exact[3];
+            for (uint32_t l = 0; l < count; ++l) {
+                const reference::ShadowMetrics m = reference::compareVisibility(frame->aov, **casters, s.lights[l], 1, 2, &exact[l], &receiver);
+                if (l != selected) continue;
+                std::printf("light %u selected: %s\n", l, m.describe().c_str());
+                EXPECT_GT(m.shadowed, 300u) << "light " << l;
+                // V is 1 - opacity in a planar shadow: the reference's 0/1 differs by 0.8 there, past 0.5.
+                EXPECT_LE(m.mismatch, 0.002) << "light " << l << ": " << m.describe();
+                EXPECT_EQ(m.acne + m.leaks, 0u) << "light " << l << ": " << m.describe();
             }
-        std::printf("selected %u: %zu interior receiver pixels (%zu in two or more shadows), worst colour error %.4f (tolerance 2/255)\n",
-                    selected, judged, both, worst);
-        EXPECT_GT(judged, 10000u);
-        EXPECT_GT(both, 100u) << "the test needs pixels where two lights' shadows overlap";
-        EXPECT_EQ(wrong, 0u) << "selected light " << selected << ": worst " << worst;
+            (void)tools::writePng(test::outDir() + "/planar_three_lights_" + std::to_string(count) + "_" + std::to_string(selected) + ".png",
+                                  tools::encodeSrgb(frame->linear));
+            // Colour: away from every shadow edge (all 8 neighbours in the same shadows), the receiver
+            // is albedo x (ambient + sum of each light's direct term, times the shadow shade where that
+            // light is blocked), in double from the lights' own definitions.
+            const glm::dvec3 albedo{0.8, 0.7, 0.6}, ambient{FrameView{}.ambient};
+            const glm::dvec3 shade = glm::mix(glm::dvec3(1.0), glm::dvec3(color), double(opacity));
+            size_t judged = 0, wrong = 0, both = 0;
+            double worst = 0;
+            for (uint32_t y = 1; y + 1 < kH; ++y)
+                for (uint32_t x = 1; x + 1 < kW; ++x) {
+                    const size_t i = size_t(y) * kW + x;
+                    bool interior = true;
+                    for (int dy = -1; dy <= 1 && interior; ++dy)
+                        for (int dx = -1; dx <= 1 && interior; ++dx) {
+                            const size_t j = size_t(int(y) + dy) * kW + size_t(int(x) + dx);
+                            interior = picked[j] == 0;
+                            for (uint32_t l = 0; l < count && interior; ++l) interior = exact[l][j] >= 0 && (exact[l][j] > 0.5f) == (exact[l][i] > 0.5f);
+                        }
+                    if (!interior) continue;
+                    const glm::dvec3 p{frame->aov.position[i * 4], frame->aov.position[i * 4 + 1], frame->aov.position[i * 4 + 2]};
+                    const glm::dvec3 n{0.0, 1.0, 0.0};
+                    glm::dvec3 direct{0.0};
+                    int blocked = 0;
+                    for (uint32_t l = 0; l < count; ++l) {
+                        const Light& L = s.lights[l];
+                        glm::dvec3 e = glm::dvec3(L.color) * double(L.intensity) * double(exposure);
+                        glm::dvec3 toLight = -L.direction;
+                        if (L.type == LightType::Point) {
+                            const glm::dvec3 d = L.position - p;
+                            e /= glm::dot(d, d);
+                            toLight = glm::normalize(d);
+                        }
+                        const bool lit = exact[l][i] > 0.5f;
+                        blocked += !lit;
+                        direct += e * std::max(glm::dot(n, toLight), 0.0) * (lit ? glm::dvec3(1.0) : shade);
+                    }
+                    both += blocked >= 2;
+                    const glm::dvec3 expected = glm::clamp(albedo * (ambient + direct), 0.0, 1.0);
+                    double err = 0;
+                    for (int c = 0; c < 3; ++c) err = std::max(err, std::abs(frame->linear.pixels[i * 4 + size_t(c)] / 255.0 - expected[c]));
+                    worst = std::max(worst, err);
+                    ++judged;
+                    wrong += err > 2.0 / 255.0;
+                }
+            std::printf("%zu lights, selected %u: %zu interior receiver pixels (%zu in two or more shadows), worst colour error %.4f (tolerance 2/255)\n",
+                        count, selected, judged, both, worst);
+            EXPECT_GT(judged, 10000u);
+            EXPECT_GT(both, 100u) << "the test needs pixels where two lights' shadows overlap";
+            EXPECT_EQ(wrong, 0u) << "selected light " << selected << ": worst " << worst;
+        }
     }
 }
 

@@ -266,6 +266,42 @@ void progress(size_t done, size_t total, double elapsed) {
     if (done == total) std::fputc('\n', stderr);
 }
 
+// The averages over the scenes, one line per configuration in matrix order (docs/tradeoffs.md):
+// means of time, ratios, bytes, mismatch and error; the worst single scene's acne and leaks.
+std::string summaryTable(const std::vector<Row>& rows) {
+    std::vector<std::string> order;
+    std::map<std::string, std::vector<const Row*>> byConfig;
+    for (const Row& r : rows) {
+        const std::string& c = r.v.at("config");
+        if (!byConfig.count(c)) order.push_back(c);
+        byConfig[c].push_back(&r);
+    }
+    std::string out =
+        "| config | scenes | mean frame ms | mean light ms | mean main ms | light / bare depth | filter / bare compare | CPU ms | "
+        "shadow MB | mean mismatch | worst acne | worst leak | mean error |\n"
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const std::string& c : order) {
+        const auto& list = byConfig[c];
+        auto mean = [&](const char* key) {
+            double sum = 0;
+            for (const Row* r : list) sum += r->num(key);
+            return sum / double(list.size());
+        };
+        auto worst = [&](const char* key) {
+            double w = 0;
+            for (const Row* r : list) w = std::max(w, r->num(key));
+            return w;
+        };
+        char b[512];
+        std::snprintf(b, sizeof b, "| %s | %zu | %.1f | %.1f | %.1f | %.2f | %.2f | %.3f | %.1f | %.3f%% | %.3f%% | %.3f%% | %.5f |\n",
+                      c.c_str(), list.size(), mean("frame_ms"), mean("light_ms"), mean("main_ms"), mean("light_ratio"),
+                      mean("filter_ratio"), mean("cpu_ms"), mean("shadow_bytes") / (1024.0 * 1024.0), 100.0 * mean("mismatch"),
+                      100.0 * worst("acne"), 100.0 * worst("leak"), mean("error"));
+        out += b;
+    }
+    return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -505,6 +541,7 @@ int main(int argc, char** argv) {
     for (const Row* r : front) presets += " " + r->v.at("config");
     presets += "\n";
     files.push_back({dir + "/presets.md", presets});
+    files.push_back({dir + "/summary.md", summaryTable(rows)});
     if (auto ok = tools::writeFilesAtomic(files); !ok) {
         std::fprintf(stderr, "penumbra-bench: %s\n", ok.error().message.c_str());
         return 2;

@@ -131,7 +131,13 @@ private:
         glm::dvec3 centre{0.0};           // the outline's vertex mean, world
     };
     void buildReceivers(const Scene& scene);
-    Result<void> ensurePlanarPipelines();
+    // The mask pass's pipelines for a mask of `lights` channels (R8, RG8 or RGBA8), made once.
+    struct MaskPipelines {
+        VkPipeline depth = VK_NULL_HANDLE;  // the receivers' depth
+        VkPipeline shadow[2][4]{};          // [PlanarOffset][light channel]
+    };
+    Result<void> ensurePlanarPipelines(size_t lights);
+    void destroyMaskPipelines(MaskPipelines& p) const;
     // The planar mask pass: receivers' depth, then each light's flattened casters into its channel.
     void drawPlanarMasks(VkCommandBuffer cmd, const Camera& camera, const glm::dvec3& origin, const glm::dmat4& clipFromWorld,
                          const std::vector<Light>& lights, const PlanarSettings& planar, VkDeviceSize slot) const;
@@ -155,8 +161,7 @@ private:
     VkDescriptorSetLayout setLayoutPlanar_ = VK_NULL_HANDLE;
     VkPipelineLayout layoutPlanar_ = VK_NULL_HANDLE;
     VkPipelineLayout layoutMaskDepth_ = VK_NULL_HANDLE;
-    VkPipeline maskDepthPipe_ = VK_NULL_HANDLE;  // receivers' depth for the mask pass
-    VkPipeline planarPipes_[2][4]{};  // [PlanarOffset][light channel]
+    MaskPipelines maskPipes_[3]{};  // by mask format: R8, RG8, RGBA8
     Buffer planarUniforms_{};
     uint32_t planarStride_ = 0;
     std::vector<ShadowCaster> casters_, dynamicCasters_;
