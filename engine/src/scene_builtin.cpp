@@ -93,19 +93,25 @@ Builder planarGeometry() {
     b.add(box, at({-0.7, 0.6, 0.0}, 0.5, {0.6, 1.2, 0.6}), {0.75f, 0.30f, 0.25f});
     b.add(box, at({0.6, 0.25, 0.6}, -0.2, {0.9, 0.5, 0.5}), {0.30f, 0.55f, 0.35f});
     b.add(sphere, at({0.5, 0.95, -0.5}), {0.85f, 0.75f, 0.30f});
+    b.camera({3.2, 3.4, 4.2}, {0.0, 0.3, 0.0}, 0.1, 30.0);
     return b;
+}
+
+// A point light `name` at `position`, `candela` bright.
+Light pointLight(const std::string& name, glm::dvec3 position, float candela, glm::vec3 color = glm::vec3(1.0f)) {
+    Light l;
+    l.name = name;
+    l.type = LightType::Point;
+    l.position = position;
+    l.intensity = candela;
+    l.color = color;
+    return l;
 }
 
 Scene planarScene() {
     Builder b = planarGeometry();
     b.s.name = "planar";
-    Light point;
-    point.name = "bulb";
-    point.type = LightType::Point;
-    point.position = {0.1, 2.4, 0.2};
-    point.intensity = 5.0f;  // candela: about 0.9 lux on the floor below
-    b.s.lights.push_back(point);
-    b.camera({3.2, 3.4, 4.2}, {0.0, 0.3, 0.0}, 0.1, 30.0);
+    b.s.lights.push_back(pointLight("bulb", {0.1, 2.4, 0.2}, 5.0f));  // about 0.9 lux on the floor below
     return b.s;
 }
 
@@ -114,26 +120,14 @@ Scene planarScene() {
 Scene planarLights() {
     Builder b = planarGeometry();
     b.s.name = "planar_lights";
-    Light bulb;
-    bulb.name = "bulb";
-    bulb.type = LightType::Point;
-    bulb.position = {0.1, 2.4, 0.2};
-    bulb.intensity = 3.0f;  // about 0.55 lux on the floor below
-    b.s.lights.push_back(bulb);
+    b.s.lights.push_back(pointLight("bulb", {0.1, 2.4, 0.2}, 3.0f));  // about 0.55 lux on the floor below
     Light sun = defaultSun();
     sun.name = "low sun";
     sun.direction = glm::normalize(glm::dvec3(0.8, -0.55, -0.25));
     sun.intensity = 0.35f;
     sun.color = {0.75f, 0.85f, 1.0f};
     b.s.lights.push_back(sun);
-    Light lamp;
-    lamp.name = "lamp";
-    lamp.type = LightType::Point;
-    lamp.position = {-1.5, 1.5, 1.3};
-    lamp.intensity = 1.2f;
-    lamp.color = {1.0f, 0.75f, 0.45f};
-    b.s.lights.push_back(lamp);
-    b.camera({3.2, 3.4, 4.2}, {0.0, 0.3, 0.0}, 0.1, 30.0);
+    b.s.lights.push_back(pointLight("lamp", {-1.5, 1.5, 1.3}, 1.2f, {1.0f, 0.75f, 0.45f}));
     return b.s;
 }
 

@@ -115,22 +115,11 @@ Scene threeLights() {
 Scene floorAndWall() {
     Scene s;
     s.name = "floor_and_wall";
-    auto addPlane = [&](const glm::dmat4& m, glm::vec3 color) {
-        s.meshes.push_back(makePlane(2.0f));
-        Material mat;
-        mat.baseColor = glm::vec4(color, 1.0f);
-        s.materials.push_back(mat);
-        MeshInstance inst;
-        inst.mesh = uint32_t(s.meshes.size() - 1);
-        inst.material = uint32_t(s.materials.size() - 1);
-        inst.worldFromObject = m;
-        inst.receiver = true;
-        s.instances.push_back(inst);
-    };
-    addPlane(glm::translate(glm::dmat4(1.0), {0.0, 0.0, 0.5}), {0.8f, 0.8f, 0.75f});  // z in [-1.5, 2.5]
+    test::addMesh(s, makePlane(2.0f), glm::translate(glm::dmat4(1.0), {0.0, 0.0, 0.5}), {0.8f, 0.8f, 0.75f}, true);  // z in [-1.5, 2.5]
     // Upright at z = -1.5, facing +z: +y turned by 90 degrees about x.
-    addPlane(glm::rotate(glm::translate(glm::dmat4(1.0), {0.0, 2.0, -1.5}), glm::radians(90.0), glm::dvec3(1, 0, 0)),
-             {0.7f, 0.75f, 0.8f});
+    test::addMesh(s, makePlane(2.0f),
+                  glm::rotate(glm::translate(glm::dmat4(1.0), {0.0, 2.0, -1.5}), glm::radians(90.0), glm::dvec3(1, 0, 0)),
+                  {0.7f, 0.75f, 0.8f}, true);
     test::addBox(s, {-0.4, 0.8, -0.5}, {0.5, 1.6, 0.5}, {0.7f, 0.3f, 0.2f});
     test::addBox(s, {0.8, 1.2, -0.6}, {0.6, 0.4, 0.6}, {0.2f, 0.5f, 0.7f});
     test::addBox(s, {1.0, 0.4, 1.0}, {0.5, 0.8, 0.5}, {0.3f, 0.6f, 0.3f});  // its shadow stays on the floor

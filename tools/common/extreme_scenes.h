@@ -8,21 +8,27 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace penumbra::test {
 
-inline uint32_t addBox(Scene& s, glm::dvec3 center, glm::dvec3 size, glm::vec3 color, bool receiver = false) {
-    s.meshes.push_back(makeBox({0.5f, 0.5f, 0.5f}));
+// Appends `mesh` with its own plain material; returns the instance index.
+inline uint32_t addMesh(Scene& s, Mesh mesh, const glm::dmat4& worldFromObject, glm::vec3 color, bool receiver = false) {
+    s.meshes.push_back(std::move(mesh));
     Material m;
     m.baseColor = glm::vec4(color, 1.0f);
     s.materials.push_back(m);
     MeshInstance inst;
     inst.mesh = uint32_t(s.meshes.size() - 1);
     inst.material = uint32_t(s.materials.size() - 1);
-    inst.worldFromObject = glm::scale(glm::translate(glm::dmat4(1.0), center), size);
+    inst.worldFromObject = worldFromObject;
     inst.receiver = receiver;
     s.instances.push_back(inst);
     return uint32_t(s.instances.size() - 1);
+}
+
+inline uint32_t addBox(Scene& s, glm::dvec3 center, glm::dvec3 size, glm::vec3 color, bool receiver = false) {
+    return addMesh(s, makeBox({0.5f, 0.5f, 0.5f}), glm::scale(glm::translate(glm::dmat4(1.0), center), size), color, receiver);
 }
 
 inline Camera lookAt(glm::dvec3 from, glm::dvec3 to, double znear, double zfar, double yfov = 0.8) {
