@@ -64,6 +64,8 @@ void RenderGraph::reset() {
     ++g.epoch;
 }
 
+uint64_t RenderGraph::frame() const { return impl_->epoch; }
+
 ImageHandle RenderGraph::importImage(std::string_view name, const ImportedImageDesc& desc) {
     ResourceNode node;
     node.name = name;

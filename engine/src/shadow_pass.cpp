@@ -211,8 +211,14 @@ ShadowPassOutputs ShadowPass::addPasses(RenderGraph& graph, const Light& light, 
     for (const ShadowCaster& c : casters)
         PENUMBRA_CHECK(c.positions != VK_NULL_HANDLE && (!c.alphaTexture || (c.uvs && c.alphaSampler)),
                        "ShadowCaster: positions are required, and uvs and a sampler with an alpha texture");
-    ++frame_;
-    collectGarbage();
+    // Several lights in one frame are several calls with the same graph frame: the cache ages by
+    // graph frames, not by calls, so no light's map is evicted (or destroyed) by another's call.
+    if (graph.frame() != lastGraphFrame_ || &graph != lastGraph_) {
+        ++frame_;
+        lastGraphFrame_ = graph.frame();
+        lastGraph_ = &graph;
+        collectGarbage();
+    }
     ShadowPassOutputs out;
     out.plan = planShadow(light, scene, camera, viewWidth, viewHeight, settings, ctx_.caps().depthClamp);
     out.uniforms = makeShadowUniforms(out.plan, settings, light, camera, /*hardwareBilinear=*/true);

@@ -1,12 +1,16 @@
 // How shadow maps behave over frames, read back from the GPU: a camera moving in sub-texel steps
 // leaves the map's world-space content unchanged (texel snapping); an unchanged light keeps its
-// cached map with no light pass; a light that cannot shadow the view gets no pass and no memory.
+// cached map with no light pass, also when a host shadows several lights a frame; a light that
+// cannot shadow the view gets no pass and no memory.
 #include "gpu_fixture.h"
 
 #include "offscreen.h"
 
 #include <penumbra/forward.h>
 #include <penumbra/resources.h>
+#include <penumbra/shadow_pass.h>
+
+#include <glm/gtc/matrix_transform.hpp>
 
 #include <cstring>
 
@@ -183,4 +187,78 @@ TEST_F(ShadowBehaviour, ALightThatCannotShadowTheViewGetsNoPassAndNoMemory) {
     EXPECT_LT(none.stats.transientBytesUnaliased, mapBytes / 100);
     std::printf("with map %llu transient bytes, without %llu\n", static_cast<unsigned long long>(lit.stats.transientBytesUnaliased),
                 static_cast<unsigned long long>(none.stats.transientBytesUnaliased));
+}
+
+// A host shadowing several lights calls ShadowPass::addPasses once per light each frame: every
+// light keeps its own cached map from the second frame on, and no light's call ages (evicts)
+// another's map.
+TEST_F(ShadowBehaviour, SeveralLightsInOneFrameEachKeepTheirCachedMap) {
+    const Context& ctx = test::device().context();
+    auto pass = ShadowPass::create(ctx, 2);
+    ASSERT_TRUE(pass) << pass.error().describe();
+    const Mesh box = makeBox({0.5f, 0.5f, 0.5f});
+    Buffer positions{}, indices{}, staging[2]{};
+    Result<Buffer> p, i;
+    ASSERT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) {
+        p = createBufferWithData(ctx, cmd, std::as_bytes(std::span(box.positions)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                 VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT,
+                                 "test.positions", staging[0]);
+        i = createBufferWithData(ctx, cmd, std::as_bytes(std::span(box.indices)), VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
+                                 VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT, "test.indices", staging[1]);
+    }));
+    ASSERT_TRUE(p && i);
+    positions = *p;
+    indices = *i;
+    ShadowCaster caster;
+    caster.positions = positions.buffer;
+    caster.indices = indices.buffer;
+    caster.count = uint32_t(box.indices.size());
+    caster.worldFromObject = glm::translate(glm::dmat4(1.0), {0.0, 0.5, 0.0});
+    ShadowScene bounds;
+    bounds.casters.add({-0.5, 0.0, -0.5});
+    bounds.casters.add({0.5, 1.0, 0.5});
+    bounds.receivers.add({-3.0, 0.0, -3.0});
+    bounds.receivers.add({3.0, 0.0, 3.0});
+    std::vector<Light> lights(3);
+    lights[0].direction = glm::normalize(glm::dvec3(0.3, -1.0, 0.2));
+    lights[1].type = LightType::Spot;
+    lights[1].position = {1.5, 3.0, 0.5};
+    lights[1].direction = glm::normalize(glm::dvec3(-0.5, -1.0, -0.2));
+    lights[2].type = LightType::Point;
+    lights[2].position = {-1.0, 2.5, 1.0};
+    Camera camera;
+    camera.position = {3.0, 3.0, 4.0};
+    camera.target = {0.0, 0.3, 0.0};
+    camera.znear = 0.1;
+    camera.zfar = 30.0;
+    ShadowSettings settings;
+    settings.resolution = 512;
+    RenderGraph graph(&ctx);
+    size_t firstBytes = 0;
+    for (int frame = 0; frame < 4; ++frame) {
+        graph.reset();
+        std::vector<ShadowPassOutputs> outs;
+        for (const Light& l : lights)
+            outs.push_back((*pass)->addPasses(graph, l, bounds, camera, 320, 180, settings, std::span(&caster, 1), 1));
+        graph.addPass("consumer", [&](PassBuilder& b) {
+            for (const ShadowPassOutputs& o : outs)
+                if (o.map.valid()) b.read(o.map, ImageRead::CompareSampled, kStageFragment);
+        }, [](PassContext&) {});
+        ASSERT_TRUE(graph.compile());
+        Result<void> executed;
+        ASSERT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) { executed = graph.execute(cmd); }));
+        ASSERT_TRUE(executed) << executed.error().describe();
+        for (size_t l = 0; l < outs.size(); ++l) {
+            ASSERT_TRUE(outs[l].plan.rendered) << "light " << l << ": " << outs[l].plan.reason;
+            EXPECT_EQ(outs[l].cached, frame > 0) << "frame " << frame << ", light " << l;
+        }
+        if (frame == 0) firstBytes = (*pass)->cachedBytes();
+        EXPECT_EQ((*pass)->cachedBytes(), firstBytes) << "frame " << frame << ": a map was evicted or made again";
+    }
+    // The three maps: a 512^2 directional map (cascades from the depth range), a 512^2 spot map
+    // and a 6-face cube, D32F: at least 8 layers of 1 MiB.
+    EXPECT_GE(firstBytes, size_t(8) * 512 * 512 * 4);
+    std::printf("three lights, one frame each: %zu cached bytes, kept over 4 frames\n", firstBytes);
+    pass->reset();
+    for (Buffer* b : {&positions, &indices, &staging[0], &staging[1]}) destroyBuffer(ctx, *b);
 }

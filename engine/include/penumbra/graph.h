@@ -268,6 +268,9 @@ public:
 
     // Starts a new frame's declarations. Compiled plans and transients are kept for the cache.
     void reset();
+    // A counter reset() advances: modules that add passes every frame (ShadowPass) tell a new
+    // frame from a second call in the same frame by it.
+    uint64_t frame() const;
 
     ImageHandle importImage(std::string_view name, const ImportedImageDesc& desc);
     BufferHandle importBuffer(std::string_view name, const ImportedBufferDesc& desc);

@@ -63,7 +63,9 @@ public:
 
     // Plans the map of `light` for the camera's view and adds its light passes. `castersVersion`
     // changes whenever the casters moved or changed: a cached map is kept only while the plan,
-    // the depth knobs and this version are all the same.
+    // the depth knobs and this version are all the same. Call it once per shadowed light per
+    // frame (after graph.reset()); each light keeps its own cached map. Use one RenderGraph per
+    // ShadowPass: a call with another graph counts as a new frame.
     ShadowPassOutputs addPasses(RenderGraph& graph, const Light& light, const ShadowScene& scene, const Camera& camera,
                                 uint32_t viewWidth, uint32_t viewHeight, const ShadowSettings& settings,
                                 std::span<const ShadowCaster> casters, uint64_t castersVersion);
@@ -93,7 +95,9 @@ private:
 
     const Context& ctx_;
     uint32_t framesInFlight_ = 2;
-    uint64_t frame_ = 0;
+    uint64_t frame_ = 0;                     // frames seen (graph frames, not calls)
+    uint64_t lastGraphFrame_ = ~uint64_t(0);
+    const RenderGraph* lastGraph_ = nullptr;
     VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     std::map<VkFormat, std::pair<VkPipeline, VkPipeline>> pipes_;  // opaque, alpha-masked
