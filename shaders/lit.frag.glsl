@@ -1,7 +1,9 @@
-// The main pass: albedo x (ambient + light x attenuation x max(N.L, 0) x shadow).
+// The main pass: albedo x (ambient + light x attenuation x max(N.L, 0) x shadow), drawn once per
+// light (the first with the ambient term, each added light blended on with ONE, ONE).
 // N.L gives the attached shadows; with PENUMBRA_SHADOW_2D or PENUMBRA_SHADOW_CUBE, visibility from
-// the shadow map gives the cast ones, tinted toward the shadow colour by the strength. With PENUMBRA_AOV the pass also writes what it saw per pixel (contracts/aov.md):
-// camera-relative P with coverage, and the geometric normal with the visibility V it used.
+// the shadow map gives the cast ones, tinted toward the shadow colour by the strength. With
+// PENUMBRA_AOV the pass also writes what it saw per pixel (contracts/aov.md): camera-relative P
+// with coverage, and the geometric normal with the visibility V it used (the first light's).
 #extension GL_GOOGLE_include_directive : require
 #include "penumbra_common.glsl"
 
@@ -58,19 +60,12 @@ void main() {
     vec3 direct = frame.lightColor.rgb * penumbraAttenuation(wsPosition) * ndotl * shade;
     float aovVisibility = dot(ng, l) > 0.0 ? visibility : 0.0;
     int flags = int(draw.material.w + 0.5);  // 1: light-mapped, 2: planar receiver
-    // Planar shadows: the mask pass marked, per light, where a flattened caster covers this
-    // receiver; writing 1 twice is still 1, so overlaps never darken twice.
-    vec4 mask = vec4(0.0);
+    // Planar shadows: the mask pass marked, in this light's channel, where a flattened caster
+    // covers this receiver; writing 1 twice is still 1, so overlaps never darken twice.
     if ((flags & 2) != 0 && frame.planarShade.w > 0.5) {
-        mask = texelFetch(planarMask, ivec2(gl_FragCoord.xy), 0);
-        direct *= mix(vec3(1.0), frame.planarShade.rgb, mask.r);
-        aovVisibility *= 1.0 - mask.r * frame.extraCount.y;  // y: opacity
-    }
-    for (int i = 0; i < int(frame.extraCount.x); ++i) {
-        vec3 li = penumbraExtraToLight(i, wsPosition);
-        vec3 extra = frame.extraColor[i].rgb * penumbraExtraAttenuation(i, wsPosition) * max(dot(n, li), 0.0);
-        if ((flags & 2) != 0 && frame.planarShade.w > 0.5) extra *= mix(vec3(1.0), frame.planarShade.rgb, mask[i + 1]);
-        direct += extra;
+        float covered = texelFetch(planarMask, ivec2(gl_FragCoord.xy), 0)[int(frame.passParams.x)];
+        direct *= mix(vec3(1.0), frame.planarShade.rgb, covered);
+        aovVisibility *= 1.0 - covered * frame.passParams.y;  // y: opacity
     }
     if ((flags & 1) != 0 && frame.lightMapParams.y > 0.5) {
         // Light-mapped (static): the baked irradiance of every static light, shadows included,
@@ -82,7 +77,9 @@ void main() {
         if (lightMapView == 1) albedo.rgb = vec3(1.0);                  // the light map alone
         if (lightMapView == 2) direct = vec3(1.0) - frame.ambient.rgb;  // the base colour alone
     }
-    outColor = vec4(albedo.rgb * (frame.ambient.rgb + direct), albedo.a);
+    // The first light's pass adds the ambient term; each added light's pass only its own light.
+    vec3 ambient = frame.passParams.z > 0.5 ? vec3(0.0) : frame.ambient.rgb;
+    outColor = vec4(albedo.rgb * (ambient + direct), albedo.a);
 #ifdef PENUMBRA_AOV
     outPosition = vec4(wsPosition, 1.0);
     outNormalV = vec4(ng, aovVisibility);

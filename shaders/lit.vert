@@ -13,6 +13,9 @@ layout(push_constant) uniform Draw {
     vec4 material;         // x: alpha cutoff, y: PENUMBRA_ALPHA_*, z: texture set (-1: none), w: 1 light-mapped
 } draw;
 
+// The same depth in every light's pass: added lights are drawn with an equal-depth test.
+invariant gl_Position;
+
 layout(location = 0) out vec3 wsPosition;
 layout(location = 1) out vec3 wsNormal;
 layout(location = 2) out vec2 texCoord;

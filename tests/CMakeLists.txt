@@ -43,7 +43,7 @@ set_tests_properties(${cpu_scene_tests} ${cpu_gltf_tests} PROPERTIES LABELS "cpu
 add_executable(penumbra_gpu_tests gpu/gpu_fixture.cpp gpu/foundation_test.cpp gpu/graph_gpu_test.cpp
                gpu/first_picture_test.cpp gpu/scene_gpu_test.cpp gpu/shadow_reference_test.cpp
                gpu/shadow_behaviour_test.cpp gpu/dump_test.cpp gpu/planar_gpu_test.cpp
-               gpu/stability_test.cpp gpu/lightmap_gpu_test.cpp)
+               gpu/stability_test.cpp gpu/lightmap_gpu_test.cpp gpu/several_lights_test.cpp)
 target_link_libraries(penumbra_gpu_tests PRIVATE penumbra_toolkit penumbra_reference penumbra_dumpmaps penumbra_bake nlohmann_json::nlohmann_json GTest::gtest)
 target_include_directories(penumbra_gpu_tests PRIVATE support)
 target_compile_definitions(penumbra_gpu_tests PRIVATE PENUMBRA_ASSETS_DIR="${PENUMBRA_ASSETS_DIR}")
@@ -54,7 +54,7 @@ gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/graph_gpu_test.cpp TEST_LI
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/first_picture_test.cpp TEST_LIST gpu_shadow_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/scene_gpu_test.cpp TEST_LIST gpu_scene_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/dump_test.cpp TEST_LIST gpu_dump_tests)
-gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/planar_gpu_test.cpp TEST_LIST gpu_planar_tests)
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/planar_gpu_test.cpp gpu/several_lights_test.cpp TEST_LIST gpu_planar_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/stability_test.cpp TEST_LIST gpu_stability_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/lightmap_gpu_test.cpp TEST_LIST gpu_lightmap_tests)
 set_tests_properties(${gpu_lightmap_tests} PROPERTIES LABELS "gpu;lightmap" ENVIRONMENT "${gpu_env}")

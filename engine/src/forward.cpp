@@ -17,7 +17,7 @@ using namespace forward;
 
 namespace {
 
-constexpr size_t kMaxExtraLights = kMaxPlanarLights - 1;  // beside the selected light
+constexpr size_t kMaxExtraLights = kMaxLights - 1;  // beside the selected light
 
 int shaderLightType(LightType t) {
     return t == LightType::Directional ? PENUMBRA_LIGHT_DIRECTIONAL : t == LightType::Point ? PENUMBRA_LIGHT_POINT : PENUMBRA_LIGHT_SPOT;
@@ -33,9 +33,7 @@ struct FrameUniforms {
     glm::vec4 ambient;
     glm::vec4 lightMapParams;
     glm::vec4 planarShade;   // rgb: direct light multiplier in a planar shadow, w: masks on
-    glm::vec4 extraCount;    // x: extra lights, y: planar opacity (the AOV's V in a planar shadow)
-    glm::vec4 extraPosition[kMaxExtraLights], extraDirection[kMaxExtraLights], extraColor[kMaxExtraLights],
-        extraCones[kMaxExtraLights];
+    glm::vec4 passParams;    // x: mask channel, y: planar opacity, z: 1 in an added light's pass
     ShadowUniforms shadow;
 };
 
@@ -122,7 +120,7 @@ Result<void> ForwardRenderer::init(const ForwardRendererInfo& info) {
 
     const auto align = static_cast<uint32_t>(ctx_.caps().limits.minUniformBufferOffsetAlignment);
     uniformStride_ = (static_cast<uint32_t>(sizeof(FrameUniforms)) + align - 1) / align * align;
-    auto ubo = createBuffer(ctx_, VkDeviceSize(uniformStride_) * info.framesInFlight, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+    auto ubo = createBuffer(ctx_, VkDeviceSize(uniformStride_) * info.framesInFlight * kMaxLights, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
                             MemoryUsage::Upload, "penumbra.forward.uniforms");
     if (!ubo) return std::unexpected(ubo.error());
     uniforms_ = *ubo;
@@ -132,10 +130,11 @@ Result<void> ForwardRenderer::init(const ForwardRendererInfo& info) {
     return {};
 }
 
-Result<std::pair<VkPipeline, VkPipeline>> ForwardRenderer::ensureMainPipelines(Variant variant, int filterCode, bool blend) {
+Result<ForwardRenderer::MainPipelines> ForwardRenderer::ensureMainPipelines(Variant variant, int filterCode, bool blend,
+                                                                           bool additive) {
     if (variant == Unshadowed) filterCode = -1;
     MainPipelines& m = main_[{variant, filterCode}];
-    if (m.opaque && (!blend || m.blend)) return std::pair{m.opaque, m.blend};
+    if (m.opaque && (!blend || m.blend) && (!additive || m.additive)) return m;
     using shaders::Id;
     const Id fragIds[2][VariantCount] = {{Id::LitFrag, Id::LitShadow2dFrag, Id::LitShadowCubeFrag},
                                          {Id::LitAovFrag, Id::LitShadow2dAovFrag, Id::LitShadowCubeAovFrag}};
@@ -155,13 +154,16 @@ Result<std::pair<VkPipeline, VkPipeline>> ForwardRenderer::ensureMainPipelines(V
         const std::string name = std::string("penumbra.forward") + variantNames[variant] + (info_.aov ? ".aov" : "") +
                                  (filterCode >= 0 ? ".f" + std::to_string(filterCode) : std::string());
         if (!m.opaque) m.opaque = take(createPipeline(ctx_, d, name), err);
+        d.additive = true;
+        if (additive && !m.additive) m.additive = take(createPipeline(ctx_, d, name + ".added"), err);
+        d.additive = false;
         d.blend = true;
         if (blend && !m.blend) m.blend = take(createPipeline(ctx_, d, name + ".blend"), err);
     }
     for (VkShaderModule mod : {vert, frag})
         if (mod) ctx_.vk().vkDestroyShaderModule(ctx_.device(), mod, nullptr);
     if (!err.message.empty()) return std::unexpected(err);
-    return std::pair{m.opaque, m.blend};
+    return m;
 }
 
 ForwardRenderer::~ForwardRenderer() {
@@ -177,7 +179,7 @@ ForwardRenderer::~ForwardRenderer() {
     if (setLayoutPlanar_) vk.vkDestroyDescriptorSetLayout(dev, setLayoutPlanar_, nullptr);
     destroyBuffer(ctx_, planarUniforms_);
     for (auto& [key, m] : main_)
-        for (VkPipeline p : {m.opaque, m.blend}) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
+        for (VkPipeline p : {m.opaque, m.blend, m.additive}) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
     for (VkPipelineLayout l : {layoutLit_, layoutShadowed_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
     for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_})
         if (l) vk.vkDestroyDescriptorSetLayout(dev, l, nullptr);
@@ -326,8 +328,7 @@ glm::vec4 materialParams(float cutoff, AlphaMode mode, int32_t texture, uint32_t
 }
 }  // namespace
 
-void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, VkPipeline opaque, VkPipeline blend,
-                               const glm::dvec3& origin, bool planarMask) const {
+void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, const MainDraw& how, const glm::dvec3& origin) const {
     const VulkanFunctions& vk = ctx_.vk();
     const VkPipelineLayout layout = shadowed != Unshadowed ? layoutShadowed_ : layoutLit_;
     const VkBuffer buffers[2] = {positions_.buffer, attributes_.buffer};
@@ -338,7 +339,8 @@ void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, VkPipeline
     VkPipeline bound = VK_NULL_HANDLE;
     int32_t boundTexture = -2;
     for (const DrawItem& d : draws_) {
-        const VkPipeline pipe = d.alphaMode == AlphaMode::Blend ? blend : opaque;
+        if ((d.alphaMode == AlphaMode::Blend && !how.blend) || (d.lightmapped && how.skipLightMapped)) continue;
+        const VkPipeline pipe = d.alphaMode == AlphaMode::Blend ? how.blend : how.opaque;
         if (pipe != bound) {
             vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
             bound = pipe;
@@ -358,7 +360,7 @@ void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, VkPipeline
         // A mirroring transform (det < 0) turns counter-clockwise triangles clockwise on screen.
         vk.vkCmdSetFrontFace(cmd, d.mirrored ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE);
         const DrawPush push{glm::mat4(relative * d.worldFromObject), d.baseColor,
-                            materialParams(d.alphaCutoff, d.alphaMode, d.texture, d.texCoord, d.lightmapped, planarMask && d.receiver)};
+                            materialParams(d.alphaCutoff, d.alphaMode, d.texture, d.texCoord, d.lightmapped, how.planarMask && d.receiver)};
         vk.vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
         vk.vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
     }
@@ -390,7 +392,8 @@ size_t ForwardRenderer::cachedShadowBytes() const { return shadowPass_->cachedBy
 
 ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color, const FrameView& view,
                                           const Light& light, const ShadowSettings& settings, const AovTargets* aov,
-                                          const PlanarSettings& planar, const LightMapSettings& lightMap) {
+                                          const PlanarSettings& planar, const LightMapSettings& lightMap,
+                                          std::span<const Light> moreLights) {
     PENUMBRA_CHECK(!lightMap.enabled || lightMap_.image, "ForwardRenderer::addPasses: light maps need uploadLightMap() first");
     PENUMBRA_CHECK(view.width > 0 && view.height > 0, "ForwardRenderer::addPasses: empty view");
     PENUMBRA_CHECK(positions_.buffer != VK_NULL_HANDLE, "ForwardRenderer::addPasses: upload() a scene first");
@@ -402,84 +405,99 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
     out.view = viewMatrix(view.camera);
     out.proj = projectionMatrix(view.camera, aspect);
     const glm::dmat4 toWorld = glm::translate(glm::dmat4(1.0), out.origin);  // camera-relative -> world
-    PENUMBRA_CHECK(planar.moreLights.size() <= kMaxExtraLights, "ForwardRenderer::addPasses: at most 3 PlanarSettings::moreLights");
-    for (const Light& x : planar.moreLights) {
+    PENUMBRA_CHECK(moreLights.size() <= kMaxExtraLights, "ForwardRenderer::addPasses: at most 3 more lights beside the first");
+    for (const Light& x : moreLights) {
         const double sum = x.position.x + x.position.y + x.position.z + glm::length(x.direction) + double(x.intensity);
         const bool finite = std::isfinite(sum) && glm::length(x.direction) > 0.0;  // NaN or inf anywhere makes the sum so
-        PENUMBRA_CHECK(finite, "ForwardRenderer::addPasses: PlanarSettings::moreLights has a light with a non-finite or zero position, direction or intensity");
+        PENUMBRA_CHECK(finite, "ForwardRenderer::addPasses: a light in moreLights has a non-finite or zero position, direction or intensity");
     }
-    if (planar.enabled)
-        if (auto ok = ensurePlanarPipelines(1 + planar.moreLights.size()); !ok) PENUMBRA_CHECK(false, "ForwardRenderer: " + ok.error().describe());
-    // With light maps, only dynamic objects cast into the shadow map (static ones are baked).
-    const ShadowPassOutputs shadow =
-        shadowPass_->addPasses(graph, light, lightMap.enabled ? dynamicShadowScene_ : shadowScene_, view.camera, view.width,
-                               view.height, settings, lightMap.enabled ? dynamicCasters_ : casters_,
-                               uploadGeneration_ * 2 + (lightMap.enabled ? 1 : 0));
-    out.shadow = shadow.plan;
-    out.shadowCached = shadow.cached;
-    out.shadowMap = shadow.map;
-    const ShadowPlan& plan = out.shadow;
-    const Variant variant = !plan.rendered ? Unshadowed : plan.type == LightType::Point ? ShadowCube : Shadow2D;
-    // A light type upload() did not see: its pipelines are made now, once.
-    auto pipes = ensureMainPipelines(variant, shaderFilterCode(settings.filter, settings.shaderBilinear, true), hasBlend_);
-    if (!pipes) PENUMBRA_CHECK(false, "ForwardRenderer: cannot create main-pass pipelines: " + pipes.error().describe());
-    const auto [pipeOpaque, pipeBlend] = *pipes;
-
-    const uint32_t slot = static_cast<uint32_t>(frame_ % info_.framesInFlight);
-    FrameUniforms u{};
-    u.clipFromWorld = glm::mat4(out.proj * out.view * toWorld);
-    u.lightDirection = glm::vec4(glm::vec3(glm::normalize(light.direction)), 0.0f);
-    u.lightPosition = glm::vec4(glm::vec3(light.position - out.origin), float(shaderLightType(light.type)));
-    u.lightColor = glm::vec4(light.color * light.intensity * view.exposure, light.range);
-    u.spotCones = glm::vec4(std::cos(light.outerConeAngle), std::cos(light.innerConeAngle), 0.0f, 0.0f);
-    u.ambient = glm::vec4(view.ambient, 1.0f);
-    u.lightMapParams = glm::vec4(view.exposure, lightMap.enabled ? 1.0f : 0.0f, float(int(lightMap.view)), 0.0f);
+    std::vector<Light> lights{light};
+    lights.insert(lights.end(), moreLights.begin(), moreLights.end());
     const bool masks = planar.enabled && !receivers_.empty();
-    u.planarShade = glm::vec4(glm::mix(glm::vec3(1.0f), planar.color, planar.opacity), masks ? 1.0f : 0.0f);
-    const size_t extras = planar.enabled ? planar.moreLights.size() : 0;
-    u.extraCount = glm::vec4(float(extras), planar.opacity, 0.0f, 0.0f);
-    for (size_t i = 0; i < extras; ++i) {
-        const Light& x = planar.moreLights[i];
-        u.extraPosition[i] = glm::vec4(glm::vec3(x.position - out.origin), float(shaderLightType(x.type)));
-        u.extraDirection[i] = glm::vec4(glm::vec3(glm::normalize(x.direction)), 0.0f);
-        u.extraColor[i] = glm::vec4(x.color * x.intensity * view.exposure, x.range);
-        u.extraCones[i] = glm::vec4(std::cos(x.outerConeAngle), std::cos(x.innerConeAngle), 0.0f, 0.0f);
-    }
-    u.shadow = shadow.uniforms;
-    std::memcpy(static_cast<char*>(uniforms_.mapped) + size_t(slot) * uniformStride_, &u, sizeof u);
-    const VkDescriptorBufferInfo uboInfo{uniforms_.buffer, VkDeviceSize(slot) * uniformStride_, sizeof(FrameUniforms)};
+    if (masks)
+        if (auto ok = ensurePlanarPipelines(lights.size()); !ok) PENUMBRA_CHECK(false, "ForwardRenderer: " + ok.error().describe());
 
-    const ImageHandle map = shadow.map;
-    const VkImageView cachedView = shadow.cachedView;
+    // Per light: its shadow map (each light plans its own: no pass and no memory where it cannot
+    // shadow the view; kept while unchanged), its pipelines and its uniforms. With light maps only
+    // dynamic objects cast into the maps (static ones are baked).
+    const uint32_t slot = static_cast<uint32_t>(frame_ % info_.framesInFlight);
+    struct LightDraw {
+        Variant variant = Unshadowed;
+        MainPipelines pipes;
+        ImageHandle map;
+        VkImageView cachedView = VK_NULL_HANDLE;
+        VkDescriptorBufferInfo ubo{};
+    };
+    std::vector<LightDraw> draws(lights.size());
+    const int filterCode = shaderFilterCode(settings.filter, settings.shaderBilinear, true);
+    for (size_t i = 0; i < lights.size(); ++i) {
+        const Light& l = lights[i];
+        const ShadowPassOutputs shadow =
+            shadowPass_->addPasses(graph, l, lightMap.enabled ? dynamicShadowScene_ : shadowScene_, view.camera, view.width,
+                                   view.height, settings, lightMap.enabled ? dynamicCasters_ : casters_,
+                                   uploadGeneration_ * 2 + (lightMap.enabled ? 1 : 0),
+                                   i == 0 ? std::string("shadow") : "shadow" + std::to_string(i));
+        if (i == 0) {
+            out.shadow = shadow.plan;
+            out.shadowCached = shadow.cached;
+            out.shadowMap = shadow.map;
+        } else {
+            out.moreShadows.push_back(shadow.plan);
+        }
+        LightDraw& ld = draws[i];
+        ld.variant = !shadow.plan.rendered ? Unshadowed : shadow.plan.type == LightType::Point ? ShadowCube : Shadow2D;
+        ld.map = shadow.map;
+        ld.cachedView = shadow.cachedView;
+        // A light type upload() did not see: its pipelines are made now, once.
+        auto pipes = ensureMainPipelines(ld.variant, filterCode, hasBlend_, i > 0);
+        if (!pipes) PENUMBRA_CHECK(false, "ForwardRenderer: cannot create main-pass pipelines: " + pipes.error().describe());
+        ld.pipes = *pipes;
+
+        FrameUniforms u{};
+        u.clipFromWorld = glm::mat4(out.proj * out.view * toWorld);
+        u.lightDirection = glm::vec4(glm::vec3(glm::normalize(l.direction)), 0.0f);
+        u.lightPosition = glm::vec4(glm::vec3(l.position - out.origin), float(shaderLightType(l.type)));
+        u.lightColor = glm::vec4(l.color * l.intensity * view.exposure, l.range);
+        u.spotCones = glm::vec4(std::cos(l.outerConeAngle), std::cos(l.innerConeAngle), 0.0f, 0.0f);
+        u.ambient = glm::vec4(view.ambient, 1.0f);
+        u.lightMapParams = glm::vec4(view.exposure, lightMap.enabled ? 1.0f : 0.0f, float(int(lightMap.view)), 0.0f);
+        u.planarShade = glm::vec4(glm::mix(glm::vec3(1.0f), planar.color, planar.opacity), masks ? 1.0f : 0.0f);
+        u.passParams = glm::vec4(float(i), planar.opacity, i > 0 ? 1.0f : 0.0f, 0.0f);
+        u.shadow = shadow.uniforms;
+        const VkDeviceSize offset = (VkDeviceSize(slot) * kMaxLights + i) * uniformStride_;
+        std::memcpy(static_cast<char*>(uniforms_.mapped) + offset, &u, sizeof u);
+        ld.ubo = {uniforms_.buffer, offset, sizeof(FrameUniforms)};
+    }
 
     // Planar shadows: a mask pass before the main pass marks, per light (one channel each), where
     // flattened casters cover a receiver the camera sees; the receivers read it in the main pass.
     ImageHandle planarMask;
     if (masks) {
         struct MaskData { ImageHandle mask, depth; };
-        std::vector<Light> maskLights{light};
-        maskLights.insert(maskLights.end(), planar.moreLights.begin(), planar.moreLights.end());
         const auto& maskPass = graph.addPass<MaskData>(
             "planar.mask",
             [&](PassBuilder& b, MaskData& d) {
                 AttachmentOptions zero;
                 zero.clear.color = {{0.0f, 0.0f, 0.0f, 0.0f}};
                 // One channel per light: R8 for one, RG8 for two, RGBA8 for three or four.
-                d.mask = b.writeColor(b.createImage("planar.mask", {planarMaskFormat(maskLights.size()), view.width, view.height}), zero);
+                d.mask = b.writeColor(b.createImage("planar.mask", {planarMaskFormat(lights.size()), view.width, view.height}), zero);
                 AttachmentOptions depthAtt;
                 depthAtt.clear.depthStencil = {1.0f, 0};
                 depthAtt.store = false;
                 d.depth = b.writeDepth(b.createImage("planar.mask.depth", {info_.depthFormat, view.width, view.height}), depthAtt);
             },
-            [this, maskLights, planar, slot, camera = view.camera, origin = out.origin,
+            [this, lights, planar, slot, camera = view.camera, origin = out.origin,
              clipRel = out.proj * out.view * toWorld](PassContext& ctx, const MaskData&) {
                 setViewport(ctx.context().vk(), ctx.cmd(), ctx.renderArea());
-                drawPlanarMasks(ctx.cmd(), camera, origin, clipRel, maskLights, planar, slot);
+                drawPlanarMasks(ctx.cmd(), camera, origin, clipRel, lights, planar, slot);
             });
         planarMask = maskPass.mask;
     }
 
-    struct MainData { ImageHandle color, depth, shadow, position, normalV, mask; };
+    struct MainData {
+        ImageHandle color, depth, position, normalV, mask;
+        std::array<ImageHandle, kMaxLights> shadow;
+    };
     const auto& main = graph.addPass<MainData>(
         "main",
         [&](PassBuilder& b, MainData& d) {
@@ -497,45 +515,57 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             depthAtt.clear.depthStencil = {1.0f, 0};
             depthAtt.store = false;
             d.depth = b.writeDepth(d.depth, depthAtt);
-            if (map.valid()) d.shadow = b.read(map, ImageRead::CompareSampled, kStageFragment);
+            for (size_t i = 0; i < draws.size(); ++i)
+                if (draws[i].map.valid()) d.shadow[i] = b.read(draws[i].map, ImageRead::CompareSampled, kStageFragment);
             if (planarMask.valid()) d.mask = b.read(planarMask, ImageRead::Sampled, kStageFragment);
         },
-        [this, variant, uboInfo, cachedView, compare = shadowPass_->compareSampler(settings), origin = out.origin,
-         pipeOpaque, pipeBlend, lightMapLinear = lightMap.linear](PassContext& ctx, const MainData& d) {
+        [this, draws, compare = shadowPass_->compareSampler(settings), origin = out.origin,
+         lightMapLinear = lightMap.linear, skipLightMapped = lightMap.enabled](PassContext& ctx, const MainData& d) {
             const VulkanFunctions& vk = ctx.context().vk();
-            const VkPipelineLayout layout = variant != Unshadowed ? layoutShadowed_ : layoutLit_;
             setViewport(vk, ctx.cmd(), ctx.renderArea());
-            std::array<VkWriteDescriptorSet, 5> writes{};
-            uint32_t count = 0;
-            auto add = [&](uint32_t binding, VkDescriptorType type) -> VkWriteDescriptorSet& {
-                VkWriteDescriptorSet& w = writes[count++];
-                w = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-                w.dstBinding = binding;
-                w.descriptorCount = 1;
-                w.descriptorType = type;
-                return w;
-            };
-            add(PENUMBRA_BINDING_FRAME_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER).pBufferInfo = &uboInfo;
-            VkDescriptorImageInfo compareInfo{}, depthInfo{};
-            if (variant != Unshadowed) {
-                const VkImageView mapView = cachedView ? cachedView : ctx.view(d.shadow);
-                compareInfo = {compare, mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
-                depthInfo = {shadowPass_->depthSampler(), mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
-                add(PENUMBRA_BINDING_SHADOW_MAP, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &compareInfo;
-                add(PENUMBRA_BINDING_SHADOW_DEPTH, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &depthInfo;
+            // The first light draws the scene with the ambient term; each further light adds its
+            // own direct light over the same depth.
+            for (size_t i = 0; i < draws.size(); ++i) {
+                const LightDraw& ld = draws[i];
+                const VkPipelineLayout layout = ld.variant != Unshadowed ? layoutShadowed_ : layoutLit_;
+                std::array<VkWriteDescriptorSet, 5> writes{};
+                uint32_t count = 0;
+                auto add = [&](uint32_t binding, VkDescriptorType type) -> VkWriteDescriptorSet& {
+                    VkWriteDescriptorSet& w = writes[count++];
+                    w = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+                    w.dstBinding = binding;
+                    w.descriptorCount = 1;
+                    w.descriptorType = type;
+                    return w;
+                };
+                add(PENUMBRA_BINDING_FRAME_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER).pBufferInfo = &ld.ubo;
+                VkDescriptorImageInfo compareInfo{}, depthInfo{};
+                if (ld.variant != Unshadowed) {
+                    const VkImageView mapView = ld.cachedView ? ld.cachedView : ctx.view(d.shadow[i]);
+                    compareInfo = {compare, mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
+                    depthInfo = {shadowPass_->depthSampler(), mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
+                    add(PENUMBRA_BINDING_SHADOW_MAP, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &compareInfo;
+                    add(PENUMBRA_BINDING_SHADOW_DEPTH, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &depthInfo;
+                }
+                // The light map and the planar mask: white placeholders when there are none (the
+                // shader then never reads them).
+                const VkSampler lightMapSampler = lightMapSamplers_[lightMapLinear ? 1 : 0];
+                const VkDescriptorImageInfo lightMapInfo{lightMapSampler ? lightMapSampler : textureSampler_,
+                                                         lightMap_.image ? lightMap_.view : white_.view,
+                                                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+                add(PENUMBRA_BINDING_LIGHT_MAP, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &lightMapInfo;
+                const VkDescriptorImageInfo maskInfo =
+                    d.mask.valid() ? VkDescriptorImageInfo{textureSampler_, ctx.view(d.mask), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL}
+                                   : VkDescriptorImageInfo{textureSampler_, white_.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+                add(PENUMBRA_BINDING_PLANAR_MASK, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &maskInfo;
+                vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, count, writes.data());
+                MainDraw how;
+                how.opaque = i == 0 ? ld.pipes.opaque : ld.pipes.additive;
+                how.blend = i == 0 ? ld.pipes.blend : VK_NULL_HANDLE;  // blended surfaces: the first light only
+                how.planarMask = d.mask.valid();
+                how.skipLightMapped = i > 0 && skipLightMapped;          // baked: every static light is in the map
+                drawMain(ctx.cmd(), ld.variant, how, origin);
             }
-            // The light map and the planar mask: white placeholders when there are none (the
-            // shader then never reads them).
-            const VkSampler lightMapSampler = lightMapSamplers_[lightMapLinear ? 1 : 0];
-            const VkDescriptorImageInfo lightMapInfo{lightMapSampler ? lightMapSampler : textureSampler_,
-                                                     lightMap_.image ? lightMap_.view : white_.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-            add(PENUMBRA_BINDING_LIGHT_MAP, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &lightMapInfo;
-            const VkDescriptorImageInfo maskInfo =
-                d.mask.valid() ? VkDescriptorImageInfo{textureSampler_, ctx.view(d.mask), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL}
-                               : VkDescriptorImageInfo{textureSampler_, white_.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-            add(PENUMBRA_BINDING_PLANAR_MASK, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &maskInfo;
-            vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, count, writes.data());
-            drawMain(ctx.cmd(), variant, pipeOpaque, pipeBlend, origin, d.mask.valid());
         });
     out.color = main.color;
     out.depth = main.depth;

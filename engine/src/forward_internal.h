@@ -20,6 +20,7 @@ struct PipelineDesc {
     int filterSpec = -1;       // fragment specialization constant 0 (the shadow filter), -1: none
     VkColorComponentFlags writeMask = 0xf;  // colour attachment 0 (planar masks write one channel)
     bool blend = false;        // alpha blending on attachment 0, no depth writes, AOVs masked off
+    bool additive = false;     // ONE + ONE on attachment 0, no depth writes, AOVs masked off
 };
 
 // Vertex stream 1: the shading attributes.
@@ -49,8 +50,9 @@ T take(Result<T>&& r, Error& err) {
     return *r;
 }
 
-// Planar shadows: lights per frame (one mask channel each) and the mask's format for a count.
-constexpr size_t kMaxPlanarLights = 4;
+// Lights per frame (one main-pass draw and one planar mask channel each) and the planar mask's
+// format for a count.
+constexpr size_t kMaxLights = 4;
 VkFormat planarMaskFormat(size_t lights);
 
 }  // namespace penumbra::forward

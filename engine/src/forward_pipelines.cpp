@@ -46,11 +46,21 @@ Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, con
     multisample.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
     VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
     depth.depthTestEnable = d.depthTest;
-    depth.depthWriteEnable = d.blend || !d.depthWrite ? VK_FALSE : VK_TRUE;
-    depth.depthCompareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
+    depth.depthWriteEnable = d.blend || d.additive || !d.depthWrite ? VK_FALSE : VK_TRUE;
+    // Added lights shade exactly the surfaces the first pass left in the depth buffer.
+    depth.depthCompareOp = d.additive ? VK_COMPARE_OP_EQUAL : VK_COMPARE_OP_LESS_OR_EQUAL;
     VkPipelineColorBlendAttachmentState blendAttachments[3]{};
-    for (VkPipelineColorBlendAttachmentState& a : blendAttachments) a.colorWriteMask = d.blend ? 0u : 0xfu;
+    for (VkPipelineColorBlendAttachmentState& a : blendAttachments) a.colorWriteMask = d.blend || d.additive ? 0u : 0xfu;
     blendAttachments[0].colorWriteMask = d.writeMask;
+    if (d.additive) {
+        blendAttachments[0].blendEnable = VK_TRUE;
+        blendAttachments[0].srcColorBlendFactor = VK_BLEND_FACTOR_ONE;
+        blendAttachments[0].dstColorBlendFactor = VK_BLEND_FACTOR_ONE;
+        blendAttachments[0].colorBlendOp = VK_BLEND_OP_ADD;
+        blendAttachments[0].srcAlphaBlendFactor = VK_BLEND_FACTOR_ZERO;  // keep the first pass's alpha
+        blendAttachments[0].dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+        blendAttachments[0].alphaBlendOp = VK_BLEND_OP_ADD;
+    }
     if (d.blend) {
         blendAttachments[0].blendEnable = VK_TRUE;
         blendAttachments[0].srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;

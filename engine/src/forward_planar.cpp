@@ -132,7 +132,7 @@ Result<void> ForwardRenderer::ensurePlanarPipelines(size_t lights) {
         layoutMaskDepth_ = take(createLayout(ctx_, VK_NULL_HANDLE, 80, VK_SHADER_STAGE_VERTEX_BIT, "penumbra.planar.depth.layout"), err);
         const auto align = uint32_t(ctx_.caps().limits.minUniformBufferOffsetAlignment);
         planarStride_ = (uint32_t(sizeof(PlanarUniforms)) + align - 1) / align * align;
-        auto ubo = createBuffer(ctx_, VkDeviceSize(planarStride_) * kMaxReceivers * kMaxPlanarLights * info_.framesInFlight,
+        auto ubo = createBuffer(ctx_, VkDeviceSize(planarStride_) * kMaxReceivers * kMaxLights * info_.framesInFlight,
                                 VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUsage::Upload, "penumbra.planar.uniforms");
         if (ubo) planarUniforms_ = *ubo;
         else if (err.message.empty()) err = ubo.error();
@@ -196,7 +196,7 @@ double planarLift(const Camera& camera, const glm::dvec3& centreRel, double plan
 void ForwardRenderer::drawPlanarMasks(VkCommandBuffer cmd, const Camera& camera, const glm::dvec3& origin,
                                       const glm::dmat4& clipFromWorldRel, const std::vector<Light>& lights,
                                       const PlanarSettings& s, VkDeviceSize slot) const {
-    const VkDeviceSize base = slot * planarStride_ * kMaxReceivers * kMaxPlanarLights;
+    const VkDeviceSize base = slot * planarStride_ * kMaxReceivers * kMaxLights;
     const MaskPipelines& pipes = maskPipes_[maskFormatIndex(lights.size())];
     const VulkanFunctions& vk = ctx_.vk();
     const VkDeviceSize zero = 0;
@@ -213,7 +213,7 @@ void ForwardRenderer::drawPlanarMasks(VkCommandBuffer cmd, const Camera& camera,
         vk.vkCmdPushConstants(cmd, layoutMaskDepth_, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof push, &push);
         vk.vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
     }
-    for (size_t li = 0; li < lights.size() && li < kMaxPlanarLights; ++li) {
+    for (size_t li = 0; li < lights.size() && li < kMaxLights; ++li) {
         const Light& light = lights[li];
         const glm::dvec4 lightH = light.type == LightType::Directional ? glm::dvec4(-glm::normalize(light.direction), 0.0)
                                                                         : glm::dvec4(light.position - origin, 1.0);

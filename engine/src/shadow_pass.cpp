@@ -205,7 +205,7 @@ void ShadowPass::draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat
 ShadowPassOutputs ShadowPass::addPasses(RenderGraph& graph, const Light& light, const ShadowScene& scene,
                                         const Camera& camera, uint32_t viewWidth, uint32_t viewHeight,
                                         const ShadowSettings& settings, std::span<const ShadowCaster> casters,
-                                        uint64_t castersVersion) {
+                                        uint64_t castersVersion, std::string_view name) {
     PENUMBRA_CHECK(!settings.enabled || pipes_.count(settings.format),
                    std::string("ShadowSettings::format ") + formatName(settings.format) + " is not a depth format this device can render");
     for (const ShadowCaster& c : casters)
@@ -248,7 +248,7 @@ ShadowPassOutputs ShadowPass::addPasses(RenderGraph& graph, const Light& light, 
                                     VK_ACCESS_2_SHADER_SAMPLED_READ_BIT};
         d.initial = reuse ? sampled : ResourceState{VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE};
         d.final = sampled;
-        map = graph.importImage("shadow.map", d);
+        map = graph.importImage(std::string(name) + ".map", d);
         out.cachedView = cached->sampledView;
         out.cached = reuse;
     }
@@ -256,17 +256,17 @@ ShadowPassOutputs ShadowPass::addPasses(RenderGraph& graph, const Light& light, 
         auto list = std::make_shared<std::vector<ShadowCaster>>(casters.begin(), casters.end());
         static const char* const faces[6] = {"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
         for (uint32_t layer = 0; layer < plan.layers; ++layer) {
-            std::string name = std::string("shadow.") + lightTypeName(plan.type);
-            if (cube) name += std::string(".") + faces[layer];
-            else if (plan.layers > 1) name += ".c" + std::to_string(layer);
+            std::string passName = std::string(name) + "." + lightTypeName(plan.type);
+            if (cube) passName += std::string(".") + faces[layer];
+            else if (plan.layers > 1) passName += ".c" + std::to_string(layer);
             struct ShadowData { ImageHandle map; };
             const auto& pass = graph.addPass<ShadowData>(
-                name,
+                passName,
                 [&](PassBuilder& b, ShadowData& d) {
                     if (!map.valid()) {
                         TransientImageDesc t{settings.format, plan.resolution, plan.resolution, plan.layers, 1, cube, !cube};
                         t.extraUsage = VK_IMAGE_USAGE_TRANSFER_SRC_BIT;  // dumps (penumbra-dump, dumpImage)
-                        map = b.createImage("shadow.map", t);
+                        map = b.createImage(std::string(name) + ".map", t);
                     }
                     AttachmentOptions att;
                     att.clear.depthStencil = {1.0f, 0};

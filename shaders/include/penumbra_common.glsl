@@ -20,11 +20,8 @@ layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_FRAME_UBO, std140) u
     vec4 lightMapParams;      // x: exposure (lux to display), y: 1 when light maps are on,
                               // z: view (0 both, 1 light map only, 2 base colour only)
     vec4 planarShade;         // rgb: direct light multiplier in a planar shadow, w: 1 when planar masks are on
-    vec4 extraCount;          // x: extra lights (planar shading of several lights), up to 3
-    vec4 extraPosition[3];    // xyz camera-relative position, w PENUMBRA_LIGHT_*
-    vec4 extraDirection[3];   // xyz direction the light travels
-    vec4 extraColor[3];       // rgb colour x intensity x exposure, w range
-    vec4 extraCones[3];       // x cos(outer), y cos(inner)
+    vec4 passParams;          // x: this light's planar mask channel, y: planar opacity,
+                              // z: 1 in an added light's pass (its direct light only, added)
     PenumbraShadow shadow;    // the selected light's shadow map
 } frame;
 
@@ -52,27 +49,6 @@ float penumbraAttenuation(vec3 wsPos) {
     if (type == PENUMBRA_LIGHT_SPOT) {
         float cd = dot(frame.lightDirection.xyz, -normalize(d));
         float t = clamp((cd - frame.spotCones.x) / max(frame.spotCones.y - frame.spotCones.x, 1e-4), 0.0, 1.0);
-        att *= t * t;
-    }
-    return att;
-}
-
-// The same for the extra lights (planar shading of several lights).
-vec3 penumbraExtraToLight(int i, vec3 wsPos) {
-    if (int(frame.extraPosition[i].w) == PENUMBRA_LIGHT_DIRECTIONAL) return -frame.extraDirection[i].xyz;
-    return normalize(frame.extraPosition[i].xyz - wsPos);
-}
-float penumbraExtraAttenuation(int i, vec3 wsPos) {
-    int type = int(frame.extraPosition[i].w);
-    if (type == PENUMBRA_LIGHT_DIRECTIONAL) return 1.0;
-    vec3 d = frame.extraPosition[i].xyz - wsPos;
-    float dist2 = max(dot(d, d), 1e-8);
-    float att = 1.0 / dist2;
-    float range = frame.extraColor[i].w;
-    if (range > 0.0) att *= clamp(1.0 - dist2 * dist2 / (range * range * range * range), 0.0, 1.0);
-    if (type == PENUMBRA_LIGHT_SPOT) {
-        float cd = dot(frame.extraDirection[i].xyz, -normalize(d));
-        float t = clamp((cd - frame.extraCones[i].x) / max(frame.extraCones[i].y - frame.extraCones[i].x, 1e-4), 0.0, 1.0);
         att *= t * t;
     }
     return att;

@@ -177,7 +177,8 @@ int main(int argc, char** argv) {
                                 PlanarCase{"planar, depth bias", true, PlanarOffset::DepthBias, 0},
                                 PlanarCase{"planar, ordering", true, PlanarOffset::Ordering, 0},
                                 PlanarCase{"planar, bias, 2 lights", true, PlanarOffset::DepthBias, 1},
-                                PlanarCase{"planar, bias, 4 lights", true, PlanarOffset::DepthBias, 3}}) {
+                                PlanarCase{"planar, bias, 4 lights", true, PlanarOffset::DepthBias, 3},
+                                PlanarCase{"shadow maps, 4 lights", false, PlanarOffset::DepthBias, 3}}) {
         tools::RenderRequest req;
         req.width = 640;
         req.height = 360;
@@ -188,7 +189,7 @@ int main(int argc, char** argv) {
         req.shadows.enabled = !c.planar;
         req.planar.enabled = c.planar;
         req.planar.offset = c.offset;
-        for (size_t k = 0; k < c.moreLights; ++k) req.planar.moreLights.push_back(test::sunFromElevation(40.0 + 10.0 * double(k), 60.0 + 90.0 * double(k)));
+        for (size_t k = 0; k < c.moreLights; ++k) req.moreLights.push_back(test::sunFromElevation(40.0 + 10.0 * double(k), 60.0 + 90.0 * double(k)));
         auto r = tools::renderOffscreen(**dev, planarScene, req);
         if (!r || !everything || !occluders) return 1;
         const auto picked = reference::pickInstances(**everything, r->view, r->proj, req.width, req.height);

@@ -89,26 +89,6 @@ Scene overlapping() {
     return s;
 }
 
-// Two suns from opposite sides and a point light, over one receiver: each light has its own
-// shadows, and where they overlap the receiver loses both lights' direct terms.
-Scene threeLights() {
-    Scene s;
-    s.name = "three_lights";
-    test::addBox(s, {0, -0.05, 0}, {6, 0.1, 6}, {0.8f, 0.7f, 0.6f}, true);
-    test::addBox(s, {-0.6, 0.6, 0.0}, {0.4, 1.2, 0.4}, {0.7f, 0.3f, 0.2f});
-    test::addBox(s, {0.6, 0.6, 0.1}, {0.4, 1.2, 0.4}, {0.2f, 0.5f, 0.7f});
-    s.lights.push_back(test::sunFromElevation(55.0, 10.0));
-    s.lights.push_back(test::sunFromElevation(40.0, 170.0));
-    s.lights.back().color = {1.0f, 0.8f, 0.6f};
-    Light point;
-    point.type = LightType::Point;
-    point.position = {0.4, 2.5, 1.2};
-    point.intensity = 8.0f;
-    s.lights.push_back(point);
-    s.cameras.push_back(test::lookAt({0.5, 6.0, 4.0}, {0.2, 0.0, -0.2}, 0.1, 30.0));
-    return s;
-}
-
 // A floor and a wall, both receivers (the wall is a plane turned upright: an arbitrary plane),
 // casters between them under a sun from the front: shadows fall on both planes and stop at each
 // one's outline.
@@ -190,100 +170,6 @@ TEST_F(PlanarGpu, OverlappingShadowsAreUniformlyDark) {
         }
         EXPECT_GT(n, 500u);
         for (int c = 0; c < 3; ++c) EXPECT_LE(hi[c] - lo[c], 1) << "channel " << c << ": shadow pixels differ";
-    }
-}
-
-TEST_F(PlanarGpu, SeveralLightsEachCastTheirOwnShadowsAndOverlapsLoseBothLights) {
-    // Three lights (an RGBA8 mask), then the first two alone (RG8).
-    for (size_t count : {size_t(3), size_t(2)}) {
-        Scene s = threeLights();
-        s.lights.resize(count);
-        constexpr uint32_t kW = 320, kH = 180;
-        auto everything = reference::RayCaster::create(s, false);
-        auto casters = reference::RayCaster::create(s, true);
-        ASSERT_TRUE(everything && casters);
-        const glm::vec3 color{0.2f, 0.3f, 0.6f};
-        const float opacity = 0.8f, exposure = 0.3f;
-        for (uint32_t selected = 0; selected < count; ++selected) {
-            tools::RenderRequest req;
-            req.width = kW;
-            req.height = kH;
-            req.aov = true;
-            req.light = selected;
-            req.exposure = exposure;
-            req.shadows.enabled = false;
-            req.planar.enabled = true;
-            req.planar.color = color;
-            req.planar.opacity = opacity;
-            req.planar.moreLights = tools::lightsBeside(s, selected);
-            auto frame = tools::renderOffscreen(test::device(), s, req);
-            ASSERT_TRUE(frame) << frame.error().describe();
-            const std::vector<uint32_t> picked = reference::pickInstances(**everything, frame->view, frame->proj, kW, kH);
-            std::vector<uint8_t> receiver(picked.size());
-            for (size_t i = 0; i < picked.size(); ++i) receiver[i] = picked[i] == 0;
-            // The AOV's V is the selected light's planar shadow: judged against that light's ray cast.
-            // Every light's exact visibility per pixel, for the colour check below.
-            std::vector<float> exact[3];
-            for (uint32_t l = 0; l < count; ++l) {
-                const reference::ShadowMetrics m = reference::compareVisibility(frame->aov, **casters, s.lights[l], 1, 2, &exact[l], &receiver);
-                if (l != selected) continue;
-                std::printf("light %u selected: %s\n", l, m.describe().c_str());
-                EXPECT_GT(m.shadowed, 300u) << "light " << l;
-                // V is 1 - opacity in a planar shadow: the reference's 0/1 differs by 0.8 there, past 0.5.
-                EXPECT_LE(m.mismatch, 0.002) << "light " << l << ": " << m.describe();
-                EXPECT_EQ(m.acne + m.leaks, 0u) << "light " << l << ": " << m.describe();
-            }
-            (void)tools::writePng(test::outDir() + "/planar_three_lights_" + std::to_string(count) + "_" + std::to_string(selected) + ".png",
-                                  tools::encodeSrgb(frame->linear));
-            // Colour: away from every shadow edge (all 8 neighbours in the same shadows), the receiver
-            // is albedo x (ambient + sum of each light's direct term, times the shadow shade where that
-            // light is blocked), in double from the lights' own definitions.
-            const glm::dvec3 albedo{0.8, 0.7, 0.6}, ambient{FrameView{}.ambient};
-            const glm::dvec3 shade = glm::mix(glm::dvec3(1.0), glm::dvec3(color), double(opacity));
-            size_t judged = 0, wrong = 0, both = 0;
-            double worst = 0;
-            for (uint32_t y = 1; y + 1 < kH; ++y)
-                for (uint32_t x = 1; x + 1 < kW; ++x) {
-                    const size_t i = size_t(y) * kW + x;
-                    bool interior = true;
-                    for (int dy = -1; dy <= 1 && interior; ++dy)
-                        for (int dx = -1; dx <= 1 && interior; ++dx) {
-                            const size_t j = size_t(int(y) + dy) * kW + size_t(int(x) + dx);
-                            interior = picked[j] == 0;
-                            for (uint32_t l = 0; l < count && interior; ++l) interior = exact[l][j] >= 0 && (exact[l][j] > 0.5f) == (exact[l][i] > 0.5f);
-                        }
-                    if (!interior) continue;
-                    const glm::dvec3 p{frame->aov.position[i * 4], frame->aov.position[i * 4 + 1], frame->aov.position[i * 4 + 2]};
-                    const glm::dvec3 n{0.0, 1.0, 0.0};
-                    glm::dvec3 direct{0.0};
-                    int blocked = 0;
-                    for (uint32_t l = 0; l < count; ++l) {
-                        const Light& L = s.lights[l];
-                        glm::dvec3 e = glm::dvec3(L.color) * double(L.intensity) * double(exposure);
-                        glm::dvec3 toLight = -L.direction;
-                        if (L.type == LightType::Point) {
-                            const glm::dvec3 d = L.position - p;
-                            e /= glm::dot(d, d);
-                            toLight = glm::normalize(d);
-                        }
-                        const bool lit = exact[l][i] > 0.5f;
-                        blocked += !lit;
-                        direct += e * std::max(glm::dot(n, toLight), 0.0) * (lit ? glm::dvec3(1.0) : shade);
-                    }
-                    both += blocked >= 2;
-                    const glm::dvec3 expected = glm::clamp(albedo * (ambient + direct), 0.0, 1.0);
-                    double err = 0;
-                    for (int c = 0; c < 3; ++c) err = std::max(err, std::abs(frame->linear.pixels[i * 4 + size_t(c)] / 255.0 - expected[c]));
-                    worst = std::max(worst, err);
-                    ++judged;
-                    wrong += err > 2.0 / 255.0;
-                }
-            std::printf("%zu lights, selected %u: %zu interior receiver pixels (%zu in two or more shadows), worst colour error %.4f (tolerance 2/255)\n",
-                        count, selected, judged, both, worst);
-            EXPECT_GT(judged, 10000u);
-            EXPECT_GT(both, 100u) << "the test needs pixels where two lights' shadows overlap";
-            EXPECT_EQ(wrong, 0u) << "selected light " << selected << ": worst " << worst;
-        }
     }
 }
 

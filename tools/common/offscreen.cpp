@@ -116,7 +116,8 @@ FrameRenderer::~FrameRenderer() {
 Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameView& view, const Light& light,
                                              const ShadowSettings& shadows, bool readback,
                                              const std::function<void(RenderGraph&, const ForwardOutputs&)>& beforeCompile,
-                                             const PlanarSettings& planar, const LightMapSettings& lightMap) {
+                                             const PlanarSettings& planar, const LightMapSettings& lightMap,
+                                             std::span<const Light> moreLights) {
     const Context& ctx = device_.context();
     RenderGraph& graph = *graph_;
     graph.reset();
@@ -140,7 +141,7 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
         imported.view = aovImages_[1].view;
         aov.normalVisibility = graph.importImage("aov.normal_v", imported);
     }
-    const ForwardOutputs out = renderer_->addPasses(graph, color, view, light, shadows, aov_ ? &aov : nullptr, planar, lightMap);
+    const ForwardOutputs out = renderer_->addPasses(graph, color, view, light, shadows, aov_ ? &aov : nullptr, planar, lightMap, moreLights);
     if (beforeCompile) beforeCompile(graph, out);
     if (auto c = graph.compile(); !c) return std::unexpected(c.error());
     if (auto e = graph.execute(cmd); !e) return std::unexpected(e.error());
@@ -192,7 +193,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
     view.camera = scene.cameras[req.camera];
     view.width = req.width;
     view.height = req.height;
-    view.exposure = req.exposure > 0 ? req.exposure : autoExposure(scene, scene.lights[req.light], req.planar.enabled ? req.planar.moreLights : std::vector<Light>{});
+    view.exposure = req.exposure > 0 ? req.exposure : autoExposure(scene, scene.lights[req.light], req.moreLights);
     RenderResult result;
     result.exposure = view.exposure;
     std::map<std::string, std::vector<double>> samples;
@@ -204,7 +205,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
             [&](VkCommandBuffer cmd) {
                 const auto t0 = std::chrono::steady_clock::now();
                 out = (*frames)->record(cmd, view, scene.lights[req.light], req.shadows, f + 1 == count, {}, req.planar,
-                                        req.lightMap);
+                                        req.lightMap, req.moreLights);
                 cpuTimes.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
             });
         if (!out) return std::unexpected(out.error());
@@ -213,6 +214,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         result.proj = out->proj;
         result.origin = out->origin;
         result.shadow = out->shadow;
+        result.moreShadows = out->moreShadows;
         result.shadowCached = out->shadowCached;
         double total = 0;
         for (const PassTiming& t : (*frames)->timings()) {

@@ -24,6 +24,7 @@ struct RenderRequest {
     uint32_t camera = 0;
     ShadowSettings shadows{};
     PlanarSettings planar{};  // planar projected shadows (shadows.enabled is then usually false)
+    std::vector<Light> moreLights;  // up to 3 shaded beside `light`, each with its own shadows
     LightMapSettings lightMap{};
     // The light map to upload with the scene (RGBA floats: irradiance, baked visibility), if any.
     uint32_t lightMapWidth = 0, lightMapHeight = 0;
@@ -54,17 +55,18 @@ struct RenderResult {
     glm::dmat4 view{1.0}, proj{1.0};          // camera matrices used, world space
     glm::dvec3 origin{0.0};                   // camera-relative space origin
     ShadowPlan shadow;                        // the selected light's map plan
+    std::vector<ShadowPlan> moreShadows;      // RenderRequest::moreLights' plans, in order
     bool shadowCached = false;
     float exposure = 1.0f;
 };
 
 // The exposure renderOffscreen() picks when none is asked for: 0.8 over the illuminance the light
-// (and `more`, the planar path's other lights) gives at the scene's centre (lux for the sun,
+// (and `more`, the lights shaded beside it) gives at the scene's centre (lux for the sun,
 // candela / d^2 for point and spot lights).
 float autoExposure(const Scene& scene, const Light& light, const std::vector<Light>& more = {});
 
-// The scene's lights other than `selected`, in order, at most `max` (PlanarSettings::moreLights:
-// planar shadows shade every light of the scene up to four).
+// The scene's lights other than `selected`, in order, at most `max` (RenderRequest::moreLights:
+// every light of the scene, up to four, shaded with its own shadows).
 std::vector<Light> lightsBeside(const Scene& scene, uint32_t selected, size_t max = 3);
 
 // One scene on one device at one size: renderer, targets, readbacks and graph.
@@ -82,7 +84,8 @@ public:
     Result<ForwardOutputs> record(VkCommandBuffer cmd, const FrameView& view, const Light& light,
                                   const ShadowSettings& shadows, bool readback,
                                   const std::function<void(RenderGraph&, const ForwardOutputs&)>& beforeCompile = {},
-                                  const PlanarSettings& planar = {}, const LightMapSettings& lightMap = {});
+                                  const PlanarSettings& planar = {}, const LightMapSettings& lightMap = {},
+                                  std::span<const Light> moreLights = {});
     // After the frame's command buffer completed: its pass timings, then the read-back pixels.
     std::vector<PassTiming> timings() { return graph_->readTimings(); }
     Result<void> readPixels(RenderResult& result, const glm::dvec3& origin);

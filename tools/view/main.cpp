@@ -24,7 +24,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: penumbra-view SCENE [options]\n"
     "  SCENE                 a .gltf/.glb file, or a built-in scene: default, cube_on_plane, planar,\n"
-    "                        pointroom, spotsoft, lightmapped, far\n"
+    "                        planar_lights, pointroom, spotsoft, lightmapped, far\n"
     "  --out FILE.png        write the frame (headless)\n"
     "  --aov FILE.exr        write per-pixel P, N, V, A (contracts/aov.md)\n"
     "  --stats FILE.json     write camera, lights, knobs and timings (contracts/aov.md)\n"
@@ -53,7 +53,9 @@ constexpr const char* kUsage =
     "  --bias-constant C     raster depth bias constant factor (default 0)\n"
     "  --bias-slope S        raster depth bias slope factor (default 1.5)\n"
     "  --normal-offset T     receiver normal offset in shadow texels (default 1.5)\n"
-    "  --light I --camera I  which light and camera (default 0)\n"
+    "  --light I --camera I  which light and camera (default 0); the selected light is the AOV's V.\n"
+    "                        Every light up to four is shaded, each with its own shadows\n"
+    "  --single-light        shade the selected light alone\n"
     "  --light-radius R      radius of the selected point or spot light, metres\n"
     "  --sun-angle A         angular radius of the selected directional light, radians\n"
     "  --ground              add a receiver plane under the scene\n"
@@ -74,7 +76,8 @@ int fail(int code, const std::string& message) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    auto args = tools::Args::parse(argc, argv, {"validate", "help", "ground", "window", "shader-bilinear", "no-cache", "check", "planar-no-lift"},
+    auto args = tools::Args::parse(argc, argv, {"validate", "help", "ground", "window", "shader-bilinear", "no-cache", "check", "planar-no-lift",
+                                    "single-light"},
                                    {"out", "aov", "stats", "width", "height", "technique", "shadow-res", "shadow-format",
                                     "bias-constant", "bias-slope", "normal-offset", "light", "camera", "light-radius",
                                     "sun-angle", "exposure", "frames", "graph-dot", "screenshot", "pcf-taps",
@@ -221,11 +224,12 @@ int main(int argc, char** argv) {
         selected.angularRadius = float(*sunAngle);
     }
 
-    // Planar shadows shade up to four lights, each with its own shadows: the selected one first.
-    if (req.planar.enabled) {
-        req.planar.moreLights = tools::lightsBeside(*scene, req.light);
+    // Every light up to four is shaded, each with its own shadows: the selected one first (its
+    // visibility is the AOV's V). --single-light shades the selected one alone.
+    if (!args->flag("single-light")) {
+        req.moreLights = tools::lightsBeside(*scene, req.light);
         if (scene->lights.size() > 4)
-            std::fprintf(stderr, "penumbra-view: warning: %s has %zu lights; planar shadows shade the selected one and the next 3\n",
+            std::fprintf(stderr, "penumbra-view: warning: %s has %zu lights; the selected one and the next 3 are shaded\n",
                          sceneName.c_str(), scene->lights.size());
     }
 
@@ -238,6 +242,7 @@ int main(int argc, char** argv) {
         w.camera = req.camera;
         w.shadows = req.shadows;
         w.planar = req.planar;
+        w.singleLight = args->flag("single-light");
         if (req.lightMap.enabled) return fail(2, "--window: --technique lightmap is headless only for now");
         w.exposure = req.exposure;
         w.frames = args->has("frames") ? req.frames : 0;
@@ -325,14 +330,22 @@ int main(int argc, char** argv) {
                         {"ground", input.ground},
                         {"light", int64_t(req.light)},
                         {"camera", int64_t(req.camera)}};
-        const ShadowPlan& plan = frame->shadow;
+        // Each light's map as planned, in the order they were shaded (the selected one first).
         const std::string planarReason = "planar shadows (no map), mask channel ";
-        stats.shadowMaps.push_back({req.light, plan.rendered, plan.rendered ? plan.resolution : 0,
-                                    plan.rendered ? shadowFormat : "", req.planar.enabled ? planarReason + "0" : plan.reason});
-        for (uint32_t i = 0, channel = 1; i < scene->lights.size(); ++i) {
+        auto entry = [&](uint32_t index, const ShadowPlan& p, size_t channel) {
+            stats.shadowMaps.push_back({index, p.rendered, p.rendered ? p.resolution : 0, p.rendered ? shadowFormat : "",
+                                        req.planar.enabled ? planarReason + std::to_string(channel) : p.reason});
+        };
+        entry(req.light, frame->shadow, 0);
+        for (uint32_t i = 0, shaded = 0; i < scene->lights.size(); ++i) {
             if (i == req.light) continue;
-            const bool planarLight = req.planar.enabled && channel < 4;
-            stats.shadowMaps.push_back({i, false, 0, "", planarLight ? planarReason + std::to_string(channel++) : "not the selected light"});
+            if (shaded < frame->moreShadows.size()) {
+                entry(i, frame->moreShadows[shaded], shaded + 1);
+                ++shaded;
+            } else {
+                stats.shadowMaps.push_back({i, false, 0, "", args->flag("single-light") ? "not shaded (--single-light)"
+                                                                                        : "not shaded: beyond the first four lights"});
+            }
         }
         if (metrics) {
             stats.params["reference_mismatch"] = metrics->mismatch;

@@ -271,9 +271,8 @@ int runWindow(const Scene& scene, const WindowOptions& o) {
         if (state.interacted) state.orbit.apply(view.camera);
         view.width = extent.width;
         view.height = extent.height;
-        PlanarSettings planar = o.planar;
-        if (planar.enabled) planar.moreLights = lightsBeside(scene, state.light);
-        view.exposure = o.exposure > 0 ? o.exposure : autoExposure(scene, scene.lights[state.light], planar.moreLights);
+        const std::vector<Light> moreLights = o.singleLight ? std::vector<Light>{} : lightsBeside(scene, state.light);
+        view.exposure = o.exposure > 0 ? o.exposure : autoExposure(scene, scene.lights[state.light], moreLights);
         ShadowSettings shadows = state.shadows;
         shadows.enabled = state.technique != 0;
         if (state.technique == 1) shadows.filter = ShadowFilter::Hard;
@@ -289,7 +288,7 @@ int runWindow(const Scene& scene, const WindowOptions& o) {
         VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
         begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
         vkBeginCommandBuffer(cmd, &begin);
-        auto out = (*frames)->record(cmd, view, scene.lights[state.light], shadows, false, {}, planar);
+        auto out = (*frames)->record(cmd, view, scene.lights[state.light], shadows, false, {}, o.planar, {}, moreLights);
         if (!out) {
             vkEndCommandBuffer(cmd);
             status = fail(out.error().describe());

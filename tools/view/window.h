@@ -18,6 +18,7 @@ struct WindowOptions {
     uint32_t light = 0, camera = 0;
     ShadowSettings shadows{};
     PlanarSettings planar{};
+    bool singleLight = false;  // shade the selected light alone (else every light up to four)
     float exposure = 0.0f;
     uint32_t frames = 0;     // 0: until closed; else exit after N frames (tests)
     std::string screenshot;  // after the last frame, capture the window from the X server to PNG

@@ -20,6 +20,8 @@
 
 #include <map>
 #include <memory>
+#include <span>
+#include <vector>
 
 namespace penumbra {
 
@@ -63,6 +65,7 @@ struct ForwardOutputs {
     glm::dvec3 origin{0.0}; // world position of camera-relative space (the camera)
     glm::dmat4 view{1.0}, proj{1.0};  // the camera's matrices, world space
     ShadowPlan shadow;      // the light's map: projections, size, and why it got one or not
+    std::vector<ShadowPlan> moreShadows;  // the same for each of moreLights
     bool shadowCached = false;  // the map was kept from an earlier frame: no light pass ran
 };
 
@@ -79,15 +82,18 @@ public:
     Result<void> upload(VkCommandBuffer cmd, const Scene& scene);
     void releaseUploads();
 
-    // Adds the light passes the plan calls for (planShadow(): none when the light casts no
-    // shadow or cannot reach the view, none when its cached map is still valid) and the main
-    // pass. `color` must be a colour image of view.width x view.height in info.colorFormat; `aov`
-    // is given exactly when info.aov. Pipelines for a light type upload() did not see are made
-    // here, once.
+    // Adds the light passes the plans call for (planShadow(): none when a light casts no shadow
+    // or cannot reach the view, none when its cached map is still valid) and the main pass.
+    // `light` is the first light (the AOV's V is its visibility); `moreLights`, up to three, are
+    // shaded beside it, each with its own shadow map or planar shadows and one more draw of the
+    // scene blended on (blended materials take the first light only; light-mapped ones, when
+    // light maps are on, none: their static light is baked). `color` must be a colour image of
+    // view.width x view.height in info.colorFormat; `aov` is given exactly when info.aov.
+    // Pipelines for a light type upload() did not see are made here, once.
     ForwardOutputs addPasses(RenderGraph& graph, ImageHandle color, const FrameView& view,
                              const Light& light, const ShadowSettings& settings,
                              const AovTargets* aov = nullptr, const PlanarSettings& planar = {},
-                             const LightMapSettings& lightMap = {});
+                             const LightMapSettings& lightMap = {}, std::span<const Light> moreLights = {});
 
     // Uploads a light map: RGBA float texels (rgb irradiance in lux, a the baked visibility of
     // light 0), row 0 first. Replaces any earlier one; freed with the renderer.
@@ -103,11 +109,17 @@ private:
     Result<void> init(const ForwardRendererInfo& info);
 
     Result<void> uploadTextures(VkCommandBuffer cmd, const Scene& scene);
-    // Draws the main pass; with `planarMask` the receivers read the planar mask.
-    void drawMain(VkCommandBuffer cmd, Variant variant, VkPipeline opaque, VkPipeline blend, const glm::dvec3& origin,
-                  bool planarMask) const;
+    // One light's draw of the main pass: its pipelines (an added light's blends on), whether the
+    // receivers read the planar mask, and whether light-mapped draws are left out (their static
+    // light is baked). Blended draws are skipped where `blend` is null.
+    struct MainDraw {
+        VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE;
+        bool planarMask = false, skipLightMapped = false;
+    };
+    void drawMain(VkCommandBuffer cmd, Variant variant, const MainDraw& how, const glm::dvec3& origin) const;
     // The main-pass pipelines of a variant, specialised for one shader filter code.
-    Result<std::pair<VkPipeline, VkPipeline>> ensureMainPipelines(Variant variant, int filterCode, bool blend);
+    struct MainPipelines { VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE, additive = VK_NULL_HANDLE; };
+    Result<MainPipelines> ensureMainPipelines(Variant variant, int filterCode, bool blend, bool additive = false);
 
     struct DrawItem {
         uint32_t firstIndex, indexCount;
@@ -141,7 +153,6 @@ private:
     // The planar mask pass: receivers' depth, then each light's flattened casters into its channel.
     void drawPlanarMasks(VkCommandBuffer cmd, const Camera& camera, const glm::dvec3& origin, const glm::dmat4& clipFromWorld,
                          const std::vector<Light>& lights, const PlanarSettings& planar, VkDeviceSize slot) const;
-    struct MainPipelines { VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE; };
     const Context& ctx_;
     ForwardRendererInfo info_{};
     Buffer positions_{}, attributes_{}, indices_{}, uniforms_{};

@@ -16,7 +16,6 @@
 #pragma once
 
 #include <penumbra/result.h>
-#include <penumbra/scene.h>
 
 #include <glm/glm.hpp>
 
@@ -37,10 +36,6 @@ struct PlanarSettings {
     float opacity = 1.0f;    // 1: the direct light is fully replaced by `color`
     float biasConstant = -4.0f, biasSlope = -1.0f;  // DepthBias: toward the camera
     bool lift = true;  // DepthBias: also lift the projection plane by a few depth steps (D32F needs it)
-    // Up to three more lights shaded beside the selected one, each with its own planar shadows
-    // (one mask channel each); only while `enabled`. More than three fails ForwardRenderer's
-    // always-on precondition check.
-    std::vector<Light> moreLights;
 };
 
 struct Plane {

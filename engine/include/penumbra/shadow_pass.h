@@ -20,6 +20,7 @@
 #include <map>
 #include <memory>
 #include <span>
+#include <string_view>
 
 namespace penumbra {
 
@@ -65,10 +66,13 @@ public:
     // changes whenever the casters moved or changed: a cached map is kept only while the plan,
     // the depth knobs and this version are all the same. Call it once per shadowed light per
     // frame (after graph.reset()); each light keeps its own cached map. Use one RenderGraph per
-    // ShadowPass: a call with another graph counts as a new frame.
+    // ShadowPass: a call with another graph counts as a new frame. `name` prefixes the passes
+    // and the map ("shadow.point.+X", "shadow.map"): give each light its own for readable
+    // graphs and timings.
     ShadowPassOutputs addPasses(RenderGraph& graph, const Light& light, const ShadowScene& scene, const Camera& camera,
                                 uint32_t viewWidth, uint32_t viewHeight, const ShadowSettings& settings,
-                                std::span<const ShadowCaster> casters, uint64_t castersVersion);
+                                std::span<const ShadowCaster> casters, uint64_t castersVersion,
+                                std::string_view name = "shadow");
 
     // Samplers to bind the map with: the comparison sampler the filter wants (binding
     // PENUMBRA_BINDING_SHADOW_MAP) and the plain nearest one (PENUMBRA_BINDING_SHADOW_DEPTH).

@@ -1,0 +1,154 @@
+// Several lights in one frame, each with its own shadows (a shadow map each, or planar shadows in
+// its own mask channel), against the ray-cast reference: for each light selected in turn the
+// AOV's V matches that light's exact visibility, and every receiver pixel away from a shadow edge
+// has the colour predicted in double from all the lights' exact visibilities: where two lights'
+// shadows overlap the receiver loses both lights' direct terms, and nothing else.
+#include "gpu_fixture.h"
+#include "extreme_scenes.h"
+
+#include "offscreen.h"
+#include "reference.h"
+
+using namespace penumbra;
+
+namespace {
+
+// Two suns from opposite sides and a point light, over one receiver (instance 0).
+Scene threeLights() {
+    Scene s;
+    s.name = "three_lights";
+    test::addBox(s, {0, -0.05, 0}, {6, 0.1, 6}, {0.8f, 0.7f, 0.6f}, true);
+    test::addBox(s, {-0.6, 0.6, 0.0}, {0.4, 1.2, 0.4}, {0.7f, 0.3f, 0.2f});
+    test::addBox(s, {0.6, 0.6, 0.1}, {0.4, 1.2, 0.4}, {0.2f, 0.5f, 0.7f});
+    s.lights.push_back(test::sunFromElevation(55.0, 10.0));
+    s.lights.push_back(test::sunFromElevation(40.0, 170.0));
+    s.lights.back().color = {1.0f, 0.8f, 0.6f};
+    Light point;
+    point.type = LightType::Point;
+    point.position = {0.4, 2.5, 1.2};
+    point.intensity = 8.0f;
+    s.lights.push_back(point);
+    s.cameras.push_back(test::lookAt({0.5, 6.0, 4.0}, {0.2, 0.0, -0.2}, 0.1, 30.0));
+    return s;
+}
+
+enum class Technique { ShadowMaps, Planar };
+
+void checkSeveralLights(Technique technique) {
+    const bool planar = technique == Technique::Planar;
+    const std::string tag = planar ? "planar" : "maps";
+    // Pixels judged for colour: all neighbours within this radius in the same shadows (the 2x2
+    // PCF of a map blurs its edge by about a texel; planar edges are exact).
+    const int radius = planar ? 1 : 2;
+    // Three lights (planar: an RGBA8 mask), then the first two alone (RG8).
+    for (size_t count : {size_t(3), size_t(2)}) {
+        Scene s = threeLights();
+        s.lights.resize(count);
+        constexpr uint32_t kW = 320, kH = 180;
+        auto everything = reference::RayCaster::create(s, false);
+        auto casters = reference::RayCaster::create(s, true);
+        ASSERT_TRUE(everything && casters);
+        const glm::vec3 color{0.2f, 0.3f, 0.6f};
+        const float opacity = 0.8f, exposure = 0.3f;
+        for (uint32_t selected = 0; selected < count; ++selected) {
+            tools::RenderRequest req;
+            req.width = kW;
+            req.height = kH;
+            req.aov = true;
+            req.light = selected;
+            req.exposure = exposure;
+            req.shadows.enabled = !planar;
+            req.shadows.color = color;
+            req.shadows.strength = opacity;
+            req.planar.enabled = planar;
+            req.planar.color = color;
+            req.planar.opacity = opacity;
+            req.moreLights = tools::lightsBeside(s, selected);
+            auto frame = tools::renderOffscreen(test::device(), s, req);
+            ASSERT_TRUE(frame) << frame.error().describe();
+            ASSERT_EQ(frame->moreShadows.size(), count - 1);
+            if (!planar) {
+                EXPECT_TRUE(frame->shadow.rendered) << frame->shadow.reason;
+                for (const ShadowPlan& p : frame->moreShadows) EXPECT_TRUE(p.rendered) << p.reason;
+            }
+            const std::vector<uint32_t> picked = reference::pickInstances(**everything, frame->view, frame->proj, kW, kH);
+            std::vector<uint8_t> receiver(picked.size());
+            for (size_t i = 0; i < picked.size(); ++i) receiver[i] = picked[i] == 0;
+            // The AOV's V is the selected light's: judged against that light's ray cast. Every
+            // light's exact visibility per pixel, for the colour check below.
+            std::vector<float> exact[3];
+            for (uint32_t l = 0; l < count; ++l) {
+                const reference::ShadowMetrics m = reference::compareVisibility(frame->aov, **casters, s.lights[l], 1, 2, &exact[l], &receiver);
+                if (l != selected) continue;
+                std::printf("%s, light %u selected: %s\n", tag.c_str(), l, m.describe().c_str());
+                EXPECT_GT(m.shadowed, 300u) << "light " << l;
+                // A planar shadow's V is 1 - opacity (0.2): on the reference's side of 0.5.
+                EXPECT_LE(m.mismatch, 0.002) << "light " << l << ": " << m.describe();
+                EXPECT_EQ(m.acne + m.leaks, 0u) << "light " << l << ": " << m.describe();
+            }
+            (void)tools::writePng(test::outDir() + "/several_lights_" + tag + "_" + std::to_string(count) + "_" +
+                                      std::to_string(selected) + ".png",
+                                  tools::encodeSrgb(frame->linear));
+            // Colour: albedo x (ambient + each light's direct term, times the shadow shade where
+            // that light is blocked), in double from the lights' own definitions.
+            const glm::dvec3 albedo{0.8, 0.7, 0.6}, ambient{FrameView{}.ambient};
+            const glm::dvec3 shade = glm::mix(glm::dvec3(1.0), glm::dvec3(color), double(opacity));
+            // Each light's pass is rounded to the 8-bit target before the next is added: half a
+            // step per light, plus one step for the shading's own float error.
+            const double tolerance = (0.5 * double(count) + 1.0) / 255.0;
+            size_t judged = 0, wrong = 0, both = 0;
+            double worst = 0;
+            for (int y = radius; y + radius < int(kH); ++y)
+                for (int x = radius; x + radius < int(kW); ++x) {
+                    const size_t i = size_t(y) * kW + size_t(x);
+                    bool interior = true;
+                    for (int dy = -radius; dy <= radius && interior; ++dy)
+                        for (int dx = -radius; dx <= radius && interior; ++dx) {
+                            const size_t j = size_t(y + dy) * kW + size_t(x + dx);
+                            interior = picked[j] == 0;
+                            for (uint32_t l = 0; l < count && interior; ++l)
+                                interior = exact[l][j] >= 0 && (exact[l][j] > 0.5f) == (exact[l][i] > 0.5f);
+                        }
+                    if (!interior) continue;
+                    const glm::dvec3 p{frame->aov.position[i * 4], frame->aov.position[i * 4 + 1], frame->aov.position[i * 4 + 2]};
+                    const glm::dvec3 n{0.0, 1.0, 0.0};
+                    glm::dvec3 direct{0.0};
+                    int blocked = 0;
+                    for (uint32_t l = 0; l < count; ++l) {
+                        const Light& L = s.lights[l];
+                        glm::dvec3 e = glm::dvec3(L.color) * double(L.intensity) * double(exposure);
+                        glm::dvec3 toLight = -L.direction;
+                        if (L.type == LightType::Point) {
+                            const glm::dvec3 d = L.position - p;
+                            e /= glm::dot(d, d);
+                            toLight = glm::normalize(d);
+                        }
+                        const bool lit = exact[l][i] > 0.5f;
+                        blocked += !lit;
+                        direct += e * std::max(glm::dot(n, toLight), 0.0) * (lit ? glm::dvec3(1.0) : shade);
+                    }
+                    both += blocked >= 2;
+                    const glm::dvec3 expected = glm::clamp(albedo * (ambient + direct), 0.0, 1.0);
+                    double err = 0;
+                    for (int c = 0; c < 3; ++c) err = std::max(err, std::abs(frame->linear.pixels[i * 4 + size_t(c)] / 255.0 - expected[c]));
+                    worst = std::max(worst, err);
+                    ++judged;
+                    wrong += err > tolerance;
+                }
+            std::printf("%s, %zu lights, selected %u: %zu interior receiver pixels (%zu in two or more shadows), worst colour "
+                        "error %.4f (tolerance %.4f)\n",
+                        tag.c_str(), count, selected, judged, both, worst, tolerance);
+            EXPECT_GT(judged, 10000u);
+            EXPECT_GT(both, 50u) << "the test needs pixels where two lights' shadows overlap";
+            EXPECT_EQ(wrong, 0u) << tag << ", selected light " << selected << ": worst " << worst;
+        }
+    }
+}
+
+}  // namespace
+
+class SeveralLights : public penumbra::test::GpuTest {};
+
+TEST_F(SeveralLights, ShadowMapsEachLightItsOwnMapAndOverlapsLoseBothLights) { checkSeveralLights(Technique::ShadowMaps); }
+
+TEST_F(SeveralLights, PlanarEachLightItsOwnChannelAndOverlapsLoseBothLights) { checkSeveralLights(Technique::Planar); }
