@@ -120,7 +120,7 @@ Result<void> ForwardRenderer::init(const ForwardRendererInfo& info) {
 
     const auto align = static_cast<uint32_t>(ctx_.caps().limits.minUniformBufferOffsetAlignment);
     uniformStride_ = (static_cast<uint32_t>(sizeof(FrameUniforms)) + align - 1) / align * align;
-    auto ubo = createBuffer(ctx_, VkDeviceSize(uniformStride_) * info.framesInFlight * kMaxLights, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+    auto ubo = createBuffer(ctx_, VkDeviceSize(uniformStride_) * info.framesInFlight * kMaxDrawSets, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
                             MemoryUsage::Upload, "penumbra.forward.uniforms");
     if (!ubo) return std::unexpected(ubo.error());
     uniforms_ = *ubo;
@@ -262,6 +262,8 @@ Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) {
     buildReceivers(scene);
     // The main-pass pipelines this scene's lights and materials need, and no others.
     hasBlend_ = std::any_of(draws_.begin(), draws_.end(), [](const DrawItem& d) { return d.alphaMode == AlphaMode::Blend; });
+    hasLightMapped_ = std::any_of(draws_.begin(), draws_.end(), [](const DrawItem& d) { return d.lightmapped; });
+    hasUnmapped_ = std::any_of(draws_.begin(), draws_.end(), [](const DrawItem& d) { return !d.lightmapped; });
     const int defaultFilter = shaderFilterCode(ShadowSettings{}.filter, false, true);
     if (auto ok = ensureMainPipelines(Unshadowed, -1, hasBlend_); !ok) return std::unexpected(ok.error());
     for (const Light& l : scene.lights) {
@@ -339,7 +341,8 @@ void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, const Main
     VkPipeline bound = VK_NULL_HANDLE;
     int32_t boundTexture = -2;
     for (const DrawItem& d : draws_) {
-        if ((d.alphaMode == AlphaMode::Blend && !how.blend) || (d.lightmapped && how.skipLightMapped)) continue;
+        if (d.alphaMode == AlphaMode::Blend && !how.blend) continue;
+        if ((how.subset == Subset::LightMapped && !d.lightmapped) || (how.subset == Subset::Unmapped && d.lightmapped)) continue;
         const VkPipeline pipe = d.alphaMode == AlphaMode::Blend ? how.blend : how.opaque;
         if (pipe != bound) {
             vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
@@ -418,40 +421,46 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
         if (auto ok = ensurePlanarPipelines(lights.size()); !ok) PENUMBRA_CHECK(false, "ForwardRenderer: " + ok.error().describe());
 
     // Per light: its shadow map (each light plans its own: no pass and no memory where it cannot
-    // shadow the view; kept while unchanged), its pipelines and its uniforms. With light maps only
-    // dynamic objects cast into the maps (static ones are baked).
+    // shadow the view; kept while unchanged), its pipelines and its uniforms: one draw set each.
+    // With light maps, light-mapped (static) draws take the first light from the map and only
+    // dynamic casters' shadows from a map of the dynamic casters (static shadows are baked);
+    // the other draws (dynamic objects) take every light with every caster's shadow.
     const uint32_t slot = static_cast<uint32_t>(frame_ % info_.framesInFlight);
-    struct LightDraw {
+    struct DrawSet {
+        bool first = true;  // the first light: ambient, depth and AOVs; else blended on
+        Subset subset = Subset::All;
         Variant variant = Unshadowed;
         MainPipelines pipes;
         ImageHandle map;
         VkImageView cachedView = VK_NULL_HANDLE;
         VkDescriptorBufferInfo ubo{};
     };
-    std::vector<LightDraw> draws(lights.size());
+    std::vector<DrawSet> sets;
     const int filterCode = shaderFilterCode(settings.filter, settings.shaderBilinear, true);
-    for (size_t i = 0; i < lights.size(); ++i) {
+    auto addSet = [&](size_t i, bool dynamicCastersOnly, Subset subset) {
         const Light& l = lights[i];
-        const ShadowPassOutputs shadow =
-            shadowPass_->addPasses(graph, l, lightMap.enabled ? dynamicShadowScene_ : shadowScene_, view.camera, view.width,
-                                   view.height, settings, lightMap.enabled ? dynamicCasters_ : casters_,
-                                   uploadGeneration_ * 2 + (lightMap.enabled ? 1 : 0),
-                                   i == 0 ? std::string("shadow") : "shadow" + std::to_string(i));
-        if (i == 0) {
+        std::string name = i == 0 ? std::string("shadow") : "shadow" + std::to_string(i);
+        if (dynamicCastersOnly) name += ".dynamic";
+        const ShadowPassOutputs shadow = shadowPass_->addPasses(
+            graph, l, dynamicCastersOnly ? dynamicShadowScene_ : shadowScene_, view.camera, view.width, view.height, settings,
+            dynamicCastersOnly ? dynamicCasters_ : casters_, uploadGeneration_ * 2 + (dynamicCastersOnly ? 1 : 0), name);
+        if (i == 0 && sets.empty()) {
             out.shadow = shadow.plan;
             out.shadowCached = shadow.cached;
             out.shadowMap = shadow.map;
-        } else {
+        } else if (i > 0) {
             out.moreShadows.push_back(shadow.plan);
         }
-        LightDraw& ld = draws[i];
-        ld.variant = !shadow.plan.rendered ? Unshadowed : shadow.plan.type == LightType::Point ? ShadowCube : Shadow2D;
-        ld.map = shadow.map;
-        ld.cachedView = shadow.cachedView;
+        DrawSet ds;
+        ds.first = i == 0;
+        ds.subset = subset;
+        ds.variant = !shadow.plan.rendered ? Unshadowed : shadow.plan.type == LightType::Point ? ShadowCube : Shadow2D;
+        ds.map = shadow.map;
+        ds.cachedView = shadow.cachedView;
         // A light type upload() did not see: its pipelines are made now, once.
-        auto pipes = ensureMainPipelines(ld.variant, filterCode, hasBlend_, i > 0);
+        auto pipes = ensureMainPipelines(ds.variant, filterCode, hasBlend_ && ds.first, !ds.first);
         if (!pipes) PENUMBRA_CHECK(false, "ForwardRenderer: cannot create main-pass pipelines: " + pipes.error().describe());
-        ld.pipes = *pipes;
+        ds.pipes = *pipes;
 
         FrameUniforms u{};
         u.clipFromWorld = glm::mat4(out.proj * out.view * toWorld);
@@ -464,9 +473,17 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
         u.planarShade = glm::vec4(glm::mix(glm::vec3(1.0f), planar.color, planar.opacity), masks ? 1.0f : 0.0f);
         u.passParams = glm::vec4(float(i), planar.opacity, i > 0 ? 1.0f : 0.0f, 0.0f);
         u.shadow = shadow.uniforms;
-        const VkDeviceSize offset = (VkDeviceSize(slot) * kMaxLights + i) * uniformStride_;
+        const VkDeviceSize offset = (VkDeviceSize(slot) * kMaxDrawSets + sets.size()) * uniformStride_;
         std::memcpy(static_cast<char*>(uniforms_.mapped) + offset, &u, sizeof u);
-        ld.ubo = {uniforms_.buffer, offset, sizeof(FrameUniforms)};
+        ds.ubo = {uniforms_.buffer, offset, sizeof(FrameUniforms)};
+        sets.push_back(ds);
+    };
+    if (!lightMap.enabled) {
+        for (size_t i = 0; i < lights.size(); ++i) addSet(i, false, Subset::All);
+    } else {
+        if (hasLightMapped_) addSet(0, true, Subset::LightMapped);
+        if (hasUnmapped_)
+            for (size_t i = 0; i < lights.size(); ++i) addSet(i, false, Subset::Unmapped);
     }
 
     // Planar shadows: a mask pass before the main pass marks, per light (one channel each), where
@@ -496,7 +513,7 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
 
     struct MainData {
         ImageHandle color, depth, position, normalV, mask;
-        std::array<ImageHandle, kMaxLights> shadow;
+        std::array<ImageHandle, kMaxDrawSets> shadow;
     };
     const auto& main = graph.addPass<MainData>(
         "main",
@@ -515,18 +532,18 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             depthAtt.clear.depthStencil = {1.0f, 0};
             depthAtt.store = false;
             d.depth = b.writeDepth(d.depth, depthAtt);
-            for (size_t i = 0; i < draws.size(); ++i)
-                if (draws[i].map.valid()) d.shadow[i] = b.read(draws[i].map, ImageRead::CompareSampled, kStageFragment);
+            for (size_t i = 0; i < sets.size(); ++i)
+                if (sets[i].map.valid()) d.shadow[i] = b.read(sets[i].map, ImageRead::CompareSampled, kStageFragment);
             if (planarMask.valid()) d.mask = b.read(planarMask, ImageRead::Sampled, kStageFragment);
         },
-        [this, draws, compare = shadowPass_->compareSampler(settings), origin = out.origin,
-         lightMapLinear = lightMap.linear, skipLightMapped = lightMap.enabled](PassContext& ctx, const MainData& d) {
+        [this, sets, compare = shadowPass_->compareSampler(settings), origin = out.origin,
+         lightMapLinear = lightMap.linear](PassContext& ctx, const MainData& d) {
             const VulkanFunctions& vk = ctx.context().vk();
             setViewport(vk, ctx.cmd(), ctx.renderArea());
             // The first light draws the scene with the ambient term; each further light adds its
             // own direct light over the same depth.
-            for (size_t i = 0; i < draws.size(); ++i) {
-                const LightDraw& ld = draws[i];
+            for (size_t i = 0; i < sets.size(); ++i) {
+                const DrawSet& ld = sets[i];
                 const VkPipelineLayout layout = ld.variant != Unshadowed ? layoutShadowed_ : layoutLit_;
                 std::array<VkWriteDescriptorSet, 5> writes{};
                 uint32_t count = 0;
@@ -560,10 +577,10 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
                 add(PENUMBRA_BINDING_PLANAR_MASK, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &maskInfo;
                 vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, count, writes.data());
                 MainDraw how;
-                how.opaque = i == 0 ? ld.pipes.opaque : ld.pipes.additive;
-                how.blend = i == 0 ? ld.pipes.blend : VK_NULL_HANDLE;  // blended surfaces: the first light only
+                how.opaque = ld.first ? ld.pipes.opaque : ld.pipes.additive;
+                how.blend = ld.first ? ld.pipes.blend : VK_NULL_HANDLE;  // blended surfaces: the first light only
                 how.planarMask = d.mask.valid();
-                how.skipLightMapped = i > 0 && skipLightMapped;          // baked: every static light is in the map
+                how.subset = ld.subset;
                 drawMain(ctx.cmd(), ld.variant, how, origin);
             }
         });

@@ -53,6 +53,8 @@ T take(Result<T>&& r, Error& err) {
 // Lights per frame (one main-pass draw and one planar mask channel each) and the planar mask's
 // format for a count.
 constexpr size_t kMaxLights = 4;
+// Main-pass draw sets a frame: one per light, and with light maps one more for the static draws.
+constexpr size_t kMaxDrawSets = kMaxLights + 1;
 VkFormat planarMaskFormat(size_t lights);
 
 }  // namespace penumbra::forward

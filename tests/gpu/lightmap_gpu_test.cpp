@@ -7,6 +7,8 @@
 #include "offscreen.h"
 #include "reference.h"
 
+#include <glm/gtc/matrix_transform.hpp>
+
 using namespace penumbra;
 
 class LightMapGpu : public penumbra::test::GpuTest {};
@@ -72,4 +74,52 @@ TEST_F(LightMapGpu, DynamicShadowsDarkenLightMappedFloorsAndStaticOnesAreNotDoub
     EXPECT_EQ(darker, inBallShadow) << "the dynamic ball must shadow the light-mapped floor";
     EXPECT_GT(elsewhere, 2000u);
     EXPECT_EQ(changed, 0u) << "the static shadows are in the light map only: the shadow map must not darken them again";
+}
+
+// A dynamic object does not take its lighting from the light map: it must still receive the
+// static casters' shadows. The ball, moved behind the pillar as seen from the lamp, is shadowed
+// exactly where the ray cast against every caster says; the light-mapped floor still takes only
+// the dynamic casters from its shadow map (the test above).
+TEST_F(LightMapGpu, DynamicObjectsReceiveTheStaticCastersShadows) {
+    Scene input = *builtinScene("lightmapped");
+    input.lights[0].radius = 0.0f;  // a hard lamp: visibility 0 or 1
+    uint32_t ballIndex = UINT32_MAX;
+    for (uint32_t i = 0; i < input.instances.size(); ++i)
+        if (input.instances[i].dynamic) ballIndex = i;
+    ASSERT_NE(ballIndex, UINT32_MAX);
+    // Behind the pillar (at x 1.3, z -1.2) on the line from the lamp (above the origin).
+    input.instances[ballIndex].worldFromObject = glm::translate(glm::dmat4(1.0), {1.75, 0.3, -1.6});
+    bake::BakeSettings bs;
+    bs.texelSize = 0.1;
+    auto baked = bake::bakeLightMap(input, bs);
+    ASSERT_TRUE(baked) << baked.error().message;
+    std::vector<float> texels(size_t(baked->map.width) * baked->map.height * 4);
+    for (size_t i = 0; i < size_t(baked->map.width) * baked->map.height; ++i) {
+        for (int c = 0; c < 3; ++c) texels[i * 4 + size_t(c)] = baked->map.irradiance[i * 3 + size_t(c)];
+        texels[i * 4 + 3] = baked->map.visibility[i];
+    }
+    tools::RenderRequest req;
+    req.width = 320;
+    req.height = 180;
+    req.aov = true;
+    req.lightMap.enabled = true;
+    req.lightMapWidth = baked->map.width;
+    req.lightMapHeight = baked->map.height;
+    req.lightMapTexels = &texels;
+    auto frame = tools::renderOffscreen(test::device(), baked->scene, req);
+    ASSERT_TRUE(frame) << frame.error().describe();
+    (void)tools::writePng(test::outDir() + "/lightmap_ball_behind_pillar.png", tools::encodeSrgb(frame->linear));
+    auto everything = reference::RayCaster::create(baked->scene, false);
+    auto casters = reference::RayCaster::create(baked->scene, true);
+    ASSERT_TRUE(everything && casters);
+    const auto picked = reference::pickInstances(**everything, frame->view, frame->proj, req.width, req.height);
+    std::vector<uint8_t> ball(picked.size());
+    for (size_t i = 0; i < picked.size(); ++i) ball[i] = picked[i] == ballIndex;
+    const reference::ShadowMetrics m = reference::compareVisibility(frame->aov, **casters, baked->scene.lights[0], 1, 2, nullptr, &ball);
+    std::printf("the dynamic ball behind the static pillar: %s\n", m.describe().c_str());
+    EXPECT_GT(m.judged, 300u);
+    EXPECT_GT(m.shadowed, 100u) << "the ball must be partly in the pillar's shadow, else the test proves nothing";
+    EXPECT_EQ(m.leaks, 0u) << "static casters' shadows must fall on dynamic objects: " << m.describe();
+    EXPECT_EQ(m.acne, 0u) << m.describe();
+    EXPECT_LE(m.mismatch, 0.02) << m.describe();
 }

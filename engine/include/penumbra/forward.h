@@ -110,11 +110,13 @@ private:
 
     Result<void> uploadTextures(VkCommandBuffer cmd, const Scene& scene);
     // One light's draw of the main pass: its pipelines (an added light's blends on), whether the
-    // receivers read the planar mask, and whether light-mapped draws are left out (their static
-    // light is baked). Blended draws are skipped where `blend` is null.
+    // receivers read the planar mask, and which draws it covers. Blended draws are skipped where
+    // `blend` is null.
+    enum class Subset { All, LightMapped, Unmapped };  // which draws (light maps on: static or dynamic)
     struct MainDraw {
         VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE;
-        bool planarMask = false, skipLightMapped = false;
+        bool planarMask = false;
+        Subset subset = Subset::All;
     };
     void drawMain(VkCommandBuffer cmd, Variant variant, const MainDraw& how, const glm::dvec3& origin) const;
     // The main-pass pipelines of a variant, specialised for one shader filter code.
@@ -167,6 +169,7 @@ private:
     VkPipelineLayout layoutLit_ = VK_NULL_HANDLE, layoutShadowed_ = VK_NULL_HANDLE;
     std::map<std::pair<int, int>, MainPipelines> main_;  // (variant, filter): made as scenes and settings need them
     bool hasBlend_ = false;
+    bool hasLightMapped_ = false, hasUnmapped_ = false;  // draws with and without a light map
     std::unique_ptr<ShadowPass> shadowPass_;
     std::vector<Receiver> receivers_;
     VkDescriptorSetLayout setLayoutPlanar_ = VK_NULL_HANDLE;
