@@ -1,6 +1,6 @@
 // penumbra/forward.h: Penumbra's own forward renderer, used by penumbra-view, the samples and the
-// tests: a depth-only light pass into a shadow map and a lit main pass that samples it, both as
-// render-graph passes. A host with its own main pass uses only the light pass and the GLSL include
+// tests: per light (up to four) a depth-only light pass into its shadow map, planar shadow masks,
+// and a lit main pass that samples them, all as render-graph passes. A host with its own main pass uses only the light pass and the GLSL include
 // (docs/embedding.md).
 //
 // Ownership: ForwardRenderer owns its pipelines, samplers, geometry buffers and uniform ring, and
@@ -33,8 +33,9 @@ struct ForwardRendererInfo {
 };
 
 // Light maps at run time: light-mapped instances (MeshInstance::lightmapped, uv1 into the map
-// given to uploadLightMap) take their direct light from the map; only dynamic instances cast into
-// the shadow map, so static shadows are never applied twice.
+// given to uploadLightMap) take their direct light from the map and their shadow-map shadows from
+// dynamic casters only, so static shadows are never applied twice; the other instances take
+// every caster's shadows (a second map, made only when the scene has both kinds).
 struct LightMapSettings {
     bool enabled = false;
     bool linear = true;  // bilinear or nearest filtering of the map (the lecture shows both)
