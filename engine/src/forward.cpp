@@ -485,6 +485,11 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
         if (hasUnmapped_)
             for (size_t i = 0; i < lights.size(); ++i) addSet(i, false, Subset::Unmapped);
     }
+    while (out.moreShadows.size() < moreLights.size()) {  // light-mapped surfaces only: baked
+        ShadowPlan none;
+        none.reason = "no draw takes this light: every surface is light-mapped (baked)";
+        out.moreShadows.push_back(none);
+    }
 
     // Planar shadows: a mask pass before the main pass marks, per light (one channel each), where
     // flattened casters cover a receiver the camera sees; the receivers read it in the main pass.
