@@ -129,6 +129,12 @@ add_test(NAME view.gltf.outputs
                  --stats ${CMAKE_CURRENT_BINARY_DIR}/out/view_duck.json)
 set_tests_properties(view.gltf.outputs PROPERTIES LABELS "gpu;scene")
 
+# Every light up to four shaded with its own shadows, as the stats report it.
+add_test(NAME view.lights.stats
+         COMMAND ${CMAKE_COMMAND} -DVIEW=$<TARGET_FILE:penumbra-view> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/out/view_lights
+                 -DASSETS=${PENUMBRA_ASSETS_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/view_lights.cmake)
+set_tests_properties(view.lights.stats PROPERTIES LABELS "gpu;scene;shadow")
+
 # The embedding sample, its own device with validation on.
 if(TARGET penumbra-embed-sample)
   add_test(NAME sample.embed.validated COMMAND penumbra-embed-sample --validate --frames 3
