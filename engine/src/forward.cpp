@@ -134,7 +134,7 @@ Result<ForwardRenderer::MainPipelines> ForwardRenderer::ensureMainPipelines(Vari
                                                                            bool additive) {
     if (variant == Unshadowed) filterCode = -1;
     MainPipelines& m = main_[{variant, filterCode}];
-    if (m.opaque && (!blend || m.blend) && (!additive || m.additive)) return m;
+    if (m.opaque && (!blend || m.blend) && (!additive || m.additive) && (!(blend && additive) || m.additiveBlend)) return m;
     using shaders::Id;
     const Id fragIds[2][VariantCount] = {{Id::LitFrag, Id::LitShadow2dFrag, Id::LitShadowCubeFrag},
                                          {Id::LitAovFrag, Id::LitShadow2dAovFrag, Id::LitShadowCubeAovFrag}};
@@ -156,8 +156,9 @@ Result<ForwardRenderer::MainPipelines> ForwardRenderer::ensureMainPipelines(Vari
         if (!m.opaque) m.opaque = take(createPipeline(ctx_, d, name), err);
         d.additive = true;
         if (additive && !m.additive) m.additive = take(createPipeline(ctx_, d, name + ".added"), err);
-        d.additive = false;
         d.blend = true;
+        if (additive && blend && !m.additiveBlend) m.additiveBlend = take(createPipeline(ctx_, d, name + ".added.blend"), err);
+        d.additive = false;
         if (blend && !m.blend) m.blend = take(createPipeline(ctx_, d, name + ".blend"), err);
     }
     for (VkShaderModule mod : {vert, frag})
@@ -179,7 +180,7 @@ ForwardRenderer::~ForwardRenderer() {
     if (setLayoutPlanar_) vk.vkDestroyDescriptorSetLayout(dev, setLayoutPlanar_, nullptr);
     destroyBuffer(ctx_, planarUniforms_);
     for (auto& [key, m] : main_)
-        for (VkPipeline p : {m.opaque, m.blend, m.additive}) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
+        for (VkPipeline p : {m.opaque, m.blend, m.additive, m.additiveBlend}) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
     for (VkPipelineLayout l : {layoutLit_, layoutShadowed_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
     for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_})
         if (l) vk.vkDestroyDescriptorSetLayout(dev, l, nullptr);
@@ -341,7 +342,7 @@ void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, const Main
     VkPipeline bound = VK_NULL_HANDLE;
     int32_t boundTexture = -2;
     for (const DrawItem& d : draws_) {
-        if (d.alphaMode == AlphaMode::Blend && !how.blend) continue;
+        if ((d.alphaMode == AlphaMode::Blend && !how.blend) || (d.alphaMode != AlphaMode::Blend && !how.opaque)) continue;
         if ((how.subset == Subset::LightMapped && !d.lightmapped) || (how.subset == Subset::Unmapped && d.lightmapped)) continue;
         const VkPipeline pipe = d.alphaMode == AlphaMode::Blend ? how.blend : how.opaque;
         if (pipe != bound) {
@@ -458,7 +459,7 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
         ds.map = shadow.map;
         ds.cachedView = shadow.cachedView;
         // A light type upload() did not see: its pipelines are made now, once.
-        auto pipes = ensureMainPipelines(ds.variant, filterCode, hasBlend_ && ds.first, !ds.first);
+        auto pipes = ensureMainPipelines(ds.variant, filterCode, hasBlend_, !ds.first);
         if (!pipes) PENUMBRA_CHECK(false, "ForwardRenderer: cannot create main-pass pipelines: " + pipes.error().describe());
         ds.pipes = *pipes;
 
@@ -546,8 +547,11 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             const VulkanFunctions& vk = ctx.context().vk();
             setViewport(vk, ctx.cmd(), ctx.renderArea());
             // The first light draws the scene with the ambient term; each further light adds its
-            // own direct light over the same depth.
-            for (size_t i = 0; i < sets.size(); ++i) {
+            // own direct light over the same depth. Opaque surfaces take every light first, then
+            // blended ones do, so a blended surface's background already has all its light.
+            for (size_t k = 0; k < sets.size() * (hasBlend_ ? 2 : 1); ++k) {
+                const bool blendPhase = k >= sets.size();
+                const size_t i = k % sets.size();
                 const DrawSet& ld = sets[i];
                 const VkPipelineLayout layout = ld.variant != Unshadowed ? layoutShadowed_ : layoutLit_;
                 std::array<VkWriteDescriptorSet, 5> writes{};
@@ -582,8 +586,8 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
                 add(PENUMBRA_BINDING_PLANAR_MASK, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &maskInfo;
                 vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, count, writes.data());
                 MainDraw how;
-                how.opaque = ld.first ? ld.pipes.opaque : ld.pipes.additive;
-                how.blend = ld.first ? ld.pipes.blend : VK_NULL_HANDLE;  // blended surfaces: the first light only
+                if (blendPhase) how.blend = ld.first ? ld.pipes.blend : ld.pipes.additiveBlend;
+                else how.opaque = ld.first ? ld.pipes.opaque : ld.pipes.additive;
                 how.planarMask = d.mask.valid();
                 how.subset = ld.subset;
                 drawMain(ctx.cmd(), ld.variant, how, origin);

@@ -20,7 +20,7 @@ struct PipelineDesc {
     int filterSpec = -1;       // fragment specialization constant 0 (the shadow filter), -1: none
     VkColorComponentFlags writeMask = 0xf;  // colour attachment 0 (planar masks write one channel)
     bool blend = false;        // alpha blending on attachment 0, no depth writes, AOVs masked off
-    bool additive = false;     // ONE + ONE on attachment 0, no depth writes, AOVs masked off
+    bool additive = false;     // an added light: + src (with blend: + src·a), no depth writes, AOVs masked off
 };
 
 // Vertex stream 1: the shading attributes.

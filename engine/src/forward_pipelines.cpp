@@ -47,28 +47,23 @@ Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, con
     VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
     depth.depthTestEnable = d.depthTest;
     depth.depthWriteEnable = d.blend || d.additive || !d.depthWrite ? VK_FALSE : VK_TRUE;
-    // Added lights shade exactly the surfaces the first pass left in the depth buffer.
-    depth.depthCompareOp = d.additive ? VK_COMPARE_OP_EQUAL : VK_COMPARE_OP_LESS_OR_EQUAL;
+    // Added lights shade exactly the opaque surfaces the first pass left in the depth buffer
+    // (blended surfaces wrote no depth: they are tested as in the first pass).
+    depth.depthCompareOp = d.additive && !d.blend ? VK_COMPARE_OP_EQUAL : VK_COMPARE_OP_LESS_OR_EQUAL;
     VkPipelineColorBlendAttachmentState blendAttachments[3]{};
     for (VkPipelineColorBlendAttachmentState& a : blendAttachments) a.colorWriteMask = d.blend || d.additive ? 0u : 0xfu;
     blendAttachments[0].colorWriteMask = d.writeMask;
-    if (d.additive) {
-        blendAttachments[0].blendEnable = VK_TRUE;
-        blendAttachments[0].srcColorBlendFactor = VK_BLEND_FACTOR_ONE;
-        blendAttachments[0].dstColorBlendFactor = VK_BLEND_FACTOR_ONE;
-        blendAttachments[0].colorBlendOp = VK_BLEND_OP_ADD;
-        blendAttachments[0].srcAlphaBlendFactor = VK_BLEND_FACTOR_ZERO;  // keep the first pass's alpha
-        blendAttachments[0].dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
-        blendAttachments[0].alphaBlendOp = VK_BLEND_OP_ADD;
-    }
-    if (d.blend) {
-        blendAttachments[0].blendEnable = VK_TRUE;
-        blendAttachments[0].srcColorBlendFactor = VK_BLEND_FACTOR_SRC_ALPHA;
-        blendAttachments[0].dstColorBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
-        blendAttachments[0].colorBlendOp = VK_BLEND_OP_ADD;
-        blendAttachments[0].srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
-        blendAttachments[0].dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
-        blendAttachments[0].alphaBlendOp = VK_BLEND_OP_ADD;
+    // Alpha blending: src·a + dst·(1 − a); an added light: + src (opaque) or + src·a (blended),
+    // the first draw's alpha kept.
+    if (d.blend || d.additive) {
+        VkPipelineColorBlendAttachmentState& a = blendAttachments[0];
+        a.blendEnable = VK_TRUE;
+        a.srcColorBlendFactor = d.blend ? VK_BLEND_FACTOR_SRC_ALPHA : VK_BLEND_FACTOR_ONE;
+        a.dstColorBlendFactor = d.additive ? VK_BLEND_FACTOR_ONE : VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+        a.colorBlendOp = VK_BLEND_OP_ADD;
+        a.srcAlphaBlendFactor = d.additive ? VK_BLEND_FACTOR_ZERO : VK_BLEND_FACTOR_ONE;
+        a.dstAlphaBlendFactor = d.additive ? VK_BLEND_FACTOR_ONE : VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
+        a.alphaBlendOp = VK_BLEND_OP_ADD;
     }
     VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
     blend.attachmentCount = d.colorCount;

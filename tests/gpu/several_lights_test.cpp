@@ -2,12 +2,15 @@
 // its own mask channel), against the ray-cast reference: for each light selected in turn the
 // AOV's V matches that light's exact visibility, and every receiver pixel away from a shadow edge
 // has the colour predicted in double from all the lights' exact visibilities: where two lights'
-// shadows overlap the receiver loses both lights' direct terms, and nothing else.
+// shadows overlap the receiver loses both lights' direct terms, and nothing else. A blended
+// surface takes every light too, over a background that already has them all.
 #include "gpu_fixture.h"
 #include "extreme_scenes.h"
 
 #include "offscreen.h"
 #include "reference.h"
+
+#include <glm/gtc/matrix_transform.hpp>
 
 using namespace penumbra;
 
@@ -152,3 +155,60 @@ class SeveralLights : public penumbra::test::GpuTest {};
 TEST_F(SeveralLights, ShadowMapsEachLightItsOwnMapAndOverlapsLoseBothLights) { checkSeveralLights(Technique::ShadowMaps); }
 
 TEST_F(SeveralLights, PlanarEachLightItsOwnChannelAndOverlapsLoseBothLights) { checkSeveralLights(Technique::Planar); }
+
+TEST_F(SeveralLights, BlendedSurfacesTakeEveryLightOverAFullyLitBackground) {
+    // A floor and, above it, a half-transparent sheet; two suns, no shadows: wherever the camera
+    // looks through the sheet the colour is (1 - a) x floor + a x sheet, each lit by both suns.
+    Scene s;
+    s.name = "blended_sheet";
+    test::addMesh(s, makePlane(3.0f), glm::dmat4(1.0), {0.8f, 0.7f, 0.6f}, true);
+    const uint32_t sheet = test::addMesh(s, makePlane(0.8f), glm::translate(glm::dmat4(1.0), {0.0, 0.6, 0.0}), {0.2f, 0.4f, 0.9f});
+    Material& m = s.materials[s.instances[sheet].material];
+    m.alphaMode = AlphaMode::Blend;
+    m.baseColor.a = 0.5f;
+    m.doubleSided = true;
+    s.lights.push_back(test::sunFromElevation(60.0, 30.0));
+    s.lights.push_back(test::sunFromElevation(35.0, 200.0));
+    s.lights.back().color = {1.0f, 0.7f, 0.5f};
+    s.cameras.push_back(test::lookAt({0.3, 3.5, 2.5}, {0.0, 0.3, 0.0}, 0.1, 30.0));
+    constexpr uint32_t kW = 320, kH = 180;
+    const float exposure = 0.4f;
+    tools::RenderRequest req;
+    req.width = kW;
+    req.height = kH;
+    req.exposure = exposure;
+    req.shadows.enabled = false;
+    req.moreLights = tools::lightsBeside(s, 0);
+    auto frame = tools::renderOffscreen(test::device(), s, req);
+    ASSERT_TRUE(frame) << frame.error().describe();
+    (void)tools::writePng(test::outDir() + "/several_lights_blended.png", tools::encodeSrgb(frame->linear));
+    auto everything = reference::RayCaster::create(s, false);
+    ASSERT_TRUE(everything);
+    const std::vector<uint32_t> picked = reference::pickInstances(**everything, frame->view, frame->proj, kW, kH);
+    // Both surfaces face up: each sun gives E sin(elevation), the same everywhere.
+    glm::dvec3 direct{0.0};
+    for (const Light& l : s.lights) direct += glm::dvec3(l.color) * double(l.intensity) * double(exposure) * std::max(-l.direction.y, 0.0);
+    const glm::dvec3 light = glm::dvec3(FrameView{}.ambient) + direct;
+    const glm::dvec3 floor = glm::dvec3(0.8, 0.7, 0.6) * light, tint = glm::dvec3(0.2, 0.4, 0.9) * light;
+    const glm::dvec3 expected = glm::clamp(0.5 * glm::clamp(floor, 0.0, 1.0) + 0.5 * tint, 0.0, 1.0);
+    // Rounded to 8 bits after each of the floor's two draws and the sheet's two.
+    const double tolerance = (0.5 * 4.0 + 1.0) / 255.0;
+    size_t judged = 0, wrong = 0;
+    double worst = 0;
+    for (uint32_t y = 1; y + 1 < kH; ++y)
+        for (uint32_t x = 1; x + 1 < kW; ++x) {
+            bool inside = true;  // the sheet here and at every neighbour: away from its edge
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) inside &= picked[size_t(int(y) + dy) * kW + size_t(int(x) + dx)] == sheet;
+            if (!inside) continue;
+            const size_t i = size_t(y) * kW + x;
+            double err = 0;
+            for (int c = 0; c < 3; ++c) err = std::max(err, std::abs(frame->linear.pixels[i * 4 + size_t(c)] / 255.0 - expected[c]));
+            worst = std::max(worst, err);
+            ++judged;
+            wrong += err > tolerance;
+        }
+    std::printf("blended sheet under two suns: %zu pixels, worst colour error %.4f (tolerance %.4f)\n", judged, worst, tolerance);
+    EXPECT_GT(judged, 2000u);
+    EXPECT_EQ(wrong, 0u) << "worst " << worst;
+}

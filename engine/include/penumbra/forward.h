@@ -87,8 +87,8 @@ public:
     // or cannot reach the view, none when its cached map is still valid) and the main pass.
     // `light` is the first light (the AOV's V is its visibility); `moreLights`, up to three, are
     // shaded beside it, each with its own shadow map or planar shadows and one more draw of the
-    // scene blended on (blended materials take the first light only; light-mapped ones, when
-    // light maps are on, none: their static light is baked). `color` must be a colour image of
+    // scene added on (all lights on opaque surfaces first, then on blended ones; light-mapped
+    // surfaces, when light maps are on, take no added light: their static light is baked). `color` must be a colour image of
     // view.width x view.height in info.colorFormat; `aov` is given exactly when info.aov.
     // Pipelines for a light type upload() did not see are made here, once.
     ForwardOutputs addPasses(RenderGraph& graph, ImageHandle color, const FrameView& view,
@@ -110,9 +110,9 @@ private:
     Result<void> init(const ForwardRendererInfo& info);
 
     Result<void> uploadTextures(VkCommandBuffer cmd, const Scene& scene);
-    // One light's draw of the main pass: its pipelines (an added light's blends on), whether the
-    // receivers read the planar mask, and which draws it covers. Blended draws are skipped where
-    // `blend` is null.
+    // One light's draw of the main pass: its pipelines (an added light's blend on), whether the
+    // receivers read the planar mask, and which draws it covers. Opaque draws are skipped where
+    // `opaque` is null, blended ones where `blend` is.
     enum class Subset { All, LightMapped, Unmapped };  // which draws (light maps on: static or dynamic)
     struct MainDraw {
         VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE;
@@ -121,7 +121,10 @@ private:
     };
     void drawMain(VkCommandBuffer cmd, Variant variant, const MainDraw& how, const glm::dvec3& origin) const;
     // The main-pass pipelines of a variant, specialised for one shader filter code.
-    struct MainPipelines { VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE, additive = VK_NULL_HANDLE; };
+    struct MainPipelines {
+        VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE;            // the first light
+        VkPipeline additive = VK_NULL_HANDLE, additiveBlend = VK_NULL_HANDLE;  // an added light
+    };
     Result<MainPipelines> ensureMainPipelines(Variant variant, int filterCode, bool blend, bool additive = false);
 
     struct DrawItem {
