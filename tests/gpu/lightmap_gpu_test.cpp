@@ -11,6 +11,21 @@
 
 using namespace penumbra;
 
+namespace {
+// A 320x180 frame with AOVs and the light map on.
+tools::RenderRequest lightMapRequest(const bake::LightMap& map, const std::vector<float>& texels) {
+    tools::RenderRequest req;
+    req.width = 320;
+    req.height = 180;
+    req.aov = true;
+    req.lightMap.enabled = true;
+    req.lightMapWidth = map.width;
+    req.lightMapHeight = map.height;
+    req.lightMapTexels = &texels;
+    return req;
+}
+}  // namespace
+
 class LightMapGpu : public penumbra::test::GpuTest {};
 
 TEST_F(LightMapGpu, DynamicShadowsDarkenLightMappedFloorsAndStaticOnesAreNotDoubled) {
@@ -19,20 +34,9 @@ TEST_F(LightMapGpu, DynamicShadowsDarkenLightMappedFloorsAndStaticOnesAreNotDoub
     bs.texelSize = 0.05;
     auto baked = bake::bakeLightMap(input, bs);
     ASSERT_TRUE(baked) << baked.error().message;
-    std::vector<float> texels(size_t(baked->map.width) * baked->map.height * 4);
-    for (size_t i = 0; i < size_t(baked->map.width) * baked->map.height; ++i) {
-        for (int c = 0; c < 3; ++c) texels[i * 4 + size_t(c)] = baked->map.irradiance[i * 3 + size_t(c)];
-        texels[i * 4 + 3] = baked->map.visibility[i];
-    }
+    const std::vector<float> texels = bake::runtimeTexels(baked->map);
     auto render = [&](bool dynamicShadows) {
-        tools::RenderRequest req;
-        req.width = 320;
-        req.height = 180;
-        req.aov = true;
-        req.lightMap.enabled = true;
-        req.lightMapWidth = baked->map.width;
-        req.lightMapHeight = baked->map.height;
-        req.lightMapTexels = &texels;
+        tools::RenderRequest req = lightMapRequest(baked->map, texels);
         req.shadows.enabled = dynamicShadows;
         auto r = tools::renderOffscreen(test::device(), baked->scene, req);
         EXPECT_TRUE(r) << (r ? "" : r.error().describe());
@@ -93,19 +97,8 @@ TEST_F(LightMapGpu, DynamicObjectsReceiveTheStaticCastersShadows) {
     bs.texelSize = 0.1;
     auto baked = bake::bakeLightMap(input, bs);
     ASSERT_TRUE(baked) << baked.error().message;
-    std::vector<float> texels(size_t(baked->map.width) * baked->map.height * 4);
-    for (size_t i = 0; i < size_t(baked->map.width) * baked->map.height; ++i) {
-        for (int c = 0; c < 3; ++c) texels[i * 4 + size_t(c)] = baked->map.irradiance[i * 3 + size_t(c)];
-        texels[i * 4 + 3] = baked->map.visibility[i];
-    }
-    tools::RenderRequest req;
-    req.width = 320;
-    req.height = 180;
-    req.aov = true;
-    req.lightMap.enabled = true;
-    req.lightMapWidth = baked->map.width;
-    req.lightMapHeight = baked->map.height;
-    req.lightMapTexels = &texels;
+    const std::vector<float> texels = bake::runtimeTexels(baked->map);
+    const tools::RenderRequest req = lightMapRequest(baked->map, texels);
     auto frame = tools::renderOffscreen(test::device(), baked->scene, req);
     ASSERT_TRUE(frame) << frame.error().describe();
     (void)tools::writePng(test::outDir() + "/lightmap_ball_behind_pillar.png", tools::encodeSrgb(frame->linear));

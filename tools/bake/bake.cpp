@@ -470,4 +470,14 @@ Result<std::string> encodeLightMapExr(const LightMap& m) {
     return encodeExr({part});
 }
 
+std::vector<float> runtimeTexels(const LightMap& map) {
+    const size_t n = size_t(map.width) * map.height;
+    std::vector<float> texels(n * 4);
+    for (size_t i = 0; i < n; ++i) {
+        for (size_t c = 0; c < 3; ++c) texels[i * 4 + c] = map.irradiance[i * 3 + c];
+        texels[i * 4 + 3] = map.visibility[i];
+    }
+    return texels;
+}
+
 }  // namespace penumbra::bake

@@ -58,6 +58,10 @@ struct BakedScene {
 
 Result<BakedScene> bakeLightMap(const Scene& scene, const BakeSettings& settings);
 
+// The texels ForwardRenderer::uploadLightMap takes: RGBA floats, rgb the irradiance, a the baked
+// visibility.
+std::vector<float> runtimeTexels(const LightMap& map);
+
 // R G B (irradiance), P.X P.Y P.Z, N.X N.Y N.Z, A (coverage), V (light 0's visibility), all FLOAT.
 Result<std::string> encodeLightMapExr(const LightMap& map);
 

@@ -263,11 +263,7 @@ int main(int argc, char** argv) {
         if (!baked) return fail(2, baked.error().message);
         *scene = std::move(baked->scene);
         const bake::LightMap& m = baked->map;
-        lightMapTexels.resize(size_t(m.width) * m.height * 4);
-        for (size_t i = 0; i < size_t(m.width) * m.height; ++i) {
-            for (int c = 0; c < 3; ++c) lightMapTexels[i * 4 + size_t(c)] = m.irradiance[i * 3 + size_t(c)];
-            lightMapTexels[i * 4 + 3] = m.visibility[i];
-        }
+        lightMapTexels = bake::runtimeTexels(m);
         req.lightMapWidth = m.width;
         req.lightMapHeight = m.height;
         req.lightMapTexels = &lightMapTexels;
