@@ -11,7 +11,7 @@ PACKAGES=(
   libtinygltf-dev libstb-dev nlohmann-json3-dev
   libopenexr-dev openexr
   libgtest-dev libgmock-dev libbenchmark-dev
-  libglfw3-dev libx11-dev xvfb xauth libembree-dev
+  libglfw3-dev libx11-dev libxrandr-dev xvfb xauth libembree-dev
 )
 
 missing=()
