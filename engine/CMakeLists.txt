@@ -41,9 +41,16 @@ penumbra_set_warnings(penumbra_standalone)
 
 # penumbra_gltf: glTF input for tools, samples and hosts that want it; the core never links tinygltf.
 if(PENUMBRA_GLTF)
-  add_library(penumbra_gltf src/gltf.cpp)
+  add_library(penumbra_gltf src/gltf.cpp src/gltf_guard.cpp)
   add_library(penumbra::gltf ALIAS penumbra_gltf)
-  target_link_libraries(penumbra_gltf PUBLIC penumbra PRIVATE TinyGLTF::TinyGLTF)
+  # nlohmann_json is header-only and used inside gltf_guard.cpp alone: not part of the package.
+  # stb_image decodes textures with the pixel cap checked first (Debian's libstb).
+  find_package(nlohmann_json REQUIRED CONFIG)
+  find_library(PENUMBRA_STB_LIBRARY stb REQUIRED)
+  find_path(PENUMBRA_STB_INCLUDE stb/stb_image.h REQUIRED)
+  target_include_directories(penumbra_gltf PRIVATE ${PENUMBRA_STB_INCLUDE})
+  target_link_libraries(penumbra_gltf PUBLIC penumbra
+                        PRIVATE TinyGLTF::TinyGLTF ${PENUMBRA_STB_LIBRARY} $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
   set_target_properties(penumbra_gltf PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME gltf)
   penumbra_set_warnings(penumbra_gltf)
   set(penumbra_gltf_target penumbra_gltf)

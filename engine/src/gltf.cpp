@@ -1,5 +1,8 @@
 #include <penumbra/gltf.h>
 
+#include "gltf_guard.h"
+
+#include <stb/stb_image.h>
 #include <tiny_gltf.h>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -7,12 +10,12 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <set>
+#include <new>
 
 namespace penumbra {
 
@@ -26,7 +29,6 @@ struct Loader {
     const tg::Model& model;
     GltfScene out;
     std::map<std::pair<int, int>, uint32_t> meshOf;  // (mesh, primitive) -> Scene mesh
-    std::set<int> onPath;                            // nodes on the current walk (cycle check)
     uint32_t defaultMaterial = UINT32_MAX;
 
     Result<void> fail(const std::string& what) const {
@@ -268,18 +270,17 @@ Result<uint32_t> loadPrimitive(Loader& L, int meshIndex, int primIndex) {
     return id;
 }
 
-Result<void> visitNode(Loader& L, int index, const glm::dmat4& parent, int depth) {
+// One placement of a node at `world` (its mesh primitives, camera and light); the walk below
+// places its children. Indices were range-checked by the guard; they are checked again here, cheaply.
+Result<void> placeNode(Loader& L, int index, const glm::dmat4& world) {
     const tg::Model& m = L.model;
-    if (index < 0 || size_t(index) >= m.nodes.size())
-        return L.fail("node " + std::to_string(index) + " is out of range (" + std::to_string(m.nodes.size()) + " nodes)");
-    if (L.onPath.count(index) || depth > 256) return L.fail("node " + std::to_string(index) + " is part of a cycle");
     const tg::Node& node = m.nodes[size_t(index)];
-    const glm::dmat4 world = parent * localMatrix(node);
+    const std::string label = "nodes[" + std::to_string(index) + "]";
     for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r)
-            if (!std::isfinite(world[c][r])) return L.fail("node " + std::to_string(index) + " has a non-finite transform");
+            if (!std::isfinite(world[c][r]) || std::abs(world[c][r]) > double(FLT_MAX))
+                return L.fail(label + ": its world transform is out of range (overflows once composed with its parents)");
     Scene& s = L.out.scene;
-    const std::string label = "node " + std::to_string(index);
     if (node.mesh >= 0) {
         if (size_t(node.mesh) >= m.meshes.size())
             return L.fail(label + " refers to mesh " + std::to_string(node.mesh) + ", out of range (" +
@@ -320,7 +321,9 @@ Result<void> visitNode(Loader& L, int index, const glm::dmat4& parent, int depth
         cam.position = glm::dvec3(world[3]);
         const glm::dvec3 forward = glm::dvec3(world * glm::dvec4(0, 0, -1, 0));
         const glm::dvec3 up = glm::dvec3(world * glm::dvec4(0, 1, 0, 0));
-        if (glm::length(forward) == 0 || glm::length(up) == 0) return L.fail(label + ": its camera transform is degenerate");
+        if (!(glm::length(forward) > 0) || !(glm::length(up) > 0) ||
+            !(glm::length(glm::cross(glm::normalize(forward), glm::normalize(up))) > 1e-6))
+            return L.fail(label + ": its camera's transform is degenerate (zero scale, or its up axis is parallel to its view axis)");
         cam.target = cam.position + glm::normalize(forward);
         cam.up = glm::normalize(up);
         if (c.type == "orthographic") {
@@ -362,6 +365,8 @@ Result<void> visitNode(Loader& L, int index, const glm::dmat4& parent, int depth
         if (glm::length(dir) == 0) return L.fail(label + ": its light transform is degenerate");
         light.direction = glm::normalize(dir);
         if (gl.color.size() == 3) light.color = glm::vec3(float(gl.color[0]), float(gl.color[1]), float(gl.color[2]));
+        if (glm::length(light.color) == 0)
+            L.warn("extensions.KHR_lights_punctual.lights[" + std::to_string(li) + "] has colour 0, 0, 0: it gives no light");
         light.intensity = float(gl.intensity);
         light.range = float(gl.range);
         if (light.type == LightType::Spot) {
@@ -377,10 +382,25 @@ Result<void> visitNode(Loader& L, int index, const glm::dmat4& parent, int depth
             return L.fail("light " + std::to_string(li) + " has a negative or non-finite intensity or range");
         s.lights.push_back(light);
     }
-    L.onPath.insert(index);
-    for (int child : node.children)
-        if (auto r = visitNode(L, child, world, depth + 1); !r) return r;
-    L.onPath.erase(index);
+    return {};
+}
+
+// Places every node under `roots`, depth-first with children in array order, with an explicit
+// stack: a deep chain needs no deep recursion, and the guard has bounded the placements and ruled
+// out cycles, so the walk takes time linear in its output.
+Result<void> walkNodes(Loader& L, const std::vector<int>& roots) {
+    std::vector<std::pair<int, glm::dmat4>> stack;
+    for (auto r = roots.rbegin(); r != roots.rend(); ++r) stack.push_back({*r, glm::dmat4(1.0)});
+    while (!stack.empty()) {
+        const auto [index, parent] = stack.back();
+        stack.pop_back();
+        if (index < 0 || size_t(index) >= L.model.nodes.size())
+            return L.fail("node " + std::to_string(index) + " is out of range (" + std::to_string(L.model.nodes.size()) + " nodes)");
+        const tg::Node& node = L.model.nodes[size_t(index)];
+        const glm::dmat4 world = parent * localMatrix(node);
+        if (auto ok = placeNode(L, index, world); !ok) return ok;
+        for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world});
+    }
     return {};
 }
 
@@ -497,49 +517,123 @@ Result<GltfScene> convert(const std::string& name, const tg::Model& model, const
         for (size_t i = 0; i < model.nodes.size(); ++i)
             if (!isChild[i]) roots.push_back(int(i));
     }
-    for (int r : roots)
-        if (auto ok = visitNode(L, r, glm::dmat4(1.0), 0); !ok) return std::unexpected(ok.error());
+    if (auto ok = walkNodes(L, roots); !ok) return std::unexpected(ok.error());
     untextureMissingUvs(L);
     coverSceneWithCameras(L.out.scene);
     if (auto ok = validateScene(L.out.scene); !ok) return std::unexpected(makeError(Errc::ParseError, ok.error().message).error());
     return std::move(L.out);
 }
 
-bool looksBinary(std::span<const uint8_t> bytes) { return bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0; }
+// tinygltf's file callbacks: it reads only the external files the guard has checked and read.
+struct GuardedFiles {
+    const std::map<std::string, std::vector<uint8_t>>* files;
+};
+bool guardedExists(const std::string& path, void* user) { return static_cast<GuardedFiles*>(user)->files->count(path) != 0; }
+std::string guardedExpand(const std::string& path, void*) { return path; }  // no ~ or $VAR expansion
+bool guardedRead(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+    const auto& files = *static_cast<GuardedFiles*>(user)->files;
+    const auto it = files.find(path);
+    if (it == files.end()) {
+        if (err) *err += "not a checked file";
+        return false;
+    }
+    *out = it->second;
+    return true;
+}
+bool refuseWrite(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+    if (err) *err += "penumbra never writes glTF files";
+    return false;
+}
 
-}  // namespace
+// tinygltf's image callback: the size is checked against the limit before stb_image decodes.
+struct ImageLimits {
+    uint64_t maxPixels;
+};
+bool loadImage(tg::Image* image, const int index, std::string* err, std::string*, int, int, const unsigned char* bytes,
+               int size, void* user) {
+    const uint64_t cap = static_cast<ImageLimits*>(user)->maxPixels;
+    int w = 0, h = 0, comp = 0;
+    const std::string label = "images[" + std::to_string(index) + "]";
+    if (!stbi_info_from_memory(bytes, size, &w, &h, &comp) || w <= 0 || h <= 0) {
+        if (err) *err += label + ": not an image Penumbra can decode (PNG, JPEG, BMP, GIF): " + stbi_failure_reason();
+        return false;
+    }
+    if (uint64_t(w) * uint64_t(h) > cap) {
+        if (err) *err += label + ": " + std::to_string(w) + "x" + std::to_string(h) + " pixels, over GltfLimits::maxImagePixels";
+        return false;
+    }
+    const bool sixteen = stbi_is_16_bit_from_memory(bytes, size) != 0;
+    void* data = sixteen ? static_cast<void*>(stbi_load_16_from_memory(bytes, size, &w, &h, &comp, 0))
+                         : static_cast<void*>(stbi_load_from_memory(bytes, size, &w, &h, &comp, 0));
+    if (!data) {
+        if (err) *err += label + ": cannot be decoded: " + std::string(stbi_failure_reason());
+        return false;
+    }
+    const size_t bytesPer = sixteen ? 2 : 1;
+    image->width = w;
+    image->height = h;
+    image->component = comp;
+    image->bits = int(8 * bytesPer);
+    image->pixel_type = sixteen ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+    const auto* first = static_cast<const unsigned char*>(data);
+    image->image.assign(first, first + size_t(w) * size_t(h) * size_t(comp) * bytesPer);
+    stbi_image_free(data);
+    return true;
+}
 
-Result<GltfScene> loadGltfFromMemory(std::span<const uint8_t> bytes, const std::string& name, const std::string& baseDir) {
-    if (bytes.empty()) return makeError(Errc::ParseError, name + ": the file is empty");
-    if (bytes.size() > 0x7fffffffu) return makeError(Errc::ParseError, name + ": the file is larger than 2 GiB");
+Result<GltfScene> load(std::span<const uint8_t> bytes, const std::string& name, const std::string& baseDir,
+                       const GltfLimits& limits) {
+    auto guarded = gltf_detail::guardGltf(bytes, name, baseDir, limits);
+    if (!guarded) return std::unexpected(guarded.error());
     tg::TinyGLTF loader;
+    GuardedFiles files{&guarded->files};
+    loader.SetFsCallbacks({&guardedExists, &guardedExpand, &guardedRead, &refuseWrite, &files});
+    ImageLimits imageLimits{limits.maxImagePixels};
+    loader.SetImageLoader(&loadImage, &imageLimits);
     tg::Model model;
     std::string err, warn;
-    bool ok = false;
-    // With no base directory, external URIs resolve nowhere: the load fails cleanly on them.
-    const std::string dir = baseDir.empty() ? std::string("/nonexistent-penumbra-base") : baseDir;
-    if (looksBinary(bytes)) ok = loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), dir);
-    else ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()), unsigned(bytes.size()), dir);
+    const std::vector<uint8_t>& b = guarded->bytes;
+    const bool ok = guarded->binary
+                        ? loader.LoadBinaryFromMemory(&model, &err, &warn, b.data(), unsigned(b.size()), baseDir)
+                        : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(b.data()),
+                                                     unsigned(b.size()), baseDir);
     if (!ok) {
         while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
         for (char& c : err) if (c == '\n') c = ';';
         return makeError(Errc::ParseError, name + ": not a valid glTF 2.0 file: " + (err.empty() ? "unknown error" : err));
     }
     while (!warn.empty() && warn.back() == '\n') warn.pop_back();
+    for (char& c : warn) if (c == '\n') c = ';';
     return convert(name, model, warn);
 }
 
-Result<GltfScene> loadGltf(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) return makeError(Errc::Io, path + ": no such file");
-    if (std::filesystem::is_directory(path, ec)) return makeError(Errc::Io, path + ": is a directory, not a glTF file");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return makeError(Errc::Io, path + ": cannot be opened for reading");
-    std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (in.bad()) return makeError(Errc::Io, path + ": read error");
-    std::string dir = std::filesystem::path(path).parent_path().string();
-    if (dir.empty()) dir = ".";
-    return loadGltfFromMemory(bytes, path, dir);
+// Every failure, running out of memory included, becomes a result naming the input.
+template <class F>
+Result<GltfScene> guarded(const std::string& name, F&& f) {
+    try {
+        return f();
+    } catch (const std::bad_alloc&) {
+        return makeError(Errc::ParseError, name + ": out of memory while loading (the file needs more memory than is available)");
+    } catch (const std::exception& e) {
+        return makeError(Errc::ParseError, name + ": cannot be loaded: " + e.what());
+    }
+}
+
+}  // namespace
+
+Result<GltfScene> loadGltfFromMemory(std::span<const uint8_t> bytes, const std::string& name, const std::string& baseDir,
+                                     const GltfLimits& limits) {
+    return guarded(name, [&] { return load(bytes, name, baseDir, limits); });
+}
+
+Result<GltfScene> loadGltf(const std::string& path, const GltfLimits& limits) {
+    return guarded(path, [&]() -> Result<GltfScene> {
+        auto bytes = gltf_detail::readRegularFile(path, limits.maxFileBytes, path);
+        if (!bytes) return std::unexpected(bytes.error());
+        std::string dir = std::filesystem::path(path).parent_path().string();
+        if (dir.empty()) dir = ".";
+        return load(*bytes, path, dir, limits);
+    });
 }
 
 }  // namespace penumbra
