@@ -59,16 +59,24 @@ struct PendingFile {
     std::string bytes;
 };
 
-// Writes several files as one step: each to its temporary name first; only when every one of them
-// is complete are they renamed into place. On failure the temporaries are removed and no
-// destination is touched. A destination that exists and is not a regular file (/dev/full,
-// /dev/stdout, a FIFO) is written in place instead, never renamed over.
+// Writes several files as one step: each to a temporary made by mkstemp in its destination's
+// directory (".penumbra-XXXXXX", so any legal destination name works); only when every one of
+// them is complete are they renamed into place, keeping an existing file's permissions. On failure
+// the temporaries are removed and no destination is touched. A destination that is a character
+// device (/dev/null, /dev/full) is written in place, after the regular files are complete, never
+// renamed over; FIFOs, sockets and block devices are refused (a FIFO without a reader would block).
+// A process that sets RLIMIT_FSIZE must ignore SIGXFSZ for an over-size write to become an error.
 Result<void> writeFilesAtomic(const std::vector<PendingFile>& files);
 Result<void> writeFileAtomic(const std::string& path, const std::string& bytes);
 
 // Fails early (before expensive work) when `path` cannot be created: its directory is missing or
-// unwritable, or the path is a directory. Creates and removes a temporary file next to it.
+// unwritable, or the path is a directory, FIFO, socket or block device. Creates and removes a
+// temporary file next to it.
 Result<void> checkWritable(const std::string& path);
+
+// Removes every temporary that writeFilesAtomic() has created and not yet renamed or removed.
+// Async-signal-safe (only unlink): for a tool's SIGINT/SIGTERM handler. Any thread.
+void removeLiveTemporaries() noexcept;
 
 // Dumps images of a graph frame to EXR. request() adds a pass reading the image as a transfer
 // source (so it survives culling and sees the frame's final contents at that point of the
