@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <unistd.h>
 
 namespace penumbra {
 
@@ -75,6 +76,33 @@ std::string unsuitable(VkPhysicalDevice gpu, uint32_t& family) {
     return "no graphics queue";
 }
 
+// The Vulkan loader's driver-selection variables, when set: each file they name must exist.
+// Returns the problem (empty when none); a broken variable otherwise surfaces as an unrelated
+// VkResult (VK_ERROR_OUT_OF_HOST_MEMORY for a malformed ICD file on lavapipe).
+std::string driverVariableProblem() {
+    for (const char* var : {"VK_ICD_FILENAMES", "VK_DRIVER_FILES", "VK_ADD_DRIVER_FILES"}) {
+        const char* value = std::getenv(var);
+        if (!value || !*value) continue;
+        std::string list = value;
+        for (size_t start = 0; start <= list.size();) {
+            const size_t end = std::min(list.find(':', start), list.size());
+            const std::string file = list.substr(start, end - start);
+            if (!file.empty() && ::access(file.c_str(), R_OK) != 0)
+                return std::string(var) + " names '" + file + "', which cannot be read";
+            start = end + 1;
+        }
+    }
+    return {};
+}
+
+// The environment variables that steer driver selection and are set, for messages.
+std::string driverVariablesSet() {
+    std::string set;
+    for (const char* var : {"VK_ICD_FILENAMES", "VK_DRIVER_FILES", "VK_ADD_DRIVER_FILES", "VK_LOADER_DRIVERS_SELECT"})
+        if (const char* v = std::getenv(var); v && *v) set += std::string(set.empty() ? "" : ", ") + var + "='" + v + "'";
+    return set;
+}
+
 }  // namespace
 
 VKAPI_ATTR VkBool32 VKAPI_CALL StandaloneDevice::onMessage(
@@ -104,6 +132,8 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
 #endif
     self->echo_ = options.echoMessages;
 
+    if (const std::string problem = driverVariableProblem(); !problem.empty())
+        return makeError(Errc::InvalidArgument, problem);
     uint32_t loaderVersion = 0;
     vkEnumerateInstanceVersion(&loaderVersion);
     if (VK_API_VERSION_MINOR(loaderVersion) < 3 && VK_API_VERSION_MAJOR(loaderVersion) == 1)
@@ -155,8 +185,13 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
     instanceInfo.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
     instanceInfo.ppEnabledExtensionNames = extensions.data();
     if (self->validate_) instanceInfo.pNext = &messengerInfo;
-    if (VkResult r = vkCreateInstance(&instanceInfo, nullptr, &self->instance_); r != VK_SUCCESS)
+    if (VkResult r = vkCreateInstance(&instanceInfo, nullptr, &self->instance_); r != VK_SUCCESS) {
+        // With the loader steered by the environment, the likely cause is the variable: say so.
+        if (const std::string vars = driverVariablesSet(); !vars.empty())
+            return makeError(Errc::InvalidArgument, "vkCreateInstance failed (" + std::string(vkResultName(r)) +
+                                                        ") with " + vars + ": check the driver files they name");
         return vulkanError(r, "vkCreateInstance");
+    }
 
     if (self->validate_) {
         auto createMessenger = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
@@ -172,7 +207,8 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
     // Pick the device: $PENUMBRA_DEVICE or options.deviceName as a name substring, else the first
     // suitable one.
     std::string wanted = options.deviceName;
-    if (wanted.empty() && std::getenv("PENUMBRA_DEVICE")) wanted = std::getenv("PENUMBRA_DEVICE");
+    const bool fromEnvironment = wanted.empty() && std::getenv("PENUMBRA_DEVICE") && *std::getenv("PENUMBRA_DEVICE");
+    if (fromEnvironment) wanted = std::getenv("PENUMBRA_DEVICE");
     uint32_t count = 0;
     vkEnumeratePhysicalDevices(self->instance_, &count, nullptr);
     std::vector<VkPhysicalDevice> gpus(count);
@@ -180,6 +216,7 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
     VkPhysicalDevice gpu = VK_NULL_HANDLE;
     uint32_t family = 0;
     std::string rejected;
+    bool matchedName = false;
     for (VkPhysicalDevice candidate : gpus) {
         VkPhysicalDeviceProperties props{};
         vkGetPhysicalDeviceProperties(candidate, &props);
@@ -187,6 +224,7 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
             rejected += std::string(" '") + props.deviceName + "' (name does not match)";
             continue;
         }
+        matchedName = true;
         if (std::string why = unsuitable(candidate, family); !why.empty()) {
             rejected += std::string(" '") + props.deviceName + "' (" + why + ")";
             continue;
@@ -194,6 +232,9 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
         gpu = candidate;
         break;
     }
+    if (!gpu && fromEnvironment && !matchedName)
+        return makeError(Errc::InvalidArgument, "PENUMBRA_DEVICE='" + wanted + "' matches no Vulkan device (devices:" +
+                                                    (rejected.empty() ? std::string(" none") : rejected) + ")");
     if (!gpu)
         return makeError(Errc::NoDevice,
                          "no suitable Vulkan device" +

@@ -12,7 +12,9 @@
 // destroys them in its destructor (after vkDeviceWaitIdle).
 // Threads: one thread at a time.
 // Failure: create() returns Errc::NoDevice, Errc::MissingFeature (naming the layer or feature)
-// or Errc::VulkanCall.
+// or Errc::VulkanCall; Errc::InvalidArgument, naming the variable, when the environment is at
+// fault: PENUMBRA_DEVICE matches no device's name, or VK_ICD_FILENAMES / VK_DRIVER_FILES name an
+// unreadable file or steer the loader into failing vkCreateInstance.
 #pragma once
 
 #include <penumbra/context.h>
