@@ -10,7 +10,7 @@ target_link_libraries(penumbra_image_diff PRIVATE PkgConfig::STB)
 penumbra_set_warnings(penumbra_image_diff)
 
 add_library(penumbra_toolkit STATIC common/offscreen.cpp common/image_io.cpp common/args.cpp
-            common/aov_io.cpp common/scene_input.cpp)
+            common/aov_io.cpp common/scene_input.cpp common/cli.cpp)
 target_include_directories(penumbra_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(penumbra_toolkit PUBLIC penumbra::standalone penumbra::gltf penumbra::dump
                       PRIVATE PkgConfig::STB nlohmann_json::nlohmann_json)

@@ -2,9 +2,10 @@
 //               [--no-cluster] [--ground]
 // Bakes the static lights' direct irradiance, shadows included, into a light-map atlas
 // (docs/light-maps.md). A progress bar with an ETA goes to a terminal; nothing when not a TTY.
-// Exit status: 0 ok, 2 bad input (missing scene, no static light, bad option, unwritable output),
-// 1 other failure.
+// Exit status (docs/robustness.md): 0 ok, 2 bad input (missing scene, no static light, bad option,
+// unwritable output), 1 other failure.
 #include "args.h"
+#include "cli.h"
 #include "bake.h"
 #include "image_io.h"
 #include "scene_input.h"
@@ -15,18 +16,22 @@
 
 using namespace penumbra;
 
-int main(int argc, char** argv) {
-    auto fail = [](int code, const std::string& m) {
-        std::fprintf(stderr, "penumbra-bake: %s\n", m.c_str());
-        return code;
-    };
+namespace {
+constexpr const char* kTool = "penumbra-bake";
+
+int run(int argc, char** argv) {
+    auto fail = [](int code, const std::string& m) { return tools::fail(kTool, code, m); };
     auto args = tools::Args::parse(argc, argv, {"no-cluster", "ground", "help"}, {"out", "texel-size", "samples", "threads"});
     if (!args) return fail(2, args.error().message);
-    if (args->flag("help") || args->positional().size() != 1 || !args->has("out")) {
+    if (args->flag("help")) {
         std::fputs("usage: penumbra-bake SCENE --out FILE.exr [--texel-size METRES] [--samples N] [--threads T] [--no-cluster] [--ground]\n",
-                   args->flag("help") ? stdout : stderr);
-        return args->flag("help") ? 0 : 2;
+                   stdout);
+        return 0;
     }
+    auto positional = tools::onePositional(args->positional(), "SCENE");
+    if (!positional) return tools::fail(kTool, positional.error());
+    tools::currentInput() = *positional;
+    if (!args->has("out")) return fail(2, "missing --out FILE.exr (see --help)");
     bake::BakeSettings s;
     auto texel = args->number("texel-size", s.texelSize, 1e-4, 1e3);
     auto samples = args->integer("samples", s.samples, 1, 4096);
@@ -39,13 +44,13 @@ int main(int argc, char** argv) {
     s.threads = int(*threads);
     s.cluster = !args->flag("no-cluster");
     const std::string out = args->string("out");
-    if (auto ok = tools::checkWritable(out); !ok) return fail(2, "--out: " + ok.error().message);
+    if (auto ok = tools::checkOutputs({{"--out", out}}); !ok) return tools::fail(kTool, ok.error());
     std::vector<std::string> warnings;
     tools::SceneInput input;
     input.ground = args->flag("ground");
-    auto scene = tools::loadSceneInput(args->positional()[0], input, warnings);
+    auto scene = tools::loadSceneInput(*positional, input, warnings);
     for (const std::string& w : warnings) std::fprintf(stderr, "penumbra-bake: warning: %s\n", w.c_str());
-    if (!scene) return fail(2, scene.error().message);
+    if (!scene) return tools::fail(kTool, scene.error());
     const auto start = std::chrono::steady_clock::now();
     if (isatty(2)) {
         s.progress = [start](size_t done, size_t total) {
@@ -58,12 +63,18 @@ int main(int argc, char** argv) {
         };
     }
     auto baked = bake::bakeLightMap(*scene, s);
-    if (!baked) return fail(baked.error().code == Errc::InvalidArgument ? 2 : 1, baked.error().message);
+    if (!baked) return tools::fail(kTool, baked.error());
     auto exr = bake::encodeLightMapExr(baked->map);
     if (!exr) return fail(1, exr.error().message);
-    if (auto w = tools::writeFileAtomic(out, *exr); !w) return fail(2, w.error().message);
+    if (auto w = tools::writeFileAtomic(out, *exr); !w) return tools::fail(kTool, w.error());
     const bake::LightMap& m = baked->map;
     std::printf("%ux%u atlas (%zu texels before clustering), %zu charts, %zu collapsed (error %.4f), %zu rays in %.2fs\n",
                 m.width, m.height, m.texelsUnclustered, m.charts, m.chartsClustered, m.clusterError, m.texelSamples, m.bakeSeconds);
     return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    return tools::runTool(kTool, [&] { return run(argc, argv); });
 }

@@ -7,6 +7,7 @@
 // results.csv already in DIR it resumes, skipping the cells it holds (--fresh starts over).
 // Exit status: 0 ok, 2 bad arguments, 1 failure.
 #include "args.h"
+#include "cli.h"
 #include "extreme_scenes.h"
 #include "floors.h"
 #include "image_io.h"
@@ -302,34 +303,41 @@ std::string summaryTable(const std::vector<Row>& rows) {
     return out;
 }
 
-}  // namespace
+constexpr const char* kTool = "penumbra-bench";
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
     auto args = tools::Args::parse(argc, argv, {"quick", "fresh", "help"}, {"scenes", "out", "frames"});
-    if (!args) {
-        std::fprintf(stderr, "penumbra-bench: %s\n", args.error().message.c_str());
-        return 2;
-    }
-    if (args->flag("help") || !args->positional().empty()) {
+    if (!args) return tools::fail(kTool, args.error());
+    if (args->flag("help")) {
         std::fputs("usage: penumbra-bench [--scenes a,b,...] [--out DIR] [--quick] [--frames N] [--fresh]\n", stdout);
-        return args->flag("help") ? 0 : 2;
+        return 0;
     }
+    if (!args->positional().empty())
+        return tools::fail(kTool, tools::kExitBadInput, "unexpected argument '" + args->positional()[0] + "' (see --help)");
     const bool quick = args->flag("quick");
     auto framesArg = args->integer("frames", quick ? 3 : 21, 3, 1000);
-    if (!framesArg) {
-        std::fprintf(stderr, "penumbra-bench: %s\n", framesArg.error().message.c_str());
-        return 2;
-    }
+    if (!framesArg) return tools::fail(kTool, framesArg.error());
     const uint32_t frames = uint32_t(*framesArg);
     const std::string dir = args->string("out", "bench-out");
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (auto ok = tools::checkWritable(dir + "/results.csv"); !ok) {
-        std::fprintf(stderr, "penumbra-bench: --out: %s\n", ok.error().message.c_str());
-        return 2;
-    }
     const std::vector<std::string> scenes = args->has("scenes") ? split(args->string("scenes"), ',') : defaultScenes(quick);
     const std::vector<Config> cfgs = configs(quick);
+    // Every argument is checked, every scene loaded, before anything is created.
+    if (scenes.empty()) return tools::fail(kTool, tools::kExitBadInput, "--scenes names no scene");
+    std::vector<Scene> loaded;
+    for (const std::string& name : scenes) {
+        tools::currentInput() = name;
+        auto scene = sceneByName(name);
+        if (!scene) return tools::fail(kTool, scene.error());
+        loaded.push_back(std::move(*scene));
+    }
+    tools::currentInput().clear();
+    std::error_code ec;
+    if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
+        return tools::fail(kTool, tools::kExitBadInput, "--out '" + dir + "' exists and is not a directory");
+    if (!std::filesystem::is_directory(dir, ec) && !std::filesystem::create_directories(dir, ec))
+        return tools::fail(kTool, tools::kExitBadInput, "--out '" + dir + "' cannot be created: " + ec.message());
+    for (const char* f : {"results.csv", "results.json", "presets.md", "summary.md"})
+        if (auto ok = tools::checkWritable(dir + "/" + f); !ok) return tools::fail(kTool, tools::kExitBadInput, "--out: " + ok.error().message);
 
     // Resume: keep the rows already measured.
     std::vector<Row> rows;
@@ -351,10 +359,7 @@ int main(int argc, char** argv) {
         }
     }
     auto device = StandaloneDevice::create({});
-    if (!device) {
-        std::fprintf(stderr, "penumbra-bench: %s\n", device.error().describe().c_str());
-        return 1;
-    }
+    if (!device) return tools::fail(kTool, device.error());
     tools::Floors floors(**device);
     const uint32_t W = quick ? 320 : 640, H = quick ? 180 : 360;
     size_t total = scenes.size() * cfgs.size(), count = 0;
@@ -370,12 +375,9 @@ int main(int argc, char** argv) {
         }
         return tools::writeFileAtomic(csvPath, csv);
     };
-    for (const std::string& name : scenes) {
-        auto scene = sceneByName(name);
-        if (!scene) {
-            std::fprintf(stderr, "penumbra-bench: %s\n", scene.error().message.c_str());
-            return 2;
-        }
+    for (size_t sceneIndex = 0; sceneIndex < scenes.size(); ++sceneIndex) {
+        const std::string& name = scenes[sceneIndex];
+        const Scene* scene = &loaded[sceneIndex];
         auto occluders = reference::RayCaster::create(*scene, true);
         auto everything = reference::RayCaster::create(*scene, false);
         if (!occluders || !everything) return 1;
@@ -471,10 +473,7 @@ int main(int argc, char** argv) {
                      {"acne", num(m.acneFraction)}, {"leak", num(m.leakFraction)}, {"mae", num(m.meanAbsError)},
                      {"error", num(error)}, {"judged", std::to_string(m.judged)}};
             rows.push_back(row);
-            if (auto ok = flush(); !ok) {  // after every cell, so an interrupted run can resume
-                std::fprintf(stderr, "penumbra-bench: %s\n", ok.error().message.c_str());
-                return 2;
-            }
+            if (auto ok = flush(); !ok) return tools::fail(kTool, ok.error());  // after every cell: an interrupted run resumes
         }
     }
     progress(total, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
@@ -542,10 +541,13 @@ int main(int argc, char** argv) {
     presets += "\n";
     files.push_back({dir + "/presets.md", presets});
     files.push_back({dir + "/summary.md", summaryTable(rows)});
-    if (auto ok = tools::writeFilesAtomic(files); !ok) {
-        std::fprintf(stderr, "penumbra-bench: %s\n", ok.error().message.c_str());
-        return 2;
-    }
+    if (auto ok = tools::writeFilesAtomic(files); !ok) return tools::fail(kTool, ok.error());
     std::printf("%zu cells in %s/results.csv\n%s", rows.size(), dir.c_str(), presets.c_str());
     return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    return tools::runTool(kTool, [&] { return run(argc, argv); });
 }

@@ -3,9 +3,18 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 namespace penumbra::tools {
+
+namespace {
+std::string g(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    return b;
+}
+}  // namespace
 
 Result<Args> Args::parse(int argc, char** argv, const std::vector<std::string>& flags,
                          const std::vector<std::string>& options) {
@@ -57,8 +66,30 @@ Result<double> Args::number(const std::string& name, double fallback, double min
     if (errno || end == it->second.c_str() || *end || !std::isfinite(v))
         return makeError(Errc::InvalidArgument, "--" + name + " '" + it->second + "' is not a finite number");
     if (v < min || v > max)
-        return makeError(Errc::InvalidArgument, "--" + name + " " + it->second + " is out of range [" +
-                                                    std::to_string(min) + ", " + std::to_string(max) + "]");
+        return makeError(Errc::InvalidArgument, "--" + name + " " + it->second + " is out of range [" + g(min) + ", " +
+                                                    g(max) + "]");
+    return v;
+}
+
+Result<std::array<double, 3>> Args::triple(const std::string& name, std::array<double, 3> fallback, double min,
+                                           double max) const {
+    auto it = values_.find(name);
+    if (it == values_.end()) return fallback;
+    const std::string& text = it->second;
+    std::array<double, 3> v{};
+    const char* p = text.c_str();
+    for (size_t i = 0; i < 3; ++i) {
+        errno = 0;
+        char* end = nullptr;
+        v[i] = std::strtod(p, &end);
+        const char expected = i < 2 ? ',' : '\0';
+        if (errno || end == p || *end != expected || !std::isfinite(v[i]))
+            return makeError(Errc::InvalidArgument, "--" + name + " '" + text + "' is not three numbers R,G,B");
+        if (v[i] < min || v[i] > max)
+            return makeError(Errc::InvalidArgument, "--" + name + " '" + text + "': each value must be in [" + g(min) +
+                                                        ", " + g(max) + "]");
+        p = end + 1;
+    }
     return v;
 }
 

@@ -4,6 +4,7 @@
 
 #include <penumbra/result.h>
 
+#include <array>
 #include <map>
 #include <string>
 #include <vector>
@@ -21,6 +22,9 @@ public:
     std::string string(const std::string& name, const std::string& fallback = {}) const;
     Result<long> integer(const std::string& name, long fallback, long min, long max) const;
     Result<double> number(const std::string& name, double fallback, double min, double max) const;
+    // "X,Y,Z": exactly three finite numbers, each in [min, max].
+    Result<std::array<double, 3>> triple(const std::string& name, std::array<double, 3> fallback, double min,
+                                         double max) const;
     const std::vector<std::string>& positional() const { return positional_; }
 
 private:

@@ -1,9 +1,10 @@
 // penumbra-dump SCENE [--light I|all] [--camera I] [--out DIR] [--shadow-res N] [--cascades K]
 //               [--format d32|d16] [--png] [--ground] [--bias-constant C] [--bias-slope S]
-// Writes each light's shadow map as DIR/light<I>.exr (docs/debugging.md). Exit status: 0 ok,
-// 2 bad input (missing scene, light out of range, no shadow-casting light, unwritable directory,
-// full disk; nothing is written), 1 other failure.
+// Writes each light's shadow map as DIR/light<I>.exr (docs/debugging.md). Exit status
+// (docs/robustness.md): 0 ok, 2 bad input (missing scene, light out of range, no shadow-casting
+// light, an output name that cannot be written, full disk; nothing is written), 1 other failure.
 #include "args.h"
+#include "cli.h"
 #include "dump_maps.h"
 #include "image_io.h"
 #include "scene_input.h"
@@ -27,13 +28,26 @@ constexpr const char* kUsage =
     "  --png               also write previews (near white, far black; a cube also as a cross)\n"
     "  --ground            add a ground plane under the scene\n";
 
-int fail(int code, const std::string& m) {
-    std::fprintf(stderr, "penumbra-dump: %s\n", m.c_str());
-    return code;
-}
-}  // namespace
+constexpr const char* kTool = "penumbra-dump";
+int fail(int code, const std::string& m) { return tools::fail(kTool, code, m); }
+int fail(const Error& e) { return tools::fail(kTool, e); }
 
-int main(int argc, char** argv) {
+// Every file a light's dump may write, whatever its plan turns out to be (one map, up to four
+// cascades, six cube faces), so that all of them are checked before any rendering.
+std::vector<std::string> outputsOf(const std::string& base, LightType type, bool png) {
+    std::vector<std::string> names = {base + ".exr"};
+    if (!png) return names;
+    names.push_back(base + ".png");
+    if (type == LightType::Directional)
+        for (int c = 0; c < 4; ++c) names.push_back(base + "_cascade" + std::to_string(c) + ".png");
+    if (type == LightType::Point) {
+        for (const char* face : {"+X", "-X", "+Y", "-Y", "+Z", "-Z"}) names.push_back(base + "_" + face + ".png");
+        names.push_back(base + "_cube.png");
+    }
+    return names;
+}
+
+int run(int argc, char** argv) {
     auto args = tools::Args::parse(argc, argv, {"png", "ground", "help", "validate"},
                                    {"light", "camera", "out", "shadow-res", "cascades", "format", "bias-constant", "bias-slope"});
     if (!args) return fail(2, args.error().message);
@@ -41,8 +55,10 @@ int main(int argc, char** argv) {
         std::fputs(kUsage, stdout);
         return 0;
     }
-    if (args->positional().size() != 1) return fail(2, std::string("expected one SCENE\n") + kUsage);
-    const std::string sceneName = args->positional()[0];
+    auto positional = tools::onePositional(args->positional(), "SCENE");
+    if (!positional) return fail(positional.error());
+    const std::string sceneName = *positional;
+    tools::currentInput() = sceneName;
     auto res = args->integer("shadow-res", 2048, 16, 16384);
     auto cascades = args->integer("cascades", 0, 1, 4);
     auto camera = args->integer("camera", 0, 0, 1 << 20);
@@ -63,14 +79,13 @@ int main(int argc, char** argv) {
     const std::string dir = args->string("out", ".");
     std::error_code ec;
     if (!std::filesystem::is_directory(dir, ec)) return fail(2, "--out '" + dir + "' is not a directory");
-    if (auto ok = tools::checkWritable(dir + "/light0.exr"); !ok) return fail(2, "--out: " + ok.error().message);
 
     std::vector<std::string> warnings;
     tools::SceneInput input;
     input.ground = args->flag("ground");
     auto scene = tools::loadSceneInput(sceneName, input, warnings);
     for (const std::string& w : warnings) std::fprintf(stderr, "penumbra-dump: warning: %s\n", w.c_str());
-    if (!scene) return fail(2, scene.error().message);
+    if (!scene) return fail(scene.error());
     if (*camera >= long(scene->cameras.size()))
         return fail(2, "--camera " + std::to_string(*camera) + " is out of range: " + sceneName + " has " +
                            std::to_string(scene->cameras.size()) + " camera(s)");
@@ -86,15 +101,20 @@ int main(int argc, char** argv) {
         if (!scene->lights[size_t(*index)].castsShadow) return fail(2, "light " + which + " of " + sceneName + " casts no shadow");
         lights.push_back(uint32_t(*index));
     }
+    std::vector<std::pair<std::string, std::string>> outputs;
+    for (uint32_t l : lights)
+        for (const std::string& f : outputsOf(dir + "/light" + std::to_string(l), scene->lights[l].type, args->flag("png")))
+            outputs.push_back({"--out", f});
+    if (auto ok = tools::checkOutputs(outputs); !ok) return fail(ok.error());
 
     StandaloneOptions options;
     options.validate = args->flag("validate");
     auto device = StandaloneDevice::create(options);
-    if (!device) return fail(1, device.error().describe());
+    if (!device) return fail(device.error());
     std::vector<tools::PendingFile> files;
     for (uint32_t l : lights) {
         auto md = tools::dumpShadowMap(**device, *scene, sceneName, l, uint32_t(*camera), 960, 540, settings);
-        if (!md) return fail(md.error().code == Errc::InvalidArgument ? 2 : 1, md.error().describe());
+        if (!md) return fail(md.error());
         auto bytes = encodeExr(md->parts);
         if (!bytes) return fail(1, bytes.error().message);
         const std::string base = dir + "/light" + std::to_string(l);
@@ -112,8 +132,14 @@ int main(int argc, char** argv) {
         std::printf("light %u (%s): %s, %u layer(s) of %u^2 -> %s.exr\n", l, lightTypeName(scene->lights[l].type),
                     md->plan.reason.c_str(), md->plan.layers, md->plan.resolution, base.c_str());
     }
-    if (auto w = tools::writeFilesAtomic(files); !w) return fail(2, w.error().message);
+    if (auto w = tools::writeFilesAtomic(files); !w) return fail(w.error());
     if ((*device)->validationMessageCount() > 0)
         return fail(1, std::to_string((*device)->validationMessageCount()) + " validation message(s)");
     return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    return tools::runTool(kTool, [&] { return run(argc, argv); });
 }

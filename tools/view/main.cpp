@@ -1,9 +1,11 @@
 // penumbra-view SCENE [options]: renders a scene with Penumbra, headless into a PNG (and the AOV
 // and stats files of contracts/aov.md), or in a window.
-// Exit status: 0 success, 2 bad input (the message names the input and the problem; nothing is
-// written), 1 other failure (no device, a Vulkan error, validation messages).
+// Exit status (docs/robustness.md): 0 success, 2 bad input (a file, option or environment
+// variable; the message names it and nothing is written), 1 other failure (the device, a Vulkan
+// error, validation messages).
 #include "aov_io.h"
 #include "args.h"
+#include "cli.h"
 #include "image_io.h"
 #include "offscreen.h"
 #include "bake.h"
@@ -21,7 +23,9 @@ using namespace penumbra;
 
 namespace {
 
-constexpr const char* kUsage =
+constexpr const char* kTool = "penumbra-view";
+
+constexpr const char* kUsageHead =
     "usage: penumbra-view SCENE [options]\n"
     "  SCENE                 a .gltf/.glb file, or a built-in scene: default, cube_on_plane, planar,\n"
     "                        planar_lights, pointroom, spotsoft, lightmapped, far\n"
@@ -49,10 +53,8 @@ constexpr const char* kUsage =
     "  --check               compare V with a CPU ray-cast reference (Embree) and print the\n"
     "                        contracts/aov.md metrics (also into --stats)\n"
     "  --shadow-res N        shadow map resolution, 16..16384 (default 2048)\n"
-    "  --shadow-format F     d32 | d16 (default d32)\n"
-    "  --bias-constant C     raster depth bias constant factor (default 0)\n"
-    "  --bias-slope S        raster depth bias slope factor (default 1.5)\n"
-    "  --normal-offset T     receiver normal offset in shadow texels (default 1.5)\n"
+    "  --shadow-format F     d32 | d16 (default d32)\n";
+constexpr const char* kUsageTail =
     "  --light I --camera I  which light and camera (default 0); the selected light is the AOV's V.\n"
     "                        Every light up to four is shaded, each with its own shadows\n"
     "  --single-light        shade the selected light alone\n"
@@ -68,14 +70,21 @@ constexpr const char* kUsage =
     "                        L light, C camera, Esc quit; per-pass GPU times in the title\n"
     "  --screenshot FILE.png with --window: capture the window from the X server after --frames\n";
 
-int fail(int code, const std::string& message) {
-    std::fprintf(stderr, "penumbra-view: %s\n", message.c_str());
-    return code;
+std::string usage() {
+    const ShadowSettings d;
+    char defaults[512];
+    std::snprintf(defaults, sizeof defaults,
+                  "  --bias-constant C     raster depth bias constant factor (default %g)\n"
+                  "  --bias-slope S        raster depth bias slope factor (default %g)\n"
+                  "  --normal-offset T     receiver normal offset in shadow texels (default %g)\n",
+                  double(d.biasConstant), double(d.biasSlope), double(d.normalOffsetTexels));
+    return std::string(kUsageHead) + defaults + kUsageTail;
 }
 
-}  // namespace
+int fail(int code, const std::string& message) { return tools::fail(kTool, code, message); }
+int fail(const Error& error) { return tools::fail(kTool, error); }
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
     auto args = tools::Args::parse(argc, argv, {"validate", "help", "ground", "window", "shader-bilinear", "no-cache", "check", "planar-no-lift",
                                     "single-light"},
                                    {"out", "aov", "stats", "width", "height", "technique", "shadow-res", "shadow-format",
@@ -87,11 +96,13 @@ int main(int argc, char** argv) {
                                     "planar-bias-slope", "lightmap-filter", "texel-size", "lightmap-view"});
     if (!args) return fail(2, args.error().message);
     if (args->flag("help")) {
-        std::fputs(kUsage, stdout);
+        std::fputs(usage().c_str(), stdout);
         return 0;
     }
-    if (args->positional().size() != 1) return fail(2, std::string("expected one SCENE\n") + kUsage);
-    const std::string sceneName = args->positional()[0];
+    auto positional = tools::onePositional(args->positional(), "SCENE");
+    if (!positional) return fail(positional.error());
+    const std::string sceneName = *positional;
+    tools::currentInput() = sceneName;
 
     tools::RenderRequest req;
     auto width = args->integer("width", 960, 1, 16384);
@@ -151,13 +162,9 @@ int main(int argc, char** argv) {
     req.shadows.texelsPerPixel = float(*tpp);
     req.shadows.shaderBilinear = args->flag("shader-bilinear");
     req.shadows.cache = !args->flag("no-cache");
-    if (args->has("shadow-color")) {
-        float c[3];
-        if (std::sscanf(args->string("shadow-color").c_str(), "%f,%f,%f", &c[0], &c[1], &c[2]) != 3 ||
-            !std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
-            return fail(2, "--shadow-color '" + args->string("shadow-color") + "' is not R,G,B");
-        req.shadows.color = glm::vec3(c[0], c[1], c[2]);
-    }
+    auto shadowColor = args->triple("shadow-color", {0, 0, 0}, 0, 1);
+    if (!shadowColor) return fail(shadowColor.error());
+    req.shadows.color = glm::vec3(float((*shadowColor)[0]), float((*shadowColor)[1]), float((*shadowColor)[2]));
     const std::string technique = args->string("technique", "pcf");
     if (technique == "none") req.shadows.enabled = false;
     else if (technique == "hard") req.shadows.filter = ShadowFilter::Hard;
@@ -197,17 +204,17 @@ int main(int argc, char** argv) {
 
     // Outputs are checked before any work, and written together at the end.
     if (args->has("screenshot") && !args->flag("window")) return fail(2, "--screenshot needs --window");
-    const std::vector<std::string> outputs = {"out", "aov", "stats", "graph-dot", "screenshot"};
-    for (const std::string& o : outputs)
-        if (args->has(o))
-            if (auto ok = tools::checkWritable(args->string(o)); !ok) return fail(2, "--" + o + ": " + ok.error().message);
+    std::vector<std::pair<std::string, std::string>> outputs;
+    for (const char* o : {"out", "aov", "stats", "graph-dot", "screenshot"})
+        if (args->has(o)) outputs.push_back({std::string("--") + o, args->string(o)});
+    if (auto ok = tools::checkOutputs(outputs); !ok) return fail(ok.error());
 
     std::vector<std::string> warnings;
     tools::SceneInput input;
     input.ground = args->flag("ground");
     auto scene = tools::loadSceneInput(sceneName, input, warnings);
     for (const std::string& w : warnings) std::fprintf(stderr, "penumbra-view: warning: %s\n", w.c_str());
-    if (!scene) return fail(scene.error().code == Errc::VulkanCall ? 1 : 2, scene.error().message);
+    if (!scene) return fail(scene.error());
     if (req.light >= scene->lights.size())
         return fail(2, "--light " + std::to_string(req.light) + " is out of range: " + sceneName + " has " +
                            std::to_string(scene->lights.size()) + " light(s)");
@@ -260,7 +267,7 @@ int main(int argc, char** argv) {
         bake::BakeSettings bs;
         bs.texelSize = *texelSize;
         auto baked = bake::bakeLightMap(*scene, bs);
-        if (!baked) return fail(2, baked.error().message);
+        if (!baked) return fail(baked.error());
         *scene = std::move(baked->scene);
         const bake::LightMap& m = baked->map;
         lightMapTexels = bake::runtimeTexels(m);
@@ -274,14 +281,14 @@ int main(int argc, char** argv) {
     StandaloneOptions options;
     options.validate = args->flag("validate");
     auto offscreen = tools::Offscreen::create(options);
-    if (!offscreen) return fail(1, offscreen.error().describe());
+    if (!offscreen) return fail(offscreen.error());
     auto frame = (*offscreen)->render(*scene, req);
-    if (!frame) return fail(frame.error().code == Errc::InvalidArgument ? 2 : 1, frame.error().describe());
+    if (!frame) return fail(frame.error());
 
     std::optional<reference::ShadowMetrics> metrics;
     if (args->flag("check")) {
         auto caster = reference::RayCaster::create(*scene);
-        if (!caster) return fail(1, caster.error().describe());
+        if (!caster) return fail(caster.error());
         metrics = reference::compareVisibility(frame->aov, **caster, scene->lights[req.light]);
         std::printf("check against the ray-cast reference: %s\n", metrics->describe().c_str());
     }
@@ -352,7 +359,7 @@ int main(int argc, char** argv) {
         files.push_back({args->string("stats"), tools::encodeStatsJson(stats)});
     }
     if (args->has("graph-dot")) files.push_back({args->string("graph-dot"), frame->graphDot});
-    if (auto w = tools::writeFilesAtomic(files); !w) return fail(2, w.error().message);
+    if (auto w = tools::writeFilesAtomic(files); !w) return fail(w.error());
 
     if (req.frames > 1) {
         std::printf("%u frames at %ux%u on %s\n", req.frames, req.width, req.height,
@@ -363,4 +370,10 @@ int main(int argc, char** argv) {
     const size_t messages = (*offscreen)->device().validationMessageCount();
     if (messages > 0) return fail(1, std::to_string(messages) + " validation message(s)");
     return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    return tools::runTool(kTool, [&] { return run(argc, argv); });
 }
