@@ -76,8 +76,8 @@ Result<std::unique_ptr<Context>> Context::create(const ContextCreateInfo& info) 
     std::unique_ptr<Context> ctx(new Context());
     ctx->info_ = info;
     if (auto r = ctx->vk_.loadInstance(info.getInstanceProcAddr, info.instance); !r)
-        return std::unexpected(r.error());
-    if (auto r = ctx->vk_.loadDevice(info.instance, info.device); !r) return std::unexpected(r.error());
+        return penumbra::Unexpected(r.error());
+    if (auto r = ctx->vk_.loadDevice(info.instance, info.device); !r) return penumbra::Unexpected(r.error());
     const VulkanFunctions& vk = ctx->vk_;
 
     VkPhysicalDeviceProperties props{};

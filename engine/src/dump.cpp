@@ -60,7 +60,7 @@ Result<void> GraphDump::request(RenderGraph& graph, ImageHandle image, Request r
     const VkDeviceSize layerBytes = VkDeviceSize(info.width) * info.height * bytesPerTexel(info.format);
     auto buffer = createBuffer(ctx_, layerBytes * info.layers, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::Readback,
                                "penumbra.dump." + info.name);
-    if (!buffer) return std::unexpected(buffer.error());
+    if (!buffer) return penumbra::Unexpected(buffer.error());
     p.buffer = *buffer;
     struct Data { ImageHandle image; };
     graph.addPass<Data>(
@@ -89,7 +89,7 @@ Result<void> GraphDump::request(RenderGraph& graph, ImageHandle image, Request r
 Result<std::vector<GraphDump::Readback>> GraphDump::read() {
     std::vector<Readback> out;
     for (Pending& p : pending_) {
-        if (auto inv = invalidateBuffer(ctx_, p.buffer); !inv) return std::unexpected(inv.error());
+        if (auto inv = invalidateBuffer(ctx_, p.buffer); !inv) return penumbra::Unexpected(inv.error());
         Readback r;
         r.request = p.request;
         r.width = p.width;
@@ -133,7 +133,7 @@ Result<std::vector<GraphDump::Readback>> GraphDump::read() {
 
 Result<std::vector<std::string>> GraphDump::write() {
     auto readbacks = read();
-    if (!readbacks) return std::unexpected(readbacks.error());
+    if (!readbacks) return penumbra::Unexpected(readbacks.error());
     std::vector<PendingFile> files;
     std::vector<std::string> paths;
     for (const Readback& r : *readbacks) {
@@ -154,11 +154,11 @@ Result<std::vector<std::string>> GraphDump::write() {
             parts.push_back(std::move(part));
         }
         auto bytes = encodeExr(parts);
-        if (!bytes) return std::unexpected(bytes.error());
+        if (!bytes) return penumbra::Unexpected(bytes.error());
         files.push_back({r.request.path, std::move(*bytes)});
         paths.push_back(r.request.path);
     }
-    if (auto ok = writeFilesAtomic(files); !ok) return std::unexpected(ok.error());
+    if (auto ok = writeFilesAtomic(files); !ok) return penumbra::Unexpected(ok.error());
     return paths;
 }
 

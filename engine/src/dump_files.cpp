@@ -56,7 +56,7 @@ Kind kindOf(const std::string& path, mode_t* mode = nullptr) {
     return Kind::Other;  // FIFO, socket, block device: opening one could block or has no use
 }
 
-std::unexpected<Error> ioError(const std::string& path, const std::string& what) {
+Unexpected<Error> ioError(const std::string& path, const std::string& what) {
     return makeError(Errc::Io, "cannot write '" + path + "': " + what);
 }
 
@@ -170,7 +170,7 @@ Result<void> writeFilesAtomic(const std::vector<PendingFile>& files) {
         auto t = writeTemporary(f.path, f.bytes);
         if (!t) {
             discardAll();
-            return std::unexpected(t.error());
+            return penumbra::Unexpected(t.error());
         }
         temps.push_back(*t);
     }

@@ -100,7 +100,7 @@ std::vector<uint8_t> buildMips(const Texture& t, uint32_t& levels) {
 
 Result<std::unique_ptr<ForwardRenderer>> ForwardRenderer::create(const Context& ctx, const ForwardRendererInfo& info) {
     std::unique_ptr<ForwardRenderer> r(new ForwardRenderer(ctx));
-    if (auto ok = r->init(info); !ok) return std::unexpected(ok.error());
+    if (auto ok = r->init(info); !ok) return penumbra::Unexpected(ok.error());
     return r;
 }
 
@@ -116,16 +116,16 @@ Result<void> ForwardRenderer::init(const ForwardRendererInfo& info) {
     layoutLit_ = take(createLayout(ctx_, setLayoutLit_, sizeof(DrawPush), both, "penumbra.forward.layout"), err);
     layoutShadowed_ = take(createLayout(ctx_, setLayoutShadowed_, sizeof(DrawPush), both, "penumbra.forward.layout.shadowed"), err);
     textureSampler_ = take(createTextureSampler(ctx_, "penumbra.texture.sampler"), err);
-    if (!err.message.empty()) return std::unexpected(err);
+    if (!err.message.empty()) return penumbra::Unexpected(err);
 
     const auto align = static_cast<uint32_t>(ctx_.caps().limits.minUniformBufferOffsetAlignment);
     uniformStride_ = (static_cast<uint32_t>(sizeof(FrameUniforms)) + align - 1) / align * align;
     auto ubo = createBuffer(ctx_, VkDeviceSize(uniformStride_) * info.framesInFlight * kMaxDrawSets, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
                             MemoryUsage::Upload, "penumbra.forward.uniforms");
-    if (!ubo) return std::unexpected(ubo.error());
+    if (!ubo) return penumbra::Unexpected(ubo.error());
     uniforms_ = *ubo;
     auto shadowPass = ShadowPass::create(ctx_, info.framesInFlight);
-    if (!shadowPass) return std::unexpected(shadowPass.error());
+    if (!shadowPass) return penumbra::Unexpected(shadowPass.error());
     shadowPass_ = std::move(*shadowPass);
     return {};
 }
@@ -163,7 +163,7 @@ Result<ForwardRenderer::MainPipelines> ForwardRenderer::ensureMainPipelines(Vari
     }
     for (VkShaderModule mod : {vert, frag})
         if (mod) ctx_.vk().vkDestroyShaderModule(ctx_.device(), mod, nullptr);
-    if (!err.message.empty()) return std::unexpected(err);
+    if (!err.message.empty()) return penumbra::Unexpected(err);
     return m;
 }
 
@@ -198,7 +198,7 @@ Result<void> ForwardRenderer::uploadTextures(VkCommandBuffer cmd, const Scene& s
         Buffer stage;
         auto img = createImageWithData(ctx_, cmd, {VK_FORMAT_R8G8B8A8_UNORM, 1, 1}, std::as_bytes(std::span(white)),
                                        "penumbra.texture.white", stage);
-        if (!img) return std::unexpected(img.error());
+        if (!img) return penumbra::Unexpected(img.error());
         white_ = *img;
         staging_.push_back(stage);
     }
@@ -208,7 +208,7 @@ Result<void> ForwardRenderer::uploadTextures(VkCommandBuffer cmd, const Scene& s
         Buffer stage;
         const ImageDesc desc{t.srgb ? VK_FORMAT_R8G8B8A8_SRGB : VK_FORMAT_R8G8B8A8_UNORM, t.width, t.height, 1, levels};
         auto img = createImageWithData(ctx_, cmd, desc, std::as_bytes(std::span(mips)), "penumbra.texture." + t.name, stage);
-        if (!img) return std::unexpected(img.error());
+        if (!img) return penumbra::Unexpected(img.error());
         textures_.push_back(*img);
         staging_.push_back(stage);
         textureBytes_ += mips.size();
@@ -266,11 +266,11 @@ Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) {
     hasLightMapped_ = std::any_of(draws_.begin(), draws_.end(), [](const DrawItem& d) { return d.lightmapped; });
     hasUnmapped_ = std::any_of(draws_.begin(), draws_.end(), [](const DrawItem& d) { return !d.lightmapped; });
     const int defaultFilter = shaderFilterCode(ShadowSettings{}.filter, false, true);
-    if (auto ok = ensureMainPipelines(Unshadowed, -1, hasBlend_); !ok) return std::unexpected(ok.error());
+    if (auto ok = ensureMainPipelines(Unshadowed, -1, hasBlend_); !ok) return penumbra::Unexpected(ok.error());
     for (const Light& l : scene.lights) {
         if (!l.castsShadow) continue;
         if (auto ok = ensureMainPipelines(l.type == LightType::Point ? ShadowCube : Shadow2D, defaultFilter, hasBlend_); !ok)
-            return std::unexpected(ok.error());
+            return penumbra::Unexpected(ok.error());
     }
     for (Buffer* b : {&positions_, &attributes_, &indices_}) destroyBuffer(ctx_, *b);
     const VkPipelineStageFlags2 vertexStage = VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT;
@@ -285,7 +285,7 @@ Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) {
     for (const Upload& u : uploads) {
         Buffer stage;
         auto buffer = createBufferWithData(ctx_, cmd, u.data, u.usage, u.stage, u.access, u.name, stage);
-        if (!buffer) return std::unexpected(buffer.error());
+        if (!buffer) return penumbra::Unexpected(buffer.error());
         *u.dst = *buffer;
         staging_.push_back(stage);
     }
@@ -378,7 +378,7 @@ Result<void> ForwardRenderer::uploadLightMap(VkCommandBuffer cmd, uint32_t width
     Buffer stage;
     auto img = createImageWithData(ctx_, cmd, {VK_FORMAT_R32G32B32A32_SFLOAT, width, height}, std::as_bytes(rgba),
                                    "penumbra.lightmap", stage);
-    if (!img) return std::unexpected(img.error());
+    if (!img) return penumbra::Unexpected(img.error());
     lightMap_ = *img;
     staging_.push_back(stage);
     for (int linear = 0; linear < 2; ++linear) {

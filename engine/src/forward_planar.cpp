@@ -136,7 +136,7 @@ Result<void> ForwardRenderer::ensurePlanarPipelines(size_t lights) {
                                 VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUsage::Upload, "penumbra.planar.uniforms");
         if (ubo) planarUniforms_ = *ubo;
         else if (err.message.empty()) err = ubo.error();
-        if (!err.message.empty()) return std::unexpected(err);
+        if (!err.message.empty()) return penumbra::Unexpected(err);
     }
     VkShaderModule vert = take(shaders::createModule(ctx_, shaders::Id::PlanarVert, "planar.vert"), err);
     VkShaderModule frag = take(shaders::createModule(ctx_, shaders::Id::PlanarMaskFrag, "planar_mask.frag"), err);
@@ -170,7 +170,7 @@ Result<void> ForwardRenderer::ensurePlanarPipelines(size_t lights) {
         if (m) ctx_.vk().vkDestroyShaderModule(ctx_.device(), m, nullptr);
     if (!err.message.empty()) {  // nothing half-made is kept: the next frame tries again
         destroyMaskPipelines(made);
-        return std::unexpected(err);
+        return penumbra::Unexpected(err);
     }
     pipes = made;
     return {};

@@ -83,7 +83,7 @@ double readComponent(const uint8_t* p, int componentType, bool normalized) {
     }
     case TINYGLTF_COMPONENT_TYPE_FLOAT: {
         float v; std::memcpy(&v, p, 4);
-        return v;
+        return double(v);
     }
     default: return 0;
     }
@@ -95,15 +95,15 @@ Result<std::vector<double>> readAccessor(const Loader& L, int index, size_t comp
     const tg::Model& m = L.model;
     const std::string label = std::string(what) + " accessor " + std::to_string(index);
     if (index < 0 || size_t(index) >= m.accessors.size())
-        return std::unexpected(L.fail(label + " is out of range (" + std::to_string(m.accessors.size()) + " accessors)").error());
+        return penumbra::Unexpected(L.fail(label + " is out of range (" + std::to_string(m.accessors.size()) + " accessors)").error());
     const tg::Accessor& a = m.accessors[size_t(index)];
     const size_t n = componentCount(a.type), bytes = componentBytes(a.componentType);
     if (n != components || bytes == 0)
-        return std::unexpected(L.fail(label + " has type/component type " + std::to_string(a.type) + "/" +
+        return penumbra::Unexpected(L.fail(label + " has type/component type " + std::to_string(a.type) + "/" +
                                       std::to_string(a.componentType) + ", expected " + std::to_string(components) +
                                       " components").error());
     const size_t count = a.count;
-    if (count > (size_t(1) << 28)) return std::unexpected(L.fail(label + " has an implausible count " + std::to_string(count)).error());
+    if (count > (size_t(1) << 28)) return penumbra::Unexpected(L.fail(label + " has an implausible count " + std::to_string(count)).error());
     std::vector<double> values(count * n, 0.0);
     auto readDense = [&](int viewIndex, size_t byteOffset, size_t elements, int componentType, size_t stride0,
                          auto&& store) -> Result<void> {
@@ -134,29 +134,29 @@ Result<std::vector<double>> readAccessor(const Loader& L, int index, size_t comp
                             [&](size_t e, const uint8_t* p, int ct) {
                                 for (size_t c = 0; c < n; ++c) values[e * n + c] = readComponent(p + c * bytes, ct, a.normalized);
                             });
-        if (!ok) return std::unexpected(ok.error());
+        if (!ok) return penumbra::Unexpected(ok.error());
     }
     if (a.sparse.isSparse) {
         const size_t sc = size_t(std::max(a.sparse.count, 0));
-        if (sc > count) return std::unexpected(L.fail(label + ": sparse count exceeds the accessor count").error());
+        if (sc > count) return penumbra::Unexpected(L.fail(label + ": sparse count exceeds the accessor count").error());
         std::vector<size_t> where(sc);
         const int ict = a.sparse.indices.componentType;
         if (componentBytes(ict) == 0 || ict == TINYGLTF_COMPONENT_TYPE_FLOAT || ict == TINYGLTF_COMPONENT_TYPE_BYTE ||
             ict == TINYGLTF_COMPONENT_TYPE_SHORT)
-            return std::unexpected(L.fail(label + ": sparse indices have an invalid component type").error());
+            return penumbra::Unexpected(L.fail(label + ": sparse indices have an invalid component type").error());
         auto ok = readDense(a.sparse.indices.bufferView, size_t(a.sparse.indices.byteOffset), sc, ict, componentBytes(ict),
                             [&](size_t e, const uint8_t* p, int ct) { where[e] = size_t(readComponent(p, ct, false)); });
-        if (!ok) return std::unexpected(ok.error());
+        if (!ok) return penumbra::Unexpected(ok.error());
         for (size_t w : where)
-            if (w >= count) return std::unexpected(L.fail(label + ": sparse index " + std::to_string(w) + " is out of range").error());
+            if (w >= count) return penumbra::Unexpected(L.fail(label + ": sparse index " + std::to_string(w) + " is out of range").error());
         ok = readDense(a.sparse.values.bufferView, size_t(a.sparse.values.byteOffset), sc, a.componentType, n * bytes,
                        [&](size_t e, const uint8_t* p, int ct) {
                            for (size_t c = 0; c < n; ++c) values[where[e] * n + c] = readComponent(p + c * bytes, ct, a.normalized);
                        });
-        if (!ok) return std::unexpected(ok.error());
+        if (!ok) return penumbra::Unexpected(ok.error());
     }
     for (double v : values)
-        if (!std::isfinite(v)) return std::unexpected(L.fail(label + " holds a non-finite value (NaN or infinity)").error());
+        if (!std::isfinite(v)) return penumbra::Unexpected(L.fail(label + " holds a non-finite value (NaN or infinity)").error());
     return values;
 }
 
@@ -177,41 +177,41 @@ Result<uint32_t> loadPrimitive(Loader& L, int meshIndex, int primIndex) {
     const tg::Primitive& p = L.model.meshes[size_t(meshIndex)].primitives[size_t(primIndex)];
     const std::string label = "mesh " + std::to_string(meshIndex) + " primitive " + std::to_string(primIndex);
     const auto pos = p.attributes.find("POSITION");
-    if (pos == p.attributes.end()) return std::unexpected(L.fail(label + " has no POSITION").error());
+    if (pos == p.attributes.end()) return penumbra::Unexpected(L.fail(label + " has no POSITION").error());
     auto positions = readAccessor(L, pos->second, 3, "POSITION");
-    if (!positions) return std::unexpected(positions.error());
+    if (!positions) return penumbra::Unexpected(positions.error());
     const size_t vertexCount = positions->size() / 3;
     std::vector<double> normals, uv[2];
     if (auto it = p.attributes.find("NORMAL"); it != p.attributes.end()) {
         auto r = readAccessor(L, it->second, 3, "NORMAL");
-        if (!r) return std::unexpected(r.error());
+        if (!r) return penumbra::Unexpected(r.error());
         normals = std::move(*r);
     }
     for (int set = 0; set < 2; ++set) {
         if (auto it = p.attributes.find("TEXCOORD_" + std::to_string(set)); it != p.attributes.end()) {
             auto r = readAccessor(L, it->second, 2, set == 0 ? "TEXCOORD_0" : "TEXCOORD_1");
-            if (!r) return std::unexpected(r.error());
+            if (!r) return penumbra::Unexpected(r.error());
             uv[set] = std::move(*r);
         }
     }
     for (const auto* attr : {&normals, &uv[0], &uv[1]}) {
         const size_t per = attr == &normals ? 3 : 2;
         if (!attr->empty() && attr->size() / per != vertexCount)
-            return std::unexpected(L.fail(label + " has attributes of unequal counts").error());
+            return penumbra::Unexpected(L.fail(label + " has attributes of unequal counts").error());
     }
     std::vector<uint32_t> indices;
     if (p.indices >= 0) {
         auto r = readAccessor(L, p.indices, 1, "indices");
-        if (!r) return std::unexpected(r.error());
+        if (!r) return penumbra::Unexpected(r.error());
         const int ct = L.model.accessors[size_t(p.indices)].componentType;
         if (ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
             ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-            return std::unexpected(L.fail(label + " has indices of a non-unsigned-integer type").error());
+            return penumbra::Unexpected(L.fail(label + " has indices of a non-unsigned-integer type").error());
         indices.reserve(r->size());
         for (size_t k = 0; k < r->size(); ++k) {
             const double v = (*r)[k];
             if (v >= double(vertexCount))
-                return std::unexpected(L.fail(label + " index " + std::to_string(k) + " = " + std::to_string(uint64_t(v)) +
+                return penumbra::Unexpected(L.fail(label + " index " + std::to_string(k) + " = " + std::to_string(uint64_t(v)) +
                                               " is out of range (" + std::to_string(vertexCount) + " vertices)").error());
             indices.push_back(uint32_t(v));
         }
@@ -232,7 +232,7 @@ Result<uint32_t> loadPrimitive(Loader& L, int meshIndex, int primIndex) {
     } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
         for (size_t i = 2; i < indices.size(); ++i) list.insert(list.end(), {indices[0], indices[i - 1], indices[i]});
     } else {
-        return std::unexpected(L.fail(label + " has unsupported primitive mode " + std::to_string(mode)).error());
+        return penumbra::Unexpected(L.fail(label + " has unsupported primitive mode " + std::to_string(mode)).error());
     }
     Mesh mesh;
     mesh.name = L.model.meshes[size_t(meshIndex)].name + "#" + std::to_string(primIndex);
@@ -297,7 +297,7 @@ Result<void> placeNode(Loader& L, int index, const glm::dmat4& world) {
                 continue;
             }
             auto mesh = loadPrimitive(L, node.mesh, int(p));
-            if (!mesh) return std::unexpected(mesh.error());
+            if (!mesh) return penumbra::Unexpected(mesh.error());
             const int mat = prims[p].material;
             if (mat >= int(m.materials.size()))
                 return L.fail("mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(p) + " uses material " +
@@ -499,15 +499,15 @@ Result<GltfScene> convert(const std::string& name, const tg::Model& model, const
                                               "KHR_texture_basisu", "EXT_texture_webp"};
     for (const std::string& ext : model.extensionsRequired) {
         if (std::find(std::begin(undecodable), std::end(undecodable), ext) != std::end(undecodable))
-            return std::unexpected(L.fail("requires extension " + ext + ", which encodes data Penumbra cannot decode").error());
+            return penumbra::Unexpected(L.fail("requires extension " + ext + ", which encodes data Penumbra cannot decode").error());
         if (ext != "KHR_lights_punctual" && ext != "KHR_mesh_quantization")
             L.warn("required extension " + ext + " is not supported; it only changes appearance, so the file loads without it");
     }
-    if (auto r = loadMaterials(L); !r) return std::unexpected(r.error());
+    if (auto r = loadMaterials(L); !r) return penumbra::Unexpected(r.error());
     std::vector<int> roots;
     if (!model.scenes.empty()) {
         const int si = model.defaultScene >= 0 ? model.defaultScene : 0;
-        if (size_t(si) >= model.scenes.size()) return std::unexpected(L.fail("default scene " + std::to_string(si) + " is out of range").error());
+        if (size_t(si) >= model.scenes.size()) return penumbra::Unexpected(L.fail("default scene " + std::to_string(si) + " is out of range").error());
         roots = model.scenes[size_t(si)].nodes;
     } else {
         std::vector<bool> isChild(model.nodes.size(), false);
@@ -517,10 +517,10 @@ Result<GltfScene> convert(const std::string& name, const tg::Model& model, const
         for (size_t i = 0; i < model.nodes.size(); ++i)
             if (!isChild[i]) roots.push_back(int(i));
     }
-    if (auto ok = walkNodes(L, roots); !ok) return std::unexpected(ok.error());
+    if (auto ok = walkNodes(L, roots); !ok) return penumbra::Unexpected(ok.error());
     untextureMissingUvs(L);
     coverSceneWithCameras(L.out.scene);
-    if (auto ok = validateScene(L.out.scene); !ok) return std::unexpected(makeError(Errc::ParseError, ok.error().message).error());
+    if (auto ok = validateScene(L.out.scene); !ok) return penumbra::Unexpected(makeError(Errc::ParseError, ok.error().message).error());
     return std::move(L.out);
 }
 
@@ -549,11 +549,30 @@ bool refuseWrite(std::string* err, const std::string&, const std::vector<unsigne
 struct ImageLimits {
     uint64_t maxPixels;
 };
+// stb_image sizes its PNG buffer by the IDAT lengths a file claims (up to 1 GiB) before it
+// finds the data is not there: every chunk must fit in the bytes first.
+bool pngChunksFit(const unsigned char* bytes, size_t size) {
+    static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (size < 8 || std::memcmp(bytes, kSignature, 8) != 0) return true;  // not a PNG
+    for (size_t at = 8; at < size;) {
+        if (size - at < 12) return false;
+        const uint64_t length = uint64_t(bytes[at]) << 24 | uint64_t(bytes[at + 1]) << 16 | uint64_t(bytes[at + 2]) << 8 | bytes[at + 3];
+        if (length > size - at - 12) return false;
+        if (std::memcmp(bytes + at + 4, "IEND", 4) == 0) return true;
+        at += 12 + size_t(length);
+    }
+    return false;  // no IEND
+}
+
 bool loadImage(tg::Image* image, const int index, std::string* err, std::string*, int, int, const unsigned char* bytes,
                int size, void* user) {
     const uint64_t cap = static_cast<ImageLimits*>(user)->maxPixels;
     int w = 0, h = 0, comp = 0;
     const std::string label = "images[" + std::to_string(index) + "]";
+    if (size <= 0 || !pngChunksFit(bytes, size_t(size))) {
+        if (err) *err += label + ": a PNG whose chunks overrun its data (truncated or forged lengths)";
+        return false;
+    }
     if (!stbi_info_from_memory(bytes, size, &w, &h, &comp) || w <= 0 || h <= 0) {
         if (err) *err += label + ": not an image Penumbra can decode (PNG, JPEG, BMP, GIF): " + stbi_failure_reason();
         return false;
@@ -584,7 +603,7 @@ bool loadImage(tg::Image* image, const int index, std::string* err, std::string*
 Result<GltfScene> load(std::span<const uint8_t> bytes, const std::string& name, const std::string& baseDir,
                        const GltfLimits& limits) {
     auto guarded = gltf_detail::guardGltf(bytes, name, baseDir, limits);
-    if (!guarded) return std::unexpected(guarded.error());
+    if (!guarded) return penumbra::Unexpected(guarded.error());
     tg::TinyGLTF loader;
     GuardedFiles files{&guarded->files};
     loader.SetFsCallbacks({&guardedExists, &guardedExpand, &guardedRead, &refuseWrite, &files});
@@ -629,7 +648,7 @@ Result<GltfScene> loadGltfFromMemory(std::span<const uint8_t> bytes, const std::
 Result<GltfScene> loadGltf(const std::string& path, const GltfLimits& limits) {
     return guarded(path, [&]() -> Result<GltfScene> {
         auto bytes = gltf_detail::readRegularFile(path, limits.maxFileBytes, path);
-        if (!bytes) return std::unexpected(bytes.error());
+        if (!bytes) return penumbra::Unexpected(bytes.error());
         std::string dir = std::filesystem::path(path).parent_path().string();
         if (dir.empty()) dir = ".";
         return load(*bytes, path, dir, limits);

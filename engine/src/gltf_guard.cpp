@@ -38,6 +38,7 @@ constexpr uint32_t kGlbMagic = 0x46546C67;  // "glTF"
 constexpr uint32_t kChunkJson = 0x4E4F534A;  // "JSON"
 constexpr uint32_t kChunkBin = 0x004E4942;   // "BIN\0"
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kFloatMax = double(FLT_MAX);  // what a float can hold: larger values overflow on the GPU
 
 std::string num(double v) {
     char b[32];
@@ -191,7 +192,7 @@ private:
         uint64_t offset = 0, length = 0, stride = 0;
     };
 
-    std::unexpected<Error> fail(const std::string& path, const std::string& what) const {
+    Unexpected<Error> fail(const std::string& path, const std::string& what) const {
         return makeError(Errc::ParseError, name_ + ": " + (path.empty() ? "" : path + ": ") + what);
     }
     size_t count(const char* key) const {
@@ -317,7 +318,7 @@ private:
             return fail(p, "resolves outside the glTF file's directory (through a symbolic link)");
         const uint64_t left = limits_.maxTotalBytes > out_.bytesRead ? limits_.maxTotalBytes - out_.bytesRead : 0;
         auto bytes = readRegularFile(r, std::min(limits_.maxFileBytes, left), name_ + ": " + p);
-        if (!bytes) return std::unexpected(bytes.error());
+        if (!bytes) return penumbra::Unexpected(bytes.error());
         const uint64_t size = bytes->size();
         out_.bytesRead += size;
         out_.files[key] = std::move(*bytes);
@@ -327,7 +328,7 @@ private:
     // The bytes behind a uri: a data: uri's decoded size, or an external file's size.
     Result<std::optional<uint64_t>> uriBytes(const json& o, const std::string& path, bool required) {
         auto uri = string(o, "uri", path);
-        if (!uri) return std::unexpected(uri.error());
+        if (!uri) return penumbra::Unexpected(uri.error());
         if (uri->empty()) return std::optional<uint64_t>();
         if (uri->size() > limits_.maxFileBytes / 3 * 4 + 64)
             return fail(at(path, "uri"), "is longer than GltfLimits::maxFileBytes allows");
@@ -345,10 +346,10 @@ private:
             const json& b = item("buffers", i);
             const std::string p = at("buffers", i);
             auto length = integer(b, "byteLength", p, 1, limits_.maxFileBytes);
-            if (!length) return std::unexpected(length.error());
+            if (!length) return penumbra::Unexpected(length.error());
             if (!*length) return fail(p, "has no byteLength");
             auto source = uriBytes(b, p, true);
-            if (!source) return std::unexpected(source.error());
+            if (!source) return penumbra::Unexpected(source.error());
             if (b.contains("uri") && *source && **source != **length)
                 return fail(p, "byteLength is " + std::to_string(**length) + " but its uri holds " + std::to_string(**source) + " bytes");
             if (!b.contains("uri")) {
@@ -371,7 +372,7 @@ private:
             auto offset = integer(v, "byteOffset", p, 0, UINT64_MAX >> 2);
             auto stride = integer(v, "byteStride", p, 4, 252);
             for (auto* r : {&buffer, &length, &offset, &stride})
-                if (!*r) return std::unexpected(r->error());
+                if (!*r) return penumbra::Unexpected(r->error());
             if (!*buffer || !*length) return fail(p, "needs buffer and byteLength");
             if (*stride && **stride % 4) return fail(at(p, "byteStride"), "is not a multiple of 4");
             const uint64_t off = offset->value_or(0), size = bufferBytes_[**buffer];
@@ -423,8 +424,8 @@ private:
             auto view = index(a, "bufferView", p, "bufferViews");
             auto type = string(a, "type", p);
             for (auto* r : {&ct, &n, &offset, &view})
-                if (!*r) return std::unexpected(r->error());
-            if (!type) return std::unexpected(type.error());
+                if (!*r) return penumbra::Unexpected(r->error());
+            if (!type) return penumbra::Unexpected(type.error());
             const uint64_t bytes = *ct ? componentBytes(**ct) : 0, comps = componentCount(*type);
             if (!bytes) return fail(at(p, "componentType"), "is missing or not a glTF component type");
             if (!comps) return fail(at(p, "type"), "'" + *type + "' is not a glTF accessor type");
@@ -452,7 +453,7 @@ private:
             !(*it)["values"].is_object())
             return fail(p, "needs count, indices and values");
         auto n = integer(*it, "count", p, 1, count);
-        if (!n) return std::unexpected(n.error());
+        if (!n) return penumbra::Unexpected(n.error());
         if (!*n) return fail(p, "has no count");
         const json& idx = (*it)["indices"];
         const json& val = (*it)["values"];
@@ -462,7 +463,7 @@ private:
         auto vv = index(val, "bufferView", at(p, "values"), "bufferViews");
         auto vo = integer(val, "byteOffset", at(p, "values"), 0, UINT32_MAX);
         for (auto* r : {&iv, &io, &ict, &vv, &vo})
-            if (!*r) return std::unexpected(r->error());
+            if (!*r) return penumbra::Unexpected(r->error());
         if (!*iv || !*vv) return fail(p, "indices and values need a bufferView");
         if (!*ict || (**ict != 5121 && **ict != 5123 && **ict != 5125))
             return fail(at(at(p, "indices"), "componentType"), "is not an unsigned integer type");
@@ -475,9 +476,9 @@ private:
             const json& im = item("images", i);
             const std::string p = at("images", i);
             auto view = index(im, "bufferView", p, "bufferViews");
-            if (!view) return std::unexpected(view.error());
+            if (!view) return penumbra::Unexpected(view.error());
             auto source = uriBytes(im, p, false);
-            if (!source) return std::unexpected(source.error());
+            if (!source) return penumbra::Unexpected(source.error());
         }
         return {};
     }
@@ -485,8 +486,8 @@ private:
     Result<void> textures() {
         for (size_t i = 0; i < count("textures"); ++i) {
             const std::string p = at("textures", i);
-            if (auto r = index(item("textures", i), "source", p, "images"); !r) return std::unexpected(r.error());
-            if (auto r = index(item("textures", i), "sampler", p, "samplers"); !r) return std::unexpected(r.error());
+            if (auto r = index(item("textures", i), "source", p, "images"); !r) return penumbra::Unexpected(r.error());
+            if (auto r = index(item("textures", i), "sampler", p, "samplers"); !r) return penumbra::Unexpected(r.error());
         }
         return {};
     }
@@ -496,10 +497,10 @@ private:
         if (it == o.end()) return {};
         const std::string p = at(path, key);
         if (!it->is_object()) return fail(p, "is not an object");
-        if (auto r = index(*it, "index", p, "textures"); !r) return std::unexpected(r.error());
-        if (auto r = integer(*it, "texCoord", p, 0, 255); !r) return std::unexpected(r.error());
+        if (auto r = index(*it, "index", p, "textures"); !r) return penumbra::Unexpected(r.error());
+        if (auto r = integer(*it, "texCoord", p, 0, 255); !r) return penumbra::Unexpected(r.error());
         for (const char* k : {"scale", "strength"})
-            if (auto r = number(*it, k, p, -FLT_MAX, FLT_MAX); !r) return std::unexpected(r.error());
+            if (auto r = number(*it, k, p, -kFloatMax, kFloatMax); !r) return penumbra::Unexpected(r.error());
         return {};
     }
 
@@ -510,18 +511,18 @@ private:
             if (const auto pbr = m.find("pbrMetallicRoughness"); pbr != m.end()) {
                 const std::string pp = at(p, "pbrMetallicRoughness");
                 if (!pbr->is_object()) return fail(pp, "is not an object");
-                if (auto r = numbers(*pbr, "baseColorFactor", pp, 4, 0, 1); !r) return std::unexpected(r.error());
+                if (auto r = numbers(*pbr, "baseColorFactor", pp, 4, 0, 1); !r) return penumbra::Unexpected(r.error());
                 for (const char* k : {"metallicFactor", "roughnessFactor"})
-                    if (auto r = number(*pbr, k, pp, 0, 1); !r) return std::unexpected(r.error());
+                    if (auto r = number(*pbr, k, pp, 0, 1); !r) return penumbra::Unexpected(r.error());
                 for (const char* k : {"baseColorTexture", "metallicRoughnessTexture"})
                     if (auto r = textureRef(*pbr, k, pp); !r) return r;
             }
             for (const char* k : {"normalTexture", "occlusionTexture", "emissiveTexture"})
                 if (auto r = textureRef(m, k, p); !r) return r;
-            if (auto r = numbers(m, "emissiveFactor", p, 3, 0, 1); !r) return std::unexpected(r.error());
-            if (auto r = number(m, "alphaCutoff", p, 0, FLT_MAX); !r) return std::unexpected(r.error());
+            if (auto r = numbers(m, "emissiveFactor", p, 3, 0, 1); !r) return penumbra::Unexpected(r.error());
+            if (auto r = number(m, "alphaCutoff", p, 0, kFloatMax); !r) return penumbra::Unexpected(r.error());
             auto mode = string(m, "alphaMode", p);
-            if (!mode) return std::unexpected(mode.error());
+            if (!mode) return penumbra::Unexpected(mode.error());
             if (!mode->empty() && *mode != "OPAQUE" && *mode != "MASK" && *mode != "BLEND")
                 return fail(at(p, "alphaMode"), "'" + *mode + "' is not OPAQUE, MASK or BLEND");
         }
@@ -535,7 +536,7 @@ private:
             const std::string p = at("meshes", i);
             if (auto r = arrayOfObjects(m, "primitives", at(p, "primitives")); !r) return r;
             if (!m.contains("primitives") || m["primitives"].empty()) return fail(p, "has no primitives");
-            if (auto r = numbers(m, "weights", p, 0, -FLT_MAX, FLT_MAX); !r) return std::unexpected(r.error());
+            if (auto r = numbers(m, "weights", p, 0, -kFloatMax, kFloatMax); !r) return penumbra::Unexpected(r.error());
             for (size_t k = 0; k < m["primitives"].size(); ++k) {
                 const json& prim = m["primitives"][k];
                 const std::string pp = at(at(p, "primitives"), k);
@@ -544,7 +545,7 @@ private:
                 for (const auto& [attr, value] : prim["attributes"].items()) {
                     const json wrapped = {{attr, value}};
                     auto a = index(wrapped, attr.c_str(), at(pp, "attributes"), "accessors");
-                    if (!a) return std::unexpected(a.error());
+                    if (!a) return penumbra::Unexpected(a.error());
                     if (attr == "POSITION" || attr == "NORMAL" || attr == "TEXCOORD_0" || attr == "TEXCOORD_1")
                         decoded += decodedBytes_[**a];
                 }
@@ -552,7 +553,7 @@ private:
                 auto mat = index(prim, "material", pp, "materials");
                 auto mode = integer(prim, "mode", pp, 0, UINT32_MAX);
                 for (auto* r : {&ind, &mat, &mode})
-                    if (!*r) return std::unexpected(r->error());
+                    if (!*r) return penumbra::Unexpected(r->error());
                 if (mode->value_or(4) > 6)
                     return fail(at(pp, "mode"), std::to_string(**mode) + " is an unsupported primitive mode (glTF has 0..6)");
                 if (*ind) decoded += decodedBytes_[**ind];
@@ -561,7 +562,7 @@ private:
                     for (const auto& [attr, value] : prim["targets"][t].items()) {
                         const json wrapped = {{attr, value}};
                         if (auto a = index(wrapped, attr.c_str(), at(at(pp, "targets"), t), "accessors"); !a)
-                            return std::unexpected(a.error());
+                            return penumbra::Unexpected(a.error());
                     }
             }
         }
@@ -577,7 +578,7 @@ private:
             const json& c = item("cameras", i);
             const std::string p = at("cameras", i);
             auto type = string(c, "type", p);
-            if (!type) return std::unexpected(type.error());
+            if (!type) return penumbra::Unexpected(type.error());
             if (*type != "perspective" && *type != "orthographic")
                 return fail(at(p, "type"), "'" + *type + "' is not perspective or orthographic");
             if (!c.contains(*type) || !c[*type].is_object()) return fail(p, "has no " + *type + " object");
@@ -586,12 +587,12 @@ private:
             const bool persp = *type == "perspective";
             auto yfov = number(q, "yfov", pq, 1e-6, kPi - 1e-6);
             auto aspect = number(q, "aspectRatio", pq, 1e-6, 1e6);
-            auto xmag = number(q, "xmag", pq, -FLT_MAX, FLT_MAX);
-            auto ymag = number(q, "ymag", pq, -FLT_MAX, FLT_MAX);
-            auto znear = number(q, "znear", pq, persp ? DBL_MIN : 0, FLT_MAX);
-            auto zfar = number(q, "zfar", pq, DBL_MIN, FLT_MAX);
+            auto xmag = number(q, "xmag", pq, -kFloatMax, kFloatMax);
+            auto ymag = number(q, "ymag", pq, -kFloatMax, kFloatMax);
+            auto znear = number(q, "znear", pq, persp ? DBL_MIN : 0, kFloatMax);
+            auto zfar = number(q, "zfar", pq, DBL_MIN, kFloatMax);
             for (auto* r : {&yfov, &aspect, &xmag, &ymag, &znear, &zfar})
-                if (!*r) return std::unexpected(r->error());
+                if (!*r) return penumbra::Unexpected(r->error());
             if (!*znear) return fail(pq, "has no znear");
             if (persp && !*yfov) return fail(pq, "has no yfov");
             if (!persp && (!*xmag || !*ymag || **xmag == 0 || **ymag == 0)) return fail(pq, "needs non-zero xmag and ymag");
@@ -615,18 +616,18 @@ private:
             const json& l = (*kl)["lights"][i];
             const std::string p = at(at(base, "lights"), i);
             auto type = string(l, "type", p);
-            if (!type) return std::unexpected(type.error());
+            if (!type) return penumbra::Unexpected(type.error());
             if (*type != "directional" && *type != "point" && *type != "spot")
                 return fail(at(p, "type"), "'" + *type + "' is not directional, point or spot");
-            if (auto r = numbers(l, "color", p, 3, 0, 1); !r) return std::unexpected(r.error());
-            if (auto r = number(l, "intensity", p, 0, FLT_MAX); !r) return std::unexpected(r.error());
-            if (auto r = number(l, "range", p, DBL_MIN, FLT_MAX); !r) return std::unexpected(r.error());
+            if (auto r = numbers(l, "color", p, 3, 0, 1); !r) return penumbra::Unexpected(r.error());
+            if (auto r = number(l, "intensity", p, 0, kFloatMax); !r) return penumbra::Unexpected(r.error());
+            if (auto r = number(l, "range", p, DBL_MIN, kFloatMax); !r) return penumbra::Unexpected(r.error());
             if (*type != "spot") continue;
             if (!l.contains("spot") || !l["spot"].is_object()) return fail(p, "is a spot light without a spot object");
             auto inner = number(l["spot"], "innerConeAngle", at(p, "spot"), 0, kPi / 2);
             auto outer = number(l["spot"], "outerConeAngle", at(p, "spot"), DBL_MIN, kPi / 2);
-            if (!inner) return std::unexpected(inner.error());
-            if (!outer) return std::unexpected(outer.error());
+            if (!inner) return penumbra::Unexpected(inner.error());
+            if (!outer) return penumbra::Unexpected(outer.error());
             if (!(inner->value_or(0) < outer->value_or(kPi / 4))) return fail(at(p, "spot"), "innerConeAngle must be below outerConeAngle");
         }
         return {};
@@ -637,15 +638,15 @@ private:
             const json& n = item("nodes", i);
             const std::string p = at("nodes", i);
             for (const auto& [key, array] : {std::pair{"mesh", "meshes"}, {"camera", "cameras"}, {"skin", "skins"}})
-                if (auto r = index(n, key, p, array); !r) return std::unexpected(r.error());
+                if (auto r = index(n, key, p, array); !r) return penumbra::Unexpected(r.error());
             if (auto r = indexArray(n, "children", p, "nodes"); !r) return r;
-            auto matrix = numbers(n, "matrix", p, 16, -FLT_MAX, FLT_MAX);
-            auto t = numbers(n, "translation", p, 3, -FLT_MAX, FLT_MAX);
+            auto matrix = numbers(n, "matrix", p, 16, -kFloatMax, kFloatMax);
+            auto t = numbers(n, "translation", p, 3, -kFloatMax, kFloatMax);
             auto q = numbers(n, "rotation", p, 4, -1.01, 1.01);
-            auto s = numbers(n, "scale", p, 3, -FLT_MAX, FLT_MAX);
+            auto s = numbers(n, "scale", p, 3, -kFloatMax, kFloatMax);
             for (auto* r : {&matrix, &t, &q, &s})
-                if (!*r) return std::unexpected(r->error());
-            if (auto r = numbers(n, "weights", p, 0, -FLT_MAX, FLT_MAX); !r) return std::unexpected(r.error());
+                if (!*r) return penumbra::Unexpected(r->error());
+            if (auto r = numbers(n, "weights", p, 0, -kFloatMax, kFloatMax); !r) return penumbra::Unexpected(r.error());
             if (!matrix->empty()) {
                 const auto& m = *matrix;  // column-major: the last row is m[3], m[7], m[11], m[15]
                 if (std::abs(m[3]) > 1e-6 || std::abs(m[7]) > 1e-6 || std::abs(m[11]) > 1e-6 || std::abs(m[15] - 1) > 1e-6)
@@ -661,7 +662,7 @@ private:
                 const std::string pl = at(at(p, "extensions"), "KHR_lights_punctual");
                 if (!kl.is_object() || !kl.contains("light")) return fail(pl, "has no light index");
                 auto light = integer(kl, "light", pl, 0, UINT64_MAX);
-                if (!light) return std::unexpected(light.error());
+                if (!light) return penumbra::Unexpected(light.error());
                 if (**light >= lightCount_)
                     return fail(at(pl, "light"), std::to_string(**light) + " is out of range: the file has " +
                                                      std::to_string(lightCount_) + " lights");
@@ -673,7 +674,7 @@ private:
     Result<void> scenes() {
         for (size_t i = 0; i < count("scenes"); ++i)
             if (auto r = indexArray(item("scenes", i), "nodes", at("scenes", i), "nodes"); !r) return r;
-        if (auto r = index(doc_, "scene", "", "scenes"); !r) return std::unexpected(r.error());
+        if (auto r = index(doc_, "scene", "", "scenes"); !r) return penumbra::Unexpected(r.error());
         return {};
     }
 
@@ -682,8 +683,8 @@ private:
             const json& s = item("skins", i);
             const std::string p = at("skins", i);
             if (auto r = indexArray(s, "joints", p, "nodes"); !r) return r;
-            if (auto r = index(s, "inverseBindMatrices", p, "accessors"); !r) return std::unexpected(r.error());
-            if (auto r = index(s, "skeleton", p, "nodes"); !r) return std::unexpected(r.error());
+            if (auto r = index(s, "inverseBindMatrices", p, "accessors"); !r) return penumbra::Unexpected(r.error());
+            if (auto r = index(s, "skeleton", p, "nodes"); !r) return penumbra::Unexpected(r.error());
         }
         for (size_t i = 0; i < count("animations"); ++i) {
             const json& a = item("animations", i);
@@ -694,14 +695,14 @@ private:
             for (size_t k = 0; k < samplers; ++k)
                 for (const char* key : {"input", "output"})
                     if (auto r = index(a["samplers"][k], key, at(at(p, "samplers"), k), "accessors"); !r)
-                        return std::unexpected(r.error());
+                        return penumbra::Unexpected(r.error());
             for (size_t k = 0; a.contains("channels") && k < a["channels"].size(); ++k) {
                 const json& c = a["channels"][k];
                 const std::string pc = at(at(p, "channels"), k);
                 if (auto r = integer(c, "sampler", pc, 0, samplers ? samplers - 1 : 0); !r || !samplers)
                     return fail(at(pc, "sampler"), "is not an index into the animation's samplers");
                 if (c.contains("target") && c["target"].is_object())
-                    if (auto r = index(c["target"], "node", at(pc, "target"), "nodes"); !r) return std::unexpected(r.error());
+                    if (auto r = index(c["target"], "node", at(pc, "target"), "nodes"); !r) return penumbra::Unexpected(r.error());
             }
         }
         return {};
@@ -850,14 +851,14 @@ Result<GuardedInput> guardGltf(std::span<const uint8_t> bytes, const std::string
     out.binary = bytes.size() >= 4 && readU32(bytes, 0) == kGlbMagic;
     if (out.binary) {
         auto parts = splitGlb(bytes, name);
-        if (!parts) return std::unexpected(parts.error());
+        if (!parts) return penumbra::Unexpected(parts.error());
         text = parts->json;
         if (parts->hasBin) binBytes = parts->bin.size();
         out.bytes = rebuildGlb(*parts);
     } else {
         out.bytes.assign(bytes.begin(), bytes.end());
     }
-    if (auto r = checkJsonDepth(text, limits.maxJsonDepth, name); !r) return std::unexpected(r.error());
+    if (auto r = checkJsonDepth(text, limits.maxJsonDepth, name); !r) return penumbra::Unexpected(r.error());
     while (!text.empty() && (text.back() == ' ' || text.back() == 0)) text = text.first(text.size() - 1);
     json doc;
     try {
@@ -866,7 +867,7 @@ Result<GuardedInput> guardGltf(std::span<const uint8_t> bytes, const std::string
         return makeError(Errc::ParseError, name + ": not valid JSON: " + e.what());
     }
     Guard guard(doc, name, baseDir, limits, binBytes, out);
-    if (auto r = guard.run(); !r) return std::unexpected(r.error());
+    if (auto r = guard.run(); !r) return penumbra::Unexpected(r.error());
     return out;
 }
 

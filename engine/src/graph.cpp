@@ -724,7 +724,7 @@ Result<void> RenderGraph::compile(const CompileOptions& options) {
     std::vector<MemoryRequirements> requirements(g.resources.size());
     if (g.ctx) {
         auto made = g.createPhysical(planned);
-        if (!made) return std::unexpected(made.error());
+        if (!made) return penumbra::Unexpected(made.error());
         requirements = std::move(*made);
     } else {
         for (uint32_t r = 0; r < g.resources.size(); ++r) {
@@ -742,7 +742,7 @@ Result<void> RenderGraph::compile(const CompileOptions& options) {
     g.assignMemory(planned, effective, requirements);
     g.planBarriers(planned);
     if (g.ctx) {
-        if (auto bound = g.bindPhysical(planned); !bound) return std::unexpected(bound.error());
+        if (auto bound = g.bindPhysical(planned); !bound) return penumbra::Unexpected(bound.error());
     }
     planned.hash = hash;
     planned.valid = true;

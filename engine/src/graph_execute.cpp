@@ -87,7 +87,7 @@ Result<void> RenderGraph::Impl::bindPhysical(const CompiledGraph& planned) {
         const TransientImageDesc& d = node.image_;
         auto view = createImageView(*ctx, physical.images[p.resource], d.format, defaultViewType(d), 0,
                                     d.layers, d.mips, node.name);
-        if (!view) return std::unexpected(view.error());
+        if (!view) return penumbra::Unexpected(view.error());
         physical.views[p.resource] = *view;
     }
     // Views of attachment layer ranges that differ from the default view.
@@ -105,7 +105,7 @@ Result<void> RenderGraph::Impl::bindPhysical(const CompiledGraph& planned) {
                                         u.att.layerCount > 1 ? VK_IMAGE_VIEW_TYPE_2D_ARRAY : VK_IMAGE_VIEW_TYPE_2D,
                                         u.att.baseLayer, u.att.layerCount, 1,
                                         node.name + ".layer" + std::to_string(u.att.baseLayer));
-            if (!view) return std::unexpected(view.error());
+            if (!view) return penumbra::Unexpected(view.error());
             physical.layerViews[key] = *view;
         }
     }
@@ -204,7 +204,7 @@ Result<void> RenderGraph::execute(VkCommandBuffer cmd) {
         if (g.timers.empty()) {
             for (uint32_t i = 0; i < g.options.framesInFlight; ++i) {
                 auto t = GpuTimer::create(*g.ctx, g.options.maxTimedPasses);
-                if (!t) return std::unexpected(t.error());
+                if (!t) return penumbra::Unexpected(t.error());
                 g.timers.push_back(std::move(*t));
             }
         }

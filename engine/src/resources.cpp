@@ -115,7 +115,7 @@ Result<Buffer> createBuffer(const Context& ctx, VkDeviceSize size, VkBufferUsage
     auto memory = allocate(ctx, req, memoryUsage, name, b.coherent);
     if (!memory) {
         destroyBuffer(ctx, b);
-        return std::unexpected(memory.error());
+        return penumbra::Unexpected(memory.error());
     }
     b.memory = *memory;
     if (VkResult r = vk.vkBindBufferMemory(ctx.device(), b.buffer, b.memory, 0); r != VK_SUCCESS) {
@@ -215,7 +215,7 @@ Result<Image> createImage(const Context& ctx, const ImageDesc& desc, const std::
     auto memory = allocate(ctx, req, MemoryUsage::GpuOnly, name, coherent);
     if (!memory) {
         destroyImage(ctx, img);
-        return std::unexpected(memory.error());
+        return penumbra::Unexpected(memory.error());
     }
     img.memory = *memory;
     if (VkResult r = vk.vkBindImageMemory(ctx.device(), img.image, img.memory, 0); r != VK_SUCCESS) {
@@ -231,7 +231,7 @@ Result<Image> createImage(const Context& ctx, const ImageDesc& desc, const std::
     auto view = createImageView(ctx, img.image, desc.format, type, 0, desc.layers, desc.mips, name);
     if (!view) {
         destroyImage(ctx, img);
-        return std::unexpected(view.error());
+        return penumbra::Unexpected(view.error());
     }
     img.view = *view;
     return img;
@@ -251,13 +251,13 @@ Result<Buffer> createBufferWithData(const Context& ctx, VkCommandBuffer cmd,
                                     const std::string& name, Buffer& staging) {
     auto stage = createBuffer(ctx, data.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUsage::Upload,
                               name + ".staging");
-    if (!stage) return std::unexpected(stage.error());
+    if (!stage) return penumbra::Unexpected(stage.error());
     std::memcpy(stage->mapped, data.data(), data.size());
     auto buffer = createBuffer(ctx, data.size(), usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                MemoryUsage::GpuOnly, name);
     if (!buffer) {
         destroyBuffer(ctx, *stage);
-        return std::unexpected(buffer.error());
+        return penumbra::Unexpected(buffer.error());
     }
     const VulkanFunctions& vk = ctx.vk();
     VkBufferCopy region{0, 0, data.size()};
@@ -298,14 +298,14 @@ Result<Image> createImageWithData(const Context& ctx, VkCommandBuffer cmd, const
         return makeError(Errc::InvalidArgument, "createImageWithData(" + name + "): " + std::to_string(texels.size()) +
                                                     " bytes given, the mip chain needs " + std::to_string(offset));
     auto stage = createBuffer(ctx, texels.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUsage::Upload, name + ".staging");
-    if (!stage) return std::unexpected(stage.error());
+    if (!stage) return penumbra::Unexpected(stage.error());
     std::memcpy(stage->mapped, texels.data(), texels.size());
     ImageDesc d = desc;
     d.usage |= VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
     auto image = createImage(ctx, d, name);
     if (!image) {
         destroyBuffer(ctx, *stage);
-        return std::unexpected(image.error());
+        return penumbra::Unexpected(image.error());
     }
     const VulkanFunctions& vk = ctx.vk();
     VkImageMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};

@@ -33,7 +33,7 @@ struct KeyHash {
 
 Result<std::unique_ptr<ShadowPass>> ShadowPass::create(const Context& ctx, uint32_t framesInFlight) {
     std::unique_ptr<ShadowPass> p(new ShadowPass(ctx));
-    if (auto ok = p->init(framesInFlight); !ok) return std::unexpected(ok.error());
+    if (auto ok = p->init(framesInFlight); !ok) return penumbra::Unexpected(ok.error());
     return p;
 }
 
@@ -47,7 +47,7 @@ Result<void> ShadowPass::init(uint32_t framesInFlight) {
     compareLinear_ = take(createShadowSampler(ctx_, true, "penumbra.shadow.sampler.linear"), err);
     compareNearest_ = take(createShadowSampler(ctx_, false, "penumbra.shadow.sampler.nearest"), err);
     depthSampler_ = take(createDepthSampler(ctx_, "penumbra.shadow.sampler.depth"), err);
-    if (!err.message.empty()) return std::unexpected(err);
+    if (!err.message.empty()) return penumbra::Unexpected(err);
     // Light-pass pipelines for every depth format the device can render, made up front.
     for (const FormatCaps* caps : {&ctx_.caps().d32, &ctx_.caps().d16}) {
         if (!caps->attachment) continue;
@@ -81,7 +81,7 @@ Result<void> ShadowPass::createPipelines(VkFormat format) {
     for (VkShaderModule m : {vert, maskedVert, maskedFrag})
         if (m) ctx_.vk().vkDestroyShaderModule(ctx_.device(), m, nullptr);
     pipes_[format] = pipes;
-    if (!err.message.empty()) return std::unexpected(err);
+    if (!err.message.empty()) return penumbra::Unexpected(err);
     return {};
 }
 

@@ -108,7 +108,7 @@ void planDirectional(ShadowPlan& plan, const Light& light, const ShadowScene& sc
     }
     const double nearD = std::max(camera.znear, dMin), farD = std::clamp(dMax, nearD * 1.001, far);
     const uint32_t count = s.cascades ? s.cascades : chooseCascadeCount(nearD, farD);
-    const std::array<double, 4> splits = practicalSplits(nearD, farD, count, s.cascadeLambda);
+    const std::array<double, 4> splits = practicalSplits(nearD, farD, count, double(s.cascadeLambda));
 
     const glm::dvec3 dir = glm::normalize(light.direction);
     const glm::dmat4 view = glm::lookAtRH(glm::dvec3(0.0), dir, stableUp(dir));  // rotation only: a fixed texel grid
@@ -214,7 +214,7 @@ void planLocal(ShadowPlan& plan, const Light& light, const ShadowScene& scene, c
         return;
     }
     const glm::dvec3 dir = glm::normalize(light.direction);
-    if (light.type == LightType::Spot && !coneReaches(light.position, dir, light.outerConeAngle, range, visible)) {
+    if (light.type == LightType::Spot && !coneReaches(light.position, dir, double(light.outerConeAngle), range, visible)) {
         plan.reason = "its cone reaches no receiver in view";
         return;
     }

@@ -134,16 +134,24 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
 
     if (const std::string problem = driverVariableProblem(); !problem.empty())
         return makeError(Errc::InvalidArgument, problem);
+    // Instance-level failures while the loader is steered by the environment are most likely the
+    // environment's fault: say so, and make it an input error.
+    auto instanceError = [](Unexpected<Error> e) {
+        if (const std::string vars = driverVariablesSet(); !vars.empty())
+            return makeError(Errc::InvalidArgument, e.error().describe() + " with " + vars + " set: check the driver files they name");
+        return e;
+    };
     uint32_t loaderVersion = 0;
     vkEnumerateInstanceVersion(&loaderVersion);
     if (VK_API_VERSION_MINOR(loaderVersion) < 3 && VK_API_VERSION_MAJOR(loaderVersion) == 1)
-        return makeError(Errc::MissingFeature, "the Vulkan loader is older than 1.3");
+        return instanceError(makeError(Errc::MissingFeature, "the Vulkan loader is older than 1.3"));
 
     std::vector<const char*> layers, extensions;
     const bool debugUtils = hasInstanceExtension(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
     if (debugUtils) extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
     for (const std::string& e : options.instanceExtensions) {
-        if (!hasInstanceExtension(e.c_str())) return makeError(Errc::MissingFeature, "instance extension " + e + " is not available");
+        if (!hasInstanceExtension(e.c_str()))
+            return instanceError(makeError(Errc::MissingFeature, "instance extension " + e + " is not available"));
         extensions.push_back(e.c_str());
     }
     if (self->validate_) {
@@ -152,7 +160,7 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
                              std::string(kValidationLayer) +
                                  " is not installed (Debian: vulkan-validationlayers)");
         if (!debugUtils)
-            return makeError(Errc::MissingFeature, "validation needs VK_EXT_debug_utils");
+            return instanceError(makeError(Errc::MissingFeature, "validation needs VK_EXT_debug_utils"));
         layers.push_back(kValidationLayer);
     }
 
@@ -185,13 +193,8 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
     instanceInfo.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
     instanceInfo.ppEnabledExtensionNames = extensions.data();
     if (self->validate_) instanceInfo.pNext = &messengerInfo;
-    if (VkResult r = vkCreateInstance(&instanceInfo, nullptr, &self->instance_); r != VK_SUCCESS) {
-        // With the loader steered by the environment, the likely cause is the variable: say so.
-        if (const std::string vars = driverVariablesSet(); !vars.empty())
-            return makeError(Errc::InvalidArgument, "vkCreateInstance failed (" + std::string(vkResultName(r)) +
-                                                        ") with " + vars + ": check the driver files they name");
-        return vulkanError(r, "vkCreateInstance");
-    }
+    if (VkResult r = vkCreateInstance(&instanceInfo, nullptr, &self->instance_); r != VK_SUCCESS)
+        return instanceError(vulkanError(r, "vkCreateInstance"));
 
     if (self->validate_) {
         auto createMessenger = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
@@ -281,7 +284,7 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
     ctxInfo.enabledDeviceExtensions = deviceExtensions;
     ctxInfo.debugUtils = debugUtils;
     auto ctx = Context::create(ctxInfo);
-    if (!ctx) return std::unexpected(ctx.error());
+    if (!ctx) return penumbra::Unexpected(ctx.error());
     self->context_ = std::move(*ctx);
 
     const VulkanFunctions& vk = self->context_->vk();

@@ -48,7 +48,7 @@ Result<std::vector<TimedRegion>> GpuTimer::results() const {
         ctx_.device(), pool_, 0, static_cast<uint32_t>(ticks.size()), ticks.size() * sizeof(uint64_t),
         ticks.data(), sizeof(uint64_t), VK_QUERY_RESULT_64_BIT);
     if (r != VK_SUCCESS) return vulkanError(r, "vkGetQueryPoolResults(timestamps)");
-    const double nsPerTick = ctx_.caps().timestampPeriodNs;
+    const double nsPerTick = double(ctx_.caps().timestampPeriodNs);
     for (size_t i = 0; i < names_.size(); ++i) {
         const uint64_t begin = ticks[2 * i], end = ticks[2 * i + 1];
         out.push_back({names_[i], end >= begin ? double(end - begin) * nsPerTick * 1e-6 : 0.0});

@@ -29,7 +29,7 @@ const char* vkResultName(VkResult result) {
     }
 }
 
-std::unexpected<Error> vulkanError(VkResult result, const std::string& what) {
+Unexpected<Error> vulkanError(VkResult result, const std::string& what) {
     return makeError(Errc::VulkanCall, what + " failed", result);
 }
 

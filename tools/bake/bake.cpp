@@ -161,7 +161,7 @@ Result<BakedScene> bakeLightMap(const Scene& input, const BakeSettings& s) {
         if (!i.dynamic) occluders.instances.push_back(i);
     if (occluders.instances.empty()) return makeError(Errc::InvalidArgument, "bake: scene '" + input.name + "' has nothing static to bake");
     auto caster = reference::RayCaster::create(occluders);
-    if (!caster) return std::unexpected(caster.error());
+    if (!caster) return penumbra::Unexpected(caster.error());
 
     // World meshes and charts of every static, non-blended instance.
     std::vector<WorldMesh> meshes(input.instances.size());

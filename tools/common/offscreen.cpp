@@ -11,7 +11,7 @@ namespace penumbra::tools {
 
 Result<std::unique_ptr<Offscreen>> Offscreen::create(const StandaloneOptions& options) {
     auto device = StandaloneDevice::create(options);
-    if (!device) return std::unexpected(device.error());
+    if (!device) return penumbra::Unexpected(device.error());
     std::unique_ptr<Offscreen> o(new Offscreen());
     o->device_ = std::move(*device);
     return o;
@@ -64,24 +64,24 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
     f->height_ = height;
     f->aov_ = aov;
     auto renderer = ForwardRenderer::create(ctx, {kColorFormat, mainDepth, 2, aov});
-    if (!renderer) return std::unexpected(renderer.error());
+    if (!renderer) return penumbra::Unexpected(renderer.error());
     f->renderer_ = std::move(*renderer);
     const VkImageUsageFlags usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
     auto target = createImage(ctx, {kColorFormat, width, height, 1, 1, false, usage}, "offscreen.color");
-    if (!target) return std::unexpected(target.error());
+    if (!target) return penumbra::Unexpected(target.error());
     f->target_ = *target;
     auto readback = createBuffer(ctx, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                  MemoryUsage::Readback, "offscreen.readback");
-    if (!readback) return std::unexpected(readback.error());
+    if (!readback) return penumbra::Unexpected(readback.error());
     f->readback_ = *readback;
     for (int i = 0; aov && i < 2; ++i) {
         auto img = createImage(ctx, {kAovFormat, width, height, 1, 1, false, usage},
                                i == 0 ? "offscreen.aov.position" : "offscreen.aov.normal_v");
-        if (!img) return std::unexpected(img.error());
+        if (!img) return penumbra::Unexpected(img.error());
         f->aovImages_[i] = *img;
         auto buf = createBuffer(ctx, VkDeviceSize(width) * height * 16, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                 MemoryUsage::Readback, "offscreen.aov.readback");
-        if (!buf) return std::unexpected(buf.error());
+        if (!buf) return penumbra::Unexpected(buf.error());
         f->aovReadback_[i] = *buf;
     }
     Result<void> uploaded;
@@ -92,9 +92,9 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
                                                         *lightMapFrom->lightMapTexels);
         });
         !up)
-        return std::unexpected(up.error());
+        return penumbra::Unexpected(up.error());
     f->renderer_->releaseUploads();
-    if (!uploaded) return std::unexpected(uploaded.error());
+    if (!uploaded) return penumbra::Unexpected(uploaded.error());
     GraphOptions graphOptions;
     graphOptions.timing = timing;
     f->graph_ = std::make_unique<RenderGraph>(&ctx, graphOptions);
@@ -143,8 +143,8 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
     }
     const ForwardOutputs out = renderer_->addPasses(graph, color, view, light, shadows, aov_ ? &aov : nullptr, planar, lightMap, moreLights);
     if (beforeCompile) beforeCompile(graph, out);
-    if (auto c = graph.compile(); !c) return std::unexpected(c.error());
-    if (auto e = graph.execute(cmd); !e) return std::unexpected(e.error());
+    if (auto c = graph.compile(); !c) return penumbra::Unexpected(c.error());
+    if (auto e = graph.execute(cmd); !e) return penumbra::Unexpected(e.error());
     if (readback) {
         recordImageReadback(ctx, cmd, target_.image, kColorFormat, width_, height_, 0, readback_);
         for (int i = 0; aov_ && i < 2; ++i)
@@ -188,7 +188,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         return makeError(Errc::InvalidArgument, "camera index " + std::to_string(req.camera) + " is out of range (scene '" +
                                                     scene.name + "' has " + std::to_string(scene.cameras.size()) + ")");
     auto frames = FrameRenderer::create(dev, scene, req.width, req.height, req.aov, req.timing, req.mainDepth, &req);
-    if (!frames) return std::unexpected(frames.error());
+    if (!frames) return penumbra::Unexpected(frames.error());
     FrameView view;
     view.camera = scene.cameras[req.camera];
     view.width = req.width;
@@ -208,8 +208,8 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
                                         req.lightMap, req.moreLights);
                 cpuTimes.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
             });
-        if (!out) return std::unexpected(out.error());
-        if (!submitted) return std::unexpected(submitted.error());
+        if (!out) return penumbra::Unexpected(out.error());
+        if (!submitted) return penumbra::Unexpected(submitted.error());
         result.view = out->view;
         result.proj = out->proj;
         result.origin = out->origin;
@@ -223,7 +223,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         }
         frameTotals.push_back(total);
     }
-    if (auto r = (*frames)->readPixels(result, result.origin); !r) return std::unexpected(r.error());
+    if (auto r = (*frames)->readPixels(result, result.origin); !r) return penumbra::Unexpected(r.error());
     for (auto& [pass, v] : samples) result.medianMs[pass] = median(v);
     result.frameMs = median(frameTotals);
     result.cpuMs = median(cpuTimes);

@@ -16,19 +16,19 @@ Result<Scene> loadSceneInput(const std::string& nameOrPath, const SceneInput& in
     Scene scene;
     if (isScenePath(nameOrPath)) {
         auto loaded = loadGltf(nameOrPath);
-        if (!loaded) return std::unexpected(loaded.error());
+        if (!loaded) return penumbra::Unexpected(loaded.error());
         scene = std::move(loaded->scene);
         warnings.insert(warnings.end(), loaded->warnings.begin(), loaded->warnings.end());
     } else {
         auto builtin = builtinScene(nameOrPath);
-        if (!builtin) return std::unexpected(builtin.error());
+        if (!builtin) return penumbra::Unexpected(builtin.error());
         scene = std::move(*builtin);
     }
     if (scene.cameras.empty()) addDefaultCamera(scene);
     if (scene.lights.empty()) addDefaultLight(scene);
     if (input.ground) addGroundPlane(scene);
     coverSceneWithCameras(scene);
-    if (auto ok = validateScene(scene); !ok) return std::unexpected(ok.error());
+    if (auto ok = validateScene(scene); !ok) return penumbra::Unexpected(ok.error());
     return scene;
 }
 

@@ -29,7 +29,7 @@ Result<MapDump> dumpShadowMap(StandaloneDevice& dev, const Scene& scene, const s
     ShadowSettings settings = settingsIn;
     settings.cache = false;  // the map of this frame, rendered now
     auto frames = FrameRenderer::create(dev, scene, width, height, false, false);
-    if (!frames) return std::unexpected(frames.error());
+    if (!frames) return penumbra::Unexpected(frames.error());
     FrameView frameView;
     frameView.camera = scene.cameras[camera];
     frameView.width = width;
@@ -42,14 +42,14 @@ Result<MapDump> dumpShadowMap(StandaloneDevice& dev, const Scene& scene, const s
             if (o.shadowMap.valid()) requested = dump.request(g, o.shadowMap, {});
         });
     });
-    if (!out) return std::unexpected(out.error());
-    if (!submitted) return std::unexpected(submitted.error());
-    if (!requested) return std::unexpected(requested.error());
+    if (!out) return penumbra::Unexpected(out.error());
+    if (!submitted) return penumbra::Unexpected(submitted.error());
+    if (!requested) return penumbra::Unexpected(requested.error());
     const ShadowPlan& plan = out->shadow;
     if (!plan.rendered)
         return makeError(Errc::InvalidArgument, "light " + std::to_string(light) + " gets no shadow map: " + plan.reason);
     auto readback = dump.read();
-    if (!readback) return std::unexpected(readback.error());
+    if (!readback) return penumbra::Unexpected(readback.error());
     const GraphDump::Readback& rb = readback->at(0);
 
     MapDump md;

@@ -124,7 +124,7 @@ struct VulkanFunctions {
 };
 
 // Converts a VkResult into an Error naming `what` ("vkCreateImage(shadow.depth)").
-std::unexpected<Error> vulkanError(VkResult result, const std::string& what);
+Unexpected<Error> vulkanError(VkResult result, const std::string& what);
 const char* vkResultName(VkResult result);
 
 }  // namespace penumbra
