@@ -12,6 +12,7 @@ PACKAGES=(
   libopenexr-dev openexr
   libgtest-dev libgmock-dev libbenchmark-dev
   libglfw3-dev libx11-dev libxrandr-dev xvfb xauth libembree-dev
+  clang-14 libclang-rt-14-dev llvm-14
 )
 
 missing=()
