@@ -27,7 +27,8 @@ add_executable(penumbra_cpu_tests cpu/graph_test.cpp cpu/scene_test.cpp cpu/gltf
                cpu/planar_test.cpp)
 target_link_libraries(penumbra_cpu_tests PRIVATE penumbra::penumbra penumbra::gltf nlohmann_json::nlohmann_json GTest::gtest_main)
 target_include_directories(penumbra_cpu_tests PRIVATE support)
-target_compile_definitions(penumbra_cpu_tests PRIVATE PENUMBRA_ASSETS_DIR="${PENUMBRA_ASSETS_DIR}")
+target_compile_definitions(penumbra_cpu_tests PRIVATE PENUMBRA_ASSETS_DIR="${PENUMBRA_ASSETS_DIR}"
+                           PENUMBRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 penumbra_set_warnings(penumbra_cpu_tests)
 # gtest_add_tests scans the sources at configure time, so each test gets its own labels.
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/graph_test.cpp TEST_LIST cpu_graph_tests)
@@ -81,47 +82,163 @@ penumbra_set_warnings(penumbra_bake_tests)
 gtest_add_tests(TARGET penumbra_bake_tests SOURCES cpu/bake_test.cpp TEST_LIST cpu_bake_tests)
 set_tests_properties(${cpu_bake_tests} PROPERTIES LABELS "cpu;lightmap")
 
-# Bad input: each case exits 2 with a message naming the input and the problem, and writes
-# nothing (tests/cli/expect_failure.cmake). The corpus is generated into the build tree.
+# Bad input: each case exits 2 with one line naming the input and the problem, and leaves its
+# output directory as it was (tests/cli/expect_clean_failure.cmake). The corpora are generated
+# into the build tree: make_bad_inputs (malformed files), make_hostile_inputs (attacks,
+# docs/robustness.md).
 add_executable(penumbra_make_bad_inputs cli/make_bad_inputs.cpp)
 target_link_libraries(penumbra_make_bad_inputs PRIVATE nlohmann_json::nlohmann_json)
 target_include_directories(penumbra_make_bad_inputs PRIVATE support)
+add_executable(penumbra_make_hostile_inputs cli/make_hostile_inputs.cpp)
+target_link_libraries(penumbra_make_hostile_inputs PRIVATE nlohmann_json::nlohmann_json)
+target_include_directories(penumbra_make_hostile_inputs PRIVATE support)
 set(bad_dir ${CMAKE_CURRENT_BINARY_DIR}/out/bad_inputs)
+set(hostile_dir ${CMAKE_CURRENT_BINARY_DIR}/out/hostile_inputs)
+set(clean_dir ${CMAKE_CURRENT_BINARY_DIR}/out/clean)
 file(MAKE_DIRECTORY ${bad_dir})
 add_test(NAME view.bad.corpus COMMAND penumbra_make_bad_inputs ${bad_dir})
 set_tests_properties(view.bad.corpus PROPERTIES LABELS "cpu;scene" FIXTURES_SETUP bad_inputs)
-set(bad_out ${CMAKE_CURRENT_BINARY_DIR}/out/bad_output.png)
-function(penumbra_bad_input name needle)
-  string(REPLACE ";" "|" cmd "$<TARGET_FILE:penumbra-view>;${ARGN};--out;${bad_out}")
-  add_test(NAME view.bad.${name}
-           COMMAND ${CMAKE_COMMAND} "-DCMD=${cmd}" "-DNEEDLE=${needle}" -DOUT=${bad_out}
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_failure.cmake)
-  set_tests_properties(view.bad.${name} PROPERTIES LABELS "cpu;scene" FIXTURES_REQUIRED bad_inputs RESOURCE_LOCK bad_out)
-endfunction()
-penumbra_bad_input(missing_file "no such file" ${bad_dir}/missing.gltf)
-penumbra_bad_input(truncated "truncated.glb" ${bad_dir}/truncated.glb)
-penumbra_bad_input(malformed "malformed.gltf" ${bad_dir}/malformed.gltf)
-penumbra_bad_input(short_buffer "too short for its accessor" ${bad_dir}/short_buffer.glb)
-penumbra_bad_input(index_range "out of range" ${bad_dir}/index_range.glb)
-penumbra_bad_input(nan "non-finite" ${bad_dir}/nan.glb)
-penumbra_bad_input(mode "unsupported primitive mode 11" ${bad_dir}/bad_mode.glb)
-penumbra_bad_input(light_index "--light 5 is out of range" ${bad_dir}/good.glb --light 5)
-penumbra_bad_input(camera_index "--camera 3 is out of range" ${bad_dir}/good.glb --camera 3)
-penumbra_bad_input(size_zero "--width" default --width 0)
-penumbra_bad_input(size_huge "--height" default --height 100000)
-penumbra_bad_input(bad_option "--no-such-option" default --no-such-option 1)
-penumbra_bad_input(technique "--technique 'raytraced'" default --technique raytraced)
-penumbra_bad_input(unknown_scene "unknown built-in scene" no_such_scene)
-penumbra_bad_input(nan_option "--bias-slope" default --bias-slope nan)
-add_test(NAME view.bad.unwritable
-         COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:penumbra-view>|default|--out|/nonexistent-dir/x.png"
-                 "-DNEEDLE=/nonexistent-dir/x.png" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_failure.cmake)
-set_tests_properties(view.bad.unwritable PROPERTIES LABELS "cpu;scene")
-add_test(NAME view.bad.full_disk
-         COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:penumbra-view>|default|--width|64|--height|64|--stats|/dev/full"
-                 "-DNEEDLE=/dev/full" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_failure.cmake)
-set_tests_properties(view.bad.full_disk PROPERTIES LABELS "gpu;scene")
+add_test(NAME hostile.corpus COMMAND penumbra_make_hostile_inputs ${hostile_dir})
+set_tests_properties(hostile.corpus PROPERTIES LABELS "cpu;scene;robustness" FIXTURES_SETUP hostile_inputs)
 
+# penumbra_expect_clean_failure(NAME NEEDLE INPUT LABELS COMMAND...): one test of the promise,
+# its outputs in their own directory ${clean_dir}/NAME (the command refers to it as <OUT>).
+# Extra -D options for the script go in the variable clean_extra before the call.
+function(penumbra_expect_clean_failure name needle input labels)
+  set(outdir ${clean_dir}/${name})
+  string(REPLACE "<OUT>" "${outdir}" cmd "${ARGN}")
+  string(REPLACE ";" "|" cmd "${cmd}")
+  add_test(NAME ${name}
+           COMMAND ${CMAKE_COMMAND} "-DCMD=${cmd}" "-DNEEDLE=${needle}" "-DINPUT=${input}" "-DOUTDIR=${outdir}"
+                   ${clean_extra} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_clean_failure.cmake)
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}" TIMEOUT 60
+                       FIXTURES_REQUIRED "bad_inputs;hostile_inputs")
+endfunction()
+
+# Malformed files and bad options of penumbra-view.
+function(penumbra_bad_input name needle input)
+  penumbra_expect_clean_failure(view.bad.${name} "${needle}" "${input}" "cpu;scene"
+                                $<TARGET_FILE:penumbra-view> ${ARGN} --out <OUT>/x.png --stats <OUT>/x.json)
+endfunction()
+penumbra_bad_input(missing_file "no such file" missing.gltf ${bad_dir}/missing.gltf)
+penumbra_bad_input(truncated "truncated" truncated.glb ${bad_dir}/truncated.glb)
+penumbra_bad_input(malformed "not valid JSON" malformed.gltf ${bad_dir}/malformed.gltf)
+penumbra_bad_input(short_buffer "do not fit buffer view" short_buffer.glb ${bad_dir}/short_buffer.glb)
+penumbra_bad_input(index_range "out of range" index_range.glb ${bad_dir}/index_range.glb)
+penumbra_bad_input(nan "non-finite" nan.glb ${bad_dir}/nan.glb)
+penumbra_bad_input(mode "11 is an unsupported primitive mode" bad_mode.glb ${bad_dir}/bad_mode.glb)
+penumbra_bad_input(light_index "--light 5 is out of range" good.glb ${bad_dir}/good.glb --light 5)
+penumbra_bad_input(camera_index "--camera 3 is out of range" good.glb ${bad_dir}/good.glb --camera 3)
+penumbra_bad_input(size_zero "is out of range" --width default --width 0)
+penumbra_bad_input(size_huge "is out of range" --height default --height 100000)
+penumbra_bad_input(bad_option "unknown option" --no-such-option default --no-such-option 1)
+penumbra_bad_input(technique "is not available" "--technique 'raytraced'" default --technique raytraced)
+penumbra_bad_input(unknown_scene "unknown built-in scene" no_such_scene no_such_scene)
+penumbra_bad_input(nan_option "is not a finite number" --bias-slope default --bias-slope nan)
+penumbra_bad_input(two_scenes "unexpected argument" "'cube_on_plane'" default cube_on_plane)
+penumbra_bad_input(no_scene "missing SCENE" SCENE)
+penumbra_bad_input(shadow_colour_junk "is not three numbers" "--shadow-color '1,0,0,junk'" default --shadow-color 1,0,0,junk)
+penumbra_bad_input(shadow_colour_range "each value must be in [0, 1]" "--shadow-color" default --shadow-color 1e30,-7,0)
+penumbra_bad_input(newline_in_path "no such file" "a\\nb.gltf" "./a<NL>b.gltf")
+penumbra_bad_input(dev_zero "not a regular file" /dev/zero /dev/zero)
+penumbra_bad_input(fifo_input "is a FIFO, not a regular file" input.fifo.gltf ${hostile_dir}/input.fifo.gltf)
+penumbra_expect_clean_failure(view.bad.same_output "name the same file" "--stats and --out" "cpu;scene"
+                              $<TARGET_FILE:penumbra-view> default --out <OUT>/x --stats <OUT>/./x)
+penumbra_expect_clean_failure(view.bad.fifo_output "FIFO" out.fifo "cpu;scene"
+                              $<TARGET_FILE:penumbra-view> default --out <OUT>/x.png --stats ${hostile_dir}/out.fifo)
+penumbra_expect_clean_failure(view.bad.unwritable "/nonexistent-dir/x.png" "--out" "cpu;scene"
+                              $<TARGET_FILE:penumbra-view> default --stats <OUT>/x.json --out /nonexistent-dir/x.png)
+set(clean_extra -DPRE_DIRS=d)
+penumbra_expect_clean_failure(view.bad.output_is_directory "it is a directory" "--out" "cpu;scene"
+                              $<TARGET_FILE:penumbra-view> default --stats <OUT>/x.json --out <OUT>/d)
+unset(clean_extra)
+# Environment variables are input too: exit 2, the variable named.
+penumbra_expect_clean_failure(view.bad.env_device "matches no Vulkan device" PENUMBRA_DEVICE "gpu;scene"
+                              ${CMAKE_COMMAND} -E env PENUMBRA_DEVICE=no-such-gpu
+                              $<TARGET_FILE:penumbra-view> default --out <OUT>/x.png)
+penumbra_expect_clean_failure(view.bad.env_icd_missing "cannot be read" VK_ICD_FILENAMES "cpu;scene"
+                              ${CMAKE_COMMAND} -E env VK_ICD_FILENAMES=/nonexistent/icd.json
+                              $<TARGET_FILE:penumbra-view> default --out <OUT>/x.png)
+penumbra_expect_clean_failure(view.bad.env_icd_broken "check the driver files they name" VK_ICD_FILENAMES "cpu;scene"
+                              ${CMAKE_COMMAND} -E env VK_ICD_FILENAMES=${hostile_dir}/broken_icd.json
+                              $<TARGET_FILE:penumbra-view> default --out <OUT>/x.png)
+# A file-size limit (SIGXFSZ ignored) is a write error: no partial file, no temporary.
+penumbra_expect_clean_failure(view.bad.file_size_limit "File too large" x.png "gpu;scene"
+                              sh -c "ulimit -f 1 && exec \"$0\" \"$@\"" $<TARGET_FILE:penumbra-view> default
+                              --width 128 --height 128 --out <OUT>/x.png --stats <OUT>/x.json)
+penumbra_expect_clean_failure(view.bad.full_disk "No space left on device" "/dev/full" "gpu;scene"
+                              $<TARGET_FILE:penumbra-view> default --width 64 --height 64 --out <OUT>/x.png --stats /dev/full)
+set(clean_extra -DPRE_DIRS=light0.png)
+penumbra_expect_clean_failure(dump.bad.png_is_directory "it is a directory" "light0.png" "cpu;dump"
+                              $<TARGET_FILE:penumbra-dump> default --out <OUT> --png)
+unset(clean_extra)
+penumbra_expect_clean_failure(bench.bad.unknown_scene "unknown built-in scene" "'nosuch'" "cpu;bench"
+                              $<TARGET_FILE:penumbra-bench> --scenes default,nosuch --out <OUT>/bench)
+set(clean_extra -DSTDOUT_EMPTY=1)
+penumbra_expect_clean_failure(bench.bad.extra_argument "unexpected argument" "'extra'" "cpu;bench"
+                              $<TARGET_FILE:penumbra-bench> extra --out <OUT>/bench)
+unset(clean_extra)
+add_test(NAME view.output.long_name
+         COMMAND ${CMAKE_COMMAND} -DVIEW=$<TARGET_FILE:penumbra-view> -DOUT=${clean_dir}/long_name
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/long_output_name.cmake)
+add_test(NAME view.help.defaults
+         COMMAND ${CMAKE_COMMAND} -DVIEW=$<TARGET_FILE:penumbra-view> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/out
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/help_defaults.cmake)
+set_tests_properties(view.output.long_name view.help.defaults PROPERTIES LABELS "gpu;scene")
+# Out of memory while loading (an address-space limit below what a valid 36 MB file needs) is a
+# message naming the input, not "terminate called". Not under ASan, which reserves terabytes.
+if(NOT PENUMBRA_SANITIZE)
+  penumbra_expect_clean_failure(dump.bad.out_of_memory "out of memory" "big_valid.glb" "cpu;dump;robustness"
+                                sh -c "ulimit -v 150000 && exec \"$0\" \"$@\"" $<TARGET_FILE:penumbra-dump>
+                                ${hostile_dir}/big_valid.glb --out <OUT>)
+endif()
+
+# Hostile files (tests/cli/make_hostile_inputs.cpp): every tool that reads scenes keeps the
+# promise on each, and none hangs (TIMEOUT).
+function(penumbra_hostile name needle)
+  set(file ${hostile_dir}/${name})
+  penumbra_expect_clean_failure(view.hostile.${name} "${needle}" "${name}" "cpu;scene;robustness"
+                                $<TARGET_FILE:penumbra-view> ${file} --out <OUT>/x.png --stats <OUT>/x.json --aov <OUT>/x.exr)
+  penumbra_expect_clean_failure(dump.hostile.${name} "${needle}" "${name}" "cpu;dump;robustness"
+                                $<TARGET_FILE:penumbra-dump> ${file} --out <OUT> --png)
+  penumbra_expect_clean_failure(bake.hostile.${name} "${needle}" "${name}" "cpu;lightmap;robustness"
+                                $<TARGET_FILE:penumbra-bake> ${file} --out <OUT>/x.exr)
+endfunction()
+penumbra_hostile(glb_bin_overrun.glb "chunk 1 claims 116 bytes but only 108 follow its header")
+penumbra_hostile(glb_truncated.glb "(truncated)")
+penumbra_hostile(deep_nesting.gltf "JSON nests deeper than 64 levels")
+penumbra_hostile(number_overflow.gltf "number overflow")
+penumbra_hostile(count_2_28.glb "accessors[0]: 268435456 elements of 12 bytes")
+penumbra_hostile(count_2_26.glb "accessors[0]: 67108864 elements of 12 bytes")
+penumbra_hostile(zero_accessor_huge.glb "larger than a file may be")
+penumbra_hostile(stride_too_small.glb "byteStride is below the element size")
+penumbra_hostile(image_huge.gltf "images[0]: 12000x12000 pixels, over GltfLimits::maxImagePixels")
+penumbra_hostile(image_idat_forged.gltf "images[0]: a PNG whose chunks overrun its data")
+penumbra_hostile(cycle.glb "nodes: form a cycle: 0 -> 1 -> 2 -> 0")
+penumbra_hostile(shared_children_24.glb "GltfLimits::maxNodePlacements")
+penumbra_hostile(shared_children_60.glb "GltfLimits::maxNodePlacements")
+penumbra_hostile(zero_quaternion.glb "nodes[0].rotation: is not a unit quaternion")
+penumbra_hostile(matrix_not_affine.glb "nodes[0].matrix: is not affine")
+penumbra_hostile(translation_huge.glb "nodes[0].translation[0]: 1e+39")
+penumbra_hostile(light_colour_huge.glb "extensions.KHR_lights_punctual.lights[0].color[0]: 1e+39")
+penumbra_hostile(light_colour_negative.glb "extensions.KHR_lights_punctual.lights[0].color[0]: -1")
+penumbra_hostile(light_intensity_huge.glb "lights[0].intensity: 1e+39 is out of range")
+penumbra_hostile(light_range_zero.glb "lights[0].range: 0 is out of range (0,")
+penumbra_hostile(spot_cone_inverted.glb "innerConeAngle must be below outerConeAngle")
+penumbra_hostile(camera_up_parallel.glb "nodes[1]: its camera's transform is degenerate")
+penumbra_hostile(camera_fov_zero.glb "cameras[0].perspective.yfov: 0 is out of range")
+penumbra_hostile(base_colour_nan_like.glb "materials[0].pbrMetallicRoughness.baseColorFactor[0]: 1e+39")
+penumbra_hostile(uri_traversal.gltf "buffers[0].uri: leaves the glTF file's directory")
+penumbra_hostile(uri_traversal_percent.gltf "buffers[0].uri: leaves the glTF file's directory")
+penumbra_hostile(uri_absolute.gltf "buffers[0].uri: is an absolute path")
+penumbra_hostile(uri_scheme.gltf "names a scheme ('file:')")
+penumbra_hostile(uri_symlink_out.gltf "resolves outside the glTF file's directory")
+penumbra_hostile(uri_dot.gltf "names the glTF file's directory itself")
+penumbra_hostile(uri_fifo.gltf "buffers[0].uri: is a FIFO, not a regular file")
+penumbra_hostile(uri_nul.gltf "contains control characters")
+penumbra_hostile(uri_wrong_length.gltf "byteLength is 4096 but its uri holds 108 bytes")
+penumbra_hostile(uri_data_bad.gltf "not padded base64")
+penumbra_hostile(input.fifo.gltf "is a FIFO, not a regular file")
 # Every output of the viewer on a real model: PNG, AOV and stats, validated.
 add_test(NAME view.gltf.outputs
          COMMAND penumbra-view ${PENUMBRA_ASSETS_DIR}/Duck/Duck.glb --ground --validate --width 320 --height 180

@@ -8,7 +8,9 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <unistd.h>
 #include <numbers>
 #include <random>
 
@@ -206,19 +208,19 @@ TEST(GltfBadInput, EachProblemGetsAMessageNamingItsElement) {
         b.node({{"mesh", 0}});
         std::vector<uint8_t> bytes = b.glb();
         bytes.resize(bytes.size() / 2);
-        expectError(loadGltfFromMemory(bytes, "test.glb"), "not a valid glTF");
+        expectError(loadGltfFromMemory(bytes, "test.glb"), "truncated");
     }
     {
         const std::string text = "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [";
         expectError(loadGltfFromMemory(std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()), "test.glb"),
-                    "not a valid glTF");
+                    "not valid JSON");
     }
     {
         GltfBuilder b;
         b.quad();
         b.node({{"mesh", 0}});
         b.doc()["accessors"][0]["count"] = 400;  // 4 positions stored, 400 claimed
-        expectError(load(b), "too short");
+        expectError(load(b), "accessors[0]: 400 elements of 12 bytes (stride 12, offset 0) do not fit buffer view 0 of 48 bytes");
     }
     {
         GltfBuilder b;
@@ -240,26 +242,26 @@ TEST(GltfBadInput, EachProblemGetsAMessageNamingItsElement) {
         const int pos = b.floats({0, 0, 0, 1, 0, 0, 1, 1, 0}, "VEC3", 3);
         b.mesh({{"POSITION", pos}}, -1, 9);
         b.node({{"mesh", 0}});
-        expectError(load(b), "unsupported primitive mode 9");
+        expectError(load(b), "meshes[0].primitives[0].mode: 9 is an unsupported primitive mode");
     }
     {
         GltfBuilder b;
         b.quad();
         b.node({{"mesh", 0}, {"extensions", {{"KHR_lights_punctual", {{"light", 3}}}}}});
         b.light({{"type", "point"}});
-        expectError(load(b), "light 3, out of range");
+        expectError(load(b), "nodes[0].extensions.KHR_lights_punctual.light: 3 is out of range: the file has 1 lights");
     }
     {
         GltfBuilder b;
         b.quad();
         b.node({{"mesh", 0}, {"camera", 2}});
-        expectError(load(b), "camera 2, out of range");
+        expectError(load(b), "nodes[0].camera: 2 is out of range: the file has 0 cameras");
     }
     {
         GltfBuilder b;
         b.quad();
         b.node({{"mesh", 5}});
-        expectError(load(b), "mesh 5, out of range");
+        expectError(load(b), "nodes[0].mesh: 5 is out of range: the file has 1 meshes");
     }
     {
         GltfBuilder b;
@@ -335,4 +337,148 @@ TEST(GltfFuzz, MutatedFilesLoadOrFailCleanly) {
     std::printf("fuzz: %zu loaded, %zu rejected\n", loaded, rejected);
     EXPECT_GT(rejected, 100u);
     EXPECT_GT(loaded, 10u);
+}
+
+// ---- untrusted input (docs/robustness.md) ---------------------------------------------------------
+
+namespace {
+// A scene whose node i lists node i + 1 `copies` times, `levels` deep, the last holding the quad.
+GltfBuilder sharedChildren(int levels, int copies) {
+    GltfBuilder b;
+    b.quad();
+    nlohmann::json& d = b.doc();
+    for (int i = 0; i < levels; ++i) d["nodes"].push_back({{"children", std::vector<int>(size_t(copies), i + 1)}});
+    d["nodes"].push_back({{"mesh", 0}, {"translation", {1.0, 0.0, 0.0}}});
+    d["scenes"][0]["nodes"] = {0};
+    return b;
+}
+}  // namespace
+
+TEST(GltfUntrusted, DeepChainsLoadWithTheirComposedTransform) {
+    // 300 nested nodes, each translated by 1 mm (deeper than any recursion limit a walker might
+    // have): the quad ends up 0.3 m along x, by exact arithmetic.
+    GltfBuilder b;
+    b.quad();
+    nlohmann::json& d = b.doc();
+    const int depth = 300;
+    for (int i = 0; i < depth; ++i) d["nodes"].push_back({{"children", {i + 1}}, {"translation", {0.001, 0.0, 0.0}}});
+    d["nodes"].push_back({{"mesh", 0}});
+    d["scenes"][0]["nodes"] = {0};
+    auto g = load(b);
+    ASSERT_TRUE(g) << g.error().message;
+    ASSERT_EQ(g->scene.instances.size(), 1u);
+    EXPECT_NEAR(g->scene.instances[0].worldFromObject[3].x, depth * 0.001, 1e-12);
+}
+
+TEST(GltfUntrusted, SharedChildrenArePlacedOncePerPath) {
+    auto g = load(sharedChildren(8, 2));  // 2^8 paths reach the quad
+    ASSERT_TRUE(g) << g.error().message;
+    EXPECT_EQ(g->scene.instances.size(), 256u);
+    EXPECT_EQ(g->scene.meshes.size(), 1u) << "the mesh is shared, not copied";
+    for (const MeshInstance& i : g->scene.instances) EXPECT_EQ(i.worldFromObject[3].x, 1.0);
+}
+
+TEST(GltfUntrusted, ExponentialNodeGraphsAreRefusedByTheirCount) {
+    GltfLimits limits;
+    limits.maxNodePlacements = 1000;
+    const std::vector<uint8_t> ok = sharedChildren(8, 3).glb();  // 1 + 3 + ... + 3^8 = 9841 placements
+    auto r = loadGltfFromMemory(ok, "test.glb", {}, limits);
+    ASSERT_FALSE(r);
+    EXPECT_NE(r.error().message.find("maxNodePlacements"), std::string::npos) << r.error().message;
+    limits.maxNodePlacements = 9841;
+    EXPECT_TRUE(loadGltfFromMemory(ok, "test.glb", {}, limits)) << "exactly the limit loads";
+    limits.maxNodePlacements = 9840;
+    EXPECT_FALSE(loadGltfFromMemory(ok, "test.glb", {}, limits)) << "one over the limit does not";
+    // 2^62 paths: refused from the counts alone (a walk would never end).
+    const std::vector<uint8_t> huge = sharedChildren(62, 2).glb();
+    auto h = loadGltfFromMemory(huge, "test.glb");
+    ASSERT_FALSE(h);
+    EXPECT_NE(h.error().message.find("maxNodePlacements"), std::string::npos) << h.error().message;
+}
+
+TEST(GltfUntrusted, CyclesAreNamedNodeByNode) {
+    GltfBuilder b;
+    b.quad();
+    b.doc()["nodes"] = nlohmann::json::array({{{"children", {1}}, {"mesh", 0}}, {{"children", {2, 3}}}, nlohmann::json::object(), {{"children", {1}}}});
+    b.doc()["scenes"][0]["nodes"] = {0};
+    expectError(load(b), "nodes: form a cycle: 1 -> 3 -> 1");
+}
+
+TEST(GltfUntrusted, LimitsBoundDepthAndSize) {
+    GltfBuilder b;
+    b.quad();
+    b.node({{"mesh", 0}, {"extras", {{"a", {{"b", {{"c", {1, 2}}}}}}}}});
+    const std::vector<uint8_t> bytes = b.glb();
+    GltfLimits limits;
+    EXPECT_TRUE(loadGltfFromMemory(bytes, "test.glb", {}, limits));
+    limits.maxJsonDepth = 5;  // the extras nest 6 deep: top, nodes, node, extras, a, b (c's array is 7)
+    auto deep = loadGltfFromMemory(bytes, "test.glb", {}, limits);
+    ASSERT_FALSE(deep);
+    EXPECT_NE(deep.error().message.find("JSON nests deeper than 5 levels"), std::string::npos) << deep.error().message;
+    limits = {};
+    limits.maxFileBytes = bytes.size() - 1;
+    auto big = loadGltfFromMemory(bytes, "test.glb", {}, limits);
+    ASSERT_FALSE(big);
+    EXPECT_NE(big.error().message.find("maxFileBytes"), std::string::npos) << big.error().message;
+    limits = {};
+    limits.maxAccessorBytes = 8 * 3 * 4 * 2;  // the quad's positions and normals in doubles, not its indices
+    auto accessors = loadGltfFromMemory(bytes, "test.glb", {}, limits);
+    ASSERT_FALSE(accessors);
+    EXPECT_NE(accessors.error().message.find("maxAccessorBytes"), std::string::npos) << accessors.error().message;
+}
+
+TEST(GltfUntrusted, ExternalFilesResolveOnlyInsideTheFilesDirectory) {
+    namespace fs = std::filesystem;
+    const fs::path root = fs::temp_directory_path() / ("penumbra_uri_test_" + std::to_string(::getpid()));
+    fs::remove_all(root);
+    fs::create_directories(root / "model" / "sub");
+    GltfBuilder b;
+    b.quad();
+    b.node({{"mesh", 0}});
+    {
+        std::ofstream(root / "model" / "sub" / "quad bin.bin", std::ios::binary) << b.bin();
+        std::ofstream(root / "secret.bin", std::ios::binary) << b.bin();
+    }
+    fs::create_symlink(root / "secret.bin", root / "model" / "link.bin");
+    auto withUri = [&](const std::string& uri) {
+        nlohmann::json d = b.doc();
+        d["buffers"] = nlohmann::json::array({{{"uri", uri}, {"byteLength", b.bin().size()}}});
+        const std::string text = d.dump();
+        return loadGltfFromMemory(std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()), "test.gltf",
+                                  (root / "model").string());
+    };
+    EXPECT_TRUE(withUri("sub/quad%20bin.bin")) << "percent-decoded, in a subdirectory";
+    EXPECT_TRUE(withUri("sub/quad+bin.bin")) << "'+' is a space, as tinygltf decodes it";
+    EXPECT_TRUE(withUri("./sub/../sub/quad%20bin.bin").error().message.find("'..'") != std::string::npos);
+    EXPECT_TRUE(withUri("../secret.bin").error().message.find("leaves the glTF file's directory") != std::string::npos);
+    EXPECT_TRUE(withUri("%2E%2E/secret.bin").error().message.find("leaves the glTF file's directory") != std::string::npos);
+    EXPECT_TRUE(withUri((root / "secret.bin").string()).error().message.find("absolute") != std::string::npos);
+    EXPECT_TRUE(withUri("link.bin").error().message.find("resolves outside") != std::string::npos);
+    EXPECT_TRUE(withUri("missing.bin").error().message.find("does not exist") != std::string::npos);
+    const std::string text = "{\"asset\":{\"version\":\"2.0\"},\"buffers\":[{\"uri\":\"sub/quad%20bin.bin\",\"byteLength\":108}]}";
+    auto noDir = loadGltfFromMemory(std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size()), "test.gltf");
+    ASSERT_FALSE(noDir);
+    EXPECT_NE(noDir.error().message.find("no directory"), std::string::npos) << noDir.error().message;
+    fs::remove_all(root);
+}
+
+// Every file the fuzzer ever crashed on (tests/fuzz/corpus, all malformed) now fails with a
+// ParseError naming it; under ASan/UBSan this is the regression test for each crash.
+TEST(GltfUntrusted, FuzzerRegressionCorpusFailsCleanly) {
+    namespace fs = std::filesystem;
+    const fs::path corpus = fs::path(PENUMBRA_SOURCE_DIR) / "tests" / "fuzz" / "corpus";
+    ASSERT_TRUE(fs::is_directory(corpus)) << corpus;
+    size_t files = 0;
+    for (const auto& entry : fs::directory_iterator(corpus)) {
+        if (!entry.is_regular_file() || entry.path().extension() == ".md") continue;
+        ++files;
+        std::ifstream in(entry.path(), std::ios::binary);
+        const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        auto r = loadGltfFromMemory(bytes, entry.path().filename().string());
+        ASSERT_FALSE(r) << entry.path() << " loaded";
+        EXPECT_EQ(r.error().code, Errc::ParseError) << r.error().message;
+        EXPECT_NE(r.error().message.find(entry.path().filename().string()), std::string::npos) << r.error().message;
+        std::printf("%s: %s\n", entry.path().filename().c_str(), r.error().message.substr(0, 160).c_str());
+    }
+    EXPECT_GT(files, 0u);
 }

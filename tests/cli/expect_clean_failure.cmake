@@ -1,0 +1,55 @@
+# The bad-input promise of every tool (docs/robustness.md), checked for one command:
+#   - it exits with EXIT (default 2);
+#   - stderr holds exactly one line that is not a warning, and it contains NEEDLE and INPUT (the
+#     name of the input at fault);
+#   - OUTDIR holds afterwards exactly what it held before (nothing written, no temporaries);
+#   - with STDOUT_EMPTY, nothing went to stdout.
+# CMD: the command, arguments separated by |; "<NL>" in it becomes a newline. PRE_DIRS: folders
+# (|-separated, relative to OUTDIR) made before the run, e.g. a directory where a file is expected.
+# Hangs are caught by the test's TIMEOUT property.
+if(NOT DEFINED EXIT)
+  set(EXIT 2)
+endif()
+string(REPLACE "|" ";" CMD "${CMD}")
+string(REPLACE "<NL>" "\n" CMD "${CMD}")
+file(REMOVE_RECURSE "${OUTDIR}")
+file(MAKE_DIRECTORY "${OUTDIR}")
+if(DEFINED PRE_DIRS)
+  string(REPLACE "|" ";" PRE_DIRS "${PRE_DIRS}")
+  foreach(d IN LISTS PRE_DIRS)
+    file(MAKE_DIRECTORY "${OUTDIR}/${d}")
+  endforeach()
+endif()
+file(GLOB_RECURSE before LIST_DIRECTORIES true RELATIVE "${OUTDIR}" "${OUTDIR}/*" "${OUTDIR}/.*")
+execute_process(COMMAND ${CMD} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+message(STATUS "exit ${rc}; stderr:\n${err}")
+if(NOT "${rc}" STREQUAL "${EXIT}")
+  message(FATAL_ERROR "expected exit status ${EXIT}, got '${rc}'")
+endif()
+string(REGEX REPLACE "\n$" "" trimmed "${err}")
+string(REPLACE ";" "<SEMICOLON>" trimmed "${trimmed}")  # messages may hold ';', lists may not
+string(REPLACE "\n" ";" lines "${trimmed}")
+set(errors "")
+foreach(line IN LISTS lines)
+  if(NOT line MATCHES "^[a-z-]+: warning: ")
+    list(APPEND errors "${line}")
+  endif()
+endforeach()
+list(LENGTH errors n)
+if(NOT n EQUAL 1)
+  message(FATAL_ERROR "expected one line of error on stderr, got ${n}")
+endif()
+string(REPLACE "<SEMICOLON>" ";" errors "${errors}")
+foreach(needle IN ITEMS "${NEEDLE}" "${INPUT}")
+  string(FIND "${errors}" "${needle}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "the message does not contain '${needle}'")
+  endif()
+endforeach()
+file(GLOB_RECURSE after LIST_DIRECTORIES true RELATIVE "${OUTDIR}" "${OUTDIR}/*" "${OUTDIR}/.*")
+if(NOT "${before}" STREQUAL "${after}")
+  message(FATAL_ERROR "the output directory changed: before '${before}', after '${after}'")
+endif()
+if(STDOUT_EMPTY AND NOT "${out}" STREQUAL "")
+  message(FATAL_ERROR "stdout is not empty: ${out}")
+endif()
