@@ -109,10 +109,11 @@ VKAPI_ATTR VkBool32 VKAPI_CALL StandaloneDevice::onMessage(
     VkDebugUtilsMessageSeverityFlagBitsEXT severity, VkDebugUtilsMessageTypeFlagsEXT types,
     const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
     auto* self = static_cast<StandaloneDevice*>(user);
+    // Every message of warning severity or above counts, whatever its type: drivers report shader
+    // problems as GENERAL messages (lavapipe: `invariant` on gl_Position), not as validation ones.
+    (void)types;
     const bool counted = (severity & (VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
-                                      VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT)) &&
-                         (types & (VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
-                                   VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT));
+                                      VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT)) != 0;
     if (!counted) return VK_FALSE;
     std::string text = (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) ? "error: " : "warning: ";
     text += data->pMessage ? data->pMessage : "(no message)";
