@@ -9,6 +9,7 @@ option(PENUMBRA_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${PROJECT
 option(PENUMBRA_BUILD_SAMPLES "Build samples/" ${PROJECT_IS_TOP_LEVEL})
 option(PENUMBRA_WERROR "Treat warnings as errors" OFF)
 option(PENUMBRA_GLTF "Build penumbra::gltf, the glTF loader (needs tinygltf)" ON)
+option(PENUMBRA_DUMP "Build penumbra::dump, EXR dumps (needs OpenEXR)" ON)
 option(PENUMBRA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PENUMBRA_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 
@@ -22,6 +23,12 @@ if(PROJECT_IS_TOP_LEVEL)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+# Penumbra's own targets (tools, tests, samples) build as C++23; the libraries say C++20 to hosts
+# (engine/CMakeLists.txt). Directory-scoped, so a host's add_subdirectory() is not affected.
+set(CMAKE_CXX_STANDARD 23)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
 include(PenumbraWarnings)
 include(PenumbraShaders)
 
@@ -34,6 +41,12 @@ endif()
 add_subdirectory(shaders)
 add_subdirectory(engine)
 
+include(PenumbraGlsl)
+if(PENUMBRA_BUILD_TOOLS AND NOT (PENUMBRA_GLTF AND PENUMBRA_DUMP))
+  message(STATUS "penumbra: the tools, tests and samples need PENUMBRA_GLTF and PENUMBRA_DUMP; not building them")
+  set(PENUMBRA_BUILD_TOOLS OFF)
+  set(PENUMBRA_BUILD_TESTS OFF)
+endif()
 if(PENUMBRA_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()

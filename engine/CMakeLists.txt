@@ -1,6 +1,28 @@
-# penumbra: the library a host links. penumbra_standalone: the headless device helper for tools,
-# samples and tests (the only part that links the Vulkan loader).
-add_library(penumbra
+# Penumbra's libraries, one CMake component each (docs/embedding.md, "Building against Penumbra"):
+#   penumbra::penumbra    the core: context, render graph, shadow planning, the light pass,
+#                         planar math, the Vulkan helpers and the GLSL include. Needs Vulkan's
+#                         headers and GLM only.
+#   penumbra::forward     Penumbra's own forward renderer and the built-in sample scenes.
+#   penumbra::gltf        glTF input (tinygltf, stb_image).
+#   penumbra::dump        EXR dumps, atomic file output, GraphDump (OpenEXR).
+#   penumbra::standalone  a headless device for tools, samples and tests (the Vulkan loader).
+# What a host sees is C++20 with no compile definitions: Penumbra's sources build as C++23 with
+# VK_NO_PROTOTYPES (they call Vulkan only through the host's vkGetInstanceProcAddr) and spell
+# GLM's conventions out (glm::perspectiveRH_ZO ...), so nothing leaks into the host's files.
+
+# penumbra_library(NAME EXPORT_NAME SOURCES...): a static, position-independent library with the
+# project's warnings, C++20 in its interface and C++23 inside.
+function(penumbra_library name export_name)
+  add_library(${name} ${ARGN})
+  add_library(penumbra::${export_name} ALIAS ${name})
+  target_compile_features(${name} PUBLIC cxx_std_20)
+  set_target_properties(${name} PROPERTIES CXX_STANDARD 23 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF
+                                           POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${export_name})
+  target_compile_definitions(${name} PRIVATE VK_NO_PROTOTYPES)
+  penumbra_set_warnings(${name})
+endfunction()
+
+penumbra_library(penumbra penumbra
   src/result.cpp
   src/vulkan_functions.cpp
   src/context.cpp
@@ -10,75 +32,73 @@ add_library(penumbra
   src/graph_uses.cpp
   src/graph_execute.cpp
   src/graph_debug.cpp
+  src/pipelines.cpp
   src/shaders.cpp
   src/scene.cpp
-  src/scene_builtin.cpp
   src/planar.cpp
   src/shadow_plan.cpp
   src/shadow_pass.cpp
-  src/forward.cpp
-  src/forward_planar.cpp
-  src/forward_pipelines.cpp
 )
-add_library(penumbra::penumbra ALIAS penumbra)
-target_compile_features(penumbra PUBLIC cxx_std_23)
-target_compile_definitions(penumbra PUBLIC VK_NO_PROTOTYPES GLM_FORCE_DEPTH_ZERO_TO_ONE GLM_FORCE_RADIANS)
 target_include_directories(penumbra
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(penumbra PUBLIC Vulkan::Headers glm::glm)
-add_dependencies(penumbra penumbra_shaders)
-set_target_properties(penumbra PROPERTIES POSITION_INDEPENDENT_CODE ON)
-penumbra_set_warnings(penumbra)
+add_dependencies(penumbra penumbra_core_shaders)
+# The GLSL a host's shaders include (penumbra_shadow.glsl and the C++/GLSL shared header): the
+# target property PENUMBRA_GLSL_INCLUDE_DIRS, read by penumbra_add_glsl() (cmake/PenumbraGlsl.cmake).
+# Here the source tree's folders; penumbraConfig.cmake sets the installed ones.
+set_target_properties(penumbra PROPERTIES
+  PENUMBRA_GLSL_INCLUDE_DIRS "${PROJECT_SOURCE_DIR}/shaders/include;${CMAKE_CURRENT_SOURCE_DIR}/include")
 
-add_library(penumbra_standalone src/standalone.cpp)
-add_library(penumbra::standalone ALIAS penumbra_standalone)
+penumbra_library(penumbra_forward forward src/forward.cpp src/forward_planar.cpp src/forward_shaders.cpp
+                 src/scene_builtin.cpp)
+target_link_libraries(penumbra_forward PUBLIC penumbra)
+target_include_directories(penumbra_forward PRIVATE ${PROJECT_BINARY_DIR}/generated)
+add_dependencies(penumbra_forward penumbra_forward_shaders)
+
+penumbra_library(penumbra_standalone standalone src/standalone.cpp)
 target_link_libraries(penumbra_standalone PUBLIC penumbra PRIVATE Vulkan::Vulkan)
-# standalone.cpp calls the loader directly, so it needs the prototypes back.
+# standalone.cpp is the one file that calls the loader directly.
 set_source_files_properties(src/standalone.cpp PROPERTIES COMPILE_OPTIONS "-UVK_NO_PROTOTYPES")
-set_target_properties(penumbra_standalone PROPERTIES POSITION_INDEPENDENT_CODE ON)
-penumbra_set_warnings(penumbra_standalone)
 
-# penumbra_gltf: glTF input for tools, samples and hosts that want it; the core never links tinygltf.
+set(penumbra_components forward standalone)
 if(PENUMBRA_GLTF)
-  add_library(penumbra_gltf src/gltf.cpp src/gltf_guard.cpp)
-  add_library(penumbra::gltf ALIAS penumbra_gltf)
   # nlohmann_json is header-only and used inside gltf_guard.cpp alone: not part of the package.
   # stb_image decodes textures with the pixel cap checked first (Debian's libstb).
   find_package(nlohmann_json REQUIRED CONFIG)
   find_library(PENUMBRA_STB_LIBRARY stb REQUIRED)
   find_path(PENUMBRA_STB_INCLUDE stb/stb_image.h REQUIRED)
+  penumbra_library(penumbra_gltf gltf src/gltf.cpp src/gltf_guard.cpp)
   target_include_directories(penumbra_gltf PRIVATE ${PENUMBRA_STB_INCLUDE})
   target_link_libraries(penumbra_gltf PUBLIC penumbra
                         PRIVATE TinyGLTF::TinyGLTF ${PENUMBRA_STB_LIBRARY} $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
-  set_target_properties(penumbra_gltf PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME gltf)
-  penumbra_set_warnings(penumbra_gltf)
-  set(penumbra_gltf_target penumbra_gltf)
+  list(APPEND penumbra_components gltf)
 endif()
 
-# penumbra_dump: EXR output, atomic files and GraphDump (links OpenEXR; the core does not).
-find_package(OpenEXR REQUIRED CONFIG)
-add_library(penumbra_dump src/dump.cpp src/dump_exr.cpp src/dump_files.cpp)
-add_library(penumbra::dump ALIAS penumbra_dump)
-target_link_libraries(penumbra_dump PUBLIC penumbra PRIVATE OpenEXR::OpenEXR)
-set_target_properties(penumbra_dump PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME dump)
-penumbra_set_warnings(penumbra_dump)
+if(PENUMBRA_DUMP)
+  find_package(OpenEXR REQUIRED CONFIG)
+  penumbra_library(penumbra_dump dump src/dump.cpp src/dump_exr.cpp src/dump_files.cpp)
+  target_link_libraries(penumbra_dump PUBLIC penumbra PRIVATE OpenEXR::OpenEXR)
+  list(APPEND penumbra_components dump)
+endif()
 
-# ---- Install: headers, the GLSL include, targets, config and version files ----
-include(GNUInstallDirs)
+# ---- Install: headers, the GLSL include, one export set per component, config and version ----
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/penumbra DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_common.glsl ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow.glsl ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow_types.glsl
+install(FILES ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_common.glsl ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow.glsl
+              ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow_types.glsl
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/penumbra/glsl)
-install(TARGETS penumbra penumbra_standalone penumbra_dump ${penumbra_gltf_target} EXPORT penumbraTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+set(penumbra_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/penumbra)
+install(TARGETS penumbra EXPORT penumbraCoreTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-set_target_properties(penumbra_standalone PROPERTIES EXPORT_NAME standalone)
-install(EXPORT penumbraTargets NAMESPACE penumbra:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/penumbra)
+install(EXPORT penumbraCoreTargets NAMESPACE penumbra:: DESTINATION ${penumbra_cmake_dir})
+foreach(component IN LISTS penumbra_components)
+  install(TARGETS penumbra_${component} EXPORT penumbra_${component}Targets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT penumbra_${component}Targets NAMESPACE penumbra:: DESTINATION ${penumbra_cmake_dir})
+endforeach()
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/penumbraConfig.cmake.in
-  ${PROJECT_BINARY_DIR}/penumbraConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/penumbra)
-write_basic_package_version_file(${PROJECT_BINARY_DIR}/penumbraConfigVersion.cmake
-  COMPATIBILITY SameMinorVersion)
+  ${PROJECT_BINARY_DIR}/penumbraConfig.cmake INSTALL_DESTINATION ${penumbra_cmake_dir} PATH_VARS CMAKE_INSTALL_INCLUDEDIR)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/penumbraConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/penumbraConfig.cmake ${PROJECT_BINARY_DIR}/penumbraConfigVersion.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/penumbra)
+              ${PROJECT_SOURCE_DIR}/cmake/PenumbraGlsl.cmake
+        DESTINATION ${penumbra_cmake_dir})

@@ -25,7 +25,7 @@ endif()
 
 add_executable(penumbra_cpu_tests cpu/graph_test.cpp cpu/scene_test.cpp cpu/gltf_test.cpp cpu/shadow_plan_test.cpp
                cpu/planar_test.cpp)
-target_link_libraries(penumbra_cpu_tests PRIVATE penumbra::penumbra penumbra::gltf nlohmann_json::nlohmann_json GTest::gtest_main)
+target_link_libraries(penumbra_cpu_tests PRIVATE penumbra::forward penumbra::gltf nlohmann_json::nlohmann_json GTest::gtest_main)
 target_include_directories(penumbra_cpu_tests PRIVATE support)
 target_compile_definitions(penumbra_cpu_tests PRIVATE PENUMBRA_ASSETS_DIR="${PENUMBRA_ASSETS_DIR}"
                            PENUMBRA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -311,6 +311,8 @@ endif()
 # An installed-package consumer: install into the build tree, then configure and build
 # tests/consumer against it with find_package(penumbra CONFIG).
 if(NOT PENUMBRA_SANITIZE)
+  add_test(NAME consumer.clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_CURRENT_BINARY_DIR}/consumer-prefix)
+  set_tests_properties(consumer.clean PROPERTIES LABELS "cpu;consumer" FIXTURES_SETUP consumer_clean)
   add_test(NAME consumer.install
            COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${CMAKE_CURRENT_BINARY_DIR}/consumer-prefix)
   add_test(NAME consumer.build
@@ -318,7 +320,8 @@ if(NOT PENUMBRA_SANITIZE)
                    -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/consumer -DBIN=${CMAKE_CURRENT_BINARY_DIR}/consumer-build
                    -DGENERATOR=${CMAKE_GENERATOR}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
-  set_tests_properties(consumer.install PROPERTIES LABELS "cpu;consumer" FIXTURES_SETUP consumer)
+  set_tests_properties(consumer.install PROPERTIES LABELS "cpu;consumer" FIXTURES_SETUP consumer
+                       FIXTURES_REQUIRED consumer_clean)
   set_tests_properties(consumer.build PROPERTIES LABELS "cpu;consumer" FIXTURES_REQUIRED consumer)
 endif()
 

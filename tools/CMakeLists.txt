@@ -12,7 +12,7 @@ penumbra_set_warnings(penumbra_image_diff)
 add_library(penumbra_toolkit STATIC common/offscreen.cpp common/image_io.cpp common/args.cpp
             common/aov_io.cpp common/scene_input.cpp common/cli.cpp)
 target_include_directories(penumbra_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
-target_link_libraries(penumbra_toolkit PUBLIC penumbra::standalone penumbra::gltf penumbra::dump
+target_link_libraries(penumbra_toolkit PUBLIC penumbra::forward penumbra::standalone penumbra::gltf penumbra::dump
                       PRIVATE PkgConfig::STB nlohmann_json::nlohmann_json)
 penumbra_set_warnings(penumbra_toolkit)
 
@@ -35,8 +35,7 @@ add_executable(penumbra-view view/main.cpp)
 target_link_libraries(penumbra-view PRIVATE penumbra_toolkit penumbra_reference penumbra_bake)
 if(glfw3_FOUND AND X11_FOUND)
   target_sources(penumbra-view PRIVATE view/window.cpp)
-  # window.cpp calls the loader's swapchain entry points directly.
-  set_source_files_properties(view/window.cpp PROPERTIES COMPILE_OPTIONS "-UVK_NO_PROTOTYPES")
+  # window.cpp calls the loader's swapchain entry points directly (Vulkan::Vulkan).
   target_link_libraries(penumbra-view PRIVATE glfw X11::X11 Vulkan::Vulkan)
   target_compile_definitions(penumbra-view PRIVATE PENUMBRA_HAVE_WINDOW=1)
   set(PENUMBRA_HAVE_WINDOW ON PARENT_SCOPE)

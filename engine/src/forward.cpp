@@ -2,7 +2,6 @@
 #include <penumbra/shader_interface.h>
 
 #include "forward_internal.h"
-#include "shaders.h"
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -135,13 +134,13 @@ Result<ForwardRenderer::MainPipelines> ForwardRenderer::ensureMainPipelines(Vari
     if (variant == Unshadowed) filterCode = -1;
     MainPipelines& m = main_[{variant, filterCode}];
     if (m.opaque && (!blend || m.blend) && (!additive || m.additive) && (!(blend && additive) || m.additiveBlend)) return m;
-    using shaders::Id;
+    using Id = forward::Shader;
     const Id fragIds[2][VariantCount] = {{Id::LitFrag, Id::LitShadow2dFrag, Id::LitShadowCubeFrag},
                                          {Id::LitAovFrag, Id::LitShadow2dAovFrag, Id::LitShadowCubeAovFrag}};
     static const char* const variantNames[VariantCount] = {"", ".shadow2d", ".shadowcube"};
     Error err;
-    VkShaderModule vert = take(shaders::createModule(ctx_, Id::LitVert, "lit.vert"), err);
-    VkShaderModule frag = take(shaders::createModule(ctx_, fragIds[info_.aov][variant], "lit.frag"), err);
+    VkShaderModule vert = take(forward::createModule(ctx_, Id::LitVert, "lit.vert"), err);
+    VkShaderModule frag = take(forward::createModule(ctx_, fragIds[info_.aov][variant], "lit.frag"), err);
     if (err.message.empty()) {
         PipelineDesc d;
         d.layout = variant != Unshadowed ? layoutShadowed_ : layoutLit_;

@@ -1,53 +1,23 @@
-// Internal: pipeline, layout and sampler construction of the forward renderer.
+// Internal to the forward renderer: its limits, its shaders and the planar mask format. The
+// Vulkan helpers it shares with the light pass are in pipelines.h, one layer below.
 #pragma once
 
-#include <penumbra/context.h>
+#include "pipelines.h"
 
 #include <string>
 
 namespace penumbra::forward {
 
-struct PipelineDesc {
-    VkPipelineLayout layout = VK_NULL_HANDLE;
-    VkShaderModule vert = VK_NULL_HANDLE, frag = VK_NULL_HANDLE;
-    uint32_t colorCount = 0;   // 1, or 3 with AOV targets
-    VkFormat color = VK_FORMAT_UNDEFINED, depth = VK_FORMAT_UNDEFINED;
-    bool depthBias = false, depthClamp = false;
-    bool attributes = true;    // binding 1 (normal, uv0, uv1); false: positions only
-    bool uvOnly = false;       // binding 1 holds only uv0 at offset 0 (alpha-masked light pass)
-    bool dynamicStride = false;  // vertex strides come from vkCmdBindVertexBuffers2
-    bool depthTest = true, depthWrite = true;
-    int filterSpec = -1;       // fragment specialization constant 0 (the shadow filter), -1: none
-    VkColorComponentFlags writeMask = 0xf;  // colour attachment 0 (planar masks write one channel)
-    bool blend = false;        // alpha blending on attachment 0, no depth writes, AOVs masked off
-    bool additive = false;     // an added light: + src (with blend: + src·a), no depth writes, AOVs masked off
+using namespace penumbra::detail;
+
+// The forward renderer's shaders (shaders/lit*, shaders/planar*), embedded in penumbra_forward.
+enum class Shader {
+    LitVert, LitFrag, LitShadow2dFrag, LitShadowCubeFrag, LitAovFrag, LitShadow2dAovFrag, LitShadowCubeAovFrag,
+    PlanarVert, PlanarMaskFrag
 };
-
-// Vertex stream 1: the shading attributes.
-struct Attributes {
-    float normal[3];
-    float uv0[2];
-    float uv1[2];
-};
-
-Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, const std::string& name);
-// Set 0 with the frame UBO (when `ubo`), the shadow map (when `shadowMap`) and the base colour
-// texture, all pushed (VK_KHR_push_descriptor).
-Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool shadowMap, const char* name);
-Result<VkPipelineLayout> createLayout(const Context& ctx, VkDescriptorSetLayout set, uint32_t pushBytes,
-                                      VkShaderStageFlags pushStages, const char* name);
-Result<VkSampler> createShadowSampler(const Context& ctx, bool linear, const char* name);
-Result<VkSampler> createTextureSampler(const Context& ctx, const char* name);
-Result<VkSampler> createDepthSampler(const Context& ctx, const char* name);  // nearest, no compare
-
-// Keeps the first error of a sequence of calls; returns the value or T{}.
-template <class T>
-T take(Result<T>&& r, Error& err) {
-    if (!r) {
-        if (err.message.empty()) err = r.error();
-        return T{};
-    }
-    return *r;
+std::span<const uint32_t> spirv(Shader id);
+inline Result<VkShaderModule> createModule(const Context& ctx, Shader id, const char* name) {
+    return detail::createModule(ctx, spirv(id), name);
 }
 
 // Lights per frame (one main-pass draw and one planar mask channel each) and the planar mask's

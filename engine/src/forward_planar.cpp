@@ -5,7 +5,6 @@
 #include <penumbra/shader_interface.h>
 
 #include "forward_internal.h"
-#include "shaders.h"
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -138,9 +137,9 @@ Result<void> ForwardRenderer::ensurePlanarPipelines(size_t lights) {
         else if (err.message.empty()) err = ubo.error();
         if (!err.message.empty()) return penumbra::Unexpected(err);
     }
-    VkShaderModule vert = take(shaders::createModule(ctx_, shaders::Id::PlanarVert, "planar.vert"), err);
-    VkShaderModule frag = take(shaders::createModule(ctx_, shaders::Id::PlanarMaskFrag, "planar_mask.frag"), err);
-    VkShaderModule depthVert = take(shaders::createModule(ctx_, shaders::Id::DepthVert, "depth.vert"), err);
+    VkShaderModule vert = take(forward::createModule(ctx_, forward::Shader::PlanarVert, "planar.vert"), err);
+    VkShaderModule frag = take(forward::createModule(ctx_, forward::Shader::PlanarMaskFrag, "planar_mask.frag"), err);
+    VkShaderModule depthVert = take(detail::createModule(ctx_, detail::CoreShader::DepthVert, "depth.vert"), err);
     MaskPipelines made;
     if (err.message.empty()) {
         PipelineDesc d;

@@ -1,11 +1,11 @@
-#include "forward_internal.h"
+#include "pipelines.h"
 
 #include <penumbra/shader_interface.h>
 
 #include <cstddef>
 #include <vector>
 
-namespace penumbra::forward {
+namespace penumbra::detail {
 
 Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, const std::string& name) {
     VkPipelineShaderStageCreateInfo stages[2]{};
@@ -185,4 +185,4 @@ Result<VkSampler> createTextureSampler(const Context& ctx, const char* name) {
     return sampler;
 }
 
-}  // namespace penumbra::forward
+}  // namespace penumbra::detail

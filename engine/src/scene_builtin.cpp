@@ -1,5 +1,5 @@
 // The built-in scenes: small, file-free, each made for one technique (samples/README.md).
-#include <penumbra/scene.h>
+#include <penumbra/builtin_scenes.h>
 
 #include <glm/gtc/matrix_transform.hpp>
 

@@ -1,15 +1,14 @@
 #include <penumbra/shadow_pass.h>
 #include <penumbra/shader_interface.h>
 
-#include "forward_internal.h"
-#include "shaders.h"
+#include "pipelines.h"
 
 #include <algorithm>
 #include <cstring>
 
 namespace penumbra {
 
-using namespace forward;
+using namespace detail;
 
 namespace {
 
@@ -58,9 +57,9 @@ Result<void> ShadowPass::init(uint32_t framesInFlight) {
 
 Result<void> ShadowPass::createPipelines(VkFormat format) {
     Error err;
-    VkShaderModule vert = take(shaders::createModule(ctx_, shaders::Id::DepthVert, "depth.vert"), err);
-    VkShaderModule maskedVert = take(shaders::createModule(ctx_, shaders::Id::DepthMaskedVert, "depth_masked.vert"), err);
-    VkShaderModule maskedFrag = take(shaders::createModule(ctx_, shaders::Id::DepthMaskedFrag, "depth_masked.frag"), err);
+    VkShaderModule vert = take(createModule(ctx_, CoreShader::DepthVert, "depth.vert"), err);
+    VkShaderModule maskedVert = take(createModule(ctx_, CoreShader::DepthMaskedVert, "depth_masked.vert"), err);
+    VkShaderModule maskedFrag = take(createModule(ctx_, CoreShader::DepthMaskedFrag, "depth_masked.frag"), err);
     std::pair<VkPipeline, VkPipeline> pipes{};
     if (err.message.empty()) {
         PipelineDesc d;

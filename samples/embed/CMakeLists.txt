@@ -10,6 +10,5 @@ add_executable(penumbra-embed-sample main.cpp)
 add_dependencies(penumbra-embed-sample embed_shaders)
 target_include_directories(penumbra-embed-sample PRIVATE ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(penumbra-embed-sample PRIVATE penumbra::penumbra Vulkan::Vulkan PkgConfig::STB)
-# The host calls the loader itself, as a host engine does.
-target_compile_options(penumbra-embed-sample PRIVATE -UVK_NO_PROTOTYPES)
+# The host calls the loader itself, as a host engine does: Penumbra defines nothing for it.
 penumbra_set_warnings(penumbra-embed-sample)

@@ -12,6 +12,7 @@
 #include "reference.h"
 #include "extreme_scenes.h"
 
+#include <penumbra/builtin_scenes.h>
 #include <penumbra/resources.h>
 
 #include "floors.h"

@@ -1,6 +1,7 @@
 // Shadow planning against hand-derived geometry: fits that enclose what the view sees, texel
 // snapping under sub-texel camera motion, the Vulkan cube-face table, split schemes, and the
 // lights that must get no map.
+#include <penumbra/builtin_scenes.h>
 #include <penumbra/shadows.h>
 
 #include <glm/gtc/matrix_transform.hpp>

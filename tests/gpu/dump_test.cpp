@@ -1,6 +1,7 @@
 // penumbra-dump's files: read back with the OpenEXR library and compared bit for bit with the GPU
 // readback, and their distance channel checked against ray-cast distances (Embree) for a
 // directional light (from the near plane) and every face of a point light's cube (from the light).
+#include <penumbra/builtin_scenes.h>
 #include "gpu_fixture.h"
 
 #include "dump_maps.h"

@@ -2,6 +2,7 @@
 // per pixel with analytic shading computed here in double precision (ray casts against the exact
 // box and plane). Attached shadows: albedo x (ambient + light x max(N.L, 0)). Then the same view
 // with the shadow map on, against exact cast-shadow visibility from a CPU ray cast.
+#include <penumbra/builtin_scenes.h>
 #include "gpu_fixture.h"
 
 #include "image_io.h"

@@ -1,6 +1,7 @@
 // Light maps at run time, beside a dynamic shadow map: the dynamic ball darkens the light-mapped
 // floor through the shadow map, and the static casters' shadows, already baked, are not applied a
 // second time (the shadow map holds the dynamic casters only).
+#include <penumbra/builtin_scenes.h>
 #include "gpu_fixture.h"
 
 #include "bake.h"

@@ -2,6 +2,7 @@
 // exactly where visibility toward the light is blocked (mismatch <= 0.2%, no z-fighting away from
 // the shadow's edges), for both stencil-free offset paths, D32F and D16 depth; uniform darkness
 // where projected triangles overlap; nothing drawn outside the receiver; no anti-shadows.
+#include <penumbra/builtin_scenes.h>
 #include "gpu_fixture.h"
 #include "extreme_scenes.h"
 

@@ -7,6 +7,7 @@
 #include "offscreen.h"
 #include "scene_input.h"
 
+#include <penumbra/builtin_scenes.h>
 #include <penumbra/forward.h>
 #include <penumbra/gltf.h>
 

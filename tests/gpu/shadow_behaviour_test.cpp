@@ -6,6 +6,7 @@
 
 #include "offscreen.h"
 
+#include <penumbra/builtin_scenes.h>
 #include <penumbra/forward.h>
 #include <penumbra/resources.h>
 #include <penumbra/shadow_pass.h>

@@ -1,6 +1,7 @@
 // Shadow maps against the CPU ray-cast reference (Embree): per-pixel visibility V from the frame's
 // AOVs compared with exact visibility toward the light (contracts/aov.md metrics). Targets at the
 // default settings: acne 0 and leaks at most 0.05% of judged pixels on every scene.
+#include <penumbra/builtin_scenes.h>
 #include "gpu_fixture.h"
 #include "extreme_scenes.h"
 

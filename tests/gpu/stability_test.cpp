@@ -1,6 +1,7 @@
 // Stability over frames: a camera moving in sub-texel steps must not make shadows shimmer (the
 // fraction of world points whose visibility flips between frames), and a slowly moving sun must
 // move the shadow edge with the truth at every step. Thresholds are stated with each check.
+#include <penumbra/builtin_scenes.h>
 #include "gpu_fixture.h"
 #include "extreme_scenes.h"
 

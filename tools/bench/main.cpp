@@ -6,6 +6,7 @@
 // DIR/results.json, a Pareto plot per scene (DIR/pareto_<scene>.svg) and DIR/presets.md; with a
 // results.csv already in DIR it resumes, skipping the cells it holds (--fresh starts over).
 // Exit status: 0 ok, 2 bad arguments, 1 failure.
+#include <penumbra/builtin_scenes.h>
 #include "args.h"
 #include "cli.h"
 #include "extreme_scenes.h"

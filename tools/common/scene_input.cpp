@@ -1,5 +1,6 @@
 #include "scene_input.h"
 
+#include <penumbra/builtin_scenes.h>
 #include <penumbra/gltf.h>
 
 namespace penumbra::tools {

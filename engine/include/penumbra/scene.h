@@ -5,8 +5,8 @@
 //
 // Ownership: plain values; a Scene owns its geometry, material and texel arrays.
 // Threads: no shared state; any thread.
-// Failure: builtinScene() returns Errc::InvalidArgument naming the unknown scene and listing the
-// known ones; validateScene() returns Errc::InvalidArgument naming the first bad element.
+// Failure: validateScene() returns Errc::InvalidArgument naming the first bad element.
+// The built-in sample scenes are in penumbra/builtin_scenes.h (penumbra::forward).
 #pragma once
 
 #include <penumbra/result.h>
@@ -145,11 +145,6 @@ Light defaultSun();
 // Pushes each camera's far plane out until no geometry of the scene is clipped (glTF allows an
 // infinite far plane; Penumbra's projections are finite). The near plane is kept.
 void coverSceneWithCameras(Scene& scene);
-
-// Built-in scenes that need no files (samples/README.md shows each): default, cube_on_plane,
-// planar, pointroom, spotsoft, lightmapped, far.
-Result<Scene> builtinScene(const std::string& name);
-std::vector<std::string> builtinSceneNames();
 
 // View and projection of a camera for an aspect ratio: Vulkan clip space (y down, depth 0..1).
 glm::dmat4 viewMatrix(const Camera& camera);
