@@ -688,10 +688,23 @@ void RenderGraph::Impl::planBarriers(CompiledGraph& out) const {
         out.stats.barriers += static_cast<uint32_t>(b.images.size() + b.buffers.size() + b.memory.size());
 }
 
+// The cache key's share of the options. Callbacks count by their key; unkeyed ones make the plan
+// unreusable (the caller is told so in graph.h).
+uint64_t hashOptions(const CompileOptions& o, bool& reusable) {
+    Hasher h;
+    h.value(o.aliasTransients);
+    h.value(bool(o.memoryModel));
+    h.value(bool(o.formatFeatures));
+    h.value(o.callbacksKey);
+    reusable = o.callbacksKey != 0 || (!o.memoryModel && !o.formatFeatures);
+    return h.h;
+}
+
 Result<void> RenderGraph::compile(const CompileOptions& options) {
     Impl& g = *impl_;
-    const uint64_t hash = g.hashDeclarations();
-    if (g.compiled.valid && g.compiled.hash == hash && g.declarationErrors.empty()) {
+    bool reusable = true;
+    const uint64_t hash = g.hashDeclarations() ^ (hashOptions(options, reusable) * 0x9E3779B97F4A7C15ull);
+    if (reusable && g.compiled.valid && g.compiled.hash == hash && g.declarationErrors.empty()) {
         g.compiledEpoch = g.epoch;
         ++g.counters.cacheHits;
         return {};

@@ -446,6 +446,48 @@ TEST(GraphCache, UnchangedFrameIsNotCompiledAgainAndAResizeIs) {
     EXPECT_EQ(g.stats().compiles, 2u);
 }
 
+// Every input of compile() is in the cache key: changing any one of them plans anew, and the same
+// inputs again reuse the plan.
+TEST(GraphCache, EveryCompileOptionIsPartOfTheKey) {
+    RenderGraph g(nullptr);
+    auto frame = [&](const CompileOptions& o) {
+        g.reset();
+        addShadowFrame(g, g.importImage("target", hostTarget()));
+        return g.compile(o);
+    };
+    auto compilesFor = [&](const CompileOptions& o) {
+        const uint64_t before = g.stats().compiles;
+        EXPECT_TRUE(frame(o));
+        return g.stats().compiles - before;
+    };
+    CompileOptions base;
+    EXPECT_EQ(compilesFor(base), 1u);
+    EXPECT_EQ(compilesFor(base), 0u) << "the same options reuse the plan";
+    CompileOptions noAlias = base;
+    noAlias.aliasTransients = false;
+    EXPECT_EQ(compilesFor(noAlias), 1u) << "aliasTransients";
+    EXPECT_EQ(compilesFor(noAlias), 0u);
+    // A memory model: planned with it (its sizes show in the stats), then keyed.
+    CompileOptions model = base;
+    model.memoryModel = [](uint32_t) { return MemoryRequirements{1 << 20, 4096, ~0u}; };
+    EXPECT_EQ(compilesFor(model), 1u) << "memoryModel, unkeyed";
+    EXPECT_EQ(compilesFor(model), 1u) << "an unkeyed callback always plans anew";
+    model.callbacksKey = 1;
+    EXPECT_EQ(compilesFor(model), 1u) << "callbacksKey";
+    EXPECT_EQ(compilesFor(model), 0u) << "a keyed callback is reused";
+    const VkDeviceSize bytesWithModel = g.stats().transientBytesUnaliased;
+    model.memoryModel = [](uint32_t) { return MemoryRequirements{2 << 20, 4096, ~0u}; };
+    model.callbacksKey = 2;
+    EXPECT_EQ(compilesFor(model), 1u) << "another callback under another key";
+    EXPECT_EQ(g.stats().transientBytesUnaliased, 2 * bytesWithModel) << "the new model was used, not the cached plan";
+    CompileOptions formats = base;
+    formats.formatFeatures = [](VkFormat) { return VkFormatFeatureFlags2(~0ull); };
+    formats.callbacksKey = 3;
+    EXPECT_EQ(compilesFor(formats), 1u) << "formatFeatures";
+    EXPECT_EQ(compilesFor(formats), 0u);
+    EXPECT_EQ(compilesFor(base), 1u) << "back to the defaults";
+}
+
 TEST(GraphDebug, DotShowsCulledPassesGreyAndBarriersOnEdges) {
     RenderGraph g(nullptr);
     const ImageHandle target = g.importImage("target", hostTarget());

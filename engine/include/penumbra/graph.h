@@ -190,6 +190,10 @@ struct PassTiming {
     double ms = 0;
 };
 
+// Every field is part of compile()'s cache key: the last plan is reused only when the
+// declarations and these options are the same. Callbacks cannot be compared, so they are keyed
+// by `callbacksKey`: give each distinct memoryModel/formatFeatures behaviour its own non-zero
+// key; with a callback set and the key 0, compile() always plans anew.
 struct CompileOptions {
     bool aliasTransients = true;
     // CPU-only graphs (no Context) take memory requirements from this; with a Context the
@@ -197,6 +201,7 @@ struct CompileOptions {
     std::function<MemoryRequirements(uint32_t resource)> memoryModel;
     // Optional format check; with a Context the graph asks the device.
     std::function<VkFormatFeatureFlags2(VkFormat)> formatFeatures;
+    uint64_t callbacksKey = 0;
 };
 
 struct GraphOptions {
