@@ -252,11 +252,15 @@ add_test(NAME view.lights.stats
                  -DASSETS=${PENUMBRA_ASSETS_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/view_lights.cmake)
 set_tests_properties(view.lights.stats PROPERTIES LABELS "gpu;scene;shadow")
 
-# The embedding sample, its own device with validation on.
+# The embedding sample in each integration style (docs/embedding.md), its own device with
+# validation and synchronization validation on: it fails on any message, on a descriptor set
+# written more than once (the map's view must be stable) and on a missing shadow.
 if(TARGET penumbra-embed-sample)
-  add_test(NAME sample.embed.validated COMMAND penumbra-embed-sample --validate --frames 3
-                                              --out ${CMAKE_CURRENT_BINARY_DIR}/out/embed.png)
-  set_tests_properties(sample.embed.validated PROPERTIES LABELS "gpu;shadow")
+  foreach(style graph barriers camera)
+    add_test(NAME sample.embed.${style} COMMAND penumbra-embed-sample --validate --frames 4 --style ${style}
+                                               --out ${CMAKE_CURRENT_BINARY_DIR}/out/embed_${style}.png)
+    set_tests_properties(sample.embed.${style} PROPERTIES LABELS "gpu;shadow")
+  endforeach()
 endif()
 
 # penumbra-dump: files that Debian's OpenEXR tools accept, and its bad input.

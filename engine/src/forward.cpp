@@ -431,23 +431,32 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
         Subset subset = Subset::All;
         Variant variant = Unshadowed;
         MainPipelines pipes;
+        const ShadowLightOutputs* shadow = nullptr;  // its map: the handle is filled by addPasses()
         ImageHandle map;
-        VkImageView cachedView = VK_NULL_HANDLE;
+        VkImageView mapView = VK_NULL_HANDLE;
         VkDescriptorBufferInfo ubo{};
     };
     std::vector<DrawSet> sets;
     const int filterCode = shaderFilterCode(settings.filter, settings.shaderBilinear, true);
+    shadowPass_->beginFrame(frame_);
+    const ShadowView shadowViewOfFrame = shadowView(view.camera, view.width, view.height);
     auto addSet = [&](size_t i, bool dynamicCastersOnly, Subset subset) {
         const Light& l = lights[i];
-        std::string name = i == 0 ? std::string("shadow") : "shadow" + std::to_string(i);
-        if (dynamicCastersOnly) name += ".dynamic";
-        const ShadowPassOutputs shadow = shadowPass_->addPasses(
-            graph, l, dynamicCastersOnly ? dynamicShadowScene_ : shadowScene_, view.camera, view.width, view.height, settings,
-            dynamicCastersOnly ? dynamicCasters_ : casters_, uploadGeneration_ * 2 + (dynamicCastersOnly ? 1 : 0), name);
+        ShadowLightRequest request;
+        request.id = i * 2 + (dynamicCastersOnly ? 1 : 0);
+        request.light = l;
+        request.settings = settings;
+        request.scene = dynamicCastersOnly ? dynamicShadowScene_ : shadowScene_;
+        request.casters = dynamicCastersOnly ? dynamicCasters_ : casters_;
+        request.castersVersion = uploadGeneration_ * 2 + (dynamicCastersOnly ? 1 : 0);
+        request.name = i == 0 ? std::string("shadow") : "shadow" + std::to_string(i);
+        if (dynamicCastersOnly) request.name += ".dynamic";
+        auto planned = shadowPass_->plan(shadowViewOfFrame, request);
+        if (!planned) PENUMBRA_CHECK(false, "ForwardRenderer: " + planned.error().describe());
+        const ShadowLightOutputs& shadow = **planned;
         if (i == 0 && sets.empty()) {
             out.shadow = shadow.plan;
             out.shadowCached = shadow.cached;
-            out.shadowMap = shadow.map;
         } else if (i > 0) {
             out.moreShadows.push_back(shadow.plan);
         }
@@ -455,8 +464,8 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
         ds.first = i == 0;
         ds.subset = subset;
         ds.variant = !shadow.plan.rendered ? Unshadowed : shadow.plan.type == LightType::Point ? ShadowCube : Shadow2D;
-        ds.map = shadow.map;
-        ds.cachedView = shadow.cachedView;
+        ds.shadow = &shadow;
+        ds.mapView = shadow.view;
         // A light type upload() did not see: its pipelines are made now, once.
         auto pipes = ensureMainPipelines(ds.variant, filterCode, hasBlend_, !ds.first);
         if (!pipes) PENUMBRA_CHECK(false, "ForwardRenderer: cannot create main-pass pipelines: " + pipes.error().describe());
@@ -485,6 +494,10 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
         if (hasUnmapped_)
             for (size_t i = 0; i < lights.size(); ++i) addSet(i, false, Subset::Unmapped);
     }
+    shadowPass_->addPasses(graph);
+    for (DrawSet& ds : sets)
+        if (ds.shadow->plan.rendered) ds.map = ds.shadow->map;
+    if (!sets.empty() && sets[0].first) out.shadowMap = sets[0].map;
     while (out.moreShadows.size() < moreLights.size()) {  // light-mapped surfaces only: baked
         ShadowPlan none;
         none.reason = "no draw takes this light: every surface is light-mapped (baked)";
@@ -566,7 +579,7 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
                 add(PENUMBRA_BINDING_FRAME_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER).pBufferInfo = &ld.ubo;
                 VkDescriptorImageInfo compareInfo{}, depthInfo{};
                 if (ld.variant != Unshadowed) {
-                    const VkImageView mapView = ld.cachedView ? ld.cachedView : ctx.view(d.shadow[i]);
+                    const VkImageView mapView = ld.mapView;  // persistent: the same view every frame
                     compareInfo = {compare, mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
                     depthInfo = {shadowPass_->depthSampler(), mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
                     add(PENUMBRA_BINDING_SHADOW_MAP, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &compareInfo;

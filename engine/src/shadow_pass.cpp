@@ -87,8 +87,9 @@ Result<void> ShadowPass::createPipelines(VkFormat format) {
 ShadowPass::~ShadowPass() {
     const VulkanFunctions& vk = ctx_.vk();
     const VkDevice dev = ctx_.device();
-    for (auto& [k, m] : cache_) destroyCached(m);
-    for (auto& [f, m] : graveyard_) destroyCached(m);
+    recordGraph_.reset();
+    for (auto& [id, m] : maps_) destroyMap(m);
+    for (auto& [f, m] : retired_) destroyMap(m);
     for (auto& [f, p] : pipes_)
         for (VkPipeline pipe : {p.first, p.second}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
     if (layout_) vk.vkDestroyPipelineLayout(dev, layout_, nullptr);
@@ -103,63 +104,122 @@ VkSampler ShadowPass::compareSampler(const ShadowSettings& s) const {
     return nearest ? compareNearest_ : compareLinear_;
 }
 
-size_t ShadowPass::cachedBytes() const {
+size_t ShadowPass::mapBytes() const {
     size_t bytes = 0;
-    for (const auto& [k, m] : cache_)
+    for (const auto& [id, m] : maps_)
         bytes += size_t(m.image.desc.width) * m.image.desc.height * m.image.desc.layers * bytesPerTexel(m.image.desc.format);
     return bytes;
 }
 
-void ShadowPass::destroyCached(CachedMap& m) {
+const ShadowLightOutputs* ShadowPass::find(uint64_t id) const {
+    for (const ShadowLightOutputs& o : outputs_)
+        if (o.id == id) return &o;
+    return nullptr;
+}
+
+void ShadowPass::destroyMap(LightMap& m) {
     if (m.sampledView) ctx_.vk().vkDestroyImageView(ctx_.device(), m.sampledView, nullptr);
     m.sampledView = VK_NULL_HANDLE;
     destroyImage(ctx_, m.image);
 }
 
-void ShadowPass::collectGarbage() {
-    // A map unused for longer than the frames in flight is evicted; evicted maps are destroyed
-    // once no frame that used them can still be running.
-    for (auto it = cache_.begin(); it != cache_.end();) {
+void ShadowPass::beginFrame(uint64_t frameIndex) {
+    PENUMBRA_CHECK(!frameBegun_ || frameIndex > frame_, "ShadowPass::beginFrame: the frame index must grow (" +
+                                                            std::to_string(frameIndex) + " after " + std::to_string(frame_) + ")");
+    frame_ = frameIndex;
+    frameBegun_ = true;
+    outputs_.clear();
+    planned_.clear();
+    // A map no light has planned for more than the frames in flight is retired; retired maps are
+    // destroyed once no frame that used them can still be running.
+    for (auto it = maps_.begin(); it != maps_.end();) {
         if (it->second.lastFrame + framesInFlight_ < frame_) {
-            graveyard_.emplace_back(frame_, it->second);
-            it = cache_.erase(it);
+            retired_.emplace_back(frame_, it->second);
+            it = maps_.erase(it);
         } else {
             ++it;
         }
     }
-    for (auto it = graveyard_.begin(); it != graveyard_.end();) {
+    for (auto it = retired_.begin(); it != retired_.end();) {
         if (it->first + framesInFlight_ < frame_) {
-            destroyCached(it->second);
-            it = graveyard_.erase(it);
+            destroyMap(it->second);
+            it = retired_.erase(it);
         } else {
             ++it;
         }
     }
 }
 
-ShadowPass::CachedMap* ShadowPass::cachedMap(uint64_t key, const ShadowPlan& plan, VkFormat format, bool& reuse) {
-    reuse = false;
-    if (auto it = cache_.find(key); it != cache_.end()) {
-        reuse = true;
-        it->second.lastFrame = frame_;
-        return &it->second;
-    }
+Result<ShadowPass::LightMap*> ShadowPass::mapFor(uint64_t id, const ShadowPlan& plan, VkFormat format) {
     const bool cube = plan.type == LightType::Point;
+    if (auto it = maps_.find(id); it != maps_.end()) {
+        const ImageDesc& d = it->second.image.desc;
+        // Fewer cascades than the map holds reuse it (the spare layers are never read): a moving
+        // camera whose depth range crosses a cascade-count boundary does not reallocate each time.
+        if (d.format == format && d.width == plan.resolution && d.layers >= plan.layers && d.cube == cube) {
+            it->second.lastFrame = frame_;
+            return &it->second;
+        }
+        // Another size: the old map may still be read by frames in flight.
+        retired_.emplace_back(frame_, it->second);
+        maps_.erase(it);
+    }
     ImageDesc desc{format, plan.resolution, plan.resolution, plan.layers, 1, cube,
                    VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT};
-    auto image = createImage(ctx_, desc, "penumbra.shadow.cached");
-    if (!image) return nullptr;
-    CachedMap m;
+    auto image = createImage(ctx_, desc, "penumbra.shadow.map");
+    if (!image) return penumbra::Unexpected(image.error());
+    LightMap m;
     m.image = *image;
     m.lastFrame = frame_;
     auto view = createImageView(ctx_, m.image.image, format, cube ? VK_IMAGE_VIEW_TYPE_CUBE : VK_IMAGE_VIEW_TYPE_2D_ARRAY, 0,
-                                plan.layers, 1, "penumbra.shadow.cached.sampled");
+                                plan.layers, 1, "penumbra.shadow.map.sampled");
     if (!view) {
         destroyImage(ctx_, m.image);
-        return nullptr;
+        return penumbra::Unexpected(view.error());
     }
     m.sampledView = *view;
-    return &cache_.emplace(key, m).first->second;
+    ++allocations_;
+    return &maps_.emplace(id, m).first->second;
+}
+
+Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const ShadowLightRequest& r) {
+    PENUMBRA_CHECK(frameBegun_, "ShadowPass::plan: call beginFrame() first");
+    PENUMBRA_CHECK(find(r.id) == nullptr, "ShadowPass::plan: light id " + std::to_string(r.id) + " planned twice this frame");
+    const ShadowSettings& settings = r.settings;
+    PENUMBRA_CHECK(!settings.enabled || pipes_.count(settings.format),
+                   std::string("ShadowSettings::format ") + formatName(settings.format) + " is not a depth format this device can render");
+    for (const ShadowCaster& c : r.casters)
+        PENUMBRA_CHECK(c.positions != VK_NULL_HANDLE && (!c.alphaTexture || (c.uvs && c.alphaSampler)),
+                       "ShadowCaster: positions are required, and uvs and a sampler with an alpha texture");
+    ShadowLightOutputs& out = outputs_.emplace_back();
+    out.id = r.id;
+    out.plan = planShadow(r.light, r.scene, view, settings, ctx_.caps().depthClamp);
+    out.uniforms = makeShadowUniforms(out.plan, settings, r.light, view, /*hardwareBilinear=*/true);
+    if (!out.plan.rendered) return &out;
+    auto map = mapFor(r.id, out.plan, settings.format);
+    if (!map) {
+        outputs_.pop_back();
+        return penumbra::Unexpected(map.error());
+    }
+    KeyHash key;
+    for (uint32_t i = 0; i < out.plan.layers; ++i) key.add(out.plan.clipFromWorld[i]);
+    key.add(settings.format);
+    key.add(settings.biasConstant);
+    key.add(settings.biasSlope);
+    key.add(r.castersVersion);
+    const uint64_t contentKey = key.h | 1;  // never 0, the "nothing yet" key
+    out.cached = settings.cache && (*map)->everRendered && (*map)->contentKey == contentKey;
+    (*map)->contentKey = settings.cache ? contentKey : 0;
+    out.image = (*map)->image.image;
+    out.view = (*map)->sampledView;
+    Planned p;
+    p.output = outputs_.size() - 1;
+    p.settings = settings;
+    p.render = !out.cached;
+    p.name = r.name;
+    if (p.render) p.casters.assign(r.casters.begin(), r.casters.end());
+    planned_.push_back(std::move(p));
+    return &out;
 }
 
 void ShadowPass::draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat format,
@@ -201,79 +261,38 @@ void ShadowPass::draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat
     }
 }
 
-ShadowPassOutputs ShadowPass::addPasses(RenderGraph& graph, const Light& light, const ShadowScene& scene,
-                                        const Camera& camera, uint32_t viewWidth, uint32_t viewHeight,
-                                        const ShadowSettings& settings, std::span<const ShadowCaster> casters,
-                                        uint64_t castersVersion, std::string_view name) {
-    PENUMBRA_CHECK(!settings.enabled || pipes_.count(settings.format),
-                   std::string("ShadowSettings::format ") + formatName(settings.format) + " is not a depth format this device can render");
-    for (const ShadowCaster& c : casters)
-        PENUMBRA_CHECK(c.positions != VK_NULL_HANDLE && (!c.alphaTexture || (c.uvs && c.alphaSampler)),
-                       "ShadowCaster: positions are required, and uvs and a sampler with an alpha texture");
-    // Several lights in one frame are several calls with the same graph frame: the cache ages by
-    // graph frames, not by calls, so no light's map is evicted (or destroyed) by another's call.
-    if (graph.frame() != lastGraphFrame_ || &graph != lastGraph_) {
-        ++frame_;
-        lastGraphFrame_ = graph.frame();
-        lastGraph_ = &graph;
-        collectGarbage();
-    }
-    ShadowPassOutputs out;
-    out.plan = planShadow(light, scene, camera, viewWidth, viewHeight, settings, ctx_.caps().depthClamp);
-    out.uniforms = makeShadowUniforms(out.plan, settings, light, camera, /*hardwareBilinear=*/true);
+// One depth-only pass per face or cascade, into the light's persistent map (imported).
+void ShadowPass::addLightPasses(RenderGraph& graph, const Planned& p, ShadowLightOutputs& out, const ResourceState& initial) {
     const ShadowPlan& plan = out.plan;
-    if (!plan.rendered) return out;
-    KeyHash key;
-    for (uint32_t i = 0; i < plan.layers; ++i) key.add(plan.clipFromWorld[i]);
-    key.add(plan.resolution);
-    key.add(plan.layers);
-    key.add(settings.format);
-    key.add(settings.biasConstant);
-    key.add(settings.biasSlope);
-    key.add(castersVersion);
-    bool reuse = false;
-    CachedMap* cached = settings.cache ? cachedMap(key.h, plan, settings.format, reuse) : nullptr;
-    const bool cube = plan.type == LightType::Point;
-    ImageHandle map;
-    if (cached) {
-        ImportedImageDesc d;
-        d.image = cached->image.image;
-        d.view = cached->sampledView;
-        d.format = settings.format;
-        d.width = d.height = plan.resolution;
-        d.layers = plan.layers;
-        d.usage = cached->image.desc.usage;
-        const ResourceState sampled{VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
-                                    VK_ACCESS_2_SHADER_SAMPLED_READ_BIT};
-        d.initial = reuse ? sampled : ResourceState{VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE};
-        d.final = sampled;
-        map = graph.importImage(std::string(name) + ".map", d);
-        out.cachedView = cached->sampledView;
-        out.cached = reuse;
-    }
-    if (!out.cached) {
-        auto list = std::make_shared<std::vector<ShadowCaster>>(casters.begin(), casters.end());
+    LightMap& m = maps_.at(out.id);
+    ImportedImageDesc d;
+    d.image = m.image.image;
+    d.view = m.sampledView;
+    d.format = p.settings.format;
+    d.width = d.height = plan.resolution;
+    d.layers = m.image.desc.layers;  // the map's, which may be more than the plan uses
+    d.usage = m.image.desc.usage;
+    d.initial = initial;
+    d.final = kLeftState;
+    ImageHandle map = graph.importImage(p.name + ".map", d);
+    if (p.render) {
+        auto casters = std::make_shared<std::vector<ShadowCaster>>(p.casters);
         static const char* const faces[6] = {"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
         for (uint32_t layer = 0; layer < plan.layers; ++layer) {
-            std::string passName = std::string(name) + "." + lightTypeName(plan.type);
-            if (cube) passName += std::string(".") + faces[layer];
+            std::string passName = p.name + "." + lightTypeName(plan.type);
+            if (plan.type == LightType::Point) passName += std::string(".") + faces[layer];
             else if (plan.layers > 1) passName += ".c" + std::to_string(layer);
             struct ShadowData { ImageHandle map; };
             const auto& pass = graph.addPass<ShadowData>(
                 passName,
-                [&](PassBuilder& b, ShadowData& d) {
-                    if (!map.valid()) {
-                        TransientImageDesc t{settings.format, plan.resolution, plan.resolution, plan.layers, 1, cube, !cube};
-                        t.extraUsage = VK_IMAGE_USAGE_TRANSFER_SRC_BIT;  // dumps (penumbra-dump, dumpImage)
-                        map = b.createImage(std::string(name) + ".map", t);
-                    }
+                [&](PassBuilder& b, ShadowData& data) {
                     AttachmentOptions att;
                     att.clear.depthStencil = {1.0f, 0};
                     att.baseLayer = layer;
                     att.layerCount = 1;
-                    d.map = b.writeDepth(map, att);
+                    data.map = b.writeDepth(map, att);
                 },
-                [this, settings, list, lightClip = plan.clipFromWorld[layer]](PassContext& ctx, const ShadowData&) {
+                [this, settings = p.settings, casters, lightClip = plan.clipFromWorld[layer]](PassContext& ctx, const ShadowData&) {
                     const VulkanFunctions& vk = ctx.context().vk();
                     const VkExtent2D area = ctx.renderArea();
                     const VkViewport viewport{0, 0, float(area.width), float(area.height), 0.0f, 1.0f};
@@ -281,13 +300,47 @@ ShadowPassOutputs ShadowPass::addPasses(RenderGraph& graph, const Light& light, 
                     vk.vkCmdSetViewport(ctx.cmd(), 0, 1, &viewport);
                     vk.vkCmdSetScissor(ctx.cmd(), 0, 1, &scissor);
                     vk.vkCmdSetDepthBias(ctx.cmd(), settings.biasConstant, 0.0f, settings.biasSlope);
-                    draw(ctx.cmd(), lightClip, settings.format, *list);
+                    draw(ctx.cmd(), lightClip, settings.format, *casters);
                 });
             map = pass.map;
         }
+        m.everRendered = true;
     }
     out.map = map;
-    return out;
+}
+
+void ShadowPass::addPasses(RenderGraph& graph) {
+    PENUMBRA_CHECK(frameBegun_, "ShadowPass::addPasses: call beginFrame() and plan() first");
+    for (const Planned& p : planned_) {
+        ShadowLightOutputs& out = outputs_[p.output];
+        const LightMap& m = maps_.at(out.id);
+        const ResourceState undefined{VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE};
+        addLightPasses(graph, p, out, m.everRendered ? kLeftState : undefined);
+    }
+}
+
+Result<void> ShadowPass::record(VkCommandBuffer cmd, std::span<const ShadowMapState> statesIn) {
+    PENUMBRA_CHECK(frameBegun_, "ShadowPass::record: call beginFrame() and plan() first");
+    PENUMBRA_CHECK(cmd != VK_NULL_HANDLE, "ShadowPass::record: no command buffer");
+    if (!recordGraph_) {
+        GraphOptions options;
+        options.framesInFlight = framesInFlight_;
+        recordGraph_ = std::make_unique<RenderGraph>(&ctx_, options);
+    }
+    RenderGraph& graph = *recordGraph_;
+    graph.reset();
+    for (const Planned& p : planned_) {
+        ShadowLightOutputs& out = outputs_[p.output];
+        const LightMap& m = maps_.at(out.id);
+        ResourceState initial = m.everRendered ? kLeftState
+                                               : ResourceState{VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE};
+        for (const ShadowMapState& s : statesIn)
+            if (s.id == out.id) initial = s.state;
+        addLightPasses(graph, p, out, initial);
+        out.map = {};  // the handle belongs to record()'s own graph
+    }
+    if (auto ok = graph.compile(); !ok) return ok;
+    return graph.execute(cmd);
 }
 
 }  // namespace penumbra

@@ -36,20 +36,6 @@ Bounds intersect(const Bounds& a, const Bounds& b) {
     return r;
 }
 
-// World-space corners of the camera frustum between view distances d0 and d1.
-std::array<glm::dvec3, 8> frustumSlice(const Camera& c, double aspect, double d0, double d1) {
-    const glm::dmat4 worldFromView = glm::inverse(viewMatrix(c));
-    std::array<glm::dvec3, 8> out;
-    for (int i = 0; i < 8; ++i) {
-        const double d = (i & 4) ? d1 : d0;
-        const double hy = c.projection == Projection::Perspective ? d * std::tan(c.yfov * 0.5) : c.ymag;
-        const double hx = hy * aspect;
-        const glm::dvec3 v((i & 1) ? hx : -hx, (i & 2) ? hy : -hy, -d);
-        out[size_t(i)] = glm::dvec3(worldFromView * glm::dvec4(v, 1.0));
-    }
-    return out;
-}
-
 glm::dvec3 stableUp(const glm::dvec3& dir) {
     return std::abs(dir.y) > 0.99 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
 }
@@ -74,8 +60,9 @@ uint32_t boundByScreen(uint32_t resolution, double coveredPixels, float texelsPe
 }
 
 // Pixels the box covers on screen (its projected bounding rectangle's larger side).
-double screenCoverage(const Bounds& box, const Camera& camera, uint32_t w, uint32_t h) {
-    const glm::dmat4 clip = projectionMatrix(camera, double(w) / h) * viewMatrix(camera);
+double screenCoverage(const Bounds& box, const ShadowView& view) {
+    const uint32_t w = view.width, h = view.height;
+    const glm::dmat4 clip = view.clipFromView * view.viewFromWorld;
     glm::dvec2 lo(1e300), hi(-1e300);
     for (const glm::dvec3& c : corners(box)) {
         const glm::dvec4 p = clip * glm::dvec4(c, 1.0);
@@ -87,55 +74,73 @@ double screenCoverage(const Bounds& box, const Camera& camera, uint32_t w, uint3
     return std::max((hi.x - lo.x) * 0.5 * w, (hi.y - lo.y) * 0.5 * h);
 }
 
-void planDirectional(ShadowPlan& plan, const Light& light, const ShadowScene& scene, const Camera& camera, uint32_t w,
-                     uint32_t h, const ShadowSettings& s) {
-    const double aspect = double(w) / double(h);
-    const double far = s.maxDistance > 0 ? std::min(camera.zfar, double(s.maxDistance)) : camera.zfar;
+// The view depth where shadows end: the projection's far plane, bounded by the view's and the
+// settings' maximum distances, and (for an infinite projection) by the farthest receiver.
+double shadowFar(const ViewFrustum& f, const ShadowView& view, const ShadowScene& scene, const ShadowSettings& s) {
+    double far = f.farDistance;
+    if (view.maxShadowDistance > 0) far = std::min(far, view.maxShadowDistance);
+    if (s.maxDistance > 0) far = std::min(far, double(s.maxDistance));
+    if (!std::isfinite(far)) {
+        double reach = f.nearDistance;
+        for (const glm::dvec3& c : corners(scene.receivers)) reach = std::max(reach, glm::dot(c - f.position, f.forward));
+        far = reach * 1.001;
+    }
+    return std::max(far, f.nearDistance * 1.001);
+}
+
+// The bounds of what the view can see of `scene`'s receivers up to view depth `far`.
+Bounds visibleReceivers(const ViewFrustum& f, double far, const ShadowScene& scene) {
     Bounds frustum;
-    for (const glm::dvec3& c : frustumSlice(camera, aspect, camera.znear, far)) frustum.add(c);
-    const Bounds visible = intersect(frustum, scene.receivers);
+    for (const glm::dvec3& c : f.slice(f.nearDistance, far)) frustum.add(c);
+    return intersect(frustum, scene.receivers);
+}
+
+void planDirectional(ShadowPlan& plan, const Light& light, const ShadowScene& scene, const ShadowView& view,
+                     const ShadowSettings& s) {
+    const ViewFrustum f = viewFrustum(view);
+    const double far = shadowFar(f, view, scene, s);
+    const Bounds visible = visibleReceivers(f, far, scene);
     if (visible.empty() || scene.casters.empty()) {
         plan.reason = visible.empty() ? "no receiver in view" : "no shadow casters";
         return;
     }
     // The depth range the view needs: from the nearest to the farthest visible receiver corner.
-    const glm::dvec3 fwd = glm::normalize(camera.target - camera.position);
     double dMin = 1e300, dMax = -1e300;
     for (const glm::dvec3& c : corners(visible)) {
-        const double d = glm::dot(c - camera.position, fwd);
+        const double d = glm::dot(c - f.position, f.forward);
         dMin = std::min(dMin, d);
         dMax = std::max(dMax, d);
     }
-    const double nearD = std::max(camera.znear, dMin), farD = std::clamp(dMax, nearD * 1.001, far);
+    const double nearD = std::max(f.nearDistance, dMin), farD = std::clamp(dMax, nearD * 1.001, far);
     const uint32_t count = s.cascades ? s.cascades : chooseCascadeCount(nearD, farD);
     const std::array<double, 4> splits = practicalSplits(nearD, farD, count, double(s.cascadeLambda));
 
     const glm::dvec3 dir = glm::normalize(light.direction);
-    const glm::dmat4 view = glm::lookAtRH(glm::dvec3(0.0), dir, stableUp(dir));  // rotation only: a fixed texel grid
+    const glm::dmat4 lightView = glm::lookAtRH(glm::dvec3(0.0), dir, stableUp(dir));  // rotation only: a fixed texel grid
     // Depth: the whole scene along the light (static, so a texel-snapped map does not change
     // while the camera moves): near at the nearest caster, far at the farthest receiver.
     double zNear = -1e300, zFar = 1e300;
-    for (const glm::dvec3& c : corners(scene.casters)) zNear = std::max(zNear, (view * glm::dvec4(c, 1.0)).z);
-    for (const glm::dvec3& c : corners(scene.receivers)) zFar = std::min(zFar, (view * glm::dvec4(c, 1.0)).z);
+    for (const glm::dvec3& c : corners(scene.casters)) zNear = std::max(zNear, (lightView * glm::dvec4(c, 1.0)).z);
+    for (const glm::dvec3& c : corners(scene.receivers)) zFar = std::min(zFar, (lightView * glm::dvec4(c, 1.0)).z);
     const double depth = std::max(zNear - zFar, 1e-9);
     zNear += depth * 1e-3;  // a margin so the nearest caster is not at exactly depth 0
     zFar -= depth * 1e-3;
 
     glm::dvec2 boxLo(1e300), boxHi(-1e300);  // the receivers' light-space rectangle (static)
     for (const glm::dvec3& c : corners(scene.receivers)) {
-        const glm::dvec3 l(view * glm::dvec4(c, 1.0));
+        const glm::dvec3 l(lightView * glm::dvec4(c, 1.0));
         boxLo = glm::min(boxLo, glm::dvec2(l));
         boxHi = glm::max(boxHi, glm::dvec2(l));
     }
     uint32_t res = s.resolution;
-    res = boundByScreen(res, screenCoverage(visible, camera, w, h) / std::sqrt(double(count)), s.texelsPerPixel);
+    res = boundByScreen(res, screenCoverage(visible, view) / std::sqrt(double(count)), s.texelsPerPixel);
     plan.resolution = res;
     plan.layers = count;
     double prev = nearD;
     for (uint32_t i = 0; i < count; ++i) {
         // Blend zones overlap the next cascade: fit each slice up to its blended end.
         const double end = i + 1 < count ? splits[i] + (splits[i] - prev) * double(s.cascadeBlend) : splits[i];
-        const auto slice = frustumSlice(camera, aspect, prev, std::min(end, farD));
+        const auto slice = f.slice(prev, std::min(end, farD));
         glm::dvec3 center(0.0);
         for (const glm::dvec3& c : slice) center += c / 8.0;
         double radius = 0;
@@ -143,7 +148,7 @@ void planDirectional(ShadowPlan& plan, const Light& light, const ShadowScene& sc
         // Quantise the radius so that float noise cannot change the map's size between frames.
         const double quantum = std::exp2(std::floor(std::log2(radius)) - 4);
         radius = std::ceil(radius / quantum) * quantum;
-        const glm::dvec2 lc(view * glm::dvec4(center, 1.0));
+        const glm::dvec2 lc(lightView * glm::dvec4(center, 1.0));
         glm::dvec2 lo = lc - radius, hi = lc + radius;
         // The static receiver rectangle instead, when it is smaller: also stable.
         if ((boxHi.x - boxLo.x) * (boxHi.y - boxLo.y) < 4 * radius * radius) {
@@ -157,8 +162,8 @@ void planDirectional(ShadowPlan& plan, const Light& light, const ShadowScene& sc
         lo = glm::floor(lo / texel) * texel;
         hi = lo + texel * double(res);
         const glm::dmat4 proj = glm::orthoRH_ZO(lo.x, hi.x, lo.y, hi.y, -zNear, -zFar);
-        plan.viewFromWorld[i] = view;
-        plan.clipFromWorld[i] = proj * view;
+        plan.viewFromWorld[i] = lightView;
+        plan.clipFromWorld[i] = proj * lightView;
         plan.texelWorld[i] = texel;
         plan.depthRange[i] = zNear - zFar;
         plan.splits[i] = splits[i];
@@ -196,12 +201,12 @@ bool coneReaches(const glm::dvec3& p, const glm::dvec3& d, double a, double r, c
     return false;
 }
 
-void planLocal(ShadowPlan& plan, const Light& light, const ShadowScene& scene, const Camera& camera, uint32_t w,
-               uint32_t h, const ShadowSettings& s) {
-    const double aspect = double(w) / double(h);
-    Bounds frustum;
-    for (const glm::dvec3& c : frustumSlice(camera, aspect, camera.znear, camera.zfar)) frustum.add(c);
-    Bounds visible = intersect(frustum, scene.receivers);
+void planLocal(ShadowPlan& plan, const Light& light, const ShadowScene& scene, const ShadowView& view,
+               const ShadowSettings& s) {
+    const ViewFrustum f = viewFrustum(view);
+    ShadowSettings unbounded = s;
+    unbounded.maxDistance = 0;  // the shadow distance is a directional knob
+    Bounds visible = visibleReceivers(f, shadowFar(f, view, scene, unbounded), scene);
     const double range = double(light.range);
     if (!visible.empty() && range > 0) {
         Bounds reach;
@@ -228,25 +233,25 @@ void planLocal(ShadowPlan& plan, const Light& light, const ShadowScene& scene, c
     const double near = std::max(distanceToBox(light.position, scene.casters) * 0.5, far * nearFraction);
     plan.nearPlane = near;
     plan.farPlane = far;
-    const uint32_t res = boundByScreen(s.resolution, screenCoverage(visible, camera, w, h), s.texelsPerPixel);
+    const uint32_t res = boundByScreen(s.resolution, screenCoverage(visible, view), s.texelsPerPixel);
     plan.resolution = res;
     if (light.type == LightType::Spot) {
         // The cone's half-angle with one texel of margin, so the outer cone edge is inside the map.
         const double half = std::min(double(light.outerConeAngle) * (1.0 + 2.0 / res) + 1e-3, 1.5);
         glm::dmat4 proj = glm::perspectiveRH_ZO(2 * half, 1.0, near, far);
-        const glm::dmat4 view = glm::lookAtRH(light.position, light.position + dir, stableUp(dir));
+        const glm::dmat4 lightView = glm::lookAtRH(light.position, light.position + dir, stableUp(dir));
         plan.layers = 1;
-        plan.viewFromWorld[0] = view;
-        plan.clipFromWorld[0] = proj * view;
+        plan.viewFromWorld[0] = lightView;
+        plan.clipFromWorld[0] = proj * lightView;
         plan.texelWorld[0] = 2 * std::tan(half) / res;
         plan.reason = "spot cone of " + std::to_string(int(std::lround(glm::degrees(2 * half)))) + " degrees";
     } else {
         const glm::dmat4 proj = glm::perspectiveRH_ZO(glm::radians(90.0), 1.0, near, far);
         plan.layers = 6;
-        for (uint32_t f = 0; f < 6; ++f) {
-            plan.viewFromWorld[f] = cubeFaceView(light.position, f);
-            plan.clipFromWorld[f] = proj * plan.viewFromWorld[f];
-            plan.texelWorld[f] = 2.0 / res;
+        for (uint32_t face = 0; face < 6; ++face) {
+            plan.viewFromWorld[face] = cubeFaceView(light.position, face);
+            plan.clipFromWorld[face] = proj * plan.viewFromWorld[face];
+            plan.texelWorld[face] = 2.0 / res;
         }
         plan.reason = "cube map, near " + std::to_string(near) + " m, far " + std::to_string(far) + " m";
     }
@@ -282,8 +287,71 @@ std::array<double, 4> practicalSplits(double n, double f, uint32_t count, double
 }
 
 
+ShadowView shadowView(const Camera& camera, uint32_t width, uint32_t height) {
+    PENUMBRA_CHECK(width > 0 && height > 0, "shadowView: empty view");
+    ShadowView v;
+    v.viewFromWorld = viewMatrix(camera);
+    v.clipFromView = projectionMatrix(camera, double(width) / double(height));
+    v.width = width;
+    v.height = height;
+    return v;
+}
+
+namespace {
+// The view-space point that clip-space (x, y, depth) maps to; w = 0 for a point at infinity.
+glm::dvec4 unproject(const glm::dmat4& viewFromClip, double x, double y, double depth) {
+    return viewFromClip * glm::dvec4(x, y, depth, 1.0);
+}
+}  // namespace
+
+ViewFrustum viewFrustum(const ShadowView& view) {
+    ViewFrustum f;
+    f.worldFromView = glm::inverse(view.viewFromWorld);
+    f.viewFromClip = glm::inverse(view.clipFromView);
+    f.position = glm::dvec3(f.worldFromView[3]);
+    f.forward = -glm::normalize(glm::dvec3(f.worldFromView[2]));
+    // Orthographic: clip w does not depend on view z.
+    f.orthographic = std::abs(view.clipFromView[2][3]) < 1e-12;
+    // The two depth planes (clip depth 0 and 1), whichever is near: a reversed or infinite
+    // projection maps them the other way, or one of them to infinity (w = 0).
+    double d[2];
+    for (int i = 0; i < 2; ++i) {
+        const glm::dvec4 p = unproject(f.viewFromClip, 0.0, 0.0, double(i));
+        d[i] = std::abs(p.w) < 1e-300 * std::abs(p.z) || !std::isfinite(-p.z / p.w) ? HUGE_VAL : -p.z / p.w;
+        if (std::isfinite(d[i]) && d[i] < 0) d[i] = HUGE_VAL;  // behind the eye: the far end at infinity
+    }
+    f.nearDistance = std::min(d[0], d[1]);
+    f.farDistance = std::max(d[0], d[1]);
+    return f;
+}
+
+std::array<glm::dvec3, 8> ViewFrustum::slice(double d0, double d1) const {
+    // Each corner ray through two finite points (view space) of the frustum's edge, at clip
+    // depths 1/4 and 3/4 (finite for every projection, an infinite one included); the corners
+    // are where each ray reaches view depths d0 and d1. Exact for off-axis and jittered frusta.
+    std::array<glm::dvec3, 8> out;
+    for (int i = 0; i < 4; ++i) {
+        const double x = (i & 1) ? 1.0 : -1.0, y = (i & 2) ? 1.0 : -1.0;
+        const glm::dvec4 a4 = unproject(viewFromClip, x, y, 0.25), b4 = unproject(viewFromClip, x, y, 0.75);
+        const glm::dvec3 a = glm::dvec3(a4) / a4.w, b = glm::dvec3(b4) / b4.w;
+        for (int k = 0; k < 2; ++k) {
+            const double depth = k ? d1 : d0;
+            const double t = (-depth - a.z) / (b.z - a.z);
+            out[size_t(i + 4 * k)] = glm::dvec3(worldFromView * glm::dvec4(a + (b - a) * t, 1.0));
+        }
+    }
+    return out;
+}
+
 ShadowPlan planShadow(const Light& light, const ShadowScene& scene, const Camera& camera, uint32_t viewWidth,
                       uint32_t viewHeight, const ShadowSettings& s, bool depthClamp) {
+    PENUMBRA_CHECK(viewWidth > 0 && viewHeight > 0, "planShadow: empty view");
+    return planShadow(light, scene, shadowView(camera, viewWidth, viewHeight), s, depthClamp);
+}
+
+ShadowPlan planShadow(const Light& light, const ShadowScene& scene, const ShadowView& view, const ShadowSettings& s,
+                      bool depthClamp) {
+    const uint32_t viewWidth = view.width, viewHeight = view.height;
     PENUMBRA_CHECK(s.resolution >= 16 && s.resolution <= 16384, "ShadowSettings::resolution must be in 16..16384");
     PENUMBRA_CHECK(s.cascades <= 4, "ShadowSettings::cascades must be 0..4");
     PENUMBRA_CHECK(s.pcfSize == 3 || s.pcfSize == 5 || s.pcfSize == 7, "ShadowSettings::pcfSize must be 3, 5 or 7");
@@ -302,8 +370,8 @@ ShadowPlan planShadow(const Light& light, const ShadowScene& scene, const Camera
         plan.reason = "the light casts no shadow";
         return plan;
     }
-    if (light.type == LightType::Directional) planDirectional(plan, light, scene, camera, viewWidth, viewHeight, s);
-    else planLocal(plan, light, scene, camera, viewWidth, viewHeight, s);
+    if (light.type == LightType::Directional) planDirectional(plan, light, scene, view, s);
+    else planLocal(plan, light, scene, view, s);
     return plan;
 }
 
@@ -320,8 +388,15 @@ int shaderFilterCode(ShadowFilter f, bool shaderBilinear, bool hardwareBilinear)
 
 ShadowUniforms makeShadowUniforms(const ShadowPlan& plan, const ShadowSettings& s, const Light& light,
                                   const Camera& camera, bool hardwareBilinear) {
+    // Only the camera's position and forward matter here, not the aspect ratio.
+    return makeShadowUniforms(plan, s, light, shadowView(camera, 1, 1), hardwareBilinear);
+}
+
+ShadowUniforms makeShadowUniforms(const ShadowPlan& plan, const ShadowSettings& s, const Light& light,
+                                  const ShadowView& view, bool hardwareBilinear) {
     ShadowUniforms u{};
-    const glm::dmat4 toWorld = glm::translate(glm::dmat4(1.0), camera.position);
+    const ViewFrustum f = viewFrustum(view);
+    const glm::dmat4 toWorld = glm::translate(glm::dmat4(1.0), f.position);
     for (uint32_t i = 0; i < 6; ++i) {
         u.clipFromWorld[i] = glm::mat4(plan.clipFromWorld[i] * toWorld);
         u.texelWorld[i / 4][i % 4] = float(plan.texelWorld[i]);
@@ -335,10 +410,9 @@ ShadowUniforms makeShadowUniforms(const ShadowPlan& plan, const ShadowSettings& 
     u.kernel = {taps, s.poissonRadiusTexels, float(s.pcssBlockerTaps), float(s.pcssFilterTaps)};
     u.layout = {float(plan.layers), s.cascadeBlend, float(plan.nearPlane), float(plan.farPlane)};
     const float size = light.type == LightType::Directional ? float(std::tan(double(light.angularRadius))) : light.radius;
-    u.light = glm::vec4(glm::vec3(light.position - camera.position), size);
+    u.light = glm::vec4(glm::vec3(light.position - f.position), size);
     u.color = glm::vec4(s.color, s.pcssMaxRadiusTexels);
-    u.viewForward = glm::vec4(glm::vec3(glm::normalize(camera.target - camera.position)),
-                              light.type == LightType::Directional ? 1.0f : 0.0f);
+    u.viewForward = glm::vec4(glm::vec3(f.forward), light.type == LightType::Directional ? 1.0f : 0.0f);
     return u;
 }
 

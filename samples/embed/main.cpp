@@ -1,8 +1,16 @@
 // A minimal host: it creates its own Vulkan instance and device, owns its geometry (interleaved
 // position + normal), its colour and depth targets and its main-pass shader, and borrows Penumbra
 // only for the light pass (penumbra::ShadowPass) and the GLSL lookups (penumbra_shadow.glsl).
-//   penumbra-embed-sample [--validate] [--frames N] [--out FILE.png]
-// Exit status: 0 ok, 1 failure (including any validation message), 2 bad arguments.
+// Three integration styles (docs/embedding.md):
+//   --style graph     a) the host's main pass is one more pass of Penumbra's RenderGraph
+//   --style barriers  b) no RenderGraph: ShadowPass::record() into the host's command buffer,
+//                        state in and state out; the host writes its own barriers
+//   --style camera    c) as b, with the host's own camera matrices: reversed-Z, an infinite far
+//                        plane and sub-pixel jitter, given to Penumbra as a ShadowView
+//   penumbra-embed-sample [--validate] [--frames N] [--out FILE.png] [--style S]
+// With --validate, synchronization validation is on too. The descriptor set is written once: the
+// map's view is stable. Exit status: 0 ok, 1 failure (including any validation message), 2 bad
+// arguments.
 #include <penumbra/context.h>
 #include <penumbra/graph.h>
 #include <penumbra/shadow_pass.h>
@@ -14,6 +22,7 @@
 #include <stb_image_write.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <cstdio>
@@ -126,19 +135,61 @@ struct HostUniforms {
     penumbra::ShadowUniforms shadow;
 };
 
+enum class Style { Graph, Barriers, Camera };
+
+// The host's camera: a penumbra::Camera for style a and b, its own matrices for style c
+// (reversed-Z, infinite far plane, a different sub-pixel jitter each frame).
+glm::dmat4 hostProjection(Style style, const penumbra::Camera& c, uint32_t w, uint32_t h, uint32_t frame) {
+    if (style != Style::Camera) return penumbra::projectionMatrix(c, double(w) / h);
+    const double f = 1.0 / std::tan(c.yfov * 0.5), aspect = double(w) / h;
+    glm::dmat4 p(0.0);
+    p[0][0] = f / aspect;
+    p[1][1] = -f;                        // Vulkan: y down
+    p[2][3] = -1.0;
+    p[3][2] = c.znear;                   // depth = znear / z: 1 at the near plane, 0 at infinity
+    const double jx = (double(frame % 4) - 1.5) * 0.25, jy = (double(frame / 4 % 4) - 1.5) * 0.25;  // in pixels
+    p[2][0] = 2.0 * jx / w;
+    p[2][1] = 2.0 * jy / h;
+    return p;
+}
+
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
+                  VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess) {
+    VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+    b.srcStageMask = srcStage;
+    b.srcAccessMask = srcAccess;
+    b.dstStageMask = dstStage;
+    b.dstAccessMask = dstAccess;
+    b.oldLayout = from;
+    b.newLayout = to;
+    b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.image = image;
+    b.subresourceRange = {aspect, 0, 1, 0, 1};
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.imageMemoryBarrierCount = 1;
+    dep.pImageMemoryBarriers = &b;
+    vkCmdPipelineBarrier2(cmd, &dep);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     bool validate = false;
     uint32_t frames = 3;
     std::string out = "embed.png";
+    Style style = Style::Graph;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
+        const std::string next = i + 1 < argc ? argv[i + 1] : "";
         if (a == "--validate") validate = true;
         else if (a == "--frames" && i + 1 < argc) frames = uint32_t(std::max(1, std::atoi(argv[++i])));
         else if (a == "--out" && i + 1 < argc) out = argv[++i];
-        else {
-            std::fprintf(stderr, "usage: penumbra-embed-sample [--validate] [--frames N] [--out FILE.png]\n");
+        else if (a == "--style" && (next == "graph" || next == "barriers" || next == "camera")) {
+            style = next == "graph" ? Style::Graph : next == "barriers" ? Style::Barriers : Style::Camera;
+            ++i;
+        } else {
+            std::fprintf(stderr, "penumbra-embed-sample: bad argument '%s'; usage: penumbra-embed-sample [--validate] "
+                                 "[--frames N] [--out FILE.png] [--style graph|barriers|camera]\n", a.c_str());
             return 2;
         }
     }
@@ -155,6 +206,11 @@ int main(int argc, char** argv) {
     ii.ppEnabledLayerNames = layers;
     ii.enabledExtensionCount = validate ? 1 : 0;
     ii.ppEnabledExtensionNames = instanceExts;
+    const VkValidationFeatureEnableEXT syncValidation = VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT;
+    VkValidationFeaturesEXT validationFeatures{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+    validationFeatures.enabledValidationFeatureCount = 1;
+    validationFeatures.pEnabledValidationFeatures = &syncValidation;
+    if (validate) ii.pNext = &validationFeatures;
     VkInstance instance;
     CHECK(vkCreateInstance(&ii, nullptr, &instance));
     VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
@@ -228,9 +284,11 @@ int main(int argc, char** argv) {
     CHECK(makeBuffer(dev, gpu, VkDeviceSize(W) * H * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, readback));
     std::memcpy(vb.mapped, vertices.data(), vertices.size() * sizeof(Vertex));
     std::memcpy(ib.mapped, indices.data(), indices.size() * 2);
-    HostImage color;
+    HostImage color, depth;
     CHECK(makeImage(dev, gpu, VK_FORMAT_R8G8B8A8_SRGB, W, H, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                     VK_IMAGE_ASPECT_COLOR_BIT, color));
+    CHECK(makeImage(dev, gpu, VK_FORMAT_D32_SFLOAT, W, H, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, VK_IMAGE_ASPECT_DEPTH_BIT,
+                    depth));  // styles b and c: the host's own depth buffer
 
     // The host's pipeline: one classic descriptor set (uniforms, map twice), push constants.
     const VkDescriptorSetLayoutBinding bindings[3] = {
@@ -299,7 +357,7 @@ int main(int argc, char** argv) {
     ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
     VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
     ds.depthTestEnable = ds.depthWriteEnable = VK_TRUE;
-    ds.depthCompareOp = VK_COMPARE_OP_LESS;
+    ds.depthCompareOp = style == Style::Camera ? VK_COMPARE_OP_GREATER : VK_COMPARE_OP_LESS;  // reversed-Z: near is 1
     VkPipelineColorBlendAttachmentState cba{};
     cba.colorWriteMask = 0xf;
     VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
@@ -356,84 +414,157 @@ int main(int argc, char** argv) {
     camera.zfar = 30;
     penumbra::ShadowSettings settings;  // Penumbra's defaults
 
+    // The host draws its scene the same way in every style.
+    auto drawScene = [&](VkCommandBuffer c) {
+        vkCmdBindPipeline(c, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
+        vkCmdBindDescriptorSets(c, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, 0, 1, &set, 0, nullptr);
+        const VkDeviceSize zero = 0;
+        vkCmdBindVertexBuffers(c, 0, 1, &vb.buffer, &zero);
+        vkCmdBindIndexBuffer(c, ib.buffer, 0, VK_INDEX_TYPE_UINT16);
+        struct { glm::mat4 model; glm::vec4 color; } draw{glm::mat4(1.0f), {0.8f, 0.8f, 0.78f, 1}};
+        vkCmdPushConstants(c, layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof draw, &draw);
+        vkCmdDrawIndexed(c, groundIndices, 1, 0, 0, 0);
+        draw.color = {0.85f, 0.45f, 0.3f, 1};
+        vkCmdPushConstants(c, layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof draw, &draw);
+        vkCmdDrawIndexed(c, uint32_t(indices.size()) - groundIndices, 1, groundIndices, 0, 0);
+    };
+    // The descriptor set is written when the map's view changes: once, since the view is stable.
+    VkImageView boundView = VK_NULL_HANDLE;
+    uint32_t descriptorWrites = 0;
+    auto bindMap = [&](VkImageView mapView) {
+        if (mapView == boundView) return;
+        const VkDescriptorBufferInfo ubo{ub.buffer, 0, sizeof(HostUniforms)};
+        const VkDescriptorImageInfo cmpInfo{(*shadowPass)->compareSampler(settings), mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
+        const VkDescriptorImageInfo depthInfo{(*shadowPass)->depthSampler(), mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
+        VkWriteDescriptorSet w[3]{};
+        for (int i = 0; i < 3; ++i) {
+            w[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+            w[i].dstSet = set;
+            w[i].dstBinding = uint32_t(i);
+            w[i].descriptorCount = 1;
+            w[i].descriptorType = i == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+        }
+        w[0].pBufferInfo = &ubo;
+        w[1].pImageInfo = &cmpInfo;
+        w[2].pImageInfo = &depthInfo;
+        vkUpdateDescriptorSets(dev, 3, w, 0, nullptr);  // no frame that uses the set is in flight
+        boundView = mapView;
+        ++descriptorWrites;
+    };
+
     auto graphOwner = std::make_unique<penumbra::RenderGraph>(&**ctx);
     penumbra::RenderGraph& graph = *graphOwner;
+    penumbra::ShadowLightRequest sunRequest;
+    sunRequest.id = 1;  // the host's stable id for its sun
+    sunRequest.light = sun;
+    sunRequest.settings = settings;
+    sunRequest.scene = bounds;
+    sunRequest.casters = std::span(&caster, 1);
+    sunRequest.castersVersion = 1;
     for (uint32_t frame = 0; frame < frames; ++frame) {
-        graph.reset();
-        penumbra::ImportedImageDesc target;
-        target.image = color.image;
-        target.view = color.view;
-        target.format = colorFormat;
-        target.width = W;
-        target.height = H;
-        target.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-        target.final = {VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT};
-        const penumbra::ImageHandle colorHandle = graph.importImage("host.color", target);
-        const penumbra::ShadowPassOutputs shadow =
-            (*shadowPass)->addPasses(graph, sun, bounds, camera, W, H, settings, std::span(&caster, 1), /*castersVersion=*/1);
-
+        // Plan: the view exactly as the host renders it.
+        const glm::dmat4 proj = hostProjection(style, camera, W, H, frame);
+        penumbra::ShadowView view;
+        view.viewFromWorld = penumbra::viewMatrix(camera);
+        view.clipFromView = proj;
+        view.width = W;
+        view.height = H;
+        view.maxShadowDistance = camera.zfar;  // where an infinite projection's shadows end
+        (*shadowPass)->beginFrame(frame);
+        auto planned = (*shadowPass)->plan(view, sunRequest);
+        if (!planned) {
+            std::fprintf(stderr, "penumbra-embed-sample: %s\n", planned.error().describe().c_str());
+            return 1;
+        }
+        const penumbra::ShadowLightOutputs& shadow = **planned;
+        if (!shadow.plan.rendered) {
+            std::fprintf(stderr, "penumbra-embed-sample: the sun got no map: %s\n", shadow.plan.reason.c_str());
+            return 1;
+        }
         HostUniforms u{};
-        const glm::dmat4 proj = [&] { glm::dmat4 p = glm::perspectiveRH_ZO(camera.yfov, double(W) / H, camera.znear, camera.zfar); p[1][1] *= -1; return p; }();
         u.clipFromWorld = glm::mat4(proj * glm::lookAtRH(glm::dvec3(0.0), camera.target - camera.position, camera.up));
         u.cameraPosition = glm::vec4(glm::vec3(camera.position), 1);
         u.toLight = glm::vec4(glm::vec3(-sun.direction), 0);
         u.shadow = shadow.uniforms;
         std::memcpy(ub.mapped, &u, sizeof u);
+        bindMap(shadow.view);
 
-        // The host's main pass, as one more graph pass that samples the map.
-        struct Main { penumbra::ImageHandle map; };
-        graph.addPass<Main>(
-            "host.main",
-            [&](penumbra::PassBuilder& b, Main& m) {
-                penumbra::AttachmentOptions clear;
-                clear.clear.color = {{0.6f, 0.7f, 0.85f, 1.0f}};
-                b.writeColor(colorHandle, clear);
-                penumbra::AttachmentOptions depthClear;
-                depthClear.clear.depthStencil = {1.0f, 0};
-                depthClear.store = false;
-                b.writeDepth(b.createImage("host.depth", {depthFormat, W, H}), depthClear);
-                if (shadow.map.valid()) m.map = b.read(shadow.map, penumbra::ImageRead::CompareSampled, penumbra::kStageFragment);
-            },
-            [&, shadow](penumbra::PassContext& pc, const Main& m) {
-                const VkDescriptorBufferInfo ubo{ub.buffer, 0, sizeof(HostUniforms)};
-                const VkImageView mapView = (*shadowPass)->view(pc, shadow, m.map);
-                const VkDescriptorImageInfo cmpInfo{(*shadowPass)->compareSampler(settings), mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
-                const VkDescriptorImageInfo depthInfo{(*shadowPass)->depthSampler(), mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
-                VkWriteDescriptorSet w[3]{};
-                for (int i = 0; i < 3; ++i) {
-                    w[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-                    w[i].dstSet = set;
-                    w[i].dstBinding = uint32_t(i);
-                    w[i].descriptorCount = 1;
-                    w[i].descriptorType = i == 0 ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-                }
-                w[0].pBufferInfo = &ubo;
-                w[1].pImageInfo = &cmpInfo;
-                w[2].pImageInfo = &depthInfo;
-                vkUpdateDescriptorSets(dev, 3, w, 0, nullptr);  // the previous frame has completed
-                vkCmdBindPipeline(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline);
-                vkCmdBindDescriptorSets(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, 0, 1, &set, 0, nullptr);
-                const VkDeviceSize zero = 0;
-                vkCmdBindVertexBuffers(pc.cmd(), 0, 1, &vb.buffer, &zero);
-                vkCmdBindIndexBuffer(pc.cmd(), ib.buffer, 0, VK_INDEX_TYPE_UINT16);
-                struct { glm::mat4 model; glm::vec4 color; } draw{glm::mat4(1.0f), {0.8f, 0.8f, 0.78f, 1}};
-                vkCmdPushConstants(pc.cmd(), layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof draw, &draw);
-                vkCmdDrawIndexed(pc.cmd(), groundIndices, 1, 0, 0, 0);
-                draw.color = {0.85f, 0.45f, 0.3f, 1};
-                vkCmdPushConstants(pc.cmd(), layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof draw, &draw);
-                vkCmdDrawIndexed(pc.cmd(), uint32_t(indices.size()) - groundIndices, 1, groundIndices, 0, 0);
-            });
-        if (auto c = graph.compile(); !c) {
-            std::fprintf(stderr, "penumbra-embed-sample: %s\n", c.error().describe().c_str());
-            return 1;
-        }
         vkResetCommandBuffer(cmd, 0);
         VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
         begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
         vkBeginCommandBuffer(cmd, &begin);
-        if (auto e = graph.execute(cmd); !e) {
-            std::fprintf(stderr, "penumbra-embed-sample: %s\n", e.error().describe().c_str());
-            return 1;
+        if (style == Style::Graph) {
+            // a) The host's main pass as one more pass of Penumbra's graph, which plans the barriers.
+            graph.reset();
+            penumbra::ImportedImageDesc target;
+            target.image = color.image;
+            target.view = color.view;
+            target.format = colorFormat;
+            target.width = W;
+            target.height = H;
+            target.usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+            target.final = {VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT};
+            const penumbra::ImageHandle colorHandle = graph.importImage("host.color", target);
+            (*shadowPass)->addPasses(graph);
+            graph.addPass(
+                "host.main",
+                [&](penumbra::PassBuilder& b) {
+                    penumbra::AttachmentOptions clear;
+                    clear.clear.color = {{0.6f, 0.7f, 0.85f, 1.0f}};
+                    b.writeColor(colorHandle, clear);
+                    penumbra::AttachmentOptions depthClear;
+                    depthClear.clear.depthStencil = {1.0f, 0};
+                    depthClear.store = false;
+                    b.writeDepth(b.createImage("host.depth", {depthFormat, W, H}), depthClear);
+                    b.read(shadow.map, penumbra::ImageRead::CompareSampled, penumbra::kStageFragment);
+                },
+                [&](penumbra::PassContext& pc) { drawScene(pc.cmd()); });
+            if (auto c = graph.compile(); !c) {
+                std::fprintf(stderr, "penumbra-embed-sample: %s\n", c.error().describe().c_str());
+                return 1;
+            }
+            if (auto e = graph.execute(cmd); !e) {
+                std::fprintf(stderr, "penumbra-embed-sample: %s\n", e.error().describe().c_str());
+                return 1;
+            }
+        } else {
+            // b, c) No graph: Penumbra records its light pass, leaving the map in kLeftState (sampled
+            // by fragment shaders); the host's own barriers do the rest.
+            if (auto r = (*shadowPass)->record(cmd); !r) {
+                std::fprintf(stderr, "penumbra-embed-sample: %s\n", r.error().describe().c_str());
+                return 1;
+            }
+            imageBarrier(cmd, color.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                         VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_NONE, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                         VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+            imageBarrier(cmd, depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL,
+                         VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT, VK_ACCESS_2_NONE,
+                         VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT,
+                         VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
+            VkRenderingAttachmentInfo colorAtt{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+            colorAtt.imageView = color.view;
+            colorAtt.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+            colorAtt.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+            colorAtt.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+            colorAtt.clearValue.color = {{0.6f, 0.7f, 0.85f, 1.0f}};
+            VkRenderingAttachmentInfo depthAtt{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+            depthAtt.imageView = depth.view;
+            depthAtt.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+            depthAtt.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+            depthAtt.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+            depthAtt.clearValue.depthStencil = {style == Style::Camera ? 0.0f : 1.0f, 0};  // reversed-Z clears to 0
+            VkRenderingInfo rendering{VK_STRUCTURE_TYPE_RENDERING_INFO};
+            rendering.renderArea = {{0, 0}, {W, H}};
+            rendering.layerCount = 1;
+            rendering.colorAttachmentCount = 1;
+            rendering.pColorAttachments = &colorAtt;
+            rendering.pDepthAttachment = &depthAtt;
+            vkCmdBeginRendering(cmd, &rendering);
+            drawScene(cmd);
+            vkCmdEndRendering(cmd);
+            imageBarrier(cmd, color.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                         VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                         VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
         }
         VkBufferImageCopy region{};
         region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
@@ -449,6 +580,8 @@ int main(int argc, char** argv) {
         CHECK(vkQueueWaitIdle(queue));
         std::printf("frame %u: %s%s\n", frame, shadow.plan.reason.c_str(), shadow.cached ? " (cached, no light pass)" : "");
     }
+    std::printf("descriptor set writes: %u over %u frames; shadow map allocations: %llu\n", descriptorWrites, frames,
+                static_cast<unsigned long long>((*shadowPass)->mapAllocations()));
 
     // The cube's shadow falls on the grey ground away from the sun: count dark grey pixels
     // (lit ground encodes near 220 in sRGB, shadowed ground near 100; the cube is orange).
@@ -467,9 +600,11 @@ int main(int argc, char** argv) {
     vkDestroyDescriptorPool(dev, pool, nullptr);
     vkDestroyDescriptorSetLayout(dev, setLayout, nullptr);
     vkDestroyCommandPool(dev, cmdPool, nullptr);
-    vkDestroyImageView(dev, color.view, nullptr);
-    vkDestroyImage(dev, color.image, nullptr);
-    vkFreeMemory(dev, color.memory, nullptr);
+    for (HostImage* image : {&color, &depth}) {
+        vkDestroyImageView(dev, image->view, nullptr);
+        vkDestroyImage(dev, image->image, nullptr);
+        vkFreeMemory(dev, image->memory, nullptr);
+    }
     for (HostBuffer* b : {&vb, &ib, &ub, &readback}) {
         vkDestroyBuffer(dev, b->buffer, nullptr);
         vkFreeMemory(dev, b->memory, nullptr);
@@ -488,6 +623,11 @@ int main(int argc, char** argv) {
         }
         if (g_messages > 0) {
             std::fprintf(stderr, "penumbra-embed-sample: %d validation message(s)\n", g_messages.load());
+            return 1;
+        }
+        if (descriptorWrites != 1) {
+            std::fprintf(stderr, "penumbra-embed-sample: the descriptor set was written %u times (the map view must be stable)\n",
+                         descriptorWrites);
             return 1;
         }
         if (dark < 500) {

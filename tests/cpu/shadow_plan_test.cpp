@@ -151,3 +151,122 @@ TEST(ShadowPlan, SpotFrustumContainsItsCone) {
         EXPECT_LE(std::abs(c.y / c.w), 1.0);
     }
 }
+
+// ---- the host's own camera matrices (ShadowView) ----------------------------------------------------
+
+namespace {
+// Vulkan clip (y down) from an off-axis frustum: left/right/bottom/top at the near plane.
+// Standard depth (near 0, far 1) to `far`, or reversed-Z with an infinite far plane (far = 0).
+glm::dmat4 offAxis(double l, double r, double b, double t, double n, double f) {
+    glm::dmat4 m(0.0);
+    m[0][0] = 2 * n / (r - l);
+    m[1][1] = -2 * n / (t - b);  // Vulkan: y down
+    m[2][0] = (r + l) / (r - l);
+    m[2][1] = -(t + b) / (t - b);
+    m[2][3] = -1.0;
+    if (f > 0) {  // depth n -> 0, f -> 1
+        m[2][2] = f / (n - f);
+        m[3][2] = n * f / (n - f);
+    } else {      // reversed infinite: depth n -> 1, infinity -> 0
+        m[2][2] = 0.0;
+        m[3][2] = n;
+    }
+    return m;
+}
+}  // namespace
+
+// The frustum's corners come out where the off-axis parameters put them, for a finite and for a
+// reversed-Z infinite projection alike (the corners at view depth d are the near-plane window
+// scaled by d / n, by similar triangles).
+TEST(ShadowView, FrustumCornersFollowTheHostsProjectionAnyDepthMapping) {
+    const double n = 0.1, l = -0.07, r = 0.05, b = -0.03, t = 0.04;  // off-axis: asymmetric
+    for (double far : {50.0, 0.0}) {
+        ShadowView v;
+        v.viewFromWorld = glm::lookAtRH(glm::dvec3(1, 2, 3), glm::dvec3(0, 0, 0), glm::dvec3(0, 1, 0));
+        v.clipFromView = offAxis(l, r, b, t, n, far);
+        v.width = 640;
+        v.height = 360;
+        const ViewFrustum f = viewFrustum(v);
+        EXPECT_NEAR(f.nearDistance, n, 1e-12);
+        if (far > 0) EXPECT_NEAR(f.farDistance, far, 1e-9 * far);
+        else EXPECT_TRUE(std::isinf(f.farDistance)) << f.farDistance;
+        EXPECT_NEAR(glm::length(f.position - glm::dvec3(1, 2, 3)), 0.0, 1e-12);
+        const glm::dmat4 worldFromView = glm::inverse(v.viewFromWorld);
+        const auto slice = f.slice(2.0, 7.0);
+        for (int i = 0; i < 8; ++i) {
+            const double d = (i & 4) ? 7.0 : 2.0;
+            // Clip x = -1 is the left edge; clip y = -1 is the top in Vulkan (y down).
+            const glm::dvec3 vs((i & 1) ? r : l, (i & 2) ? b : t, -n);
+            const glm::dvec3 expected(worldFromView * glm::dvec4(vs * (d / n), 1.0));
+            EXPECT_NEAR(glm::length(slice[size_t(i)] - expected), 0.0, 1e-9) << "corner " << i << " far " << far;
+        }
+    }
+}
+
+// A reversed-Z infinite projection with the shadow distance of a finite one sees the same frustum,
+// so the planner must fit the same cascades: the depth mapping is not the planner's business.
+TEST(ShadowView, ReversedInfiniteProjectionPlansTheCascadesOfTheSameFrustum) {
+    Scene s = *builtinScene("default");
+    const ShadowScene ss = sceneOf(s);
+    const Camera& cam = s.cameras[0];
+    ShadowSettings settings;
+    settings.cascades = 3;
+    const ShadowPlan finite = planShadow(s.lights[0], ss, cam, 960, 540, settings, true);
+    ShadowView v = shadowView(cam, 960, 540);
+    const double ty = std::tan(cam.yfov * 0.5) * cam.znear, tx = ty * 960.0 / 540.0;
+    v.clipFromView = offAxis(-tx, tx, -ty, ty, cam.znear, 0.0);
+    v.maxShadowDistance = cam.zfar;
+    const ShadowPlan reversed = planShadow(s.lights[0], ss, v, settings, true);
+    ASSERT_TRUE(finite.rendered && reversed.rendered);
+    EXPECT_EQ(reversed.layers, finite.layers);
+    EXPECT_EQ(reversed.resolution, finite.resolution);
+    for (uint32_t i = 0; i < finite.layers; ++i) {
+        EXPECT_NEAR(reversed.splits[i], finite.splits[i], 1e-9 * finite.splits[i]);
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r)
+                EXPECT_NEAR(reversed.clipFromWorld[i][c][r], finite.clipFromWorld[i][c][r], 1e-9) << "cascade " << i;
+    }
+}
+
+// Every receiver point a jittered, off-axis view can see lies inside (x, y and depth) the
+// cascade its view depth selects. The points are the view's own pixel rays hitting the default
+// scene's floor (y = 0), cast here from the off-axis parameters, not from the planner.
+TEST(ShadowView, JitteredOffAxisViewIsCoveredByItsCascades) {
+    Scene s = *builtinScene("default");
+    const ShadowScene ss = sceneOf(s);
+    const Camera& cam = s.cameras[0];
+    const uint32_t W = 320, H = 180;
+    const double n = cam.znear, ty = std::tan(cam.yfov * 0.5) * n, tx = ty * W / H;
+    const double jx = 0.37 * 2 * tx / W, jy = -0.21 * 2 * ty / H;  // sub-pixel jitter, in near-plane units
+    const double l = -tx * 0.6 + jx, r = tx * 1.4 + jx, b = -ty + jy, t = ty * 0.8 + jy;
+    ShadowView v = shadowView(cam, W, H);
+    v.clipFromView = offAxis(l, r, b, t, n, 0.0);
+    v.maxShadowDistance = cam.zfar;
+    ShadowSettings settings;
+    settings.cascades = 4;
+    const ShadowPlan plan = planShadow(s.lights[0], ss, v, settings, true);
+    ASSERT_TRUE(plan.rendered) << plan.reason;
+    const glm::dmat4 worldFromView = glm::inverse(v.viewFromWorld);
+    const glm::dvec3 eye(worldFromView[3]), fwd = -glm::normalize(glm::dvec3(worldFromView[2]));
+    size_t checked = 0;
+    for (uint32_t py = 0; py < H; py += 4) {
+        for (uint32_t px = 0; px < W; px += 4) {
+            const double x = l + (r - l) * (px + 0.5) / W, y = t - (t - b) * (py + 0.5) / H;
+            const glm::dvec3 dir = glm::normalize(glm::dvec3(worldFromView * glm::dvec4(x, y, -n, 0.0)));
+            if (dir.y > -1e-6) continue;
+            const glm::dvec3 p = eye + dir * (-eye.y / dir.y);  // on the floor y = 0
+            if (std::abs(p.x) > ss.receivers.max.x || std::abs(p.z) > ss.receivers.max.z) continue;
+            const double depth = glm::dot(p - eye, fwd);
+            if (depth > cam.zfar) continue;
+            uint32_t c = 0;
+            while (c + 1 < plan.layers && depth > plan.splits[c]) ++c;
+            const glm::dvec4 clip = plan.clipFromWorld[c] * glm::dvec4(p, 1.0);
+            EXPECT_LE(std::abs(clip.x), 1.0) << "pixel " << px << "," << py << " cascade " << c;
+            EXPECT_LE(std::abs(clip.y), 1.0) << "pixel " << px << "," << py << " cascade " << c;
+            EXPECT_GE(clip.z, 0.0);
+            EXPECT_LE(clip.z, 1.0);
+            ++checked;
+        }
+    }
+    EXPECT_GT(checked, 500u);
+}

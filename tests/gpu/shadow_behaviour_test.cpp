@@ -23,6 +23,7 @@ struct Frame {
     ForwardOutputs out;
     std::vector<float> map;  // layer 0, when read back
     GraphStats stats{};
+    size_t shadowBytes = 0;  // the renderer's persistent maps
     std::vector<std::string> passes;
 };
 
@@ -81,6 +82,7 @@ public:
         EXPECT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) { executed = g.execute(cmd); }));
         EXPECT_TRUE(executed);
         f.stats = g.stats();
+        f.shadowBytes = renderer_->cachedShadowBytes();
         for (uint32_t p : g.order()) f.passes.push_back(g.passName(p));
         if (readMap && f.out.shadowMap.valid()) {
             EXPECT_TRUE(invalidateBuffer(ctx, readback_));
@@ -173,7 +175,6 @@ TEST_F(ShadowBehaviour, ALightThatCannotShadowTheViewGetsNoPassAndNoMemory) {
     Scene scene = *builtinScene("cube_on_plane");
     Harness h(scene);
     ShadowSettings settings;
-    settings.cache = false;  // maps are graph transients: their bytes show in the graph's stats
     const Frame lit = h.render(scene.cameras[0], settings, false);
     ASSERT_TRUE(lit.out.shadow.rendered);
     scene.lights[0].castsShadow = false;
@@ -181,17 +182,112 @@ TEST_F(ShadowBehaviour, ALightThatCannotShadowTheViewGetsNoPassAndNoMemory) {
     const Frame none = h2.render(scene.cameras[0], settings, false);
     EXPECT_FALSE(none.out.shadow.rendered);
     EXPECT_FALSE(hasPrefix(none.passes, "shadow."));
-    const VkDeviceSize mapBytes = VkDeviceSize(lit.out.shadow.resolution) * lit.out.shadow.resolution * 4;
-    // The map's allocation (the driver's size for it, at least its texels) is all the difference;
-    // what is left is the main pass's own depth buffer.
-    EXPECT_GE(lit.stats.transientBytesUnaliased - none.stats.transientBytesUnaliased, mapBytes);
+    const size_t mapBytes = size_t(lit.out.shadow.resolution) * lit.out.shadow.resolution * 4 * lit.out.shadow.layers;
+    EXPECT_EQ(lit.shadowBytes, mapBytes) << "the light's persistent map, exactly its texels";
+    EXPECT_EQ(none.shadowBytes, 0u) << "no map for a light that casts no shadow";
+    // Nothing else grows either: what the graph allocates is the main pass's own depth buffer.
+    EXPECT_EQ(none.stats.transientBytesUnaliased, lit.stats.transientBytesUnaliased);
     EXPECT_LT(none.stats.transientBytesUnaliased, mapBytes / 100);
-    std::printf("with map %llu transient bytes, without %llu\n", static_cast<unsigned long long>(lit.stats.transientBytesUnaliased),
-                static_cast<unsigned long long>(none.stats.transientBytesUnaliased));
+    std::printf("with map %zu shadow bytes, without %zu; transients %llu\n", lit.shadowBytes, none.shadowBytes,
+                static_cast<unsigned long long>(lit.stats.transientBytesUnaliased));
 }
 
-// A host shadowing several lights calls ShadowPass::addPasses once per light each frame: every
-// light keeps its own cached map from the second frame on, and no light's call ages (evicts)
+// With the cache off the light pass still runs, every frame, into the same persistent map: a
+// light's pass is never culled for want of a Penumbra reader (a host's own pass may read it).
+TEST_F(ShadowBehaviour, WithTheCacheOffTheLightPassRunsEveryFrameIntoTheSameMap) {
+    Scene scene = *builtinScene("cube_on_plane");
+    Harness h(scene);
+    ShadowSettings settings;
+    settings.cache = false;
+    size_t bytes = 0;
+    for (int frame = 0; frame < 3; ++frame) {
+        const Frame f = h.render(scene.cameras[0], settings, false);
+        EXPECT_FALSE(f.out.shadowCached);
+        EXPECT_TRUE(hasPrefix(f.passes, "shadow.")) << "frame " << frame;
+        if (frame == 0) bytes = f.shadowBytes;
+        EXPECT_EQ(f.shadowBytes, bytes) << "frame " << frame;
+    }
+}
+
+// 200 frames with a moving sun, a moving caster and a moving camera, recorded with
+// ShadowPass::record() into plain command buffers (no RenderGraph; synchronization validation
+// on): the map is re-rendered in place. After the first frames nothing is allocated, the shadow
+// bytes stay the same and the view the host bound stays the same.
+TEST_F(ShadowBehaviour, TwoHundredMovingFramesAllocateNothingAfterTheFirst) {
+    const Context& ctx = test::device().context();
+    auto pass = ShadowPass::create(ctx, 2);
+    ASSERT_TRUE(pass) << pass.error().describe();
+    const Mesh box = makeBox({0.5f, 0.5f, 0.5f});
+    Buffer positions{}, indices{}, staging[2]{};
+    Result<Buffer> p, i;
+    ASSERT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) {
+        p = createBufferWithData(ctx, cmd, std::as_bytes(std::span(box.positions)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                 VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT,
+                                 "test.positions", staging[0]);
+        i = createBufferWithData(ctx, cmd, std::as_bytes(std::span(box.indices)), VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
+                                 VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT, "test.indices", staging[1]);
+    }));
+    ASSERT_TRUE(p && i);
+    positions = *p;
+    indices = *i;
+    ShadowSettings settings;
+    settings.resolution = 1024;
+    const uint32_t frames = 200, settle = 10;
+    uint64_t allocationsAtSettle = 0;
+    size_t bytesAtSettle = 0;
+    VkImageView viewAtSettle = VK_NULL_HANDLE;
+    size_t rendered = 0;
+    for (uint32_t frame = 0; frame < frames; ++frame) {
+        const double t = frame / double(frames);
+        ShadowCaster caster;
+        caster.positions = positions.buffer;
+        caster.indices = indices.buffer;
+        caster.count = uint32_t(box.indices.size());
+        const glm::dvec3 at(2.0 * std::cos(6.283 * t), 0.5, 2.0 * std::sin(6.283 * t));  // the caster circles
+        caster.worldFromObject = glm::translate(glm::dmat4(1.0), at);
+        ShadowLightRequest r;
+        r.id = 7;
+        r.light.direction = glm::normalize(glm::dvec3(0.3 + 0.4 * t, -1.0, 0.2 - 0.3 * t));  // the sun moves
+        r.settings = settings;
+        r.scene.casters.add(at - 0.5);
+        r.scene.casters.add(at + 0.5);
+        r.scene.receivers.add({-4.0, 0.0, -4.0});
+        r.scene.receivers.add({4.0, 1.0, 4.0});
+        r.casters = std::span(&caster, 1);
+        r.castersVersion = frame;
+        Camera camera;  // the camera dollies in and swings round: the view depth range changes
+        camera.position = {6.0 * std::cos(1.0 + 2.0 * t) * (1.2 - 0.5 * t), 2.0 + t, 6.0 * std::sin(1.0 + 2.0 * t) * (1.2 - 0.5 * t)};
+        camera.target = {0.0, 0.3, 0.0};
+        camera.znear = 0.1;
+        camera.zfar = 40.0;
+        (*pass)->beginFrame(frame);
+        auto planned = (*pass)->plan(shadowView(camera, 320, 180), r);
+        ASSERT_TRUE(planned) << planned.error().describe();
+        ASSERT_TRUE((*planned)->plan.rendered) << (*planned)->plan.reason;
+        rendered += (*planned)->cached ? 0 : 1;
+        Result<void> recorded;
+        ASSERT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) { recorded = (*pass)->record(cmd); }));
+        ASSERT_TRUE(recorded) << recorded.error().describe();
+        if (frame == settle) {
+            allocationsAtSettle = (*pass)->mapAllocations();
+            bytesAtSettle = (*pass)->mapBytes();
+            viewAtSettle = (*planned)->view;
+        } else if (frame > settle) {
+            EXPECT_EQ((*pass)->mapAllocations(), allocationsAtSettle) << "frame " << frame;
+            EXPECT_EQ((*pass)->mapBytes(), bytesAtSettle) << "frame " << frame;
+            EXPECT_EQ((*planned)->view, viewAtSettle) << "frame " << frame;
+        }
+    }
+    EXPECT_EQ(rendered, size_t(frames)) << "everything moves: every frame renders";
+    EXPECT_EQ(test::device().validationMessageCount(), 0u);
+    std::printf("200 moving frames: %llu map allocation(s), %zu shadow bytes, constant after frame %u\n",
+                static_cast<unsigned long long>((*pass)->mapAllocations()), (*pass)->mapBytes(), settle);
+    pass->reset();
+    for (Buffer* b : {&positions, &indices, &staging[0], &staging[1]}) destroyBuffer(ctx, *b);
+}
+
+// A host shadowing several lights plans each of them every frame, then adds the passes once:
+// every light keeps its own cached map from the second frame on, and no light's plan ages (evicts)
 // another's map.
 TEST_F(ShadowBehaviour, SeveralLightsInOneFrameEachKeepTheirCachedMap) {
     const Context& ctx = test::device().context();
@@ -238,23 +334,36 @@ TEST_F(ShadowBehaviour, SeveralLightsInOneFrameEachKeepTheirCachedMap) {
     size_t firstBytes = 0;
     for (int frame = 0; frame < 4; ++frame) {
         graph.reset();
-        std::vector<ShadowPassOutputs> outs;
-        for (const Light& l : lights)
-            outs.push_back((*pass)->addPasses(graph, l, bounds, camera, 320, 180, settings, std::span(&caster, 1), 1));
+        (*pass)->beginFrame(uint64_t(frame));
+        std::vector<const ShadowLightOutputs*> outs;
+        for (size_t l = 0; l < lights.size(); ++l) {
+            ShadowLightRequest r;
+            r.id = l;
+            r.light = lights[l];
+            r.settings = settings;
+            r.scene = bounds;
+            r.casters = std::span(&caster, 1);
+            r.castersVersion = 1;
+            r.name = "shadow" + std::to_string(l);
+            auto planned = (*pass)->plan(shadowView(camera, 320, 180), r);
+            ASSERT_TRUE(planned) << planned.error().describe();
+            outs.push_back(*planned);
+        }
+        (*pass)->addPasses(graph);
         graph.addPass("consumer", [&](PassBuilder& b) {
-            for (const ShadowPassOutputs& o : outs)
-                if (o.map.valid()) b.read(o.map, ImageRead::CompareSampled, kStageFragment);
+            for (const ShadowLightOutputs* o : outs)
+                if (o->map.valid()) b.read(o->map, ImageRead::CompareSampled, kStageFragment);
         }, [](PassContext&) {});
         ASSERT_TRUE(graph.compile());
         Result<void> executed;
         ASSERT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) { executed = graph.execute(cmd); }));
         ASSERT_TRUE(executed) << executed.error().describe();
         for (size_t l = 0; l < outs.size(); ++l) {
-            ASSERT_TRUE(outs[l].plan.rendered) << "light " << l << ": " << outs[l].plan.reason;
-            EXPECT_EQ(outs[l].cached, frame > 0) << "frame " << frame << ", light " << l;
+            ASSERT_TRUE(outs[l]->plan.rendered) << "light " << l << ": " << outs[l]->plan.reason;
+            EXPECT_EQ(outs[l]->cached, frame > 0) << "frame " << frame << ", light " << l;
         }
-        if (frame == 0) firstBytes = (*pass)->cachedBytes();
-        EXPECT_EQ((*pass)->cachedBytes(), firstBytes) << "frame " << frame << ": a map was evicted or made again";
+        if (frame == 0) firstBytes = (*pass)->mapBytes();
+        EXPECT_EQ((*pass)->mapBytes(), firstBytes) << "frame " << frame << ": a map was evicted or made again";
     }
     // The three maps: a 512^2 directional map (cascades from the depth range), a 512^2 spot map
     // and a 6-face cube, D32F: at least 8 layers of 1 MiB.

@@ -1,15 +1,38 @@
-// penumbra/shadow_pass.h: the light pass on its own, for a host that draws its own main pass.
-// It plans the light's map (shadows.h), adds one depth-only render-graph pass per face or
-// cascade that draws the host's casters from the host's buffers, keeps unchanged maps cached, and
-// hands back what the host's shader needs: the map, the two samplers to bind it with, and the
-// PenumbraShadow uniform block (shaders/include/penumbra_shadow.glsl). docs/embedding.md.
+// penumbra/shadow_pass.h: the light pass, for Penumbra's forward renderer and for a host that
+// draws its own main pass (docs/embedding.md). Every frame has one shape:
 //
-// Ownership: ShadowPass owns its pipelines, samplers and cached maps; the host owns the caster
-// buffers, which must stay alive until the graph has executed. Destroy the ShadowPass only once
+//     shadows.beginFrame(frameIndex);                      // the frame boundary, explicit
+//     for each shadowed light: shadows.plan(view, request)  // plan (CPU) and keep its map
+//     then either
+//       a) shadows.addPasses(graph)                        // inside Penumbra's RenderGraph
+//       b) shadows.record(cmd, statesIn)                   // into the host's command buffer with
+//                                                          // the host's own barriers: state in,
+//                                                          // state out (kLeftState)
+//     and the host binds each light's map view (stable while its size stays) with the two
+//     samplers and fills its uniform block from ShadowLightOutputs::uniforms.
+//
+// Each light is named by a stable id chosen by the host. Its map is allocated once and re-rendered
+// in place when its contents change; it is reallocated only when its resolution or format changes
+// or it needs more layers than it has (a directional light keeps a map with spare cascades), and
+// freed once the light has gone unplanned for framesInFlight frames. No light is special: the
+// outputs come per id.
+//
+// The map's contract (both ways in): a VkImage of the light's ShadowSettings::format with at least
+// ShadowPlan::layers layers (cascades or faces; a cube-compatible image for a point light); the
+// view is VK_IMAGE_VIEW_TYPE_2D_ARRAY (directional, spot) or VK_IMAGE_VIEW_TYPE_CUBE (point).
+// After addPasses()'s frame or record() it is in kLeftState: VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL,
+// ready for fragment-shader sampled reads. Bind it twice: compareSampler() at
+// PENUMBRA_BINDING_SHADOW_MAP and depthSampler() at PENUMBRA_BINDING_SHADOW_DEPTH (defaults;
+// penumbra_shadow.glsl lets a host choose others).
+//
+// Ownership: ShadowPass owns its pipelines, samplers and maps. The host owns the caster buffers,
+// which must stay alive until the recorded work has executed. Destroy the ShadowPass only once
 // the GPU is done with its frames.
 // Threads: one thread at a time.
-// Failure: create() returns Errc::VulkanCall or Errc::MissingFeature; addPasses() checks its
-// arguments with PENUMBRA_CHECK (an unknown format, a caster without buffers).
+// Failure: create() returns Errc::VulkanCall or Errc::MissingFeature; plan() returns
+// Errc::VulkanCall when a map cannot be allocated; record() returns the graph's errors. Caller
+// mistakes are PENUMBRA_CHECKs: an unknown format, a caster without buffers, plan() before
+// beginFrame(), the same id twice in a frame.
 #pragma once
 
 #include <penumbra/context.h>
@@ -17,10 +40,12 @@
 #include <penumbra/resources.h>
 #include <penumbra/shadows.h>
 
+#include <deque>
 #include <map>
 #include <memory>
 #include <span>
-#include <string_view>
+#include <string>
+#include <vector>
 
 namespace penumbra {
 
@@ -47,67 +72,112 @@ struct ShadowCaster {
     float alpha = 1.0f;
 };
 
-struct ShadowPassOutputs {
-    ShadowPlan plan;
-    ImageHandle map;          // invalid when the plan has no map; read it as CompareSampled
-    bool cached = false;      // kept from an earlier frame: no light pass ran
-    ShadowUniforms uniforms;  // for the host's uniform buffer (camera-relative to the camera given)
-    VkImageView cachedView = VK_NULL_HANDLE;  // the view to bind when cached; else PassContext::view(map)
+// What plan() needs to know of one light this frame. Everything is copied: nothing here needs to
+// outlive the call (the caster buffers themselves do, see above).
+struct ShadowLightRequest {
+    uint64_t id = 0;                        // stable across frames: the map and the cache follow it
+    Light light;
+    ShadowSettings settings;
+    ShadowScene scene;                      // the casters' and receivers' bounds
+    std::span<const ShadowCaster> casters;
+    uint64_t castersVersion = 0;            // changes whenever the casters moved or changed
+    std::string name = "shadow";            // prefixes the passes and the map ("shadow.point.+X")
+};
+
+struct ShadowLightOutputs {
+    uint64_t id = 0;
+    ShadowPlan plan;           // plan.rendered false: no map, no pass, no memory (plan.reason says why)
+    ShadowUniforms uniforms;   // the PenumbraShadow block (camera-relative to the view given)
+    bool cached = false;       // the map was kept from an earlier frame: no light pass this frame
+    VkImage image = VK_NULL_HANDLE;     // the light's map (see the contract above)
+    VkImageView view = VK_NULL_HANDLE;  // to bind; the same every frame while the map keeps its size
+    ImageHandle map;           // after addPasses(): the map in that graph (read it as CompareSampled)
+};
+
+// The state a host gives record() for one map: where its own work left it (default: where
+// Penumbra left it, or UNDEFINED for a new map).
+struct ShadowMapState {
+    uint64_t id = 0;
+    ResourceState state;
 };
 
 class ShadowPass {
 public:
+    // Every map is left in this state after its frame: sampled by fragment shaders.
+    static constexpr ResourceState kLeftState{VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                                              VK_ACCESS_2_SHADER_SAMPLED_READ_BIT};
+
     static Result<std::unique_ptr<ShadowPass>> create(const Context& ctx, uint32_t framesInFlight = 2);
     ~ShadowPass();
     ShadowPass(const ShadowPass&) = delete;
     ShadowPass& operator=(const ShadowPass&) = delete;
 
-    // Plans the map of `light` for the camera's view and adds its light passes. `castersVersion`
-    // changes whenever the casters moved or changed: a cached map is kept only while the plan,
-    // the depth knobs and this version are all the same. Call it once per shadowed light per
-    // frame (after graph.reset()); each light keeps its own cached map. Use one RenderGraph per
-    // ShadowPass: a call with another graph counts as a new frame. `name` prefixes the passes
-    // and the map ("shadow.point.+X", "shadow.map"): give each light its own for readable
-    // graphs and timings.
-    ShadowPassOutputs addPasses(RenderGraph& graph, const Light& light, const ShadowScene& scene, const Camera& camera,
-                                uint32_t viewWidth, uint32_t viewHeight, const ShadowSettings& settings,
-                                std::span<const ShadowCaster> casters, uint64_t castersVersion,
-                                std::string_view name = "shadow");
+    // Starts frame `frameIndex` (one more than the last; a jump counts as that many frames):
+    // forgets the last frame's plans and frees maps no frame in flight can still read.
+    void beginFrame(uint64_t frameIndex);
+
+    // Plans `request.light` for `view` and makes sure its map exists. A map whose plan, depth
+    // knobs and castersVersion are unchanged (and ShadowSettings::cache is on) is kept: no pass.
+    // The pointer stays valid until the next beginFrame().
+    Result<const ShadowLightOutputs*> plan(const ShadowView& view, const ShadowLightRequest& request);
+
+    // a) Adds this frame's light passes (one per face or cascade of every light that needs it)
+    //    to `graph` and imports every map; fills each output's `map` handle.
+    void addPasses(RenderGraph& graph);
+    // b) Records this frame's light passes into `cmd` (begun by the host, submitted by the host),
+    //    with barriers from each map's state in `statesIn` (by id; maps not listed: where Penumbra
+    //    left them) to the depth writes and on to kLeftState. No RenderGraph is needed.
+    Result<void> record(VkCommandBuffer cmd, std::span<const ShadowMapState> statesIn = {});
+
+    const std::deque<ShadowLightOutputs>& lights() const { return outputs_; }  // this frame's, in plan() order
+    const ShadowLightOutputs* find(uint64_t id) const;
 
     // Samplers to bind the map with: the comparison sampler the filter wants (binding
     // PENUMBRA_BINDING_SHADOW_MAP) and the plain nearest one (PENUMBRA_BINDING_SHADOW_DEPTH).
     VkSampler compareSampler(const ShadowSettings& settings) const;
     VkSampler depthSampler() const { return depthSampler_; }
-    VkImageView view(const PassContext& ctx, const ShadowPassOutputs& out, ImageHandle read) const {
-        return out.cachedView ? out.cachedView : ctx.view(read);
-    }
-    size_t cachedBytes() const;
+
+    size_t mapBytes() const;            // bytes held by live maps (retired ones not counted)
+    uint64_t mapAllocations() const { return allocations_; }  // maps allocated since create()
+    size_t cachedBytes() const { return mapBytes(); }
 
 private:
     explicit ShadowPass(const Context& ctx) : ctx_(ctx) {}
     Result<void> init(uint32_t framesInFlight);
     Result<void> createPipelines(VkFormat format);
     void draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat format, std::span<const ShadowCaster> casters) const;
-    struct CachedMap {
+    struct LightMap {
         Image image{};
         VkImageView sampledView = VK_NULL_HANDLE;
+        uint64_t contentKey = 0;     // what the map holds (0: nothing yet)
         uint64_t lastFrame = 0;
+        bool everRendered = false;   // its layout is kLeftState (else UNDEFINED)
     };
-    CachedMap* cachedMap(uint64_t key, const ShadowPlan& plan, VkFormat format, bool& reuse);
-    void destroyCached(CachedMap& m);
-    void collectGarbage();
+    Result<LightMap*> mapFor(uint64_t id, const ShadowPlan& plan, VkFormat format);
+    void destroyMap(LightMap& m);
+    struct Planned {
+        size_t output = 0;           // index into outputs_
+        ShadowSettings settings;
+        std::vector<ShadowCaster> casters;
+        bool render = false;
+        std::string name;
+    };
+    void addLightPasses(RenderGraph& graph, const Planned& p, ShadowLightOutputs& out, const ResourceState& initial);
 
     const Context& ctx_;
     uint32_t framesInFlight_ = 2;
-    uint64_t frame_ = 0;                     // frames seen (graph frames, not calls)
-    uint64_t lastGraphFrame_ = ~uint64_t(0);
-    const RenderGraph* lastGraph_ = nullptr;
+    uint64_t frame_ = 0;
+    bool frameBegun_ = false;
     VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     std::map<VkFormat, std::pair<VkPipeline, VkPipeline>> pipes_;  // opaque, alpha-masked
     VkSampler compareLinear_ = VK_NULL_HANDLE, compareNearest_ = VK_NULL_HANDLE, depthSampler_ = VK_NULL_HANDLE;
-    std::map<uint64_t, CachedMap> cache_;
-    std::vector<std::pair<uint64_t, CachedMap>> graveyard_;
+    std::map<uint64_t, LightMap> maps_;                     // by light id
+    std::vector<std::pair<uint64_t, LightMap>> retired_;   // (frame retired, map)
+    std::deque<ShadowLightOutputs> outputs_;  // a deque: plan()'s pointers survive later plans
+    std::vector<Planned> planned_;
+    std::unique_ptr<RenderGraph> recordGraph_;             // record()'s own graph: barriers without the host's
+    uint64_t allocations_ = 0;
 };
 
 }  // namespace penumbra

@@ -57,6 +57,34 @@ struct ShadowSettings {
     bool cache = true;                // keep maps whose light, casters and frustum are unchanged
 };
 
+// The view the shadows are planned for: the host's own camera matrices, exactly as it renders with
+// them. Any projection works: perspective or orthographic, reversed-Z, an infinite far plane,
+// sub-pixel jitter, an asymmetric (off-axis) frustum. Cascades are fitted to this frustum.
+struct ShadowView {
+    glm::dmat4 viewFromWorld{1.0};  // right-handed: the camera looks down its -z
+    glm::dmat4 clipFromView{1.0};   // Vulkan clip space (depth 0..1 in either direction, y down)
+    uint32_t width = 0, height = 0; // the viewport the view is drawn into, pixels
+    // Where shadows end when the projection's far plane is infinite (or farther): 0 takes the
+    // farthest receiver. ShadowSettings::maxDistance bounds it further.
+    double maxShadowDistance = 0.0;
+};
+
+// A Camera as a ShadowView (projectionMatrix() and viewMatrix()).
+ShadowView shadowView(const Camera& camera, uint32_t width, uint32_t height);
+
+// What the planner derives from a ShadowView, in world space and metres (double).
+struct ViewFrustum {
+    glm::dvec3 position{0.0};   // the eye (perspective), or the view origin (orthographic)
+    glm::dvec3 forward{0.0, 0.0, -1.0};
+    double nearDistance = 0.0;  // view depths (along forward) of the near and far planes;
+    double farDistance = 0.0;   // farDistance is +infinity for an infinite projection
+    bool orthographic = false;
+    // World corners of the frustum between view depths d0 and d1 (finite): 0-3 at d0, 4-7 at d1.
+    std::array<glm::dvec3, 8> slice(double d0, double d1) const;
+    glm::dmat4 worldFromView{1.0}, viewFromClip{1.0};
+};
+ViewFrustum viewFrustum(const ShadowView& view);
+
 // What the planner sees of the scene: bounds of the shadow casters and of everything drawn.
 struct ShadowScene {
     Bounds casters;
@@ -95,7 +123,10 @@ struct ShadowUniforms {
 static_assert(sizeof(ShadowUniforms) == 6 * 64 + 11 * 16);
 
 // Fills the uniforms for `plan` (strength 0 when the plan has no map). `hardwareBilinear`: the
-// comparison sampler filters linearly, so ShadowFilter::Bilinear needs no shader taps.
+// comparison sampler filters linearly, so ShadowFilter::Bilinear needs no shader taps. Positions
+// are relative to the view's position (ViewFrustum::position), as the main pass renders them.
+ShadowUniforms makeShadowUniforms(const ShadowPlan& plan, const ShadowSettings& settings, const Light& light,
+                                  const ShadowView& view, bool hardwareBilinear);
 ShadowUniforms makeShadowUniforms(const ShadowPlan& plan, const ShadowSettings& settings, const Light& light,
                                   const Camera& camera, bool hardwareBilinear);
 
@@ -103,6 +134,9 @@ ShadowUniforms makeShadowUniforms(const ShadowPlan& plan, const ShadowSettings& 
 int shaderFilterCode(ShadowFilter filter, bool shaderBilinear, bool hardwareBilinear);
 
 // Plans the map of `light` for a view. `depthClamp` says whether the light pass may clamp depth.
+ShadowPlan planShadow(const Light& light, const ShadowScene& scene, const ShadowView& view,
+                      const ShadowSettings& settings, bool depthClamp);
+// The same for a penumbra::Camera (shadowView(camera, viewWidth, viewHeight)).
 ShadowPlan planShadow(const Light& light, const ShadowScene& scene, const Camera& camera, uint32_t viewWidth,
                       uint32_t viewHeight, const ShadowSettings& settings, bool depthClamp);
 
