@@ -6,7 +6,7 @@ set -euo pipefail
 PACKAGES=(
   cmake ninja-build g++ pkg-config
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
-  glslang-tools spirv-tools
+  glslang-tools spirv-tools spirv-cross
   libglm-dev
   libtinygltf-dev libstb-dev nlohmann-json3-dev
   libopenexr-dev openexr

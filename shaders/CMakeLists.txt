@@ -4,6 +4,7 @@
 set(penumbra_glsl_includes
   ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_common.glsl ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_shadow.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_shadow_types.glsl ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_planar.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_lights.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/lit.frag.glsl ${PROJECT_SOURCE_DIR}/engine/include/penumbra/shader_interface.h)
 set(penumbra_glsl_dirs ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/engine/include)
 

@@ -75,6 +75,18 @@ add_test(NAME view.default.validated
          COMMAND penumbra-view default --out ${CMAKE_CURRENT_BINARY_DIR}/out/view_default.png
                  --graph-dot ${CMAKE_CURRENT_BINARY_DIR}/out/view_default.dot --validate --frames 2)
 set_tests_properties(view.default.validated PROPERTIES LABELS "gpu;scene")
+# The GLSL contract against the compiled SPIR-V (docs/embedding.md's bindings table).
+find_program(PENUMBRA_SPIRV_CROSS spirv-cross REQUIRED)
+add_executable(penumbra_glsl_contract_test cpu/glsl_contract_test.cpp)
+target_link_libraries(penumbra_glsl_contract_test PRIVATE penumbra::penumbra nlohmann_json::nlohmann_json GTest::gtest)
+add_dependencies(penumbra_glsl_contract_test penumbra_forward_shaders penumbra_core_shaders embed_shaders)
+penumbra_set_warnings(penumbra_glsl_contract_test)
+add_test(NAME glsl.contract.reflection
+         COMMAND penumbra_glsl_contract_test ${PENUMBRA_SPIRV_CROSS} ${PENUMBRA_GLSLANG} ${PROJECT_BINARY_DIR}/generated/spv
+                 ${PROJECT_SOURCE_DIR}/docs/embedding.md ${CMAKE_CURRENT_SOURCE_DIR}/cpu/glsl/override_probe.frag
+                 ${CMAKE_CURRENT_BINARY_DIR}/out ${PROJECT_SOURCE_DIR}/shaders/include ${PROJECT_SOURCE_DIR}/engine/include)
+set_tests_properties(glsl.contract.reflection PROPERTIES LABELS "cpu;glsl")
+
 # Light-map baking (CPU: Embree).
 add_executable(penumbra_bake_tests cpu/bake_test.cpp)
 target_link_libraries(penumbra_bake_tests PRIVATE penumbra_bake GTest::gtest_main)

@@ -1,4 +1,5 @@
 // Shadow-map planning: projections per light type, fitted in double precision.
+#include <penumbra/shader_interface.h>
 #include <penumbra/shadows.h>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -377,13 +378,14 @@ ShadowPlan planShadow(const Light& light, const ShadowScene& scene, const Shadow
 
 int shaderFilterCode(ShadowFilter f, bool shaderBilinear, bool hardwareBilinear) {
     switch (f) {
-    case ShadowFilter::Hard: return 0;
-    case ShadowFilter::Bilinear: return shaderBilinear || !hardwareBilinear ? 5 : 1;
-    case ShadowFilter::Box: return 2;
-    case ShadowFilter::Poisson: return 3;
-    case ShadowFilter::Pcss: return 4;
+    case ShadowFilter::Hard: return PENUMBRA_FILTER_HARD;
+    case ShadowFilter::Bilinear:
+        return shaderBilinear || !hardwareBilinear ? PENUMBRA_FILTER_BILINEAR_SHADER : PENUMBRA_FILTER_BILINEAR;
+    case ShadowFilter::Box: return PENUMBRA_FILTER_BOX;
+    case ShadowFilter::Poisson: return PENUMBRA_FILTER_POISSON;
+    case ShadowFilter::Pcss: return PENUMBRA_FILTER_PCSS;
     }
-    return 1;
+    return PENUMBRA_FILTER_BILINEAR;
 }
 
 ShadowUniforms makeShadowUniforms(const ShadowPlan& plan, const ShadowSettings& s, const Light& light,

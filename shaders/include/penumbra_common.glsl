@@ -28,30 +28,16 @@ layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_FRAME_UBO, std140) u
 #define PENUMBRA_SHADOW_DATA frame.shadow
 #include "penumbra_shadow.glsl"
 
-// Unit vector toward the light and the light's attenuation at a position (KHR_lights_punctual:
-// inverse square with the recommended range window, and the squared linear cone ramp).
+#include "penumbra_lights.glsl"
+
+// The frame block's light, through penumbra_lights.glsl.
 vec3 penumbraToLight(vec3 wsPos) {
-    if (int(frame.lightPosition.w) == PENUMBRA_LIGHT_DIRECTIONAL) return -frame.lightDirection.xyz;
-    return normalize(frame.lightPosition.xyz - wsPos);
+    return penumbraLightToLight(int(frame.lightPosition.w), frame.lightDirection.xyz, frame.lightPosition.xyz, wsPos);
 }
 
 float penumbraAttenuation(vec3 wsPos) {
-    int type = int(frame.lightPosition.w);
-    if (type == PENUMBRA_LIGHT_DIRECTIONAL) return 1.0;
-    vec3 d = frame.lightPosition.xyz - wsPos;
-    float dist2 = max(dot(d, d), 1e-8);
-    float att = 1.0 / dist2;
-    float range = frame.lightColor.w;
-    if (range > 0.0) {
-        float r = dist2 * dist2 / (range * range * range * range);
-        att *= clamp(1.0 - r, 0.0, 1.0);
-    }
-    if (type == PENUMBRA_LIGHT_SPOT) {
-        float cd = dot(frame.lightDirection.xyz, -normalize(d));
-        float t = clamp((cd - frame.spotCones.x) / max(frame.spotCones.y - frame.spotCones.x, 1e-4), 0.0, 1.0);
-        att *= t * t;
-    }
-    return att;
+    return penumbraLightAttenuation(int(frame.lightPosition.w), frame.lightDirection.xyz, frame.lightPosition.xyz,
+                                    frame.lightColor.w, frame.spotCones.x, frame.spotCones.y, wsPos);
 }
 
 #endif

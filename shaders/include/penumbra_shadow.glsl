@@ -4,9 +4,11 @@
 //
 // Use: include penumbra_shadow_types.glsl, declare a PenumbraShadow member in any uniform block
 // (filled from penumbra::ShadowUniforms), #define PENUMBRA_SHADOW_DATA to that member (e.g.
-// `host.shadow`), include this file, bind the map twice (a comparison sampler and a plain nearest
-// sampler on the same view), and call penumbraShadow2D() (directional cascades, spot) or
-// penumbraShadowCube() (point). Both return visibility 0..1 toward the light.
+// `host.shadow`), include this file, bind the map twice at bindings of your choosing (a comparison
+// sampler and a plain nearest sampler on the same view), and call penumbraShadow2D() (directional
+// cascades, spot) or penumbraShadowCube() (point). Both return visibility 0..1 toward the light.
+// Nothing here reads Penumbra's frame block: only the PenumbraShadow you name and the samplers
+// you pass. Light direction and attenuation for a host's own light block: penumbra_lights.glsl.
 // The block is read in place through the macro, never copied into a function argument: a copied
 // struct with dynamically indexed arrays lands in per-invocation scratch memory, which costs
 // software rasterisers (lavapipe) more than the filtering itself.
@@ -15,13 +17,19 @@
 
 #include "penumbra_shadow_types.glsl"
 
-// The filter as a specialization constant (-1: read params.z at run time). A pipeline made for one
-// filter loses every other filter's code, which software rasterisers need to run fast.
+// The filter: a compile-time PENUMBRA_SHADOW_FILTER (one of PENUMBRA_FILTER_*), else the
+// specialization constant PENUMBRA_SPEC_ID_FILTER (-1, its default: read params.z at run time).
+// A pipeline made for one filter loses every other filter's code, which software rasterisers
+// need to run fast.
 #ifndef PENUMBRA_SHADOW_DATA
 #error "define PENUMBRA_SHADOW_DATA to the PenumbraShadow block before including penumbra_shadow.glsl"
 #endif
-layout(constant_id = 0) const int penumbraFilterSpec = -1;
+#ifdef PENUMBRA_SHADOW_FILTER
+int penumbraFilterMode() { return PENUMBRA_SHADOW_FILTER; }
+#else
+layout(constant_id = PENUMBRA_SPEC_ID_FILTER) const int penumbraFilterSpec = -1;
 int penumbraFilterMode() { return penumbraFilterSpec >= 0 ? penumbraFilterSpec : int(PENUMBRA_SHADOW_DATA.params.z); }
+#endif
 
 float penumbraTexelWorld(int layer) { return PENUMBRA_SHADOW_DATA.texelWorld[layer / 4][layer % 4]; }
 float penumbraDepthRange(int layer) { return PENUMBRA_SHADOW_DATA.depthRange[layer / 4][layer % 4]; }

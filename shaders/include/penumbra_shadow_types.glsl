@@ -1,18 +1,15 @@
 // penumbra_shadow_types.glsl: the PenumbraShadow block a main pass samples shadow maps with.
-// C++ mirror: penumbra::ShadowUniforms (penumbra/shadows.h). Include this, declare the block inside
-// your uniform buffer, then #define PENUMBRA_SHADOW_DATA to name it and include penumbra_shadow.glsl.
+// C++ mirror: penumbra::ShadowUniforms (penumbra/shadows.h), whose std140 offsets are
+// static_asserted there and checked against this struct's SPIR-V by glsl.contract.reflection.
+// Include this, declare the block inside any uniform buffer of yours (any set, any binding), then
+// #define PENUMBRA_SHADOW_DATA to name it and include penumbra_shadow.glsl.
 #ifndef PENUMBRA_SHADOW_TYPES_GLSL
 #define PENUMBRA_SHADOW_TYPES_GLSL
 
-#define PENUMBRA_FILTER_HARD 0
-#define PENUMBRA_FILTER_BILINEAR 1
-#define PENUMBRA_FILTER_BOX 2
-#define PENUMBRA_FILTER_POISSON 3
-#define PENUMBRA_FILTER_PCSS 4
-#define PENUMBRA_FILTER_BILINEAR_SHADER 5
+#include "penumbra/shader_interface.h"
 
 struct PenumbraShadow {
-    mat4 clipFromWorld[6];  // camera-relative world -> light clip, per cascade / spot / cube face
+    mat4 clipFromWorld[PENUMBRA_MAX_SHADOW_LAYERS];  // camera-relative world -> light clip, per cascade / spot / cube face
     vec4 splits;            // directional: view depth at the far end of each cascade
     vec4 texelWorld[2];     // per layer: ortho texel size (m); perspective: at distance 1
     vec4 depthRange[2];     // per layer: ortho far - near (m)

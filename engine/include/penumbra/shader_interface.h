@@ -1,18 +1,48 @@
-// penumbra/shader_interface.h: binding slots and limits shared by C++ and GLSL. Included by the
-// library, by Penumbra's shaders and by a host's own shaders (installed with the headers).
-// Only #define constants live here, so both languages read it. Plain data; no ownership.
+// penumbra/shader_interface.h: the slots, codes and limits shared by C++ and GLSL, defined once.
+// Included by the library, by Penumbra's shaders and by a host's own shaders (installed with the
+// headers; penumbra_add_glsl() puts it on the include path). Only #define constants live here, so
+// both languages read it. Plain data; no ownership, no threads, no failure.
+//
+// A host's shaders may override any slot below by defining it first (penumbra_add_glsl(DEFINES)
+// or -D): every one is guarded by #ifndef. Penumbra's own pipelines are built with the defaults;
+// an override changes only the host's shaders, whose descriptor layouts the host builds itself.
+// docs/embedding.md has the table of bindings, types, layouts and states, checked against the
+// compiled SPIR-V by the test glsl.contract.reflection.
 #ifndef PENUMBRA_SHADER_INTERFACE_H
 #define PENUMBRA_SHADER_INTERFACE_H
 
 // Set 0 of Penumbra's forward pass (pushed with VK_KHR_push_descriptor).
+#ifndef PENUMBRA_SET_FRAME
 #define PENUMBRA_SET_FRAME 0
+#endif
+#ifndef PENUMBRA_BINDING_FRAME_UBO
 #define PENUMBRA_BINDING_FRAME_UBO 0      // FrameUniforms
-#define PENUMBRA_BINDING_SHADOW_MAP 1     // sampler2DShadow / samplerCubeShadow
+#endif
+#ifndef PENUMBRA_BINDING_SHADOW_MAP
+#define PENUMBRA_BINDING_SHADOW_MAP 1     // sampler2DArrayShadow / samplerCubeShadow: the map, compare sampler
+#endif
+#ifndef PENUMBRA_BINDING_BASE_COLOR
 #define PENUMBRA_BINDING_BASE_COLOR 2     // sampler2D, pushed per draw
-#define PENUMBRA_BINDING_SHADOW_DEPTH 3   // the shadow map again, plain nearest sampler (PCSS)
+#endif
+#ifndef PENUMBRA_BINDING_SHADOW_DEPTH
+#define PENUMBRA_BINDING_SHADOW_DEPTH 3   // the shadow map again, plain nearest sampler (PCSS, receiver plane)
+#endif
+#ifndef PENUMBRA_BINDING_PLANAR_UBO
 #define PENUMBRA_BINDING_PLANAR_UBO 4     // the planar-shadow pass's receiver block
+#endif
+#ifndef PENUMBRA_BINDING_LIGHT_MAP
 #define PENUMBRA_BINDING_LIGHT_MAP 5      // sampler2D: rgb irradiance (lux), a baked visibility
+#endif
+#ifndef PENUMBRA_BINDING_PLANAR_MASK
 #define PENUMBRA_BINDING_PLANAR_MASK 6    // sampler2D: per light (r g b a), 1 where a planar shadow lies
+#endif
+
+// The specialization constant penumbra_shadow.glsl reads its filter from (-1 in the constant's
+// default means: read PenumbraShadow.params.z at run time). A host that uses constant 0 itself
+// moves it; one that wants no specialization constant defines PENUMBRA_SHADOW_FILTER instead.
+#ifndef PENUMBRA_SPEC_ID_FILTER
+#define PENUMBRA_SPEC_ID_FILTER 0
+#endif
 
 // Vertex streams of every Penumbra mesh pipeline: binding 0 holds positions only (all the light
 // pass reads), binding 1 the shading attributes.
@@ -26,7 +56,7 @@
 #define PENUMBRA_PUSH_CONSTANT_BYTES 96
 #define PENUMBRA_DEPTH_PUSH_CONSTANT_BYTES 80
 
-// Light types in FrameUniforms.lightPosition.w.
+// Light types (FrameUniforms.lightPosition.w, penumbra_lights.glsl).
 #define PENUMBRA_LIGHT_DIRECTIONAL 0
 #define PENUMBRA_LIGHT_POINT 1
 #define PENUMBRA_LIGHT_SPOT 2
@@ -36,6 +66,18 @@
 #define PENUMBRA_ALPHA_MASK 1
 #define PENUMBRA_ALPHA_BLEND 2
 
+// Shadow filters as the shader runs them (PenumbraShadow.params.z, the filter specialization
+// constant; C++: penumbra::shaderFilterCode()).
+#define PENUMBRA_FILTER_HARD 0
+#define PENUMBRA_FILTER_BILINEAR 1            // the comparison sampler's 2x2 filter
+#define PENUMBRA_FILTER_BOX 2
+#define PENUMBRA_FILTER_POISSON 3
+#define PENUMBRA_FILTER_PCSS 4
+#define PENUMBRA_FILTER_BILINEAR_SHADER 5     // 2x2 in the shader: four nearest compares
+
+// Limits. PenumbraShadow holds 6 projections (a cube's faces; at most PENUMBRA_MAX_CASCADES of
+// them used by a directional light).
 #define PENUMBRA_MAX_CASCADES 4
+#define PENUMBRA_MAX_SHADOW_LAYERS 6
 
 #endif

@@ -19,6 +19,7 @@
 #include <vulkan/vulkan_core.h>
 
 #include <array>
+#include <cstddef>
 #include <string>
 
 namespace penumbra {
@@ -120,7 +121,19 @@ struct ShadowUniforms {
     glm::vec4 color;        // shadow colour, pcss max radius
     glm::vec4 viewForward;  // camera forward, 1 ortho / 0 perspective
 };
-static_assert(sizeof(ShadowUniforms) == 6 * 64 + 11 * 16);
+// The std140 offsets of PenumbraShadow (penumbra_shadow_types.glsl), by the std140 rules: a mat4
+// array at 0, then 16-byte vec4s. glsl.contract.reflection checks them against the SPIR-V.
+static_assert(offsetof(ShadowUniforms, clipFromWorld) == 0);
+static_assert(offsetof(ShadowUniforms, splits) == 384);
+static_assert(offsetof(ShadowUniforms, texelWorld) == 400);
+static_assert(offsetof(ShadowUniforms, depthRange) == 432);
+static_assert(offsetof(ShadowUniforms, params) == 464);
+static_assert(offsetof(ShadowUniforms, kernel) == 480);
+static_assert(offsetof(ShadowUniforms, layout) == 496);
+static_assert(offsetof(ShadowUniforms, light) == 512);
+static_assert(offsetof(ShadowUniforms, color) == 528);
+static_assert(offsetof(ShadowUniforms, viewForward) == 544);
+static_assert(sizeof(ShadowUniforms) == 560);
 
 // Fills the uniforms for `plan` (strength 0 when the plan has no map). `hardwareBilinear`: the
 // comparison sampler filters linearly, so ShadowFilter::Bilinear needs no shader taps. Positions

@@ -1,0 +1,228 @@
+// The GLSL contract against the compiled SPIR-V: the bindings table in docs/embedding.md, the
+// shader_interface.h defaults, PenumbraShadow's std140 offsets against ShadowUniforms, push
+// constant sizes and the filter's specialization constant, all read from `spirv-cross --reflect`
+// of the shaders the build compiled (and of a host probe that moves every slot).
+// Arguments (from ctest): SPIRV_CROSS GLSLANG SPV_DIR DOCS_EMBEDDING PROBE_SOURCE GLSL_DIR... OUT_DIR
+#include <penumbra/shader_interface.h>
+#include <penumbra/shadows.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Paths {
+    std::string spirvCross, glslang, spvDir, docs, probe, outDir;
+    std::vector<std::string> includeDirs;
+} g_paths;
+
+std::string run(const std::string& command) {
+    std::string out;
+    FILE* p = ::popen(command.c_str(), "r");
+    if (!p) return out;
+    std::array<char, 4096> buf{};
+    while (size_t n = std::fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+    const int rc = ::pclose(p);
+    EXPECT_EQ(rc, 0) << command;
+    return out;
+}
+
+nlohmann::json reflect(const std::string& spv) {
+    const std::string text = run("'" + g_paths.spirvCross + "' '" + spv + "' --reflect");
+    return nlohmann::json::parse(text, nullptr, false);
+}
+
+// The SPIR-V file of a table row's shader ("lit_shadow2d.frag" -> SPV_DIR/lit_shadow2d_frag.spv;
+// the probe is compiled here).
+std::string spvOf(const std::string& shader) {
+    if (shader == "override_probe.frag") return g_paths.outDir + "/override_probe.frag.spv";
+    std::string ident = shader;
+    for (char& c : ident)
+        if (c == '.') c = '_';
+    return g_paths.spvDir + "/" + ident + ".spv";
+}
+
+struct Row {
+    std::string shader;
+    int set = -1, binding = -1;
+    std::string glslType, descriptorType, layout;
+};
+
+std::vector<Row> bindingsTable() {
+    std::ifstream in(g_paths.docs);
+    std::string line;
+    bool inside = false;
+    std::vector<Row> rows;
+    while (std::getline(in, line)) {
+        if (line.find("<!-- bindings -->") != std::string::npos) inside = true;
+        else if (line.find("<!-- /bindings -->") != std::string::npos) inside = false;
+        else if (inside && line.rfind("| ", 0) == 0 && line.find("---") == std::string::npos && line.find("| shader") != 0) {
+            std::vector<std::string> cells;
+            std::stringstream ss(line.substr(1));
+            for (std::string cell; std::getline(ss, cell, '|');) {
+                while (!cell.empty() && cell.front() == ' ') cell.erase(cell.begin());
+                while (!cell.empty() && cell.back() == ' ') cell.pop_back();
+                cells.push_back(cell);
+            }
+            if (cells.size() < 6) continue;
+            rows.push_back({cells[0], std::stoi(cells[1]), std::stoi(cells[2]), cells[3], cells[4], cells[5]});
+        }
+    }
+    return rows;
+}
+
+// Every descriptor a reflection lists: (set, binding) -> (GLSL type, descriptor type).
+std::map<std::pair<int, int>, std::pair<std::string, std::string>> descriptors(const nlohmann::json& r) {
+    std::map<std::pair<int, int>, std::pair<std::string, std::string>> out;
+    for (const char* kind : {"textures", "ubos", "ssbos", "images", "separate_images", "separate_samplers"}) {
+        if (!r.contains(kind)) continue;
+        for (const auto& d : r[kind]) {
+            std::string type = d.value("type", "");
+            if (std::string(kind) == "ubos" || std::string(kind) == "ssbos") type = d.value("name", "");
+            const std::string descriptor = std::string(kind) == "textures" ? "COMBINED_IMAGE_SAMPLER"
+                                           : std::string(kind) == "ubos"   ? "UNIFORM_BUFFER"
+                                           : std::string(kind) == "ssbos"  ? "STORAGE_BUFFER"
+                                                                           : kind;
+            out[{d.value("set", 0), d.value("binding", 0)}] = {type, descriptor};
+        }
+    }
+    return out;
+}
+
+const nlohmann::json* typeNamed(const nlohmann::json& r, const std::string& name) {
+    for (const auto& [id, t] : r["types"].items())
+        if (t.value("name", "") == name) return &t;
+    return nullptr;
+}
+
+class GlslContract : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        // The probe: a host shader with every slot moved.
+        std::string cmd = "'" + g_paths.glslang + "' -V --target-env vulkan1.2 -DPENUMBRA_SPEC_ID_FILTER=7";
+        for (const std::string& d : g_paths.includeDirs) cmd += " -I'" + d + "'";
+        cmd += " -o '" + g_paths.outDir + "/override_probe.frag.spv' '" + g_paths.probe + "'";
+        run(cmd + " > /dev/null");
+    }
+};
+
+}  // namespace
+
+TEST_F(GlslContract, EveryRowOfTheDocsTableIsInTheSpirvAndEveryDescriptorIsInTheTable) {
+    const std::vector<Row> rows = bindingsTable();
+    ASSERT_GT(rows.size(), 10u) << "no bindings table in " << g_paths.docs;
+    std::map<std::string, std::vector<const Row*>> byShader;
+    for (const Row& row : rows) byShader[row.shader].push_back(&row);
+    for (const auto& [shader, list] : byShader) {
+        const nlohmann::json r = reflect(spvOf(shader));
+        ASSERT_FALSE(r.is_discarded()) << shader;
+        auto found = descriptors(r);
+        for (const Row* row : list) {
+            const auto it = found.find({row->set, row->binding});
+            ASSERT_NE(it, found.end()) << shader << ": no descriptor at set " << row->set << " binding " << row->binding;
+            EXPECT_EQ(it->second.first, row->glslType) << shader << " binding " << row->binding;
+            EXPECT_EQ(it->second.second, row->descriptorType) << shader << " binding " << row->binding;
+            const bool shadowMap = row->glslType.find("Shadow") != std::string::npos || row->glslType == "sampler2DArray" ||
+                                   row->glslType == "samplerCube";
+            if (shadowMap) {
+                EXPECT_EQ(row->layout, "READ_ONLY_OPTIMAL") << "shadow maps are sampled read-only: " << shader;
+            }
+            found.erase(it);
+        }
+        for (const auto& [slot, what] : found)
+            ADD_FAILURE() << shader << ": set " << slot.first << " binding " << slot.second << " (" << what.first
+                          << ") is missing from the table in docs/embedding.md";
+    }
+}
+
+TEST_F(GlslContract, TheTablesBindingNumbersAreTheInterfaceDefaults) {
+    const std::map<std::string, int> penumbraMain = {{"FrameUniforms", PENUMBRA_BINDING_FRAME_UBO},
+                                                     {"sampler2DArrayShadow", PENUMBRA_BINDING_SHADOW_MAP},
+                                                     {"samplerCubeShadow", PENUMBRA_BINDING_SHADOW_MAP},
+                                                     {"sampler2DArray", PENUMBRA_BINDING_SHADOW_DEPTH},
+                                                     {"samplerCube", PENUMBRA_BINDING_SHADOW_DEPTH}};
+    for (const Row& row : bindingsTable()) {
+        if (row.shader.rfind("lit", 0) != 0) continue;
+        EXPECT_EQ(row.set, PENUMBRA_SET_FRAME) << row.shader;
+        if (auto it = penumbraMain.find(row.glslType); it != penumbraMain.end()) {
+            EXPECT_EQ(row.binding, it->second) << row.shader << " " << row.glslType;
+        }
+    }
+    const nlohmann::json masked = reflect(spvOf("depth_masked.frag"));
+    EXPECT_EQ(descriptors(masked).count({PENUMBRA_SET_FRAME, PENUMBRA_BINDING_BASE_COLOR}), 1u);
+}
+
+TEST_F(GlslContract, PenumbraShadowOffsetsAreShadowUniforms) {
+    const std::map<std::string, size_t> cpp = {
+        {"clipFromWorld", offsetof(penumbra::ShadowUniforms, clipFromWorld)},
+        {"splits", offsetof(penumbra::ShadowUniforms, splits)},
+        {"texelWorld", offsetof(penumbra::ShadowUniforms, texelWorld)},
+        {"depthRange", offsetof(penumbra::ShadowUniforms, depthRange)},
+        {"params", offsetof(penumbra::ShadowUniforms, params)},
+        {"kernel", offsetof(penumbra::ShadowUniforms, kernel)},
+        {"layout_", offsetof(penumbra::ShadowUniforms, layout)},
+        {"light", offsetof(penumbra::ShadowUniforms, light)},
+        {"color", offsetof(penumbra::ShadowUniforms, color)},
+        {"viewForward", offsetof(penumbra::ShadowUniforms, viewForward)}};
+    for (const std::string shader : {"lit_shadow2d.frag", "host.frag", "override_probe.frag"}) {
+        const nlohmann::json r = reflect(spvOf(shader));
+        const nlohmann::json* t = typeNamed(r, "PenumbraShadow");
+        ASSERT_NE(t, nullptr) << shader;
+        ASSERT_EQ((*t)["members"].size(), cpp.size()) << shader << ": a member was added on one side only";
+        for (const auto& m : (*t)["members"]) {
+            const std::string name = m["name"];
+            ASSERT_TRUE(cpp.count(name)) << shader << ": PenumbraShadow." << name << " has no C++ mirror";
+            EXPECT_EQ(m["offset"].get<size_t>(), cpp.at(name)) << shader << ": PenumbraShadow." << name;
+        }
+    }
+}
+
+TEST_F(GlslContract, PushConstantsAndTheFilterConstantMatchTheInterface) {
+    auto pushBytes = [](const nlohmann::json& r) {
+        size_t end = 0;
+        for (const auto& pc : r["push_constants"]) {
+            const nlohmann::json* t = nullptr;
+            for (const auto& [id, ty] : r["types"].items())
+                if (id == pc["type"].get<std::string>()) t = &ty;
+            if (!t) continue;
+            for (const auto& m : (*t)["members"]) {
+                const std::string type = m["type"];
+                end = std::max(end, m["offset"].get<size_t>() + (type == "mat4" ? 64u : 16u));
+            }
+        }
+        return end;
+    };
+    EXPECT_EQ(pushBytes(reflect(spvOf("lit.vert"))), size_t(PENUMBRA_PUSH_CONSTANT_BYTES));
+    EXPECT_EQ(pushBytes(reflect(spvOf("depth.vert"))), size_t(PENUMBRA_DEPTH_PUSH_CONSTANT_BYTES));
+    auto specId = [](const nlohmann::json& r) {
+        for (const auto& s : r.value("specialization_constants", nlohmann::json::array()))
+            if (s["name"] == "penumbraFilterSpec") return s["id"].get<int>();
+        return -1;
+    };
+    EXPECT_EQ(specId(reflect(spvOf("lit_shadow2d.frag"))), PENUMBRA_SPEC_ID_FILTER);
+    EXPECT_EQ(specId(reflect(spvOf("override_probe.frag"))), 7) << "PENUMBRA_SPEC_ID_FILTER moves the constant";
+}
+
+int main(int argc, char** argv) {
+    ::testing::InitGoogleTest(&argc, argv);
+    if (argc < 8) {
+        std::fprintf(stderr, "usage: %s SPIRV_CROSS GLSLANG SPV_DIR DOCS PROBE OUT_DIR INCLUDE_DIR...\n", argv[0]);
+        return 2;
+    }
+    g_paths.spirvCross = argv[1];
+    g_paths.glslang = argv[2];
+    g_paths.spvDir = argv[3];
+    g_paths.docs = argv[4];
+    g_paths.probe = argv[5];
+    g_paths.outDir = argv[6];
+    for (int i = 7; i < argc; ++i) g_paths.includeDirs.push_back(argv[i]);
+    return RUN_ALL_TESTS();
+}
