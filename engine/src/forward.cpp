@@ -16,7 +16,7 @@ using namespace forward;
 
 namespace {
 
-constexpr size_t kMaxExtraLights = kMaxLights - 1;  // beside the selected light
+static_assert(kMaxLights == kMaxForwardLights);
 
 int shaderLightType(LightType t) {
     return t == LightType::Directional ? PENUMBRA_LIGHT_DIRECTIONAL : t == LightType::Point ? PENUMBRA_LIGHT_POINT : PENUMBRA_LIGHT_SPOT;
@@ -98,12 +98,26 @@ std::vector<uint8_t> buildMips(const Texture& t, uint32_t& levels) {
 }  // namespace
 
 Result<std::unique_ptr<ForwardRenderer>> ForwardRenderer::create(const Context& ctx, const ForwardRendererInfo& info) {
-    std::unique_ptr<ForwardRenderer> r(new ForwardRenderer(ctx));
-    if (auto ok = r->init(info); !ok) return penumbra::Unexpected(ok.error());
-    return r;
+    auto impl = std::make_unique<Impl>(ctx);
+    if (auto ok = impl->init(info); !ok) return penumbra::Unexpected(ok.error());
+    return std::unique_ptr<ForwardRenderer>(new ForwardRenderer(std::move(impl)));
 }
 
-Result<void> ForwardRenderer::init(const ForwardRendererInfo& info) {
+ForwardRenderer::ForwardRenderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+ForwardRenderer::~ForwardRenderer() = default;
+Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) { return impl_->upload(cmd, scene); }
+void ForwardRenderer::releaseUploads() { impl_->releaseUploads(); }
+Result<void> ForwardRenderer::prepare(const ForwardPrepareInfo& info) { return impl_->prepare(info); }
+Result<ForwardOutputs> ForwardRenderer::addPasses(RenderGraph& graph, const ForwardFrame& frame) {
+    return impl_->addPasses(graph, frame);
+}
+Result<void> ForwardRenderer::uploadLightMap(VkCommandBuffer cmd, uint32_t width, uint32_t height, std::span<const float> rgba) {
+    return impl_->uploadLightMap(cmd, width, height, rgba);
+}
+size_t ForwardRenderer::textureBytes() const { return impl_->textureBytes_; }
+size_t ForwardRenderer::cachedShadowBytes() const { return impl_->cachedShadowBytes(); }
+
+Result<void> ForwardRenderer::Impl::init(const ForwardRendererInfo& info) {
     info_ = info;
     PENUMBRA_CHECK(info.framesInFlight >= 1, "ForwardRendererInfo::framesInFlight must be at least 1");
     if (info.aov && !ctx_.caps().independentBlend)
@@ -129,7 +143,7 @@ Result<void> ForwardRenderer::init(const ForwardRendererInfo& info) {
     return {};
 }
 
-Result<ForwardRenderer::MainPipelines> ForwardRenderer::ensureMainPipelines(Variant variant, int filterCode, bool blend,
+Result<ForwardRenderer::Impl::MainPipelines> ForwardRenderer::Impl::ensureMainPipelines(Variant variant, int filterCode, bool blend,
                                                                            bool additive) {
     if (variant == Unshadowed) filterCode = -1;
     MainPipelines& m = main_[{variant, filterCode}];
@@ -149,6 +163,7 @@ Result<ForwardRenderer::MainPipelines> ForwardRenderer::ensureMainPipelines(Vari
         d.colorCount = info_.aov ? 3 : 1;
         d.color = info_.colorFormat;
         d.depth = info_.depthFormat;
+        d.reversedDepth = info_.reversedDepth;
         d.filterSpec = filterCode;
         const std::string name = std::string("penumbra.forward") + variantNames[variant] + (info_.aov ? ".aov" : "") +
                                  (filterCode >= 0 ? ".f" + std::to_string(filterCode) : std::string());
@@ -166,7 +181,7 @@ Result<ForwardRenderer::MainPipelines> ForwardRenderer::ensureMainPipelines(Vari
     return m;
 }
 
-ForwardRenderer::~ForwardRenderer() {
+ForwardRenderer::Impl::~Impl() {
     const VulkanFunctions& vk = ctx_.vk();
     const VkDevice dev = ctx_.device();
     releaseUploads();
@@ -188,7 +203,7 @@ ForwardRenderer::~ForwardRenderer() {
     destroyImage(ctx_, lightMap_);
 }
 
-Result<void> ForwardRenderer::uploadTextures(VkCommandBuffer cmd, const Scene& scene) {
+Result<void> ForwardRenderer::Impl::uploadTextures(VkCommandBuffer cmd, const Scene& scene) {
     for (Image& t : textures_) destroyImage(ctx_, t);
     textures_.clear();
     textureBytes_ = 0;
@@ -215,7 +230,7 @@ Result<void> ForwardRenderer::uploadTextures(VkCommandBuffer cmd, const Scene& s
     return {};
 }
 
-Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) {
+Result<void> ForwardRenderer::Impl::upload(VkCommandBuffer cmd, const Scene& scene) {
     if (auto ok = validateScene(scene); !ok) return ok;
     std::vector<glm::vec3> positions;
     std::vector<Attributes> attributes;
@@ -317,7 +332,7 @@ Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) {
     return {};
 }
 
-void ForwardRenderer::releaseUploads() {
+void ForwardRenderer::Impl::releaseUploads() {
     for (Buffer& b : staging_) destroyBuffer(ctx_, b);
     staging_.clear();
 }
@@ -330,7 +345,7 @@ glm::vec4 materialParams(float cutoff, AlphaMode mode, int32_t texture, uint32_t
 }
 }  // namespace
 
-void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, const MainDraw& how, const glm::dvec3& origin) const {
+void ForwardRenderer::Impl::drawMain(VkCommandBuffer cmd, Variant shadowed, const MainDraw& how, const glm::dvec3& origin) const {
     const VulkanFunctions& vk = ctx_.vk();
     const VkPipelineLayout layout = shadowed != Unshadowed ? layoutShadowed_ : layoutLit_;
     const VkBuffer buffers[2] = {positions_.buffer, attributes_.buffer};
@@ -369,7 +384,7 @@ void ForwardRenderer::drawMain(VkCommandBuffer cmd, Variant shadowed, const Main
     }
 }
 
-Result<void> ForwardRenderer::uploadLightMap(VkCommandBuffer cmd, uint32_t width, uint32_t height, std::span<const float> rgba) {
+Result<void> ForwardRenderer::Impl::uploadLightMap(VkCommandBuffer cmd, uint32_t width, uint32_t height, std::span<const float> rgba) {
     if (width == 0 || height == 0 || rgba.size() != size_t(width) * height * 4)
         return makeError(Errc::InvalidArgument, "uploadLightMap: " + std::to_string(rgba.size()) + " floats for " +
                                                     std::to_string(width) + "x" + std::to_string(height) + " RGBA texels");
@@ -391,34 +406,106 @@ Result<void> ForwardRenderer::uploadLightMap(VkCommandBuffer cmd, uint32_t width
     return {};
 }
 
-size_t ForwardRenderer::cachedShadowBytes() const { return shadowPass_->cachedBytes(); }
+size_t ForwardRenderer::Impl::cachedShadowBytes() const { return shadowPass_->mapBytes(); }
 
-ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color, const FrameView& view,
-                                          const Light& light, const ShadowSettings& settings, const AovTargets* aov,
-                                          const PlanarSettings& planar, const LightMapSettings& lightMap,
-                                          std::span<const Light> moreLights) {
+const ForwardRenderer::Impl::MainPipelines* ForwardRenderer::Impl::findMainPipelines(Variant variant, int filterCode, bool blend,
+                                                                                  bool additive) const {
+    if (variant == Unshadowed) filterCode = -1;
+    const auto it = main_.find({variant, filterCode});
+    if (it == main_.end()) return nullptr;
+    const MainPipelines& m = it->second;
+    const bool complete = m.opaque && (!blend || m.blend) && (!additive || m.additive) && (!(blend && additive) || m.additiveBlend);
+    return complete ? &m : nullptr;
+}
+
+Result<void> ForwardRenderer::Impl::prepare(const ForwardPrepareInfo& info) {
+    PENUMBRA_CHECK(info.lights >= 1 && info.lights <= kMaxForwardLights,
+                   "ForwardRenderer::prepare: lights must be 1.." + std::to_string(kMaxForwardLights));
+    const bool additive = info.lights > 1;
+    if (auto ok = ensureMainPipelines(Unshadowed, -1, hasBlend_, additive); !ok) return penumbra::Unexpected(ok.error());
+    for (const ShadowSettings& s : info.shadows) {
+        const int code = shaderFilterCode(s.filter, s.shaderBilinear, true);
+        for (LightType type : info.lightTypes)
+            if (auto ok = ensureMainPipelines(type == LightType::Point ? ShadowCube : Shadow2D, code, hasBlend_, additive); !ok)
+                return penumbra::Unexpected(ok.error());
+    }
+    if (info.planar)
+        if (auto ok = ensurePlanarPipelines(info.lights); !ok) return ok;
+    return {};
+}
+
+namespace {
+// What the frame's view gives: matrices, the camera-relative origin and the planar lift's depths.
+struct ViewSetup {
+    glm::dmat4 view{1.0}, proj{1.0};
+    glm::dvec3 origin{0.0};
+    ShadowView shadowView;
+    PlanarDepthRange depthRange;
+};
+ViewSetup viewSetup(const FrameView& v) {
+    ViewSetup out;
+    if (v.matrices) {
+        out.view = v.matrices->viewFromWorld;
+        out.proj = v.matrices->clipFromView;
+        out.shadowView.viewFromWorld = out.view;
+        out.shadowView.clipFromView = out.proj;
+        out.shadowView.width = v.width;
+        out.shadowView.height = v.height;
+        out.shadowView.maxShadowDistance = v.matrices->maxShadowDistance;
+    } else {
+        out.shadowView = shadowView(v.camera, v.width, v.height);
+        out.view = out.shadowView.viewFromWorld;
+        out.proj = out.shadowView.clipFromView;
+    }
+    const ViewFrustum f = viewFrustum(out.shadowView);
+    out.origin = f.position;
+    out.depthRange = {f.nearDistance, f.farDistance, f.orthographic};
+    return out;
+}
+}  // namespace
+
+Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, const ForwardFrame& frame) {
+    const FrameView& view = frame.view;
+    const ShadowSettings& settings = frame.shadows;
+    const PlanarSettings& planar = frame.planar;
+    const LightMapSettings& lightMap = frame.lightMap;
+    const AovTargets* aov = info_.aov ? &frame.aov : nullptr;
     PENUMBRA_CHECK(!lightMap.enabled || lightMap_.image, "ForwardRenderer::addPasses: light maps need uploadLightMap() first");
     PENUMBRA_CHECK(view.width > 0 && view.height > 0, "ForwardRenderer::addPasses: empty view");
     PENUMBRA_CHECK(positions_.buffer != VK_NULL_HANDLE, "ForwardRenderer::addPasses: upload() a scene first");
-    PENUMBRA_CHECK((aov != nullptr) == info_.aov, "ForwardRenderer::addPasses: pass AOV targets exactly when ForwardRendererInfo::aov");
-    ++frame_;
-    ForwardOutputs out;
-    const double aspect = double(view.width) / double(view.height);
-    out.origin = view.camera.position;
-    out.view = viewMatrix(view.camera);
-    out.proj = projectionMatrix(view.camera, aspect);
-    const glm::dmat4 toWorld = glm::translate(glm::dmat4(1.0), out.origin);  // camera-relative -> world
-    PENUMBRA_CHECK(moreLights.size() <= kMaxExtraLights, "ForwardRenderer::addPasses: at most 3 more lights beside the first");
-    for (const Light& x : moreLights) {
+    PENUMBRA_CHECK(frame.color.valid(), "ForwardRenderer::addPasses: no colour target");
+    PENUMBRA_CHECK(!info_.aov || (frame.aov.position.valid() && frame.aov.normalVisibility.valid()),
+                   "ForwardRenderer::addPasses: give AOV targets exactly when ForwardRendererInfo::aov");
+    PENUMBRA_CHECK(!frame.lights.empty() && frame.lights.size() <= kMaxForwardLights,
+                   "ForwardRenderer::addPasses: 1.." + std::to_string(kMaxForwardLights) + " lights, not " +
+                       std::to_string(frame.lights.size()));
+    PENUMBRA_CHECK(frame.aovLight < frame.lights.size(), "ForwardRenderer::addPasses: aovLight is out of range");
+    PENUMBRA_CHECK(frame.lightIds.empty() || frame.lightIds.size() == frame.lights.size(),
+                   "ForwardRenderer::addPasses: lightIds must be empty or one per light");
+    for (const Light& x : frame.lights) {
         const double sum = x.position.x + x.position.y + x.position.z + glm::length(x.direction) + double(x.intensity);
         const bool finite = std::isfinite(sum) && glm::length(x.direction) > 0.0;  // NaN or inf anywhere makes the sum so
-        PENUMBRA_CHECK(finite, "ForwardRenderer::addPasses: a light in moreLights has a non-finite or zero position, direction or intensity");
+        PENUMBRA_CHECK(finite, "ForwardRenderer::addPasses: a light has a non-finite or zero position, direction or intensity");
     }
-    std::vector<Light> lights{light};
-    lights.insert(lights.end(), moreLights.begin(), moreLights.end());
+    ++frame_;
+    ForwardOutputs out;
+    const ViewSetup setup = viewSetup(view);
+    out.origin = setup.origin;
+    out.view = setup.view;
+    out.proj = setup.proj;
+    const glm::dmat4 toWorld = glm::translate(glm::dmat4(1.0), out.origin);  // camera-relative -> world
+    // The AOV light is drawn first (ambient, depth and AOVs); the others are added on.
+    std::vector<size_t> order{frame.aovLight};
+    for (size_t i = 0; i < frame.lights.size(); ++i)
+        if (i != frame.aovLight) order.push_back(i);
+    std::vector<Light> lights;
+    for (size_t i : order) lights.push_back(frame.lights[i]);
+    auto lightId = [&](size_t k) { return frame.lightIds.empty() ? uint64_t(order[k]) : frame.lightIds[order[k]]; };
+    out.lights.resize(frame.lights.size());
     const bool masks = planar.enabled && !receivers_.empty();
-    if (masks)
-        if (auto ok = ensurePlanarPipelines(lights.size()); !ok) PENUMBRA_CHECK(false, "ForwardRenderer: " + ok.error().describe());
+    if (masks && !maskPipes_[maskFormatIndex(lights.size())].depth)
+        return makeError(Errc::InvalidArgument, "ForwardRenderer::addPasses: planar masks for " + std::to_string(lights.size()) +
+                                                    " light(s) were not prepared (prepare() with planar and lights)");
 
     // Per light: its shadow map (each light plans its own: no pass and no memory where it cannot
     // shadow the view; kept while unchanged), its pipelines and its uniforms: one draw set each.
@@ -435,15 +522,18 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
         ImageHandle map;
         VkImageView mapView = VK_NULL_HANDLE;
         VkDescriptorBufferInfo ubo{};
+        size_t light = 0;  // index into `lights`
     };
     std::vector<DrawSet> sets;
     const int filterCode = shaderFilterCode(settings.filter, settings.shaderBilinear, true);
     shadowPass_->beginFrame(frame_);
-    const ShadowView shadowViewOfFrame = shadowView(view.camera, view.width, view.height);
+    std::vector<bool> reported(lights.size(), false);
+    Error failure;
     auto addSet = [&](size_t i, bool dynamicCastersOnly, Subset subset) {
+        if (!failure.message.empty()) return;
         const Light& l = lights[i];
         ShadowLightRequest request;
-        request.id = i * 2 + (dynamicCastersOnly ? 1 : 0);
+        request.id = lightId(i) * 2 + (dynamicCastersOnly ? 1 : 0);
         request.light = l;
         request.settings = settings;
         request.scene = dynamicCastersOnly ? dynamicShadowScene_ : shadowScene_;
@@ -451,14 +541,15 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
         request.castersVersion = uploadGeneration_ * 2 + (dynamicCastersOnly ? 1 : 0);
         request.name = i == 0 ? std::string("shadow") : "shadow" + std::to_string(i);
         if (dynamicCastersOnly) request.name += ".dynamic";
-        auto planned = shadowPass_->plan(shadowViewOfFrame, request);
-        if (!planned) PENUMBRA_CHECK(false, "ForwardRenderer: " + planned.error().describe());
+        auto planned = shadowPass_->plan(setup.shadowView, request);
+        if (!planned) {
+            failure = planned.error();
+            return;
+        }
         const ShadowLightOutputs& shadow = **planned;
-        if (i == 0 && sets.empty()) {
-            out.shadow = shadow.plan;
-            out.shadowCached = shadow.cached;
-        } else if (i > 0) {
-            out.moreShadows.push_back(shadow.plan);
+        if (!reported[i]) {  // a light's first draw set reports its map
+            out.lights[order[i]].plan = shadow.plan;
+            out.lights[order[i]].cached = shadow.cached;
         }
         DrawSet ds;
         ds.first = i == 0;
@@ -466,9 +557,16 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
         ds.variant = !shadow.plan.rendered ? Unshadowed : shadow.plan.type == LightType::Point ? ShadowCube : Shadow2D;
         ds.shadow = &shadow;
         ds.mapView = shadow.view;
-        // A light type upload() did not see: its pipelines are made now, once.
-        auto pipes = ensureMainPipelines(ds.variant, filterCode, hasBlend_, !ds.first);
-        if (!pipes) PENUMBRA_CHECK(false, "ForwardRenderer: cannot create main-pass pipelines: " + pipes.error().describe());
+        // Every pipeline was made before the frame (upload(), prepare()).
+        const MainPipelines* pipes = findMainPipelines(ds.variant, filterCode, hasBlend_, !ds.first);
+        if (!pipes) {
+            static const char* const names[VariantCount] = {"unshadowed", "2D shadow map", "cube shadow map"};
+            failure = Error{Errc::InvalidArgument, VK_SUCCESS,
+                            std::string("ForwardRenderer::addPasses: the ") + names[ds.variant] + " pipelines for filter '" +
+                                shadowFilterName(settings.filter) + "'" + (ds.first ? "" : " (added light)") +
+                                " were not prepared: call prepare() with these lights and settings first"};
+            return;
+        }
         ds.pipes = *pipes;
 
         FrameUniforms u{};
@@ -485,6 +583,8 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
         const VkDeviceSize offset = (VkDeviceSize(slot) * kMaxDrawSets + sets.size()) * uniformStride_;
         std::memcpy(static_cast<char*>(uniforms_.mapped) + offset, &u, sizeof u);
         ds.ubo = {uniforms_.buffer, offset, sizeof(FrameUniforms)};
+        ds.light = i;
+        reported[i] = true;
         sets.push_back(ds);
     };
     if (!lightMap.enabled) {
@@ -494,14 +594,17 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
         if (hasUnmapped_)
             for (size_t i = 0; i < lights.size(); ++i) addSet(i, false, Subset::Unmapped);
     }
+    if (!failure.message.empty()) return penumbra::Unexpected(failure);
     shadowPass_->addPasses(graph);
-    for (DrawSet& ds : sets)
+    for (DrawSet& ds : sets) {
         if (ds.shadow->plan.rendered) ds.map = ds.shadow->map;
-    if (!sets.empty() && sets[0].first) out.shadowMap = sets[0].map;
-    while (out.moreShadows.size() < moreLights.size()) {  // light-mapped surfaces only: baked
+        if (ds.first || !out.lights[order[ds.light]].map.valid()) out.lights[order[ds.light]].map = ds.map;
+    }
+    for (size_t i = 0; i < lights.size(); ++i) {  // light-mapped surfaces only: baked
+        if (reported[i]) continue;
         ShadowPlan none;
         none.reason = "no draw takes this light: every surface is light-mapped (baked)";
-        out.moreShadows.push_back(none);
+        out.lights[order[i]].plan = none;
     }
 
     // Planar shadows: a mask pass before the main pass marks, per light (one channel each), where
@@ -517,14 +620,14 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
                 // One channel per light: R8 for one, RG8 for two, RGBA8 for three or four.
                 d.mask = b.writeColor(b.createImage("planar.mask", {planarMaskFormat(lights.size()), view.width, view.height}), zero);
                 AttachmentOptions depthAtt;
-                depthAtt.clear.depthStencil = {1.0f, 0};
+                depthAtt.clear.depthStencil = {info_.reversedDepth ? 0.0f : 1.0f, 0};
                 depthAtt.store = false;
                 d.depth = b.writeDepth(b.createImage("planar.mask.depth", {info_.depthFormat, view.width, view.height}), depthAtt);
             },
-            [this, lights, planar, slot, camera = view.camera, origin = out.origin,
+            [this, lights, planar, slot, depthRange = setup.depthRange, origin = out.origin,
              clipRel = out.proj * out.view * toWorld](PassContext& ctx, const MaskData&) {
                 setViewport(ctx.context().vk(), ctx.cmd(), ctx.renderArea());
-                drawPlanarMasks(ctx.cmd(), camera, origin, clipRel, lights, planar, slot);
+                drawPlanarMasks(ctx.cmd(), depthRange, origin, clipRel, lights, planar, slot);
             });
         planarMask = maskPass.mask;
     }
@@ -538,7 +641,7 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
         [&](PassBuilder& b, MainData& d) {
             AttachmentOptions colorAtt;
             colorAtt.clear.color = {{view.clearColor.r, view.clearColor.g, view.clearColor.b, view.clearColor.a}};
-            d.color = b.writeColor(color, colorAtt);
+            d.color = b.writeColor(frame.color, colorAtt);
             if (aov) {
                 AttachmentOptions zero;
                 zero.clear.color = {{0.0f, 0.0f, 0.0f, 0.0f}};
@@ -547,7 +650,7 @@ ForwardOutputs ForwardRenderer::addPasses(RenderGraph& graph, ImageHandle color,
             }
             d.depth = b.createImage("main.depth", {info_.depthFormat, view.width, view.height});
             AttachmentOptions depthAtt;
-            depthAtt.clear.depthStencil = {1.0f, 0};
+            depthAtt.clear.depthStencil = {info_.reversedDepth ? 0.0f : 1.0f, 0};  // the far end
             depthAtt.store = false;
             d.depth = b.writeDepth(d.depth, depthAtt);
             for (size_t i = 0; i < sets.size(); ++i)

@@ -4,7 +4,12 @@
 
 #include "pipelines.h"
 
+#include <penumbra/forward.h>
+
+#include <map>
+#include <memory>
 #include <string>
+#include <vector>
 
 namespace penumbra::forward {
 
@@ -20,11 +25,122 @@ inline Result<VkShaderModule> createModule(const Context& ctx, Shader id, const 
     return detail::createModule(ctx, spirv(id), name);
 }
 
+
 // Lights per frame (one main-pass draw and one planar mask channel each) and the planar mask's
 // format for a count.
 constexpr size_t kMaxLights = 4;
 // Main-pass draw sets a frame: one per light, and with light maps one more for the static draws.
 constexpr size_t kMaxDrawSets = kMaxLights + 1;
 VkFormat planarMaskFormat(size_t lights);
+// Which of the three mask formats (R8, RG8, RGBA8) a number of lights takes.
+inline size_t maskFormatIndex(size_t lights) { return lights <= 1 ? 0 : lights == 2 ? 1 : 2; }
 
 }  // namespace penumbra::forward
+
+namespace penumbra {
+
+// What the planar lift needs of the view's depth mapping.
+struct PlanarDepthRange {
+    double nearDistance = 0.05, farDistance = 100.0;  // farDistance may be infinite
+    bool orthographic = false;
+};
+
+// The forward renderer's state, out of the installed header (ForwardRenderer holds a pointer).
+struct ForwardRenderer::Impl {
+    explicit Impl(const Context& ctx) : ctx_(ctx) {}
+    ~Impl();
+    Result<void> init(const ForwardRendererInfo& info);
+    Result<void> upload(VkCommandBuffer cmd, const Scene& scene);
+    void releaseUploads();
+    Result<void> uploadLightMap(VkCommandBuffer cmd, uint32_t width, uint32_t height, std::span<const float> rgba);
+    Result<void> prepare(const ForwardPrepareInfo& info);
+    Result<ForwardOutputs> addPasses(RenderGraph& graph, const ForwardFrame& frame);
+    size_t cachedShadowBytes() const;
+
+    enum Variant { Unshadowed, Shadow2D, ShadowCube, VariantCount };
+    Result<void> uploadTextures(VkCommandBuffer cmd, const Scene& scene);
+    // One light's draw of the main pass: its pipelines (an added light's blend on), whether the
+    // receivers read the planar mask, and which draws it covers. Opaque draws are skipped where
+    // `opaque` is null, blended ones where `blend` is.
+    enum class Subset { All, LightMapped, Unmapped };  // which draws (light maps on: static or dynamic)
+    struct MainDraw {
+        VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE;
+        bool planarMask = false;
+        Subset subset = Subset::All;
+    };
+    void drawMain(VkCommandBuffer cmd, Variant variant, const MainDraw& how, const glm::dvec3& origin) const;
+    // The main-pass pipelines of a variant, specialised for one shader filter code.
+    struct MainPipelines {
+        VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE;            // the first light
+        VkPipeline additive = VK_NULL_HANDLE, additiveBlend = VK_NULL_HANDLE;  // an added light
+    };
+    Result<MainPipelines> ensureMainPipelines(Variant variant, int filterCode, bool blend, bool additive = false);
+    // The prepared pipelines of a variant and filter, or null when prepare() did not make them all.
+    const MainPipelines* findMainPipelines(Variant variant, int filterCode, bool blend, bool additive) const;
+
+    struct DrawItem {
+        uint32_t firstIndex, indexCount;
+        int32_t vertexOffset;
+        glm::dmat4 worldFromObject;
+        glm::vec4 baseColor;
+        int32_t texture;      // -1: none
+        uint32_t texCoord;
+        AlphaMode alphaMode;
+        float alphaCutoff;
+        bool doubleSided, castsShadow, mirrored;
+        bool receiver = false;
+        bool lightmapped = false, dynamic = false;
+    };
+    // A planar-shadow receiver: its plane (the face of its mesh that looks most upward) and that
+    // face's convex outline, in world space.
+    struct Receiver {
+        Plane plane;
+        glm::dvec3 axisU{1, 0, 0}, axisV{0, 0, 1}, origin{0.0};
+        std::vector<glm::dvec2> outline;  // counter-clockwise in (u, v)
+        glm::dvec3 centre{0.0};           // the outline's vertex mean, world
+    };
+    void buildReceivers(const Scene& scene);
+    // The mask pass's pipelines for a mask of `lights` channels (R8, RG8 or RGBA8), made once.
+    struct MaskPipelines {
+        VkPipeline depth = VK_NULL_HANDLE;  // the receivers' depth
+        VkPipeline shadow[2][4]{};          // [PlanarOffset][light channel]
+    };
+    Result<void> ensurePlanarPipelines(size_t lights);
+    void destroyMaskPipelines(MaskPipelines& p) const;
+    // The planar mask pass: receivers' depth, then each light's flattened casters into its channel.
+    void drawPlanarMasks(VkCommandBuffer cmd, const PlanarDepthRange& depthRange, const glm::dvec3& origin, const glm::dmat4& clipFromWorld,
+                         const std::vector<Light>& lights, const PlanarSettings& planar, VkDeviceSize slot) const;
+    const Context& ctx_;
+    ForwardRendererInfo info_{};
+    Buffer positions_{}, attributes_{}, indices_{}, uniforms_{};
+    std::vector<Buffer> staging_;
+    std::vector<Image> textures_;
+    Image white_{};
+    size_t textureBytes_ = 0;
+    std::vector<DrawItem> draws_;  // opaque and masked first, then blended
+    Bounds bounds_{};
+    ShadowScene shadowScene_{};
+    VkDescriptorSetLayout setLayoutLit_ = VK_NULL_HANDLE, setLayoutShadowed_ = VK_NULL_HANDLE;
+    VkPipelineLayout layoutLit_ = VK_NULL_HANDLE, layoutShadowed_ = VK_NULL_HANDLE;
+    std::map<std::pair<int, int>, MainPipelines> main_;  // (variant, filter): made as scenes and settings need them
+    bool hasBlend_ = false;
+    bool hasLightMapped_ = false, hasUnmapped_ = false;  // draws with and without a light map
+    std::unique_ptr<ShadowPass> shadowPass_;
+    std::vector<Receiver> receivers_;
+    VkDescriptorSetLayout setLayoutPlanar_ = VK_NULL_HANDLE;
+    VkPipelineLayout layoutPlanar_ = VK_NULL_HANDLE;
+    VkPipelineLayout layoutMaskDepth_ = VK_NULL_HANDLE;
+    MaskPipelines maskPipes_[3]{};  // by mask format: R8, RG8, RGBA8
+    Buffer planarUniforms_{};
+    uint32_t planarStride_ = 0;
+    std::vector<ShadowCaster> casters_, dynamicCasters_;
+    ShadowScene dynamicShadowScene_{};
+    Image lightMap_{};
+    VkSampler lightMapSamplers_[2]{};  // nearest, linear
+    uint64_t uploadGeneration_ = 0;
+    VkSampler textureSampler_ = VK_NULL_HANDLE;
+    uint32_t uniformStride_ = 256;
+    uint64_t frame_ = 0;
+};
+
+}  // namespace penumbra

@@ -52,7 +52,7 @@ std::vector<glm::dvec2> convexHull(std::vector<glm::dvec2> p) {
 
 }  // namespace
 
-void ForwardRenderer::buildReceivers(const Scene& scene) {
+void ForwardRenderer::Impl::buildReceivers(const Scene& scene) {
     receivers_.clear();
     for (const MeshInstance& inst : scene.instances) {
         if (!inst.receiver || receivers_.size() == kMaxReceivers) continue;
@@ -107,11 +107,11 @@ VkFormat forward::planarMaskFormat(size_t lights) {
 }
 
 namespace {
-size_t maskFormatIndex(size_t lights) { return lights <= 1 ? 0 : lights == 2 ? 1 : 2; }
+
 size_t maskChannels(size_t lights) { return lights <= 2 ? std::max<size_t>(lights, 1) : 4; }
 }  // namespace
 
-Result<void> ForwardRenderer::ensurePlanarPipelines(size_t lights) {
+Result<void> ForwardRenderer::Impl::ensurePlanarPipelines(size_t lights) {
     MaskPipelines& pipes = maskPipes_[maskFormatIndex(lights)];
     if (pipes.depth) return {};
     if (!ctx_.caps().shaderClipDistance)
@@ -148,6 +148,7 @@ Result<void> ForwardRenderer::ensurePlanarPipelines(size_t lights) {
         d.colorCount = 1;
         d.color = planarMaskFormat(lights);
         d.depth = info_.depthFormat;  // the main pass's format: the bias is measured for it
+        d.reversedDepth = info_.reversedDepth;
         d.attributes = false;
         d.writeMask = 0;  // depth only
         made.depth = take(createPipeline(ctx_, d, "penumbra.planar.receivers"), err);
@@ -175,7 +176,7 @@ Result<void> ForwardRenderer::ensurePlanarPipelines(size_t lights) {
     return {};
 }
 
-void ForwardRenderer::destroyMaskPipelines(MaskPipelines& p) const {
+void ForwardRenderer::Impl::destroyMaskPipelines(MaskPipelines& p) const {
     if (p.depth) ctx_.vk().vkDestroyPipeline(ctx_.device(), p.depth, nullptr);
     for (auto& channels : p.shadow)
         for (VkPipeline q : channels) if (q) ctx_.vk().vkDestroyPipeline(ctx_.device(), q, nullptr);
@@ -183,16 +184,20 @@ void ForwardRenderer::destroyMaskPipelines(MaskPipelines& p) const {
 }
 
 namespace {
-double planarLift(const Camera& camera, const glm::dvec3& centreRel, double planeDistance) {
+// Eight D32F depth steps at the receiver's distance, in metres along the view: the lift that
+// keeps a flattened shadow above its receiver whatever the scale. The step size in z is the same
+// for a standard and a reversed (or infinite) projection: |d depth / dz| = n f / (z^2 (f - n)).
+double planarLift(const PlanarDepthRange& view, const glm::dvec3& centreRel, double planeDistance) {
     constexpr double kSteps = 8.0, kStep = 1.0 / 16777216.0;
-    const double n = camera.znear, f = camera.zfar;
-    if (camera.projection == Projection::Orthographic) return kSteps * kStep * (f - n);
+    const double n = view.nearDistance, f = view.farDistance;
+    if (view.orthographic) return kSteps * kStep * (f - n);
     const double z = std::clamp(glm::length(centreRel), std::abs(planeDistance), f);
-    return kSteps * kStep * z * z * (f - n) / (n * f);
+    const double farFactor = std::isfinite(f) ? (f - n) / f : 1.0;  // infinite far: z^2 / n
+    return kSteps * kStep * z * z * farFactor / n;
 }
 }  // namespace
 
-void ForwardRenderer::drawPlanarMasks(VkCommandBuffer cmd, const Camera& camera, const glm::dvec3& origin,
+void ForwardRenderer::Impl::drawPlanarMasks(VkCommandBuffer cmd, const PlanarDepthRange& depthRange, const glm::dvec3& origin,
                                       const glm::dmat4& clipFromWorldRel, const std::vector<Light>& lights,
                                       const PlanarSettings& s, VkDeviceSize slot) const {
     const VkDeviceSize base = slot * planarStride_ * kMaxReceivers * kMaxLights;
@@ -217,7 +222,9 @@ void ForwardRenderer::drawPlanarMasks(VkCommandBuffer cmd, const Camera& camera,
         const glm::dvec4 lightH = light.type == LightType::Directional ? glm::dvec4(-glm::normalize(light.direction), 0.0)
                                                                         : glm::dvec4(light.position - origin, 1.0);
         vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shadow[int(s.offset)][li]);
-        if (s.offset == PlanarOffset::DepthBias) vk.vkCmdSetDepthBias(cmd, s.biasConstant, 0.0f, s.biasSlope);
+        // The bias pulls toward the camera: toward smaller depths, or greater ones when reversed.
+        const float biasSign = info_.reversedDepth ? -1.0f : 1.0f;
+        if (s.offset == PlanarOffset::DepthBias) vk.vkCmdSetDepthBias(cmd, biasSign * s.biasConstant, 0.0f, biasSign * s.biasSlope);
         for (size_t ri = 0; ri < receivers_.size(); ++ri) {
             const Receiver& r = receivers_[ri];
             // Camera-relative plane; the lit side is the side its normal points to.
@@ -227,7 +234,7 @@ void ForwardRenderer::drawPlanarMasks(VkCommandBuffer cmd, const Camera& camera,
             // DepthBias path: on top of the raster bias, lift the projection plane toward the light
             // by a few depth steps at the receiver's distance (D32F constant bias is nearly a no-op).
             Plane lifted = rel;
-            if (s.offset == PlanarOffset::DepthBias && s.lift) lifted.d -= planarLift(camera, r.centre - origin, rel.d);
+            if (s.offset == PlanarOffset::DepthBias && s.lift) lifted.d -= planarLift(depthRange, r.centre - origin, rel.d);
             auto shadowM = planarShadowMatrix(lifted, lightH);
             if (!shadowM) continue;
             const PlanarClip clip = clipDistances(rel, lightH);

@@ -49,7 +49,9 @@ Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, con
     depth.depthWriteEnable = d.blend || d.additive || !d.depthWrite ? VK_FALSE : VK_TRUE;
     // Added lights shade exactly the opaque surfaces the first pass left in the depth buffer
     // (blended surfaces wrote no depth: they are tested as in the first pass).
-    depth.depthCompareOp = d.additive && !d.blend ? VK_COMPARE_OP_EQUAL : VK_COMPARE_OP_LESS_OR_EQUAL;
+    depth.depthCompareOp = d.additive && !d.blend ? VK_COMPARE_OP_EQUAL
+                           : d.reversedDepth      ? VK_COMPARE_OP_GREATER_OR_EQUAL
+                                                  : VK_COMPARE_OP_LESS_OR_EQUAL;
     VkPipelineColorBlendAttachmentState blendAttachments[3]{};
     for (VkPipelineColorBlendAttachmentState& a : blendAttachments) a.colorWriteMask = d.blend || d.additive ? 0u : 0xfu;
     blendAttachments[0].colorWriteMask = d.writeMask;

@@ -20,6 +20,7 @@ struct PipelineDesc {
     bool uvOnly = false;       // binding 1 holds only uv0 at offset 0 (alpha-masked light pass)
     bool dynamicStride = false;  // vertex strides come from vkCmdBindVertexBuffers2
     bool depthTest = true, depthWrite = true;
+    bool reversedDepth = false;  // near maps to depth 1: the greater depth wins (main pass, planar masks)
     int filterSpec = -1;       // fragment specialization constant 0 (the shadow filter), -1: none
     VkColorComponentFlags writeMask = 0xf;  // colour attachment 0 (planar masks write one channel)
     bool blend = false;        // alpha blending on attachment 0, no depth writes, AOVs masked off

@@ -21,6 +21,8 @@ namespace {
 
 struct Frame {
     ForwardOutputs out;
+    ShadowPlan shadow;    // the light's
+    bool cached = false;
     std::vector<float> map;  // layer 0, when read back
     GraphStats stats{};
     size_t shadowBytes = 0;  // the renderer's persistent maps
@@ -65,14 +67,26 @@ public:
         view.camera = camera;
         view.width = 160;
         view.height = 90;
-        f.out = renderer_->addPasses(g, color, view, scene_.lights[0], settings);
-        const uint32_t res = f.out.shadow.resolution;
-        if (readMap && f.out.shadowMap.valid()) {
+        ForwardPrepareInfo prepare;
+        prepare.shadows = {settings};
+        EXPECT_TRUE(renderer_->prepare(prepare));
+        ForwardFrame frame;
+        frame.color = color;
+        frame.view = view;
+        frame.lights = std::span(&scene_.lights[0], 1);
+        frame.shadows = settings;
+        auto added = renderer_->addPasses(g, frame);
+        EXPECT_TRUE(added) << added.error().describe();
+        f.out = *added;
+        f.shadow = f.out.lights[0].plan;
+        f.cached = f.out.lights[0].cached;
+        const uint32_t res = f.shadow.resolution;
+        if (readMap && f.out.lights[0].map.valid()) {
             if (!readback_.buffer) readback_ = *createBuffer(ctx, VkDeviceSize(res) * res * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                                              MemoryUsage::Readback, "test.map.readback");
             struct Data { ImageHandle map; };
             g.addPass<Data>("readback",
-                [&](PassBuilder& b, Data& data) { data.map = b.read(f.out.shadowMap, ImageRead::TransferSrc); },
+                [&](PassBuilder& b, Data& data) { data.map = b.read(f.out.lights[0].map, ImageRead::TransferSrc); },
                 [this, res](PassContext& pc, const Data& data) {
                     recordImageReadback(pc.context(), pc.cmd(), pc.image(data.map), VK_FORMAT_D32_SFLOAT, res, res, 0, readback_);
                 });
@@ -84,7 +98,7 @@ public:
         f.stats = g.stats();
         f.shadowBytes = renderer_->cachedShadowBytes();
         for (uint32_t p : g.order()) f.passes.push_back(g.passName(p));
-        if (readMap && f.out.shadowMap.valid()) {
+        if (readMap && f.out.lights[0].map.valid()) {
             EXPECT_TRUE(invalidateBuffer(ctx, readback_));
             f.map.resize(size_t(res) * res);
             std::memcpy(f.map.data(), readback_.mapped, f.map.size() * 4);
@@ -122,9 +136,9 @@ TEST_F(ShadowBehaviour, SubTexelCameraMotionLeavesTheMapsWorldContentUnchanged) 
     settings.resolution = 1024;
     const Camera base = scene.cameras[0];
     const Frame first = h.render(base, settings, true);
-    ASSERT_TRUE(first.out.shadow.rendered);
-    const double texel = first.out.shadow.texelWorld[0];
-    const uint32_t res = first.out.shadow.resolution;
+    ASSERT_TRUE(first.shadow.rendered);
+    const double texel = first.shadow.texelWorld[0];
+    const uint32_t res = first.shadow.resolution;
     size_t compared = 0, shifted = 0;
     for (int step = 1; step <= 6; ++step) {
         Camera moved = base;
@@ -133,8 +147,8 @@ TEST_F(ShadowBehaviour, SubTexelCameraMotionLeavesTheMapsWorldContentUnchanged) 
         moved.target += delta;
         const Frame f = h.render(moved, settings, true);
         // The integer texel shift between the two maps, from their projections.
-        const int sx = int(std::lround((f.out.shadow.clipFromWorld[0][3][0] - first.out.shadow.clipFromWorld[0][3][0]) * res / 2));
-        const int sy = int(std::lround((f.out.shadow.clipFromWorld[0][3][1] - first.out.shadow.clipFromWorld[0][3][1]) * res / 2));
+        const int sx = int(std::lround((f.shadow.clipFromWorld[0][3][0] - first.shadow.clipFromWorld[0][3][0]) * res / 2));
+        const int sy = int(std::lround((f.shadow.clipFromWorld[0][3][1] - first.shadow.clipFromWorld[0][3][1]) * res / 2));
         shifted += (sx != 0 || sy != 0);
         size_t differ = 0;
         for (uint32_t y = 0; y < res; ++y)
@@ -160,14 +174,14 @@ TEST_F(ShadowBehaviour, AnUnchangedLightKeepsItsCachedMapWithoutALightPass) {
     Harness h(scene);
     ShadowSettings settings;  // cache on by default
     const Frame a = h.render(scene.cameras[0], settings, false);
-    EXPECT_FALSE(a.out.shadowCached);
+    EXPECT_FALSE(a.cached);
     EXPECT_TRUE(hasPrefix(a.passes, "shadow."));
     const Frame b = h.render(scene.cameras[0], settings, false);
-    EXPECT_TRUE(b.out.shadowCached);
+    EXPECT_TRUE(b.cached);
     EXPECT_FALSE(hasPrefix(b.passes, "shadow.")) << "no light pass for a cached map";
     settings.biasSlope = 2.0f;  // a knob that changes the map's contents invalidates it
     const Frame c = h.render(scene.cameras[0], settings, false);
-    EXPECT_FALSE(c.out.shadowCached);
+    EXPECT_FALSE(c.cached);
     EXPECT_TRUE(hasPrefix(c.passes, "shadow."));
 }
 
@@ -176,13 +190,13 @@ TEST_F(ShadowBehaviour, ALightThatCannotShadowTheViewGetsNoPassAndNoMemory) {
     Harness h(scene);
     ShadowSettings settings;
     const Frame lit = h.render(scene.cameras[0], settings, false);
-    ASSERT_TRUE(lit.out.shadow.rendered);
+    ASSERT_TRUE(lit.shadow.rendered);
     scene.lights[0].castsShadow = false;
     Harness h2(scene);
     const Frame none = h2.render(scene.cameras[0], settings, false);
-    EXPECT_FALSE(none.out.shadow.rendered);
+    EXPECT_FALSE(none.shadow.rendered);
     EXPECT_FALSE(hasPrefix(none.passes, "shadow."));
-    const size_t mapBytes = size_t(lit.out.shadow.resolution) * lit.out.shadow.resolution * 4 * lit.out.shadow.layers;
+    const size_t mapBytes = size_t(lit.shadow.resolution) * lit.shadow.resolution * 4 * lit.shadow.layers;
     EXPECT_EQ(lit.shadowBytes, mapBytes) << "the light's persistent map, exactly its texels";
     EXPECT_EQ(none.shadowBytes, 0u) << "no map for a light that casts no shadow";
     // Nothing else grows either: what the graph allocates is the main pass's own depth buffer.
@@ -202,7 +216,7 @@ TEST_F(ShadowBehaviour, WithTheCacheOffTheLightPassRunsEveryFrameIntoTheSameMap)
     size_t bytes = 0;
     for (int frame = 0; frame < 3; ++frame) {
         const Frame f = h.render(scene.cameras[0], settings, false);
-        EXPECT_FALSE(f.out.shadowCached);
+        EXPECT_FALSE(f.cached);
         EXPECT_TRUE(hasPrefix(f.passes, "shadow.")) << "frame " << frame;
         if (frame == 0) bytes = f.shadowBytes;
         EXPECT_EQ(f.shadowBytes, bytes) << "frame " << frame;

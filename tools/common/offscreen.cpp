@@ -1,5 +1,7 @@
 #include "offscreen.h"
 
+#include <tuple>
+
 #include <penumbra/resources.h>
 
 #include <algorithm>
@@ -54,7 +56,7 @@ float autoExposure(const Scene& scene, const Light& light, const std::vector<Lig
 
 Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& dev, const Scene& scene, uint32_t width,
                                                              uint32_t height, bool aov, bool timing, VkFormat mainDepth,
-                                                             const RenderRequest* lightMapFrom) {
+                                                             const RenderRequest* lightMapFrom, bool reversedDepth) {
     if (width == 0 || height == 0 || width > 16384 || height > 16384)
         return makeError(Errc::InvalidArgument, "image size " + std::to_string(width) + "x" + std::to_string(height) +
                                                     " is outside 1..16384");
@@ -63,7 +65,12 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
     f->width_ = width;
     f->height_ = height;
     f->aov_ = aov;
-    auto renderer = ForwardRenderer::create(ctx, {kColorFormat, mainDepth, 2, aov});
+    ForwardRendererInfo info;
+    info.colorFormat = kColorFormat;
+    info.depthFormat = mainDepth;
+    info.aov = aov;
+    info.reversedDepth = reversedDepth;
+    auto renderer = ForwardRenderer::create(ctx, info);
     if (!renderer) return penumbra::Unexpected(renderer.error());
     f->renderer_ = std::move(*renderer);
     const VkImageUsageFlags usage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
@@ -141,7 +148,31 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
         imported.view = aovImages_[1].view;
         aov.normalVisibility = graph.importImage("aov.normal_v", imported);
     }
-    const ForwardOutputs out = renderer_->addPasses(graph, color, view, light, shadows, aov_ ? &aov : nullptr, planar, lightMap, moreLights);
+    std::vector<Light> lights{light};
+    lights.insert(lights.end(), moreLights.begin(), moreLights.end());
+    // The pipelines this frame's settings need, made before its recording (once per change of
+    // settings: the window changes filters between frames).
+    const std::tuple<int, bool, size_t> wanted{shaderFilterCode(shadows.filter, shadows.shaderBilinear, true), planar.enabled,
+                                                lights.size()};
+    if (wanted != prepared_) {
+        ForwardPrepareInfo prepare;
+        prepare.shadows = {shadows};
+        prepare.lights = lights.size();
+        prepare.planar = planar.enabled;
+        if (auto ok = renderer_->prepare(prepare); !ok) return penumbra::Unexpected(ok.error());
+        prepared_ = wanted;
+    }
+    ForwardFrame frame;
+    frame.color = color;
+    if (aov_) frame.aov = aov;
+    frame.view = view;
+    frame.lights = lights;
+    frame.shadows = shadows;
+    frame.planar = planar;
+    frame.lightMap = lightMap;
+    auto added = renderer_->addPasses(graph, frame);
+    if (!added) return penumbra::Unexpected(added.error());
+    const ForwardOutputs& out = *added;
     if (beforeCompile) beforeCompile(graph, out);
     if (auto c = graph.compile(); !c) return penumbra::Unexpected(c.error());
     if (auto e = graph.execute(cmd); !e) return penumbra::Unexpected(e.error());
@@ -187,10 +218,11 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
     if (req.camera >= scene.cameras.size())
         return makeError(Errc::InvalidArgument, "camera index " + std::to_string(req.camera) + " is out of range (scene '" +
                                                     scene.name + "' has " + std::to_string(scene.cameras.size()) + ")");
-    auto frames = FrameRenderer::create(dev, scene, req.width, req.height, req.aov, req.timing, req.mainDepth, &req);
+    auto frames = FrameRenderer::create(dev, scene, req.width, req.height, req.aov, req.timing, req.mainDepth, &req, req.reversedDepth);
     if (!frames) return penumbra::Unexpected(frames.error());
     FrameView view;
     view.camera = scene.cameras[req.camera];
+    view.matrices = req.matrices;
     view.width = req.width;
     view.height = req.height;
     view.exposure = req.exposure > 0 ? req.exposure : autoExposure(scene, scene.lights[req.light], req.moreLights);
@@ -213,9 +245,10 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         result.view = out->view;
         result.proj = out->proj;
         result.origin = out->origin;
-        result.shadow = out->shadow;
-        result.moreShadows = out->moreShadows;
-        result.shadowCached = out->shadowCached;
+        result.shadow = out->lights[0].plan;
+        result.moreShadows.clear();
+        for (size_t l = 1; l < out->lights.size(); ++l) result.moreShadows.push_back(out->lights[l].plan);
+        result.shadowCached = out->lights[0].cached;
         double total = 0;
         for (const PassTiming& t : (*frames)->timings()) {
             samples[t.pass].push_back(t.ms);

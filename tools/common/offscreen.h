@@ -13,7 +13,9 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
+#include <tuple>
 
 namespace penumbra::tools {
 
@@ -32,6 +34,10 @@ struct RenderRequest {
     bool timing = false;
     bool aov = false;       // also read back the AOV targets (contracts/aov.md)
     VkFormat mainDepth = VK_FORMAT_D32_SFLOAT;  // the main pass's depth buffer
+    // The host's own camera matrices instead of the scene camera's (integration style c); with
+    // reversedDepth for a reversed-Z projection.
+    std::optional<ViewMatrices> matrices;
+    bool reversedDepth = false;
     float exposure = 0.0f;  // 0: automatic (the selected light gives about 1 at the scene's centre)
 };
 
@@ -75,7 +81,7 @@ public:
     static Result<std::unique_ptr<FrameRenderer>> create(StandaloneDevice& device, const Scene& scene, uint32_t width,
                                                          uint32_t height, bool aov, bool timing,
                                                          VkFormat mainDepth = VK_FORMAT_D32_SFLOAT,
-                                                         const RenderRequest* lightMapFrom = nullptr);
+                                                         const RenderRequest* lightMapFrom = nullptr, bool reversedDepth = false);
     ~FrameRenderer();
 
     // Records one frame into `cmd`: the graph's passes, then (with `readback`) copies of the
@@ -103,6 +109,7 @@ private:
     Buffer readback_{}, aovReadback_[2]{};
     uint32_t width_ = 0, height_ = 0;
     bool aov_ = false;
+    std::tuple<int, bool, size_t> prepared_{-2, false, 0};  // (filter code, planar, lights) prepared
 };
 
 class Offscreen {

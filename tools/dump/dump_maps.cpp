@@ -39,13 +39,13 @@ Result<MapDump> dumpShadowMap(StandaloneDevice& dev, const Scene& scene, const s
     Result<void> requested;
     auto submitted = dev.submitAndWait([&](VkCommandBuffer cmd) {
         out = (*frames)->record(cmd, frameView, scene.lights[light], settings, false, [&](RenderGraph& g, const ForwardOutputs& o) {
-            if (o.shadowMap.valid()) requested = dump.request(g, o.shadowMap, {});
+            if (o.lights[0].map.valid()) requested = dump.request(g, o.lights[0].map, {});
         });
     });
     if (!out) return penumbra::Unexpected(out.error());
     if (!submitted) return penumbra::Unexpected(submitted.error());
     if (!requested) return penumbra::Unexpected(requested.error());
-    const ShadowPlan& plan = out->shadow;
+    const ShadowPlan& plan = out->lights[0].plan;
     if (!plan.rendered)
         return makeError(Errc::InvalidArgument, "light " + std::to_string(light) + " gets no shadow map: " + plan.reason);
     auto readback = dump.read();

@@ -1,13 +1,16 @@
-// penumbra/forward.h: Penumbra's own forward renderer, used by penumbra-view, the samples and the
-// tests: per light (up to four) a depth-only light pass into its shadow map, planar shadow masks,
-// and a lit main pass that samples them, all as render-graph passes. A host with its own main pass uses only the light pass and the GLSL include
-// (docs/embedding.md).
+// penumbra/forward.h: Penumbra's own forward renderer (penumbra::forward), used by penumbra-view,
+// the samples and the tests, and one host of the shadow module like any engine: per light a
+// depth-only light pass into its map (penumbra::ShadowPass), planar shadow masks, and a lit main
+// pass that samples them, all as render-graph passes. A host with its own main pass uses only the
+// light pass and the GLSL include (docs/embedding.md).
 //
 // Ownership: ForwardRenderer owns its pipelines, samplers, geometry buffers and uniform ring, and
 // destroys them in its destructor, which the caller runs only once the GPU is done with them.
 // Threads: one thread at a time.
-// Failure: create() and upload() return Errc::VulkanCall or Errc::MissingFeature; addPasses()
-// checks its arguments (PENUMBRA_CHECK) and records nothing until the graph executes.
+// Failure: create(), upload() and prepare() return Errc::VulkanCall or Errc::MissingFeature;
+// addPasses() returns an Error for what the driver or an unprepared pipeline refuses, and checks
+// its arguments (PENUMBRA_CHECK: lights, sizes, AOV targets); it records nothing until the graph
+// executes.
 #pragma once
 
 #include <penumbra/context.h>
@@ -18,8 +21,8 @@
 #include <penumbra/shadow_pass.h>
 #include <penumbra/shadows.h>
 
-#include <map>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -30,6 +33,8 @@ struct ForwardRendererInfo {
     VkFormat depthFormat = VK_FORMAT_D32_SFLOAT;  // the main pass's depth buffer
     uint32_t framesInFlight = 2;                  // uniform ring slots
     bool aov = false;  // the main pass also writes AOV targets (contracts/aov.md), every frame
+    bool reversedDepth = false;  // the host's projections map near to depth 1 (reversed-Z): the
+                                 // main pass clears depth to 0 and keeps the greater depth
 };
 
 // Light maps at run time: light-mapped instances (MeshInstance::lightmapped, uv1 into the map
@@ -42,8 +47,17 @@ struct LightMapSettings {
     enum class View { Both, LightMapOnly, BaseColourOnly } view = View::Both;  // debugging views
 };
 
+// The host's own view and projection (ShadowView's matrices): any projection, reversed-Z
+// included when ForwardRendererInfo::reversedDepth says so.
+struct ViewMatrices {
+    glm::dmat4 viewFromWorld{1.0};
+    glm::dmat4 clipFromView{1.0};
+    double maxShadowDistance = 0.0;  // for an infinite far plane (ShadowView::maxShadowDistance)
+};
+
 struct FrameView {
-    Camera camera;
+    Camera camera;                         // the view, unless `matrices` is given
+    std::optional<ViewMatrices> matrices;  // the host's own matrices, exactly as it renders
     uint32_t width = 0, height = 0;
     glm::vec3 ambient{0.18f, 0.2f, 0.24f};
     glm::vec4 clearColor{0.55f, 0.7f, 0.9f, 1.0f};
@@ -52,22 +66,52 @@ struct FrameView {
 
 // Targets the main pass also writes when AOVs are wanted: both R32G32B32A32_SFLOAT, view-sized.
 // position: xyz camera-relative world position (add ForwardOutputs::origin), w coverage (0 or 1).
-// normalVisibility: xyz geometric normal facing the camera, w the light's visibility V.
+// normalVisibility: xyz geometric normal facing the camera, w the AOV light's visibility V.
 struct AovTargets {
     ImageHandle position;
     ImageHandle normalVisibility;
 };
 
+// Everything one frame needs. No light is special: every light in `lights` is shaded, each with
+// its own shadows (a map, or planar shadows); `aovLight` only says whose visibility the AOV holds.
+struct ForwardFrame {
+    ImageHandle color;                      // view.width x view.height, ForwardRendererInfo::colorFormat
+    AovTargets aov;                         // given exactly when ForwardRendererInfo::aov
+    FrameView view;
+    std::span<const Light> lights;          // 1..kMaxForwardLights, in the order outputs come back
+    std::span<const uint64_t> lightIds;     // stable ids for the lights' maps (empty: their indices)
+    uint32_t aovLight = 0;                  // index into lights
+    ShadowSettings shadows;
+    PlanarSettings planar;
+    LightMapSettings lightMap;
+};
+// The most lights one frame shades today (one blended main-pass draw and one planar mask channel
+// each).
+inline constexpr size_t kMaxForwardLights = 4;
+
+// What one light got this frame.
+struct LightOutputs {
+    ShadowPlan plan;    // its map's projections, size, and why it got one or not
+    ImageHandle map;    // invalid when it got no shadow map
+    bool cached = false;  // the map was kept from an earlier frame: no light pass ran
+};
+
 struct ForwardOutputs {
     ImageHandle color;      // new version of the colour target
     ImageHandle depth;      // main-pass depth
-    ImageHandle shadowMap;  // invalid when the light got no shadow map
     AovTargets aov;         // new versions of the AOV targets, when asked for
     glm::dvec3 origin{0.0}; // world position of camera-relative space (the camera)
-    glm::dmat4 view{1.0}, proj{1.0};  // the camera's matrices, world space
-    ShadowPlan shadow;      // the light's map: projections, size, and why it got one or not
-    std::vector<ShadowPlan> moreShadows;  // the same for each of moreLights
-    bool shadowCached = false;  // the map was kept from an earlier frame: no light pass ran
+    glm::dmat4 view{1.0}, proj{1.0};  // the view's matrices, world space
+    std::vector<LightOutputs> lights;  // one per ForwardFrame::lights, in order
+};
+
+// What prepare() makes pipelines for: every light type and shadow setting a scene will be drawn
+// with (upload() prepares the scene's own light types with the default settings).
+struct ForwardPrepareInfo {
+    std::vector<LightType> lightTypes{LightType::Directional, LightType::Spot, LightType::Point};
+    std::vector<ShadowSettings> shadows{ShadowSettings{}};
+    size_t lights = 1;     // how many lights a frame shades (added-light pipelines, planar channels)
+    bool planar = false;   // planar shadow masks for that many lights
 };
 
 class ForwardRenderer {
@@ -77,119 +121,36 @@ public:
     ForwardRenderer(const ForwardRenderer&) = delete;
     ForwardRenderer& operator=(const ForwardRenderer&) = delete;
 
-    // Records the upload of `scene`'s geometry and textures into `cmd`. The staging memory is
-    // freed by releaseUploads() once `cmd` has completed. Replaces any earlier scene. The scene
-    // is checked with validateScene() first.
+    // Records the upload of `scene`'s geometry and textures into `cmd`, and makes the pipelines
+    // its lights need with the default settings. The staging memory is freed by releaseUploads()
+    // once `cmd` has completed. Replaces any earlier scene. The scene is checked with
+    // validateScene() first.
     Result<void> upload(VkCommandBuffer cmd, const Scene& scene);
     void releaseUploads();
 
-    // Adds the light passes the plans call for (planShadow(): none when a light casts no shadow
-    // or cannot reach the view, none when its cached map is still valid) and the main pass.
-    // `light` is the first light (the AOV's V is its visibility); `moreLights`, up to three, are
-    // shaded beside it, each with its own shadow map or planar shadows and one more draw of the
-    // scene added on (all lights on opaque surfaces first, then on blended ones; light-mapped
-    // surfaces, when light maps are on, take no added light: their static light is baked). `color` must be a colour image of
-    // view.width x view.height in info.colorFormat; `aov` is given exactly when info.aov.
-    // Pipelines for a light type upload() did not see are made here, once.
-    ForwardOutputs addPasses(RenderGraph& graph, ImageHandle color, const FrameView& view,
-                             const Light& light, const ShadowSettings& settings,
-                             const AovTargets* aov = nullptr, const PlanarSettings& planar = {},
-                             const LightMapSettings& lightMap = {}, std::span<const Light> moreLights = {});
+    // Makes every pipeline `info` names, now: addPasses() never compiles a pipeline.
+    Result<void> prepare(const ForwardPrepareInfo& info);
+
+    // Plans and adds each light's light passes (none where a light casts no shadow, cannot reach
+    // the view, or keeps its cached map), the planar masks, and the main pass. Errc::InvalidArgument
+    // when a pipeline the frame needs was not prepared (the message says which: call prepare()),
+    // Errc::VulkanCall when a shadow map cannot be allocated. Light-mapped surfaces (when light
+    // maps are on) take no added light: their static light is baked.
+    Result<ForwardOutputs> addPasses(RenderGraph& graph, const ForwardFrame& frame);
 
     // Uploads a light map: RGBA float texels (rgb irradiance in lux, a the baked visibility of
     // light 0), row 0 first. Replaces any earlier one; freed with the renderer.
     Result<void> uploadLightMap(VkCommandBuffer cmd, uint32_t width, uint32_t height, std::span<const float> rgba);
 
-    size_t textureBytes() const { return textureBytes_; }
-    // Bytes held by cached shadow maps (persistent across frames; transients are the graph's).
+    size_t textureBytes() const;
+    // Bytes held by the lights' persistent shadow maps.
     size_t cachedShadowBytes() const;
 
+    struct Impl;
+
 private:
-    enum Variant { Unshadowed, Shadow2D, ShadowCube, VariantCount };
-    explicit ForwardRenderer(const Context& ctx) : ctx_(ctx) {}
-    Result<void> init(const ForwardRendererInfo& info);
-
-    Result<void> uploadTextures(VkCommandBuffer cmd, const Scene& scene);
-    // One light's draw of the main pass: its pipelines (an added light's blend on), whether the
-    // receivers read the planar mask, and which draws it covers. Opaque draws are skipped where
-    // `opaque` is null, blended ones where `blend` is.
-    enum class Subset { All, LightMapped, Unmapped };  // which draws (light maps on: static or dynamic)
-    struct MainDraw {
-        VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE;
-        bool planarMask = false;
-        Subset subset = Subset::All;
-    };
-    void drawMain(VkCommandBuffer cmd, Variant variant, const MainDraw& how, const glm::dvec3& origin) const;
-    // The main-pass pipelines of a variant, specialised for one shader filter code.
-    struct MainPipelines {
-        VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE;            // the first light
-        VkPipeline additive = VK_NULL_HANDLE, additiveBlend = VK_NULL_HANDLE;  // an added light
-    };
-    Result<MainPipelines> ensureMainPipelines(Variant variant, int filterCode, bool blend, bool additive = false);
-
-    struct DrawItem {
-        uint32_t firstIndex, indexCount;
-        int32_t vertexOffset;
-        glm::dmat4 worldFromObject;
-        glm::vec4 baseColor;
-        int32_t texture;      // -1: none
-        uint32_t texCoord;
-        AlphaMode alphaMode;
-        float alphaCutoff;
-        bool doubleSided, castsShadow, mirrored;
-        bool receiver = false;
-        bool lightmapped = false, dynamic = false;
-    };
-    // A planar-shadow receiver: its plane (the face of its mesh that looks most upward) and that
-    // face's convex outline, in world space.
-    struct Receiver {
-        Plane plane;
-        glm::dvec3 axisU{1, 0, 0}, axisV{0, 0, 1}, origin{0.0};
-        std::vector<glm::dvec2> outline;  // counter-clockwise in (u, v)
-        glm::dvec3 centre{0.0};           // the outline's vertex mean, world
-    };
-    void buildReceivers(const Scene& scene);
-    // The mask pass's pipelines for a mask of `lights` channels (R8, RG8 or RGBA8), made once.
-    struct MaskPipelines {
-        VkPipeline depth = VK_NULL_HANDLE;  // the receivers' depth
-        VkPipeline shadow[2][4]{};          // [PlanarOffset][light channel]
-    };
-    Result<void> ensurePlanarPipelines(size_t lights);
-    void destroyMaskPipelines(MaskPipelines& p) const;
-    // The planar mask pass: receivers' depth, then each light's flattened casters into its channel.
-    void drawPlanarMasks(VkCommandBuffer cmd, const Camera& camera, const glm::dvec3& origin, const glm::dmat4& clipFromWorld,
-                         const std::vector<Light>& lights, const PlanarSettings& planar, VkDeviceSize slot) const;
-    const Context& ctx_;
-    ForwardRendererInfo info_{};
-    Buffer positions_{}, attributes_{}, indices_{}, uniforms_{};
-    std::vector<Buffer> staging_;
-    std::vector<Image> textures_;
-    Image white_{};
-    size_t textureBytes_ = 0;
-    std::vector<DrawItem> draws_;  // opaque and masked first, then blended
-    Bounds bounds_{};
-    ShadowScene shadowScene_{};
-    VkDescriptorSetLayout setLayoutLit_ = VK_NULL_HANDLE, setLayoutShadowed_ = VK_NULL_HANDLE;
-    VkPipelineLayout layoutLit_ = VK_NULL_HANDLE, layoutShadowed_ = VK_NULL_HANDLE;
-    std::map<std::pair<int, int>, MainPipelines> main_;  // (variant, filter): made as scenes and settings need them
-    bool hasBlend_ = false;
-    bool hasLightMapped_ = false, hasUnmapped_ = false;  // draws with and without a light map
-    std::unique_ptr<ShadowPass> shadowPass_;
-    std::vector<Receiver> receivers_;
-    VkDescriptorSetLayout setLayoutPlanar_ = VK_NULL_HANDLE;
-    VkPipelineLayout layoutPlanar_ = VK_NULL_HANDLE;
-    VkPipelineLayout layoutMaskDepth_ = VK_NULL_HANDLE;
-    MaskPipelines maskPipes_[3]{};  // by mask format: R8, RG8, RGBA8
-    Buffer planarUniforms_{};
-    uint32_t planarStride_ = 0;
-    std::vector<ShadowCaster> casters_, dynamicCasters_;
-    ShadowScene dynamicShadowScene_{};
-    Image lightMap_{};
-    VkSampler lightMapSamplers_[2]{};  // nearest, linear
-    uint64_t uploadGeneration_ = 0;
-    VkSampler textureSampler_ = VK_NULL_HANDLE;
-    uint32_t uniformStride_ = 256;
-    uint64_t frame_ = 0;
+    explicit ForwardRenderer(std::unique_ptr<Impl> impl);
+    std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace penumbra
