@@ -13,6 +13,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libglfw3-dev libx11-dev libxrandr-dev xvfb xauth libembree-dev
   clang-14 libclang-rt-14-dev llvm-14
+  librenderdoc-dev renderdoccmd python3-renderdoc
 )
 
 missing=()

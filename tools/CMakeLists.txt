@@ -10,10 +10,10 @@ target_link_libraries(penumbra_image_diff PRIVATE PkgConfig::STB)
 penumbra_set_warnings(penumbra_image_diff)
 
 add_library(penumbra_toolkit STATIC common/offscreen.cpp common/image_io.cpp common/args.cpp
-            common/aov_io.cpp common/scene_input.cpp common/cli.cpp)
+            common/aov_io.cpp common/scene_input.cpp common/cli.cpp common/renderdoc.cpp)
 target_include_directories(penumbra_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(penumbra_toolkit PUBLIC penumbra::forward penumbra::standalone penumbra::gltf penumbra::dump
-                      PRIVATE PkgConfig::STB nlohmann_json::nlohmann_json)
+                      PRIVATE PkgConfig::STB nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 penumbra_set_warnings(penumbra_toolkit)
 
 # The CPU ray-cast reference (Embree 3) for tests, benchmarks and the baker.

@@ -1,17 +1,36 @@
 #include <penumbra/context.h>
 
+#include <algorithm>
 #include <cstring>
 
 namespace penumbra {
 
 namespace {
 
+// Vulkan 1.3: what is not core.
 constexpr const char* kRequiredExtensions[] = {VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME};
+// Vulkan 1.2: the same, plus the extensions whose 1.3 core versions Penumbra calls
+// (vulkan_functions.h, PENUMBRA_VK_PROMOTED_DEVICE_FUNCTIONS) and VK_KHR_format_feature_flags2
+// for VkFormatProperties3 (RenderGraph::compile's format checks).
+constexpr const char* kRequiredExtensions12[] = {
+    VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME,        VK_KHR_DYNAMIC_RENDERING_EXTENSION_NAME,
+    VK_KHR_SYNCHRONIZATION_2_EXTENSION_NAME,      VK_EXT_EXTENDED_DYNAMIC_STATE_EXTENSION_NAME,
+    VK_EXT_EXTENDED_DYNAMIC_STATE_2_EXTENSION_NAME, VK_KHR_FORMAT_FEATURE_FLAGS_2_EXTENSION_NAME};
+
+bool atLeast(uint32_t version, uint32_t minor) {
+    return VK_API_VERSION_MAJOR(version) > 1 || VK_API_VERSION_MINOR(version) >= minor;
+}
+
+std::string versionText(uint32_t v) {
+    return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v));
+}
 
 // What the host says it enabled, read from its VkPhysicalDeviceFeatures2 chain.
 struct EnabledFeatures {
     bool dynamicRendering = false;
     bool synchronization2 = false;
+    bool extendedDynamicState = false;
+    bool extendedDynamicState2 = false;
     bool depthClamp = false;
     bool depthBiasClamp = false;
     bool samplerAnisotropy = false;
@@ -19,7 +38,9 @@ struct EnabledFeatures {
     bool shaderClipDistance = false;
 };
 
-EnabledFeatures readEnabledFeatures(const VkPhysicalDeviceFeatures2* chain) {
+// `core13`: the device is used at Vulkan 1.3, where VkPhysicalDeviceVulkan13Features counts (a 1.2
+// driver ignores that struct, so on 1.2 only the extensions' structs do).
+EnabledFeatures readEnabledFeatures(const VkPhysicalDeviceFeatures2* chain, bool core13) {
     EnabledFeatures f;
     if (!chain) return f;
     f.depthClamp = chain->features.depthClamp;
@@ -28,7 +49,7 @@ EnabledFeatures readEnabledFeatures(const VkPhysicalDeviceFeatures2* chain) {
     f.independentBlend = chain->features.independentBlend;
     f.shaderClipDistance = chain->features.shaderClipDistance;
     for (auto* next = static_cast<const VkBaseInStructure*>(chain->pNext); next; next = next->pNext) {
-        if (next->sType == VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES) {
+        if (next->sType == VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES && core13) {
             auto* v13 = reinterpret_cast<const VkPhysicalDeviceVulkan13Features*>(next);
             f.dynamicRendering |= v13->dynamicRendering == VK_TRUE;
             f.synchronization2 |= v13->synchronization2 == VK_TRUE;
@@ -38,9 +59,47 @@ EnabledFeatures readEnabledFeatures(const VkPhysicalDeviceFeatures2* chain) {
         } else if (next->sType == VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SYNCHRONIZATION_2_FEATURES) {
             f.synchronization2 |=
                 reinterpret_cast<const VkPhysicalDeviceSynchronization2Features*>(next)->synchronization2;
+        } else if (next->sType == VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTENDED_DYNAMIC_STATE_FEATURES_EXT) {
+            f.extendedDynamicState |= reinterpret_cast<const VkPhysicalDeviceExtendedDynamicStateFeaturesEXT*>(next)
+                                          ->extendedDynamicState == VK_TRUE;
+        } else if (next->sType == VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTENDED_DYNAMIC_STATE_2_FEATURES_EXT) {
+            f.extendedDynamicState2 |= reinterpret_cast<const VkPhysicalDeviceExtendedDynamicState2FeaturesEXT*>(next)
+                                           ->extendedDynamicState2 == VK_TRUE;
         }
     }
     return f;
+}
+
+// Adds to `need` what the host must have enabled for Penumbra at `version` (1.2 or 1.3): the
+// features read from its chain and the extensions it passed. Below 1.2 only the version itself.
+template <class Need>
+void checkVersionRequirements(const ContextCreateInfo& info, uint32_t version, uint32_t deviceVersion,
+                                    const EnabledFeatures& enabled, Need&& need) {
+    if (!atLeast(version, 2)) {
+        need(false, ("Vulkan 1.2 with VK_KHR_dynamic_rendering, VK_KHR_synchronization2, "
+                     "VK_EXT_extended_dynamic_state, VK_EXT_extended_dynamic_state2 and "
+                     "VK_KHR_format_feature_flags2, or Vulkan 1.3 (the device has " +
+                     versionText(deviceVersion) + ", the instance asked for " + versionText(info.apiVersion) + ")"));
+        return;
+    }
+    if (atLeast(version, 3)) {
+        need(enabled.dynamicRendering, "feature dynamicRendering (enabled by the host)");
+        need(enabled.synchronization2, "feature synchronization2 (enabled by the host)");
+    } else {
+        need(enabled.dynamicRendering,
+             "feature dynamicRendering (VkPhysicalDeviceDynamicRenderingFeaturesKHR, enabled by the host)");
+        need(enabled.synchronization2,
+             "feature synchronization2 (VkPhysicalDeviceSynchronization2FeaturesKHR, enabled by the host)");
+        need(enabled.extendedDynamicState,
+             "feature extendedDynamicState (VkPhysicalDeviceExtendedDynamicStateFeaturesEXT, enabled by the host)");
+        need(enabled.extendedDynamicState2,
+             "feature extendedDynamicState2 (VkPhysicalDeviceExtendedDynamicState2FeaturesEXT, enabled by the host)");
+    }
+    for (const char* ext : requiredDeviceExtensions(version)) {
+        bool found = false;
+        for (const char* e : info.enabledDeviceExtensions) found |= std::strcmp(e, ext) == 0;
+        need(found, ext);
+    }
 }
 
 FormatCaps queryFormat(const VulkanFunctions& vk, VkPhysicalDevice gpu, VkFormat format) {
@@ -62,6 +121,18 @@ FormatCaps queryFormat(const VulkanFunctions& vk, VkPhysicalDevice gpu, VkFormat
 
 std::span<const char* const> requiredDeviceExtensions() { return kRequiredExtensions; }
 
+std::span<const char* const> requiredDeviceExtensions(uint32_t apiVersion) {
+    if (atLeast(apiVersion, 3)) return kRequiredExtensions;
+    return kRequiredExtensions12;
+}
+
+uint32_t effectiveApiVersion(uint32_t instanceApiVersion, uint32_t deviceApiVersion) {
+    auto majorMinor = [](uint32_t v) {
+        return VK_MAKE_API_VERSION(0, VK_API_VERSION_MAJOR(v), VK_API_VERSION_MINOR(v), 0);
+    };
+    return std::min(majorMinor(instanceApiVersion), majorMinor(deviceApiVersion));
+}
+
 const FormatCaps* Capabilities::find(VkFormat format) const {
     for (const FormatCaps* caps : {&d32, &d16, &rgba8, &rgba16f})
         if (caps->format == format) return caps;
@@ -77,7 +148,6 @@ Result<std::unique_ptr<Context>> Context::create(const ContextCreateInfo& info) 
     ctx->info_ = info;
     if (auto r = ctx->vk_.loadInstance(info.getInstanceProcAddr, info.instance); !r)
         return penumbra::Unexpected(r.error());
-    if (auto r = ctx->vk_.loadDevice(info.instance, info.device); !r) return penumbra::Unexpected(r.error());
     const VulkanFunctions& vk = ctx->vk_;
 
     VkPhysicalDeviceProperties props{};
@@ -86,6 +156,7 @@ Result<std::unique_ptr<Context>> Context::create(const ContextCreateInfo& info) 
     Capabilities& caps = ctx->caps_;
     caps.deviceName = props.deviceName;
     caps.apiVersion = props.apiVersion;
+    caps.effectiveApiVersion = effectiveApiVersion(info.apiVersion, props.apiVersion);
     caps.limits = props.limits;
 
     uint32_t familyCount = 0;
@@ -94,13 +165,11 @@ Result<std::unique_ptr<Context>> Context::create(const ContextCreateInfo& info) 
     vk.vkGetPhysicalDeviceQueueFamilyProperties(info.physicalDevice, &familyCount, families.data());
 
     std::string missing;
-    auto need = [&](bool ok, const char* what) {
+    auto need = [&](bool ok, const std::string& what) {
         if (ok) return;
         if (!missing.empty()) missing += ", ";
         missing += what;
     };
-    need(VK_API_VERSION_MAJOR(props.apiVersion) > 1 || VK_API_VERSION_MINOR(props.apiVersion) >= 3,
-         "Vulkan 1.3");
     need(info.queueFamily < familyCount, "a valid queue family index");
     if (info.queueFamily < familyCount) {
         need((families[info.queueFamily].queueFlags & VK_QUEUE_GRAPHICS_BIT) != 0,
@@ -109,20 +178,14 @@ Result<std::unique_ptr<Context>> Context::create(const ContextCreateInfo& info) 
             caps.timestampPeriodNs = props.limits.timestampPeriod;
     }
 
-    const EnabledFeatures enabled = readEnabledFeatures(info.enabledFeatures);
-    need(enabled.dynamicRendering, "feature dynamicRendering (enabled by the host)");
-    need(enabled.synchronization2, "feature synchronization2 (enabled by the host)");
+    const EnabledFeatures enabled =
+        readEnabledFeatures(info.enabledFeatures, atLeast(caps.effectiveApiVersion, 3));
+    checkVersionRequirements(info, caps.effectiveApiVersion, props.apiVersion, enabled, need);
     caps.depthClamp = enabled.depthClamp;
     caps.depthBiasClamp = enabled.depthBiasClamp;
     caps.samplerAnisotropy = enabled.samplerAnisotropy;
     caps.independentBlend = enabled.independentBlend;
     caps.shaderClipDistance = enabled.shaderClipDistance;
-    for (const char* ext : kRequiredExtensions) {
-        bool found = false;
-        for (const char* e : info.enabledDeviceExtensions) found |= std::strcmp(e, ext) == 0;
-        if (!found) need(false, ext);
-    }
-    caps.pushDescriptors = vk.vkCmdPushDescriptorSetKHR != nullptr;
 
     caps.d32 = queryFormat(vk, info.physicalDevice, VK_FORMAT_D32_SFLOAT);
     caps.d16 = queryFormat(vk, info.physicalDevice, VK_FORMAT_D16_UNORM);
@@ -132,9 +195,15 @@ Result<std::unique_ptr<Context>> Context::create(const ContextCreateInfo& info) 
     need(caps.d32.sampled || caps.d16.sampled, "a sampled depth format");
     need(caps.rgba8.attachment, "R8G8B8A8_UNORM colour attachments");
 
+    // Everything is checked before the device table is loaded: a missing extension is named here
+    // rather than as the first entry point it would have provided.
     if (!missing.empty())
-        return makeError(Errc::MissingFeature,
-                         "device '" + caps.deviceName + "' lacks what Penumbra needs: " + missing);
+        return makeError(Errc::MissingFeature, "device '" + caps.deviceName + "' (used at Vulkan " +
+                                                   versionText(caps.effectiveApiVersion) +
+                                                   ") lacks what Penumbra needs: " + missing);
+    if (auto r = ctx->vk_.loadDevice(info.instance, info.device, caps.effectiveApiVersion); !r)
+        return penumbra::Unexpected(r.error());
+    caps.pushDescriptors = vk.vkCmdPushDescriptorSetKHR != nullptr;
     return ctx;
 }
 
@@ -145,6 +214,18 @@ void Context::setName(VkObjectType type, uint64_t handle, const char* name) cons
     nameInfo.objectHandle = handle;
     nameInfo.pObjectName = name;
     vk_.vkSetDebugUtilsObjectNameEXT(info_.device, &nameInfo);
+}
+
+void Context::beginLabel(VkCommandBuffer cmd, const char* name) const {
+    if (!info_.debugUtils || !vk_.vkCmdBeginDebugUtilsLabelEXT || !vk_.vkCmdEndDebugUtilsLabelEXT) return;
+    VkDebugUtilsLabelEXT label{VK_STRUCTURE_TYPE_DEBUG_UTILS_LABEL_EXT};
+    label.pLabelName = name;
+    vk_.vkCmdBeginDebugUtilsLabelEXT(cmd, &label);
+}
+
+void Context::endLabel(VkCommandBuffer cmd) const {
+    if (!info_.debugUtils || !vk_.vkCmdBeginDebugUtilsLabelEXT || !vk_.vkCmdEndDebugUtilsLabelEXT) return;
+    vk_.vkCmdEndDebugUtilsLabelEXT(cmd);
 }
 
 Result<uint32_t> Context::findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags required,

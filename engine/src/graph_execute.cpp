@@ -218,6 +218,7 @@ Result<void> RenderGraph::execute(VkCommandBuffer cmd) {
         const uint32_t p = c.order[pos];
         const PassNode& pass = g.passes[p];
         uint32_t region = 0;
+        g.ctx->beginLabel(cmd, pass.name.c_str());
         if (timer) region = timer->begin(cmd, pass.name);
 
         std::vector<VkRenderingAttachmentInfo> colors;
@@ -258,6 +259,7 @@ Result<void> RenderGraph::execute(VkCommandBuffer cmd) {
         if (pass.execute) pass.execute(ctx);
         if (rendering) vk.vkCmdEndRendering(cmd);
         if (timer) timer->end(cmd, region);
+        g.ctx->endLabel(cmd);
     }
     if (c.finalBatch >= 0) recordBatch(g, cmd, c.batches[c.finalBatch]);
     return {};

@@ -50,19 +50,90 @@ bool hasDeviceExtension(VkPhysicalDevice gpu, const char* name) {
     return false;
 }
 
-// Why `gpu` cannot run Penumbra, or empty when it can.
-std::string unsuitable(VkPhysicalDevice gpu, uint32_t& family) {
+bool atLeast(uint32_t version, uint32_t minor) {
+    return VK_API_VERSION_MAJOR(version) > 1 || VK_API_VERSION_MINOR(version) >= minor;
+}
+
+std::string versionText(uint32_t v) {
+    return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v));
+}
+
+// The version the instance asks for: $PENUMBRA_VULKAN_API when set, else the options'.
+Result<uint32_t> requestedApiVersion(uint32_t fromOptions) {
+    if (const char* env = std::getenv("PENUMBRA_VULKAN_API"); env && *env) {
+        if (std::strcmp(env, "1.2") == 0) return uint32_t(VK_API_VERSION_1_2);
+        if (std::strcmp(env, "1.3") == 0) return uint32_t(VK_API_VERSION_1_3);
+        return makeError(Errc::InvalidArgument, "PENUMBRA_VULKAN_API='" + std::string(env) +
+                                                    "' is not a Vulkan version Penumbra runs at (1.2 or 1.3)");
+    }
+    if (!atLeast(fromOptions, 2))
+        return makeError(Errc::InvalidArgument,
+                         "StandaloneOptions::apiVersion " + versionText(fromOptions) + " is below Vulkan 1.2");
+    return fromOptions;
+}
+
+// The feature structs Penumbra needs at `version`, chained to features2: Vulkan13Features from
+// 1.3; on 1.2 the structs of the extensions in requiredDeviceExtensions(version), which the device
+// must have (vkGetPhysicalDeviceFeatures2 may only be asked about those). The chain points into
+// the object, so it stays where it was made.
+struct FeatureChain {
+    VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
+    VkPhysicalDeviceDynamicRenderingFeaturesKHR dynamicRendering{
+        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES_KHR};
+    VkPhysicalDeviceSynchronization2FeaturesKHR sync2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SYNCHRONIZATION_2_FEATURES_KHR};
+    VkPhysicalDeviceExtendedDynamicStateFeaturesEXT eds{
+        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTENDED_DYNAMIC_STATE_FEATURES_EXT};
+    VkPhysicalDeviceExtendedDynamicState2FeaturesEXT eds2{
+        VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTENDED_DYNAMIC_STATE_2_FEATURES_EXT};
+    VkPhysicalDeviceFeatures2 features2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+    bool core13 = true;
+
+    explicit FeatureChain(uint32_t version) : core13(atLeast(version, 3)) {
+        if (core13) {
+            features2.pNext = &v13;
+        } else {
+            features2.pNext = &dynamicRendering;
+            dynamicRendering.pNext = &sync2;
+            sync2.pNext = &eds;
+            eds.pNext = &eds2;
+        }
+    }
+    FeatureChain(const FeatureChain&) = delete;
+    FeatureChain& operator=(const FeatureChain&) = delete;
+
+    // After vkGetPhysicalDeviceFeatures2: the first needed feature the device lacks, or empty.
+    std::string missing() const {
+        if (core13) {
+            if (!v13.dynamicRendering) return "no dynamicRendering";
+            if (!v13.synchronization2) return "no synchronization2";
+            return {};
+        }
+        if (!dynamicRendering.dynamicRendering) return "no dynamicRendering (VK_KHR_dynamic_rendering)";
+        if (!sync2.synchronization2) return "no synchronization2 (VK_KHR_synchronization2)";
+        if (!eds.extendedDynamicState) return "no extendedDynamicState (VK_EXT_extended_dynamic_state)";
+        if (!eds2.extendedDynamicState2) return "no extendedDynamicState2 (VK_EXT_extended_dynamic_state2)";
+        return {};
+    }
+    // Turns on exactly the features Penumbra needs, for vkCreateDevice.
+    void enableRequired() {
+        v13.dynamicRendering = v13.synchronization2 = VK_TRUE;
+        dynamicRendering.dynamicRendering = sync2.synchronization2 = VK_TRUE;
+        eds.extendedDynamicState = eds2.extendedDynamicState2 = VK_TRUE;
+    }
+};
+
+// Why `gpu` cannot run Penumbra when the instance asks for `requested`, or empty when it can.
+std::string unsuitable(VkPhysicalDevice gpu, uint32_t requested, uint32_t& family) {
     VkPhysicalDeviceProperties props{};
     vkGetPhysicalDeviceProperties(gpu, &props);
-    if (VK_API_VERSION_MINOR(props.apiVersion) < 3 && VK_API_VERSION_MAJOR(props.apiVersion) == 1)
-        return "no Vulkan 1.3";
-    VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
-    VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v13};
-    vkGetPhysicalDeviceFeatures2(gpu, &f2);
-    if (!v13.dynamicRendering) return "no dynamicRendering";
-    if (!v13.synchronization2) return "no synchronization2";
-    for (const char* ext : requiredDeviceExtensions())
-        if (!hasDeviceExtension(gpu, ext)) return std::string("no ") + ext;
+    const uint32_t version = effectiveApiVersion(requested, props.apiVersion);
+    if (!atLeast(version, 2)) return "no Vulkan 1.2 (it has " + versionText(props.apiVersion) + ")";
+    for (const char* ext : requiredDeviceExtensions(version))
+        if (!hasDeviceExtension(gpu, ext))
+            return std::string("no ") + ext + " (at Vulkan " + versionText(version) + ")";
+    FeatureChain chain(version);
+    vkGetPhysicalDeviceFeatures2(gpu, &chain.features2);
+    if (std::string why = chain.missing(); !why.empty()) return why;
     uint32_t count = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(gpu, &count, nullptr);
     std::vector<VkQueueFamilyProperties> families(count);
@@ -142,10 +213,13 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
             return makeError(Errc::InvalidArgument, e.error().describe() + " with " + vars + " set: check the driver files they name");
         return e;
     };
+    auto requested = requestedApiVersion(options.apiVersion);
+    if (!requested) return penumbra::Unexpected(requested.error());
     uint32_t loaderVersion = 0;
     vkEnumerateInstanceVersion(&loaderVersion);
-    if (VK_API_VERSION_MINOR(loaderVersion) < 3 && VK_API_VERSION_MAJOR(loaderVersion) == 1)
-        return instanceError(makeError(Errc::MissingFeature, "the Vulkan loader is older than 1.3"));
+    if (!atLeast(loaderVersion, 2))
+        return instanceError(makeError(Errc::MissingFeature, "the Vulkan loader is older than 1.2"));
+    const uint32_t apiVersion = effectiveApiVersion(*requested, loaderVersion);
 
     std::vector<const char*> layers, extensions;
     const bool debugUtils = hasInstanceExtension(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
@@ -168,7 +242,7 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
     VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
     app.pApplicationName = "penumbra";
     app.pEngineName = "penumbra";
-    app.apiVersion = VK_API_VERSION_1_3;
+    app.apiVersion = apiVersion;
 
     VkDebugUtilsMessengerCreateInfoEXT messengerInfo{
         VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
@@ -229,7 +303,7 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
             continue;
         }
         matchedName = true;
-        if (std::string why = unsuitable(candidate, family); !why.empty()) {
+        if (std::string why = unsuitable(candidate, apiVersion, family); !why.empty()) {
             rejected += std::string(" '") + props.deviceName + "' (" + why + ")";
             continue;
         }
@@ -247,10 +321,12 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
 
     VkPhysicalDeviceFeatures supported{};
     vkGetPhysicalDeviceFeatures(gpu, &supported);
-    VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
-    v13.dynamicRendering = VK_TRUE;
-    v13.synchronization2 = VK_TRUE;
-    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v13};
+    VkPhysicalDeviceProperties gpuProps{};
+    vkGetPhysicalDeviceProperties(gpu, &gpuProps);
+    const uint32_t deviceVersion = effectiveApiVersion(apiVersion, gpuProps.apiVersion);
+    FeatureChain chain(deviceVersion);
+    chain.enableRequired();
+    VkPhysicalDeviceFeatures2& features = chain.features2;
     features.features.depthClamp = supported.depthClamp;
     features.features.depthBiasClamp = supported.depthBiasClamp;
     features.features.samplerAnisotropy = supported.samplerAnisotropy;
@@ -262,7 +338,8 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
     queueInfo.queueFamilyIndex = family;
     queueInfo.queueCount = 1;
     queueInfo.pQueuePriorities = &priority;
-    std::vector<const char*> deviceExtensions(requiredDeviceExtensions().begin(), requiredDeviceExtensions().end());
+    const std::span<const char* const> required = requiredDeviceExtensions(deviceVersion);
+    std::vector<const char*> deviceExtensions(required.begin(), required.end());
     for (const std::string& e : options.deviceExtensions) deviceExtensions.push_back(e.c_str());
     VkDeviceCreateInfo deviceInfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
     deviceInfo.queueCreateInfoCount = 1;
@@ -284,6 +361,7 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
     ctxInfo.enabledFeatures = &features;
     ctxInfo.enabledDeviceExtensions = deviceExtensions;
     ctxInfo.debugUtils = debugUtils;
+    ctxInfo.apiVersion = apiVersion;
     auto ctx = Context::create(ctxInfo);
     if (!ctx) return penumbra::Unexpected(ctx.error());
     self->context_ = std::move(*ctx);
@@ -302,11 +380,14 @@ Result<std::unique_ptr<StandaloneDevice>> StandaloneDevice::create(const Standal
 
 StandaloneDevice::~StandaloneDevice() {
     if (device_) {
-        const VulkanFunctions& vk = context_->vk();
-        vk.vkDeviceWaitIdle(device_);
-        if (fence_) vk.vkDestroyFence(device_, fence_, nullptr);
-        if (pool_) vk.vkDestroyCommandPool(device_, pool_, nullptr);
-        context_.reset();
+        // Without a context (Context::create refused the device) there is nothing but the device.
+        if (context_) {
+            const VulkanFunctions& vk = context_->vk();
+            vk.vkDeviceWaitIdle(device_);
+            if (fence_) vk.vkDestroyFence(device_, fence_, nullptr);
+            if (pool_) vk.vkDestroyCommandPool(device_, pool_, nullptr);
+            context_.reset();
+        }
         vkDestroyDevice(device_, nullptr);
     }
     if (messenger_ && destroyMessenger_) destroyMessenger_(instance_, messenger_, nullptr);
@@ -320,8 +401,11 @@ Result<void> StandaloneDevice::submitAndWait(const std::function<void(VkCommandB
     alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
     alloc.commandBufferCount = 1;
     VkCommandBuffer cmd = VK_NULL_HANDLE;
-    if (VkResult r = vk.vkAllocateCommandBuffers(device_, &alloc, &cmd); r != VK_SUCCESS)
+    if (observer_) observer_(SubmitEvent::Begin);
+    if (VkResult r = vk.vkAllocateCommandBuffers(device_, &alloc, &cmd); r != VK_SUCCESS) {
+        if (observer_) observer_(SubmitEvent::End);
         return vulkanError(r, "vkAllocateCommandBuffers");
+    }
     VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     vk.vkBeginCommandBuffer(cmd, &begin);
@@ -338,6 +422,7 @@ Result<void> StandaloneDevice::submitAndWait(const std::function<void(VkCommandB
         vk.vkResetFences(device_, 1, &fence_);
     }
     vk.vkFreeCommandBuffers(device_, pool_, 1, &cmd);
+    if (observer_) observer_(SubmitEvent::End);
     if (r != VK_SUCCESS) return vulkanError(r, "submitting a command buffer");
     return {};
 }

@@ -45,13 +45,24 @@ Result<void> VulkanFunctions::loadInstance(PFN_vkGetInstanceProcAddr getInstance
     return {};
 }
 
-Result<void> VulkanFunctions::loadDevice(VkInstance instance, VkDevice device) {
+Result<void> VulkanFunctions::loadDevice(VkInstance instance, VkDevice device, uint32_t apiVersion) {
     if (!vkGetDeviceProcAddr) return makeError(Errc::InvalidArgument, "loadInstance() first");
 #define PENUMBRA_LOAD(name)                                                              \
     name = reinterpret_cast<PFN_##name>(vkGetDeviceProcAddr(device, #name));             \
     if (!name) return makeError(Errc::MissingFeature, "the device has no " #name);
     PENUMBRA_VK_DEVICE_FUNCTIONS(PENUMBRA_LOAD)
 #undef PENUMBRA_LOAD
+    // The promoted entry points: core names from 1.3, the extensions' names before. A 1.2 instance
+    // must not call a core 1.3 name (the validation layer reports it; Mesa does not even hand one
+    // out), so the version decides alone: one naming per table, no fallback.
+    const bool core13 = VK_API_VERSION_MAJOR(apiVersion) > 1 || VK_API_VERSION_MINOR(apiVersion) >= 3;
+#define PENUMBRA_LOAD_PROMOTED(core, suffixed, extension)                                                    \
+    core = reinterpret_cast<PFN_##core>(vkGetDeviceProcAddr(device, core13 ? #core : #suffixed));            \
+    if (!core)                                                                                               \
+        return makeError(Errc::MissingFeature, core13 ? "the device has no " #core                          \
+                                                      : "the device has no " #suffixed " (is " extension " enabled?)");
+    PENUMBRA_VK_PROMOTED_DEVICE_FUNCTIONS(PENUMBRA_LOAD_PROMOTED)
+#undef PENUMBRA_LOAD_PROMOTED
 #define PENUMBRA_LOAD_OPTIONAL(name) \
     name = reinterpret_cast<PFN_##name>(vkGetDeviceProcAddr(device, #name));
     PENUMBRA_VK_OPTIONAL_DEVICE_FUNCTIONS(PENUMBRA_LOAD_OPTIONAL)

@@ -8,6 +8,7 @@
 #include "cli.h"
 #include "image_io.h"
 #include "offscreen.h"
+#include "renderdoc.h"
 #include "bake.h"
 #include "reference.h"
 #include "scene_input.h"
@@ -65,6 +66,8 @@ constexpr const char* kUsageTail =
     "  --frames N            render N frames and print median GPU ms per pass\n"
     "  --graph-dot FILE      write the frame's render graph as Graphviz DOT\n"
     "  --validate            enable VK_LAYER_KHRONOS_validation (also PENUMBRA_VALIDATE=1)\n"
+    "  --renderdoc-capture FILE.rdc  headless, under RenderDoc: capture the frame into FILE.rdc\n"
+    "                        (docs/debugging.md)\n"
     "  --window              open an interactive window (GLFW): drag to orbit, scroll to dolly,\n"
     "                        1/2/3 technique, [ ] resolution, - = slope bias, , . normal offset,\n"
     "                        L light, C camera, Esc quit; per-pass GPU times in the title\n"
@@ -93,7 +96,8 @@ int run(int argc, char** argv) {
                                     "poisson-taps", "poisson-radius", "pcss-blocker-taps", "pcss-filter-taps", "cascades",
                                     "cascade-lambda", "shadow-distance", "shadow-strength", "shadow-color",
                                     "texels-per-pixel", "planar-offset", "planar-opacity", "planar-bias-constant",
-                                    "planar-bias-slope", "lightmap-filter", "texel-size", "lightmap-view"});
+                                    "planar-bias-slope", "lightmap-filter", "texel-size", "lightmap-view",
+                                    "renderdoc-capture"});
     if (!args) return fail(2, args.error().message);
     if (args->flag("help")) {
         std::fputs(usage().c_str(), stdout);
@@ -205,9 +209,16 @@ int run(int argc, char** argv) {
     // Outputs are checked before any work, and written together at the end.
     if (args->has("screenshot") && !args->flag("window")) return fail(2, "--screenshot needs --window");
     std::vector<std::pair<std::string, std::string>> outputs;
-    for (const char* o : {"out", "aov", "stats", "graph-dot", "screenshot"})
+    for (const char* o : {"out", "aov", "stats", "graph-dot", "screenshot", "renderdoc-capture"})
         if (args->has(o)) outputs.push_back({std::string("--") + o, args->string(o)});
     if (auto ok = tools::checkOutputs(outputs); !ok) return fail(ok.error());
+    const std::string renderDocPath = args->string("renderdoc-capture", "");
+    if (args->has("renderdoc-capture")) {
+        if (args->flag("window"))
+            return fail(2, "--renderdoc-capture is for headless frames; capture --window frames with RenderDoc's "
+                           "own keys (docs/debugging.md)");
+        if (auto ok = tools::RenderDocCapture::check(renderDocPath); !ok) return fail(ok.error());
+    }
 
     std::vector<std::string> warnings;
     tools::SceneInput input;
@@ -282,8 +293,19 @@ int run(int argc, char** argv) {
     options.validate = args->flag("validate");
     auto offscreen = tools::Offscreen::create(options);
     if (!offscreen) return fail(offscreen.error());
+    std::unique_ptr<tools::RenderDocCapture> capture;
+    if (args->has("renderdoc-capture")) {
+        auto attached = tools::RenderDocCapture::attach((*offscreen)->device(), renderDocPath);
+        if (!attached) return fail(attached.error());
+        capture = std::move(*attached);
+    }
     auto frame = (*offscreen)->render(*scene, req);
     if (!frame) return fail(frame.error());
+    if (capture) {
+        auto path = capture->finish();
+        if (!path) return fail(path.error());
+        std::printf("RenderDoc capture: %s\n", path->c_str());
+    }
 
     std::optional<reference::ShadowMetrics> metrics;
     if (args->flag("check")) {

@@ -11,6 +11,11 @@
 // Objects made from it (graphs, renderers) are externally synchronized: one thread at a time.
 // Failure: create() returns Errc::MissingFeature naming every missing feature, extension or
 // format capability at once, or Errc::InvalidArgument for a null handle.
+//
+// Vulkan versions: Penumbra uses the device at the lower of the version the host's instance asked
+// for (ContextCreateInfo::apiVersion) and the version the device reports: 1.3, or 1.2 with the
+// extensions that 1.3 made core (requiredDeviceExtensions(uint32_t), below). A device or instance
+// below 1.2 is refused. Capabilities::effectiveApiVersion says which version was used.
 #pragma once
 
 #include <penumbra/result.h>
@@ -24,7 +29,10 @@
 namespace penumbra {
 
 // What the host hands in. Every handle is required; enabledFeatures is the VkPhysicalDevice-
-// Features2 chain the host passed to vkCreateDevice (with its Vulkan11/12/13Features links).
+// Features2 chain the host passed to vkCreateDevice (with its Vulkan11/12/13Features links; on
+// Vulkan 1.2 the KHR/EXT feature structs of the extensions instead: a Vulkan13Features link is
+// then ignored, as a 1.2 driver ignores it). enabledDeviceExtensions: what the host passed to
+// vkCreateDevice.
 struct ContextCreateInfo {
     VkInstance instance = VK_NULL_HANDLE;
     VkPhysicalDevice physicalDevice = VK_NULL_HANDLE;
@@ -35,6 +43,10 @@ struct ContextCreateInfo {
     const VkPhysicalDeviceFeatures2* enabledFeatures = nullptr;
     std::span<const char* const> enabledDeviceExtensions;
     bool debugUtils = false;  // the instance has VK_EXT_debug_utils enabled: name every object
+    // The apiVersion of the host's VkApplicationInfo. Penumbra uses the device at the lower of this
+    // and the device's version, so a 1.2 instance on a 1.3 device gets the 1.2 path (extension
+    // entry points, no core 1.3 calls).
+    uint32_t apiVersion = VK_API_VERSION_1_3;
 };
 
 // What one depth or colour format can do on this device (optimal tiling).
@@ -50,7 +62,10 @@ struct FormatCaps {
 // The features Penumbra relies on and the paths it chose from them.
 struct Capabilities {
     std::string deviceName;
-    uint32_t apiVersion = 0;
+    uint32_t apiVersion = 0;            // what the device reports (VkPhysicalDeviceProperties)
+    // The version Penumbra uses it at: min(ContextCreateInfo::apiVersion, apiVersion), patch 0.
+    // VK_API_VERSION_1_2: the promoted entry points come from their extensions.
+    uint32_t effectiveApiVersion = 0;
     VkPhysicalDeviceLimits limits{};
     float timestampPeriodNs = 0;        // 0: the queue family has no timestamps
     bool depthClamp = false;            // pancaking for directional casters
@@ -87,6 +102,11 @@ public:
 
     // Names a Vulkan object for validation messages and debuggers. No-op without debug utils.
     void setName(VkObjectType type, uint64_t handle, const char* name) const;
+    // Opens and closes a named region of `cmd` (vkCmdBegin/EndDebugUtilsLabelEXT) that debuggers
+    // such as RenderDoc show as a marker around the commands between. No-ops without debug utils;
+    // the caller pairs them within one command buffer.
+    void beginLabel(VkCommandBuffer cmd, const char* name) const;
+    void endLabel(VkCommandBuffer cmd) const;
     template <class Handle>
     void setName(Handle handle, VkObjectType type, const std::string& name) const {
         setName(type, reinterpret_cast<uint64_t>(handle), name.c_str());
@@ -107,9 +127,24 @@ private:
 };
 
 // The device extensions and features a host must enable for Penumbra, to pass to vkCreateDevice.
-// Extensions: VK_KHR_push_descriptor. Features (Vulkan 1.3 core): dynamicRendering,
-// synchronization2; (1.0) depthClamp where supported, depthBiasClamp where supported;
-// independentBlend where supported (only ForwardRendererInfo::aov needs it).
+// Vulkan 1.3: extensions VK_KHR_push_descriptor; features (1.3 core) dynamicRendering,
+// synchronization2. Both versions: (1.0) depthClamp where supported, depthBiasClamp where
+// supported; independentBlend where supported (only ForwardRendererInfo::aov needs it).
 std::span<const char* const> requiredDeviceExtensions();
+
+// The same for the version Penumbra will use the device at (effectiveApiVersion(), below).
+// From 1.3: requiredDeviceExtensions(). On 1.2: VK_KHR_push_descriptor, VK_KHR_dynamic_rendering,
+// VK_KHR_synchronization2, VK_EXT_extended_dynamic_state, VK_EXT_extended_dynamic_state2 and
+// VK_KHR_format_feature_flags2, with the features dynamicRendering
+// (VkPhysicalDeviceDynamicRenderingFeaturesKHR), synchronization2
+// (VkPhysicalDeviceSynchronization2FeaturesKHR), extendedDynamicState
+// (VkPhysicalDeviceExtendedDynamicStateFeaturesEXT) and extendedDynamicState2
+// (VkPhysicalDeviceExtendedDynamicState2FeaturesEXT) chained to the host's VkPhysicalDeviceFeatures2.
+// Below 1.2 (refused by Context::create) it gives the 1.2 list. The spans point to static storage.
+std::span<const char* const> requiredDeviceExtensions(uint32_t apiVersion);
+
+// min(instanceApiVersion, deviceApiVersion) as major.minor (patch and variant dropped): the version
+// Context::create will use, for choosing requiredDeviceExtensions(uint32_t) before vkCreateDevice.
+uint32_t effectiveApiVersion(uint32_t instanceApiVersion, uint32_t deviceApiVersion);
 
 }  // namespace penumbra

@@ -11,7 +11,8 @@
 
 namespace penumbra {
 
-// X-macro lists: PENUMBRA_VK_INSTANCE_FUNCTIONS(X) and PENUMBRA_VK_DEVICE_FUNCTIONS(X).
+// X-macro lists: PENUMBRA_VK_INSTANCE_FUNCTIONS(X), PENUMBRA_VK_DEVICE_FUNCTIONS(X) and
+// PENUMBRA_VK_PROMOTED_DEVICE_FUNCTIONS(X) (below).
 #define PENUMBRA_VK_INSTANCE_FUNCTIONS(X)        \
     X(vkDestroyInstance)                         \
     X(vkEnumeratePhysicalDevices)                \
@@ -30,7 +31,6 @@ namespace penumbra {
     X(vkDestroyDevice)                  \
     X(vkGetDeviceQueue)                 \
     X(vkDeviceWaitIdle)                 \
-    X(vkQueueSubmit2)                   \
     X(vkQueueWaitIdle)                  \
     X(vkCreateCommandPool)              \
     X(vkDestroyCommandPool)             \
@@ -74,13 +74,8 @@ namespace penumbra {
     X(vkDestroyQueryPool)               \
     X(vkGetQueryPoolResults)            \
     X(vkCmdResetQueryPool)              \
-    X(vkCmdWriteTimestamp2)             \
-    X(vkCmdPipelineBarrier2)            \
-    X(vkCmdBeginRendering)              \
-    X(vkCmdEndRendering)                \
     X(vkCmdBindPipeline)                \
     X(vkCmdBindVertexBuffers)           \
-    X(vkCmdBindVertexBuffers2)          \
     X(vkCmdBindIndexBuffer)             \
     X(vkCmdDraw)                        \
     X(vkCmdDrawIndexed)                 \
@@ -88,11 +83,6 @@ namespace penumbra {
     X(vkCmdSetViewport)                 \
     X(vkCmdSetScissor)                  \
     X(vkCmdSetDepthBias)                \
-    X(vkCmdSetCullMode)                 \
-    X(vkCmdSetFrontFace)                \
-    X(vkCmdSetDepthTestEnable)          \
-    X(vkCmdSetDepthWriteEnable)         \
-    X(vkCmdSetDepthBiasEnable)          \
     X(vkCmdPushConstants)               \
     X(vkCmdCopyBuffer)                  \
     X(vkCmdCopyBufferToImage)           \
@@ -100,6 +90,23 @@ namespace penumbra {
     X(vkCmdFillBuffer)                  \
     X(vkCmdClearColorImage)             \
     X(vkCmdCopyImage)
+
+// Vulkan 1.3 core entry points Penumbra calls, each with the extension name it had before 1.3
+// and that extension: PENUMBRA_VK_PROMOTED_DEVICE_FUNCTIONS(X) calls X(core, suffixed, extension).
+// On Vulkan 1.3 the core name is loaded; on Vulkan 1.2 the suffixed one, into the same member
+// (the signatures are identical: the KHR/EXT types are aliases of the core ones).
+#define PENUMBRA_VK_PROMOTED_DEVICE_FUNCTIONS(X)                                                 \
+    X(vkQueueSubmit2, vkQueueSubmit2KHR, VK_KHR_SYNCHRONIZATION_2_EXTENSION_NAME)                  \
+    X(vkCmdPipelineBarrier2, vkCmdPipelineBarrier2KHR, VK_KHR_SYNCHRONIZATION_2_EXTENSION_NAME)    \
+    X(vkCmdWriteTimestamp2, vkCmdWriteTimestamp2KHR, VK_KHR_SYNCHRONIZATION_2_EXTENSION_NAME)      \
+    X(vkCmdBeginRendering, vkCmdBeginRenderingKHR, VK_KHR_DYNAMIC_RENDERING_EXTENSION_NAME)        \
+    X(vkCmdEndRendering, vkCmdEndRenderingKHR, VK_KHR_DYNAMIC_RENDERING_EXTENSION_NAME)            \
+    X(vkCmdBindVertexBuffers2, vkCmdBindVertexBuffers2EXT, VK_EXT_EXTENDED_DYNAMIC_STATE_EXTENSION_NAME) \
+    X(vkCmdSetCullMode, vkCmdSetCullModeEXT, VK_EXT_EXTENDED_DYNAMIC_STATE_EXTENSION_NAME)         \
+    X(vkCmdSetFrontFace, vkCmdSetFrontFaceEXT, VK_EXT_EXTENDED_DYNAMIC_STATE_EXTENSION_NAME)       \
+    X(vkCmdSetDepthTestEnable, vkCmdSetDepthTestEnableEXT, VK_EXT_EXTENDED_DYNAMIC_STATE_EXTENSION_NAME) \
+    X(vkCmdSetDepthWriteEnable, vkCmdSetDepthWriteEnableEXT, VK_EXT_EXTENDED_DYNAMIC_STATE_EXTENSION_NAME) \
+    X(vkCmdSetDepthBiasEnable, vkCmdSetDepthBiasEnableEXT, VK_EXT_EXTENDED_DYNAMIC_STATE_2_EXTENSION_NAME)
 
 // Optional entry points: null when the extension is not enabled.
 #define PENUMBRA_VK_OPTIONAL_DEVICE_FUNCTIONS(X) \
@@ -115,12 +122,19 @@ struct VulkanFunctions {
     PENUMBRA_VK_DEVICE_FUNCTIONS(PENUMBRA_VK_MEMBER)
     PENUMBRA_VK_OPTIONAL_DEVICE_FUNCTIONS(PENUMBRA_VK_MEMBER)
 #undef PENUMBRA_VK_MEMBER
+#define PENUMBRA_VK_PROMOTED_MEMBER(core, suffixed, extension) PFN_##core core = nullptr;
+    PENUMBRA_VK_PROMOTED_DEVICE_FUNCTIONS(PENUMBRA_VK_PROMOTED_MEMBER)
+#undef PENUMBRA_VK_PROMOTED_MEMBER
 
     // Loads the instance-level table from `getInstanceProcAddr`. Errc::MissingFeature names
     // the first entry point the loader does not provide.
     Result<void> loadInstance(PFN_vkGetInstanceProcAddr getInstanceProcAddr, VkInstance instance);
     // Loads the device-level table (after loadInstance). Optional entry points may stay null.
-    Result<void> loadDevice(VkInstance instance, VkDevice device);
+    // `apiVersion` is the version Penumbra uses the device at (Capabilities::effectiveApiVersion):
+    // from 1.3 the promoted entry points are loaded by their core names only, on 1.2 by their
+    // KHR/EXT names only (the extensions must be enabled), never a mix. Errc::MissingFeature
+    // names the first entry point the device does not give, and its extension on 1.2.
+    Result<void> loadDevice(VkInstance instance, VkDevice device, uint32_t apiVersion = VK_API_VERSION_1_3);
 };
 
 // Converts a VkResult into an Error naming `what` ("vkCreateImage(shadow.depth)").
