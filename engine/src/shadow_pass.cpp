@@ -30,8 +30,10 @@ struct KeyHash {
 
 }  // namespace
 
-Result<std::unique_ptr<ShadowPass>> ShadowPass::create(const Context& ctx, uint32_t framesInFlight) {
+Result<std::unique_ptr<ShadowPass>> ShadowPass::create(const Context& ctx, uint32_t framesInFlight, uint64_t budgetBytes) {
+    PENUMBRA_CHECK(budgetBytes > 0, "ShadowPass::create: the budget must be positive");
     std::unique_ptr<ShadowPass> p(new ShadowPass(ctx));
+    p->budget_ = budgetBytes;
     if (auto ok = p->init(framesInFlight); !ok) return penumbra::Unexpected(ok.error());
     return p;
 }
@@ -130,6 +132,7 @@ void ShadowPass::beginFrame(uint64_t frameIndex) {
     frameBegun_ = true;
     outputs_.clear();
     planned_.clear();
+    plannedBytes_ = 0;
     // A map no light has planned for more than the frames in flight is retired; retired maps are
     // destroyed once no frame that used them can still be running.
     for (auto it = maps_.begin(); it != maps_.end();) {
@@ -194,6 +197,24 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     ShadowLightOutputs& out = outputs_.emplace_back();
     out.id = r.id;
     out.plan = planShadow(r.light, r.scene, view, settings, ctx_.caps().depthClamp);
+    // The budget: halve the resolution until this light's map fits beside the ones planned first.
+    auto bytesOf = [&](const ShadowPlan& p) { return uint64_t(p.resolution) * p.resolution * p.layers * bytesPerTexel(settings.format); };
+    if (out.plan.rendered && plannedBytes_ + bytesOf(out.plan) > budget_) {
+        ShadowSettings smaller = settings;
+        const uint32_t wanted = out.plan.resolution;
+        while (out.plan.rendered && plannedBytes_ + bytesOf(out.plan) > budget_ && smaller.resolution > 64) {
+            smaller.resolution = std::max(64u, out.plan.resolution / 2);
+            out.plan = planShadow(r.light, r.scene, view, smaller, ctx_.caps().depthClamp);
+        }
+        if (out.plan.rendered && plannedBytes_ + bytesOf(out.plan) > budget_) {
+            out.plan = ShadowPlan{};
+            out.plan.type = r.light.type;
+            out.plan.reason = "over the shadow memory budget (" + std::to_string(budget_ >> 20) + " MiB)";
+        } else if (out.plan.rendered) {
+            out.plan.reason += "; " + std::to_string(out.plan.resolution) + "^2 instead of " + std::to_string(wanted) +
+                               "^2 to fit the shadow memory budget (" + std::to_string(budget_ >> 20) + " MiB)";
+        }
+    }
     out.uniforms = makeShadowUniforms(out.plan, settings, r.light, view, /*hardwareBilinear=*/true);
     if (!out.plan.rendered) return &out;
     auto map = mapFor(r.id, out.plan, settings.format);
@@ -201,6 +222,8 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
         outputs_.pop_back();
         return penumbra::Unexpected(map.error());
     }
+    const ImageDesc& held = (*map)->image.desc;  // spare cascades count too
+    plannedBytes_ += uint64_t(held.width) * held.height * held.layers * bytesPerTexel(held.format);
     KeyHash key;
     for (uint32_t i = 0; i < out.plan.layers; ++i) key.add(out.plan.clipFromWorld[i]);
     key.add(settings.format);

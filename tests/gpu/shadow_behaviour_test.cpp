@@ -300,6 +300,85 @@ TEST_F(ShadowBehaviour, TwoHundredMovingFramesAllocateNothingAfterTheFirst) {
     for (Buffer* b : {&positions, &indices, &staging[0], &staging[1]}) destroyBuffer(ctx, *b);
 }
 
+// A budget of 6 MiB for three lights that want 1024^2 maps each (a sun: 1 cascade, 4 MiB; a spot:
+// 4 MiB; a point light: six faces, 24 MiB): served in plan order, the sun gets its full map,
+// the spot half its resolution (1 MiB), the point light the largest halving that fits in what is
+// left (6 x 256^2 x 4 = 1.5 MiB does not fit beside 5 MiB; 6 x 128^2 x 4 = 384 KiB does), and the
+// reasons say so. The bytes held never exceed the budget.
+TEST_F(ShadowBehaviour, ABudgetShrinksThenDropsTheLaterLightsMaps) {
+    const Context& ctx = test::device().context();
+    const uint64_t budget = uint64_t(6) << 20;
+    auto pass = ShadowPass::create(ctx, 2, budget);
+    ASSERT_TRUE(pass) << pass.error().describe();
+    const Mesh box = makeBox({0.5f, 0.5f, 0.5f});
+    Buffer positions{}, staging{};
+    Result<Buffer> p;
+    ASSERT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) {
+        p = createBufferWithData(ctx, cmd, std::as_bytes(std::span(box.positions)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                 VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT,
+                                 "test.positions", staging);
+    }));
+    ASSERT_TRUE(p);
+    positions = *p;
+    ShadowCaster caster;
+    caster.positions = positions.buffer;
+    caster.count = uint32_t(box.positions.size() / 3 * 3);
+    ShadowScene bounds;
+    bounds.casters.add({-0.5, 0.0, -0.5});
+    bounds.casters.add({0.5, 1.0, 0.5});
+    bounds.receivers.add({-3.0, 0.0, -3.0});
+    bounds.receivers.add({3.0, 0.0, 3.0});
+    std::vector<Light> lights(3);
+    lights[0].direction = glm::normalize(glm::dvec3(0.3, -1.0, 0.2));
+    lights[1].type = LightType::Spot;
+    lights[1].position = {1.5, 3.0, 0.5};
+    lights[1].direction = glm::normalize(glm::dvec3(-0.5, -1.0, -0.2));
+    lights[2].type = LightType::Point;
+    lights[2].position = {-1.0, 2.5, 1.0};
+    Camera camera;
+    camera.position = {3.0, 3.0, 4.0};
+    camera.target = {0.0, 0.3, 0.0};
+    camera.znear = 0.1;
+    camera.zfar = 10.0;  // one cascade for the sun
+    ShadowSettings settings;
+    settings.resolution = 1024;
+    (*pass)->beginFrame(0);
+    std::vector<const ShadowLightOutputs*> outs;
+    for (size_t l = 0; l < lights.size(); ++l) {
+        ShadowLightRequest r;
+        r.id = l;
+        r.light = lights[l];
+        r.settings = settings;
+        r.scene = bounds;
+        r.casters = std::span(&caster, 1);
+        auto planned = (*pass)->plan(shadowView(camera, 320, 180), r);
+        ASSERT_TRUE(planned) << planned.error().describe();
+        outs.push_back(*planned);
+    }
+    ASSERT_EQ(outs[0]->plan.layers, 1u) << outs[0]->plan.reason;
+    EXPECT_EQ(outs[0]->plan.resolution, 1024u) << "the first light is served in full: " << outs[0]->plan.reason;
+    EXPECT_EQ(outs[1]->plan.resolution, 512u) << outs[1]->plan.reason;
+    EXPECT_NE(outs[1]->plan.reason.find("to fit the shadow memory budget"), std::string::npos) << outs[1]->plan.reason;
+    EXPECT_EQ(outs[2]->plan.resolution, 128u) << outs[2]->plan.reason;
+    EXPECT_LE((*pass)->mapBytes(), budget);
+    EXPECT_EQ((*pass)->mapBytes(), size_t(1024) * 1024 * 4 + size_t(512) * 512 * 4 + size_t(6) * 128 * 128 * 4);
+    // A fourth light asking for 4096^2 gets the largest halving that fits in the 640 KiB left.
+    ShadowLightRequest extra;
+    extra.id = 9;
+    extra.light = lights[1];
+    extra.settings = settings;
+    extra.settings.resolution = 4096;
+    extra.scene = bounds;
+    extra.casters = std::span(&caster, 1);
+    auto planned = (*pass)->plan(shadowView(camera, 320, 180), extra);
+    ASSERT_TRUE(planned);
+    EXPECT_TRUE((*planned)->plan.rendered) << "a smaller map still fits: " << (*planned)->plan.reason;
+    std::printf("budget %llu: maps %zu bytes; %s | %s | %s\n", static_cast<unsigned long long>(budget), (*pass)->mapBytes(),
+                outs[0]->plan.reason.c_str(), outs[1]->plan.reason.c_str(), outs[2]->plan.reason.c_str());
+    pass->reset();
+    for (Buffer* b : {&positions, &staging}) destroyBuffer(ctx, *b);
+}
+
 // A host shadowing several lights plans each of them every frame, then adds the passes once:
 // every light keeps its own cached map from the second frame on, and no light's plan ages (evicts)
 // another's map.

@@ -107,7 +107,14 @@ public:
     static constexpr ResourceState kLeftState{VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
                                               VK_ACCESS_2_SHADER_SAMPLED_READ_BIT};
 
-    static Result<std::unique_ptr<ShadowPass>> create(const Context& ctx, uint32_t framesInFlight = 2);
+    // The shadow memory budget's default: 128 MiB, a sun's four 2048^2 D32 cascades and a
+    // 2048^2 point light's six faces with room to spare.
+    static constexpr uint64_t kDefaultBudgetBytes = uint64_t(128) << 20;
+
+    // `budgetBytes` bounds the bytes of every map a frame plans together (ShadowPlan::reason says
+    // when a light's map was made smaller or dropped to fit, see plan()).
+    static Result<std::unique_ptr<ShadowPass>> create(const Context& ctx, uint32_t framesInFlight = 2,
+                                                      uint64_t budgetBytes = kDefaultBudgetBytes);
     ~ShadowPass();
     ShadowPass(const ShadowPass&) = delete;
     ShadowPass& operator=(const ShadowPass&) = delete;
@@ -118,6 +125,9 @@ public:
 
     // Plans `request.light` for `view` and makes sure its map exists. A map whose plan, depth
     // knobs and castersVersion are unchanged (and ShadowSettings::cache is on) is kept: no pass.
+    // The budget: lights are served in plan() order (plan the most important first); a map that
+    // would take the frame's maps over the budget is planned at half the resolution, again while
+    // it does not fit (down to 64), and else gets no map ("over the shadow memory budget").
     // The pointer stays valid until the next beginFrame().
     Result<const ShadowLightOutputs*> plan(const ShadowView& view, const ShadowLightRequest& request);
 
@@ -138,6 +148,7 @@ public:
     VkSampler depthSampler() const { return depthSampler_; }
 
     size_t mapBytes() const;            // bytes held by live maps (retired ones not counted)
+    uint64_t budgetBytes() const { return budget_; }
     uint64_t mapAllocations() const { return allocations_; }  // maps allocated since create()
     size_t cachedBytes() const { return mapBytes(); }
 
@@ -178,6 +189,8 @@ private:
     std::vector<Planned> planned_;
     std::unique_ptr<RenderGraph> recordGraph_;             // record()'s own graph: barriers without the host's
     uint64_t allocations_ = 0;
+    uint64_t budget_ = kDefaultBudgetBytes;
+    uint64_t plannedBytes_ = 0;  // this frame's maps so far
 };
 
 }  // namespace penumbra
