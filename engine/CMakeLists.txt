@@ -52,7 +52,9 @@ set_target_properties(penumbra PROPERTIES
 
 penumbra_library(penumbra_forward forward src/forward.cpp src/forward_planar.cpp src/forward_shaders.cpp
                  src/scene_builtin.cpp)
-target_link_libraries(penumbra_forward PUBLIC penumbra)
+# meshoptimizer (Debian's libmeshoptimizer-dev) orders the merged casters' indices for the light pass.
+find_package(meshoptimizer REQUIRED CONFIG)
+target_link_libraries(penumbra_forward PUBLIC penumbra PRIVATE meshoptimizer::meshoptimizer)
 target_include_directories(penumbra_forward PRIVATE ${PROJECT_BINARY_DIR}/generated)
 add_dependencies(penumbra_forward penumbra_forward_shaders)
 

@@ -7,7 +7,7 @@ PACKAGES=(
   cmake ninja-build g++ pkg-config
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
   glslang-tools spirv-tools spirv-cross
-  libglm-dev
+  libglm-dev libmeshoptimizer-dev
   libtinygltf-dev libstb-dev nlohmann-json3-dev
   libopenexr-dev openexr
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -3,6 +3,8 @@
 
 #include "forward_internal.h"
 
+#include <meshoptimizer.h>
+
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
@@ -185,7 +187,7 @@ ForwardRenderer::Impl::~Impl() {
     const VulkanFunctions& vk = ctx_.vk();
     const VkDevice dev = ctx_.device();
     releaseUploads();
-    for (Buffer* b : {&positions_, &attributes_, &indices_, &uniforms_}) destroyBuffer(ctx_, *b);
+    for (Buffer* b : {&positions_, &attributes_, &indices_, &uniforms_, &mergedCasters_}) destroyBuffer(ctx_, *b);
     for (Image& t : textures_) destroyImage(ctx_, t);
     destroyImage(ctx_, white_);
     shadowPass_.reset();
@@ -304,11 +306,19 @@ Result<void> ForwardRenderer::Impl::upload(VkCommandBuffer cmd, const Scene& sce
         staging_.push_back(stage);
     }
     if (auto ok = uploadTextures(cmd, scene); !ok) return ok;
-    // The light pass's casters: this renderer's buffers, positions alone unless alpha-masked.
+    mergedSource_ = indices;
+    // The light pass's casters. Static opaque casters are merged into one world-space buffer
+    // (relative to the scene's centre, so far-away scenes keep their precision) drawn in one call,
+    // its index buffer made for positions alone (meshopt_generateShadowIndexBuffer: vertices that
+    // differ only in normals or uvs are one vertex to the depth pass) and ordered for the vertex
+    // cache; docs/shadow-maps.md measures both. Alpha-masked and dynamic casters stay per draw.
     casters_.clear();
     dynamicCasters_.clear();
+    if (auto ok = buildMergedCasters(cmd, scene, positions); !ok) return ok;
+    mergedSource_.clear();
     for (const DrawItem& d : draws_) {
         if (!d.castsShadow) continue;
+        const bool merged = mergedCasters_.buffer != VK_NULL_HANDLE && !d.dynamic && d.alphaMode != AlphaMode::Mask;
         ShadowCaster c;
         c.positions = positions_.buffer;
         c.indices = indices_.buffer;
@@ -325,10 +335,65 @@ Result<void> ForwardRenderer::Impl::upload(VkCommandBuffer cmd, const Scene& sce
             c.alphaCutoff = d.alphaCutoff;
             c.alpha = d.baseColor.a;
         }
-        casters_.push_back(c);
+        if (!merged) casters_.push_back(c);
         if (d.dynamic) dynamicCasters_.push_back(c);
     }
+    if (mergedCasters_.buffer) {
+        ShadowCaster m;
+        m.positions = mergedCasters_.buffer;
+        m.indices = mergedCasters_.buffer;
+        m.indicesOffset = mergedIndexOffset_;
+        m.count = mergedIndexCount_;
+        m.worldFromObject = glm::translate(glm::dmat4(1.0), mergedOrigin_);
+        casters_.push_back(m);
+    }
     dynamicShadowScene_.receivers = shadowScene_.receivers;
+    return {};
+}
+
+Result<void> ForwardRenderer::Impl::buildMergedCasters(VkCommandBuffer cmd, const Scene& scene, const std::vector<glm::vec3>& positions) {
+    destroyBuffer(ctx_, mergedCasters_);
+    mergedIndexCount_ = 0;
+    if (!info_.mergeStaticCasters) return {};
+    std::vector<glm::vec3> world;
+    std::vector<uint32_t> indices;
+    mergedOrigin_ = scene.worldBounds().center();
+    const glm::dmat4 toCentre = glm::translate(glm::dmat4(1.0), -mergedOrigin_);
+    for (const DrawItem& d : draws_) {
+        if (!d.castsShadow || d.dynamic || d.alphaMode == AlphaMode::Mask) continue;
+        const glm::dmat4 m = toCentre * d.worldFromObject;
+        const auto base = uint32_t(world.size());
+        // The mesh of this draw: its vertices are those its indices reach.
+        uint32_t lo = UINT32_MAX, hi = 0;
+        for (uint32_t k = 0; k < d.indexCount; ++k) {
+            const uint32_t v = mergedSource_[d.firstIndex + k];
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
+        }
+        if (lo > hi) continue;
+        for (uint32_t v = lo; v <= hi; ++v)
+            world.push_back(glm::vec3(m * glm::dvec4(positions[size_t(int64_t(v) + d.vertexOffset)], 1.0)));
+        for (uint32_t k = 0; k < d.indexCount; ++k) indices.push_back(base + mergedSource_[d.firstIndex + k] - lo);
+    }
+    mergedIndexCount_ = uint32_t(indices.size());
+    if (indices.empty()) return {};
+    // Positions alone decide a depth pass: one index per distinct position, then cache order.
+    std::vector<uint32_t> shadow(indices.size());
+    meshopt_generateShadowIndexBuffer(shadow.data(), indices.data(), indices.size(), world.data(), world.size(),
+                                      sizeof(glm::vec3), sizeof(glm::vec3));
+    meshopt_optimizeVertexCache(indices.data(), shadow.data(), shadow.size(), world.size());
+    std::vector<std::byte> bytes(world.size() * sizeof(glm::vec3) + indices.size() * sizeof(uint32_t));
+    std::memcpy(bytes.data(), world.data(), world.size() * sizeof(glm::vec3));
+    mergedIndexOffset_ = world.size() * sizeof(glm::vec3);
+    std::memcpy(bytes.data() + mergedIndexOffset_, indices.data(), indices.size() * sizeof(uint32_t));
+    Buffer stage;
+    auto buffer = createBufferWithData(ctx_, cmd, bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
+                                       VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT | VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT,
+                                       VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT | VK_ACCESS_2_INDEX_READ_BIT,
+                                       "penumbra.forward.casters.merged", stage);
+    if (!buffer) return penumbra::Unexpected(buffer.error());
+    mergedCasters_ = *buffer;
+    staging_.push_back(stage);
     return {};
 }
 

@@ -134,6 +134,14 @@ struct ForwardRenderer::Impl {
     Buffer planarUniforms_{};
     uint32_t planarStride_ = 0;
     std::vector<ShadowCaster> casters_, dynamicCasters_;
+    // The static opaque casters merged for the light pass: world positions relative to
+    // mergedOrigin_, then position-only indices at mergedIndexOffset_ (buildMergedCasters).
+    Result<void> buildMergedCasters(VkCommandBuffer cmd, const Scene& scene, const std::vector<glm::vec3>& positions);
+    Buffer mergedCasters_{};
+    VkDeviceSize mergedIndexOffset_ = 0;
+    uint32_t mergedIndexCount_ = 0;
+    glm::dvec3 mergedOrigin_{0.0};
+    std::vector<uint32_t> mergedSource_;  // the scene's index buffer, during upload
     ShadowScene dynamicShadowScene_{};
     Image lightMap_{};
     VkSampler lightMapSamplers_[2]{};  // nearest, linear

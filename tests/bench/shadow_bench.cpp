@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
     std::printf("device: %s, median of %u frames\n\n", (*dev)->context().caps().deviceName.c_str(), o.frames);
 
     // 1. Light pass vs the bare depth pass.
-    std::printf("light pass             penumbra ms   bare ms   ratio\n");
+    std::printf("light pass                   penumbra ms   bare ms   ratio   per-draw ms   ratio\n");
     struct LightCase { LightType type; uint32_t res; size_t tris; };
     std::vector<LightCase> lightCases;
     for (LightType t : {LightType::Directional, LightType::Spot, LightType::Point}) {
@@ -91,11 +91,19 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "%s\n", r.error().describe().c_str());
             return 1;
         }
-        const double ours = lightPassMs(*r), bare = floors.depthPass(scene, r->shadow, o.frames);
+        // The same light pass with one draw per instance (ForwardRendererInfo::mergeStaticCasters off).
+        req.mergeStaticCasters = false;
+        auto perDraw = tools::renderOffscreen(**dev, scene, req);
+        if (!perDraw) {
+            std::fprintf(stderr, "%s\n", perDraw.error().describe().c_str());
+            return 1;
+        }
+        const double ours = lightPassMs(*r), bare = floors.depthPass(scene, r->shadow, o.frames), split = lightPassMs(*perDraw);
         char name[96];
         std::snprintf(name, sizeof name, "%s %u^2 %zu tris", lightTypeName(c.type), c.res, scene.triangleCount());
-        std::printf("%-28s %8.2f  %8.2f   %5.2fx\n", name, ours, bare, ours / bare);
-        csv += std::string("light,") + name + "," + std::to_string(ours) + "," + std::to_string(bare) + "," + std::to_string(ours / bare) + ",\n";
+        std::printf("%-28s %8.2f  %8.2f   %5.2fx   %8.2f   %5.2fx\n", name, ours, bare, ours / bare, split, split / bare);
+        csv += std::string("light,") + name + "," + std::to_string(ours) + "," + std::to_string(bare) + "," + std::to_string(ours / bare) +
+               ",per-draw " + std::to_string(split / bare) + "\n";
     }
 
     // 2. Filters at 1280x720: main-pass cost over no shadows, against the bare compare pass.

@@ -56,7 +56,7 @@ float autoExposure(const Scene& scene, const Light& light, const std::vector<Lig
 
 Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& dev, const Scene& scene, uint32_t width,
                                                              uint32_t height, bool aov, bool timing, VkFormat mainDepth,
-                                                             const RenderRequest* lightMapFrom, bool reversedDepth) {
+                                                             const RenderRequest* request, bool reversedDepth) {
     if (width == 0 || height == 0 || width > 16384 || height > 16384)
         return makeError(Errc::InvalidArgument, "image size " + std::to_string(width) + "x" + std::to_string(height) +
                                                     " is outside 1..16384");
@@ -70,6 +70,7 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
     info.depthFormat = mainDepth;
     info.aov = aov;
     info.reversedDepth = reversedDepth;
+    info.mergeStaticCasters = !request || request->mergeStaticCasters;
     auto renderer = ForwardRenderer::create(ctx, info);
     if (!renderer) return penumbra::Unexpected(renderer.error());
     f->renderer_ = std::move(*renderer);
@@ -94,9 +95,9 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
     Result<void> uploaded;
     if (auto up = dev.submitAndWait([&](VkCommandBuffer cmd) {
             uploaded = f->renderer_->upload(cmd, scene);
-            if (uploaded && lightMapFrom && lightMapFrom->lightMapTexels)
-                uploaded = f->renderer_->uploadLightMap(cmd, lightMapFrom->lightMapWidth, lightMapFrom->lightMapHeight,
-                                                        *lightMapFrom->lightMapTexels);
+            if (uploaded && request && request->lightMapTexels)
+                uploaded = f->renderer_->uploadLightMap(cmd, request->lightMapWidth, request->lightMapHeight,
+                                                        *request->lightMapTexels);
         });
         !up)
         return penumbra::Unexpected(up.error());

@@ -38,6 +38,7 @@ struct RenderRequest {
     // reversedDepth for a reversed-Z projection.
     std::optional<ViewMatrices> matrices;
     bool reversedDepth = false;
+    bool mergeStaticCasters = true;  // ForwardRendererInfo::mergeStaticCasters
     float exposure = 0.0f;  // 0: automatic (the selected light gives about 1 at the scene's centre)
 };
 
@@ -81,7 +82,7 @@ public:
     static Result<std::unique_ptr<FrameRenderer>> create(StandaloneDevice& device, const Scene& scene, uint32_t width,
                                                          uint32_t height, bool aov, bool timing,
                                                          VkFormat mainDepth = VK_FORMAT_D32_SFLOAT,
-                                                         const RenderRequest* lightMapFrom = nullptr, bool reversedDepth = false);
+                                                         const RenderRequest* request = nullptr, bool reversedDepth = false);
     ~FrameRenderer();
 
     // Records one frame into `cmd`: the graph's passes, then (with `readback`) copies of the

@@ -35,6 +35,10 @@ struct ForwardRendererInfo {
     bool aov = false;  // the main pass also writes AOV targets (contracts/aov.md), every frame
     bool reversedDepth = false;  // the host's projections map near to depth 1 (reversed-Z): the
                                  // main pass clears depth to 0 and keeps the greater depth
+    // The light pass draws the static opaque casters as one merged, position-only indexed buffer
+    // (docs/shadow-maps.md measures it against one draw per instance). Costs a world-space copy
+    // of their positions.
+    bool mergeStaticCasters = true;
 };
 
 // Light maps at run time: light-mapped instances (MeshInstance::lightmapped, uv1 into the map
