@@ -38,6 +38,7 @@ penumbra_library(penumbra penumbra
   src/planar.cpp
   src/shadow_plan.cpp
   src/shadow_pass.cpp
+  src/shadow_atlas.cpp
 )
 target_include_directories(penumbra
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
