@@ -71,7 +71,7 @@ if(PENUMBRA_GLTF)
   find_package(nlohmann_json REQUIRED CONFIG)
   find_library(PENUMBRA_STB_LIBRARY stb REQUIRED)
   find_path(PENUMBRA_STB_INCLUDE stb/stb_image.h REQUIRED)
-  penumbra_library(penumbra_gltf gltf src/gltf.cpp src/gltf_guard.cpp)
+  penumbra_library(penumbra_gltf gltf src/gltf.cpp src/gltf_guard.cpp src/gltf_pose.cpp)
   target_include_directories(penumbra_gltf PRIVATE ${PENUMBRA_STB_INCLUDE})
   target_link_libraries(penumbra_gltf PUBLIC penumbra
                         PRIVATE TinyGLTF::TinyGLTF ${PENUMBRA_STB_LIBRARY} $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

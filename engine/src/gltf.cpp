@@ -1,6 +1,7 @@
 #include <penumbra/gltf.h>
 
 #include "gltf_guard.h"
+#include "gltf_pose.h"
 
 #include <stb/stb_image.h>
 #include <tiny_gltf.h>
@@ -21,21 +22,7 @@ namespace penumbra {
 
 namespace {
 
-namespace tg = tinygltf;
-
-// Collects the first error with the input's name in front.
-struct Loader {
-    std::string name;
-    const tg::Model& model;
-    GltfScene out;
-    std::map<std::pair<int, int>, uint32_t> meshOf;  // (mesh, primitive) -> Scene mesh
-    uint32_t defaultMaterial = UINT32_MAX;
-
-    Result<void> fail(const std::string& what) const {
-        return makeError(Errc::ParseError, name + ": " + what);
-    }
-    void warn(const std::string& what) { out.warnings.push_back(name + ": " + what); }
-};
+using namespace gltf_detail;
 
 size_t componentCount(int type) {
     switch (type) {
@@ -46,18 +33,6 @@ size_t componentCount(int type) {
     case TINYGLTF_TYPE_MAT2: return 4;
     case TINYGLTF_TYPE_MAT3: return 9;
     case TINYGLTF_TYPE_MAT4: return 16;
-    default: return 0;
-    }
-}
-
-size_t componentBytes(int componentType) {
-    switch (componentType) {
-    case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
-    case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
     default: return 0;
     }
 }
@@ -89,11 +64,27 @@ double readComponent(const uint8_t* p, int componentType, bool normalized) {
     }
 }
 
+}  // namespace
+
+namespace gltf_detail {
+
+size_t componentBytes(int componentType) {
+    switch (componentType) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;
+    }
+}
+
 // Reads accessor `index` as doubles, `components` per element, with every offset checked against
 // its buffer view and buffer. Sparse accessors are applied over the dense (or zero) base.
-Result<std::vector<double>> readAccessor(const Loader& L, int index, size_t components, const char* what) {
+Result<std::vector<double>> readAccessor(const Loader& L, int index, size_t components, const std::string& what) {
     const tg::Model& m = L.model;
-    const std::string label = std::string(what) + " accessor " + std::to_string(index);
+    const std::string label = what + " accessor " + std::to_string(index);
     if (index < 0 || size_t(index) >= m.accessors.size())
         return penumbra::Unexpected(L.fail(label + " is out of range (" + std::to_string(m.accessors.size()) + " accessors)").error());
     const tg::Accessor& a = m.accessors[size_t(index)];
@@ -160,114 +151,123 @@ Result<std::vector<double>> readAccessor(const Loader& L, int index, size_t comp
     return values;
 }
 
-glm::dmat4 localMatrix(const tg::Node& n) {
-    if (n.matrix.size() == 16) return glm::make_mat4(n.matrix.data());
-    glm::dmat4 m(1.0);
-    if (n.translation.size() == 3) m = glm::translate(m, glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
-    if (n.rotation.size() == 4) {
-        const glm::dquat q(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);  // glTF stores x, y, z, w
-        m = m * glm::mat4_cast(glm::normalize(q));
-    }
-    if (n.scale.size() == 3) m = glm::scale(m, glm::dvec3(n.scale[0], n.scale[1], n.scale[2]));
-    return m;
+}  // namespace gltf_detail
+
+namespace {
+
+bool inFloatRange(const glm::dmat4& m) {
+    for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r)
+            if (!std::isfinite(m[c][r]) || std::abs(m[c][r]) > double(FLT_MAX)) return false;
+    return true;
 }
 
-Result<uint32_t> loadPrimitive(Loader& L, int meshIndex, int primIndex) {
-    if (auto it = L.meshOf.find({meshIndex, primIndex}); it != L.meshOf.end()) return it->second;
-    const tg::Primitive& p = L.model.meshes[size_t(meshIndex)].primitives[size_t(primIndex)];
-    const std::string label = "mesh " + std::to_string(meshIndex) + " primitive " + std::to_string(primIndex);
-    const auto pos = p.attributes.find("POSITION");
-    if (pos == p.attributes.end()) return penumbra::Unexpected(L.fail(label + " has no POSITION").error());
-    auto positions = readAccessor(L, pos->second, 3, "POSITION");
-    if (!positions) return penumbra::Unexpected(positions.error());
-    const size_t vertexCount = positions->size() / 3;
-    std::vector<double> normals, uv[2];
-    if (auto it = p.attributes.find("NORMAL"); it != p.attributes.end()) {
-        auto r = readAccessor(L, it->second, 3, "NORMAL");
+// The Scene mesh of primitive `primIndex` of mesh `meshIndex` as node `nodeIndex` poses it: one per
+// distinct (primitive, skin, morph weights); a primitive that may be posed again is decoded once.
+Result<uint32_t> meshFor(Loader& L, int nodeIndex, int meshIndex, int primIndex, const SkinPose* skin) {
+    const tg::Node& node = L.model.nodes[size_t(nodeIndex)];
+    const tg::Primitive& prim = L.model.meshes[size_t(meshIndex)].primitives[size_t(primIndex)];
+    MeshKey key{meshIndex, primIndex, -1, {}};
+    const std::vector<double>& weights = L.pose[size_t(nodeIndex)].weights;
+    if (!prim.targets.empty() && std::any_of(weights.begin(), weights.end(), [](double w) { return w != 0; }))
+        key.weights = weights;
+    if (skin && prim.attributes.count("JOINTS_0")) key.skin = node.skin;
+    if (auto it = L.meshOf.find(key); it != L.meshOf.end()) return it->second;
+    PrimitiveData decoded;
+    const PrimitiveData* data = &decoded;
+    if (auto it = L.posable.find({meshIndex, primIndex}); it != L.posable.end()) {
+        data = &it->second;
+    } else {
+        auto d = decodePrimitive(L, meshIndex, primIndex);
+        if (!d) return penumbra::Unexpected(d.error());
+        decoded = std::move(*d);
+        if (decoded.posable()) data = &(L.posable[{meshIndex, primIndex}] = std::move(decoded));
+    }
+    MeshPose pose;
+    pose.weights = key.weights.empty() ? nullptr : &key.weights;
+    pose.skin = key.skin >= 0 ? skin : nullptr;
+    pose.skinIndex = key.skin;
+    if (prim.material >= 0 && size_t(prim.material) < L.materialUv.size())
+        for (size_t set = 0; set < 2; ++set)
+            if (L.materialUv[size_t(prim.material)].transformed[set])
+                pose.uvTransform[set] = &L.materialUv[size_t(prim.material)].uvFromFile[set];
+    auto mesh = poseMesh(L, *data, pose);
+    if (!mesh) return penumbra::Unexpected(mesh.error());
+    mesh->name = L.model.meshes[size_t(meshIndex)].name + "#" + std::to_string(primIndex);
+    if (pose.weights || pose.skin) mesh->name += " (posed by node " + std::to_string(nodeIndex) + ")";
+    L.out.scene.meshes.push_back(std::move(*mesh));
+    return L.meshOf[key] = uint32_t(L.out.scene.meshes.size() - 1);
+}
+
+// Where one placement of a mesh node puts its mesh: the node's world, once per
+// EXT_mesh_gpu_instancing instance (nodeWorld * T * R * S); for a skinned mesh, its skin's object
+// space (glTF ignores the skinned node's own transform).
+Result<std::vector<glm::dmat4>> meshPlacements(Loader& L, int index, const glm::dmat4& world, const SkinPose* skin) {
+    const std::string label = "nodes[" + std::to_string(index) + "]";
+    auto instances = instanceTransforms(L, index);
+    if (!instances) return penumbra::Unexpected(instances.error());
+    if (skin) {
+        if (!(*instances)->empty())
+            L.warn(label + ": EXT_mesh_gpu_instancing on a skinned mesh is ignored (the skin places the mesh)");
+        return std::vector<glm::dmat4>{glm::translate(glm::dmat4(1.0), skin->origin)};
+    }
+    if ((*instances)->empty()) return std::vector<glm::dmat4>{world};
+    std::vector<glm::dmat4> out;
+    for (size_t i = 0; i < (*instances)->size(); ++i) {
+        out.push_back(world * (**instances)[i]);
+        if (!inFloatRange(out.back()))
+            return L.fail(label + ".extensions.EXT_mesh_gpu_instancing: instance " + std::to_string(i) +
+                          "'s world transform is out of range (overflows once composed with the node's)");
+    }
+    return out;
+}
+
+// The mesh of one placement of node `index`: each triangle primitive at each of its placements.
+Result<void> placeMesh(Loader& L, int index, const glm::dmat4& world) {
+    const tg::Model& m = L.model;
+    const tg::Node& node = m.nodes[size_t(index)];
+    Scene& s = L.out.scene;
+    if (size_t(node.mesh) >= m.meshes.size())
+        return L.fail("nodes[" + std::to_string(index) + "] refers to mesh " + std::to_string(node.mesh) +
+                      ", out of range (" + std::to_string(m.meshes.size()) + " meshes)");
+    bool receiver = false;
+    if (node.extras.IsObject() && node.extras.Has("penumbra_receiver"))
+        receiver = node.extras.Get("penumbra_receiver").IsBool() && node.extras.Get("penumbra_receiver").Get<bool>();
+    const SkinPose* skin = nullptr;
+    if (node.skin >= 0) {
+        auto r = skinPose(L, node.skin);
         if (!r) return penumbra::Unexpected(r.error());
-        normals = std::move(*r);
+        skin = *r;
     }
-    for (int set = 0; set < 2; ++set) {
-        if (auto it = p.attributes.find("TEXCOORD_" + std::to_string(set)); it != p.attributes.end()) {
-            auto r = readAccessor(L, it->second, 2, set == 0 ? "TEXCOORD_0" : "TEXCOORD_1");
-            if (!r) return penumbra::Unexpected(r.error());
-            uv[set] = std::move(*r);
+    auto placements = meshPlacements(L, index, world, skin);
+    if (!placements) return penumbra::Unexpected(placements.error());
+    const auto& prims = m.meshes[size_t(node.mesh)].primitives;
+    for (size_t p = 0; p < prims.size(); ++p) {
+        const int mode = prims[p].mode < 0 ? TINYGLTF_MODE_TRIANGLES : prims[p].mode;
+        if (mode >= TINYGLTF_MODE_POINTS && mode <= TINYGLTF_MODE_LINE_STRIP) {
+            L.warn("mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(p) + ": mode " +
+                   std::to_string(mode) + " (points or lines) is skipped");
+            continue;
+        }
+        const int mat = prims[p].material;
+        if (mat >= int(m.materials.size()))
+            return L.fail("mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(p) + " uses material " +
+                          std::to_string(mat) + ", out of range");
+        auto mesh = meshFor(L, index, node.mesh, int(p), skin);
+        if (!mesh) return penumbra::Unexpected(mesh.error());
+        const bool skinned = skin && prims[p].attributes.count("JOINTS_0");
+        for (const glm::dmat4& placement : *placements) {
+            MeshInstance inst;
+            inst.mesh = *mesh;
+            inst.worldFromObject = skinned || !skin ? placement : world;
+            inst.material = mat >= 0 ? uint32_t(mat) : L.defaultMaterial;
+            inst.receiver = receiver;
+            const Material& material = s.materials[inst.material];
+            inst.castsShadow = material.alphaMode != AlphaMode::Blend || material.castsShadowWhenBlended;
+            s.instances.push_back(inst);
         }
     }
-    for (const auto* attr : {&normals, &uv[0], &uv[1]}) {
-        const size_t per = attr == &normals ? 3 : 2;
-        if (!attr->empty() && attr->size() / per != vertexCount)
-            return penumbra::Unexpected(L.fail(label + " has attributes of unequal counts").error());
-    }
-    std::vector<uint32_t> indices;
-    if (p.indices >= 0) {
-        auto r = readAccessor(L, p.indices, 1, "indices");
-        if (!r) return penumbra::Unexpected(r.error());
-        const int ct = L.model.accessors[size_t(p.indices)].componentType;
-        if (ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-            ct != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-            return penumbra::Unexpected(L.fail(label + " has indices of a non-unsigned-integer type").error());
-        indices.reserve(r->size());
-        for (size_t k = 0; k < r->size(); ++k) {
-            const double v = (*r)[k];
-            if (v >= double(vertexCount))
-                return penumbra::Unexpected(L.fail(label + " index " + std::to_string(k) + " = " + std::to_string(uint64_t(v)) +
-                                              " is out of range (" + std::to_string(vertexCount) + " vertices)").error());
-            indices.push_back(uint32_t(v));
-        }
-    } else {
-        for (size_t v = 0; v < vertexCount; ++v) indices.push_back(uint32_t(v));
-    }
-    // Strips and fans become lists; the winding of each strip triangle alternates back.
-    std::vector<uint32_t> list;
-    const int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
-    if (mode == TINYGLTF_MODE_TRIANGLES) {
-        list = indices;
-        list.resize(list.size() / 3 * 3);
-    } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
-        for (size_t i = 2; i < indices.size(); ++i) {
-            if (i % 2 == 0) list.insert(list.end(), {indices[i - 2], indices[i - 1], indices[i]});
-            else list.insert(list.end(), {indices[i - 1], indices[i - 2], indices[i]});
-        }
-    } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
-        for (size_t i = 2; i < indices.size(); ++i) list.insert(list.end(), {indices[0], indices[i - 1], indices[i]});
-    } else {
-        return penumbra::Unexpected(L.fail(label + " has unsupported primitive mode " + std::to_string(mode)).error());
-    }
-    Mesh mesh;
-    mesh.name = L.model.meshes[size_t(meshIndex)].name + "#" + std::to_string(primIndex);
-    auto vec3At = [](const std::vector<double>& v, size_t i) { return glm::vec3(float(v[3 * i]), float(v[3 * i + 1]), float(v[3 * i + 2])); };
-    auto vec2At = [](const std::vector<double>& v, size_t i) { return glm::vec2(float(v[2 * i]), float(v[2 * i + 1])); };
-    if (normals.empty()) {
-        // No normals: the spec asks for flat shading, so every triangle gets its own vertices.
-        for (size_t t = 0; t + 2 < list.size(); t += 3) {
-            const glm::dvec3 a(vec3At(*positions, list[t])), b(vec3At(*positions, list[t + 1])), c(vec3At(*positions, list[t + 2]));
-            const glm::dvec3 cr = glm::cross(b - a, c - a);
-            const glm::vec3 n = glm::length(cr) > 0 ? glm::vec3(glm::normalize(cr)) : glm::vec3(0, 1, 0);
-            for (int k = 0; k < 3; ++k) {
-                const uint32_t src = list[t + size_t(k)];
-                mesh.indices.push_back(uint32_t(mesh.positions.size()));
-                mesh.positions.push_back(vec3At(*positions, src));
-                mesh.normals.push_back(n);
-                if (!uv[0].empty()) mesh.uv0.push_back(vec2At(uv[0], src));
-                if (!uv[1].empty()) mesh.uv1.push_back(vec2At(uv[1], src));
-            }
-        }
-    } else {
-        for (size_t v = 0; v < vertexCount; ++v) {
-            mesh.positions.push_back(vec3At(*positions, v));
-            glm::vec3 n = vec3At(normals, v);
-            const float len = glm::length(n);
-            mesh.normals.push_back(len > 0 ? n / len : glm::vec3(0, 1, 0));
-            if (!uv[0].empty()) mesh.uv0.push_back(vec2At(uv[0], v));
-            if (!uv[1].empty()) mesh.uv1.push_back(vec2At(uv[1], v));
-        }
-        mesh.indices = std::move(list);
-    }
-    L.out.scene.meshes.push_back(std::move(mesh));
-    const auto id = uint32_t(L.out.scene.meshes.size() - 1);
-    L.meshOf[{meshIndex, primIndex}] = id;
-    return id;
+    return {};
 }
 
 // One placement of a node at `world` (its mesh primitives, camera and light); the walk below
@@ -276,42 +276,11 @@ Result<void> placeNode(Loader& L, int index, const glm::dmat4& world) {
     const tg::Model& m = L.model;
     const tg::Node& node = m.nodes[size_t(index)];
     const std::string label = "nodes[" + std::to_string(index) + "]";
-    for (int c = 0; c < 4; ++c)
-        for (int r = 0; r < 4; ++r)
-            if (!std::isfinite(world[c][r]) || std::abs(world[c][r]) > double(FLT_MAX))
-                return L.fail(label + ": its world transform is out of range (overflows once composed with its parents)");
+    if (!inFloatRange(world))
+        return L.fail(label + ": its world transform is out of range (overflows once composed with its parents)");
     Scene& s = L.out.scene;
-    if (node.mesh >= 0) {
-        if (size_t(node.mesh) >= m.meshes.size())
-            return L.fail(label + " refers to mesh " + std::to_string(node.mesh) + ", out of range (" +
-                          std::to_string(m.meshes.size()) + " meshes)");
-        bool receiver = false;
-        if (node.extras.IsObject() && node.extras.Has("penumbra_receiver"))
-            receiver = node.extras.Get("penumbra_receiver").IsBool() && node.extras.Get("penumbra_receiver").Get<bool>();
-        const auto& prims = m.meshes[size_t(node.mesh)].primitives;
-        for (size_t p = 0; p < prims.size(); ++p) {
-            const int mode = prims[p].mode < 0 ? TINYGLTF_MODE_TRIANGLES : prims[p].mode;
-            if (mode >= TINYGLTF_MODE_POINTS && mode <= TINYGLTF_MODE_LINE_STRIP) {
-                L.warn("mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(p) + ": mode " +
-                       std::to_string(mode) + " (points or lines) is skipped");
-                continue;
-            }
-            auto mesh = loadPrimitive(L, node.mesh, int(p));
-            if (!mesh) return penumbra::Unexpected(mesh.error());
-            const int mat = prims[p].material;
-            if (mat >= int(m.materials.size()))
-                return L.fail("mesh " + std::to_string(node.mesh) + " primitive " + std::to_string(p) + " uses material " +
-                              std::to_string(mat) + ", out of range");
-            MeshInstance inst;
-            inst.mesh = *mesh;
-            inst.worldFromObject = world;
-            inst.material = mat >= 0 ? uint32_t(mat) : L.defaultMaterial;
-            inst.receiver = receiver;
-            const Material& material = s.materials[inst.material];
-            inst.castsShadow = material.alphaMode != AlphaMode::Blend || material.castsShadowWhenBlended;
-            s.instances.push_back(inst);
-        }
-    }
+    if (node.mesh >= 0)
+        if (auto r = placeMesh(L, index, world); !r) return r;
     if (node.camera >= 0) {
         if (size_t(node.camera) >= m.cameras.size())
             return L.fail(label + " refers to camera " + std::to_string(node.camera) + ", out of range");
@@ -397,14 +366,16 @@ Result<void> walkNodes(Loader& L, const std::vector<int>& roots) {
         if (index < 0 || size_t(index) >= L.model.nodes.size())
             return L.fail("node " + std::to_string(index) + " is out of range (" + std::to_string(L.model.nodes.size()) + " nodes)");
         const tg::Node& node = L.model.nodes[size_t(index)];
-        const glm::dmat4 world = parent * localMatrix(node);
+        const glm::dmat4 world = parent * localMatrix(L.pose[size_t(index)]);
         if (auto ok = placeNode(L, index, world); !ok) return ok;
         for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world});
     }
     return {};
 }
 
-Result<void> loadMaterials(Loader& L) {
+// The images tinygltf decoded (through loadImage below) as RGBA8 textures; per image, its texture
+// or -1 where it could not be decoded.
+std::vector<int32_t> loadTextures(Loader& L) {
     const tg::Model& m = L.model;
     Scene& s = L.out.scene;
     std::vector<int32_t> textureOfImage(m.images.size(), -1);
@@ -439,38 +410,104 @@ Result<void> loadMaterials(Loader& L) {
         s.textures.push_back(std::move(t));
         textureOfImage[i] = int32_t(s.textures.size() - 1);
     }
-    for (size_t i = 0; i < m.materials.size(); ++i) {
-        const tg::Material& gm = m.materials[i];
-        Material mat;
-        mat.name = gm.name;
-        const auto& f = gm.pbrMetallicRoughness.baseColorFactor;
-        if (f.size() == 4) mat.baseColor = glm::vec4(float(f[0]), float(f[1]), float(f[2]), float(f[3]));
-        const int tex = gm.pbrMetallicRoughness.baseColorTexture.index;
-        if (tex >= 0) {
-            if (size_t(tex) >= m.textures.size())
-                return L.fail("material " + std::to_string(i) + " uses texture " + std::to_string(tex) + ", out of range");
-            const int src = m.textures[size_t(tex)].source;
-            if (src >= int(m.images.size()))
-                return L.fail("texture " + std::to_string(tex) + " uses image " + std::to_string(src) + ", out of range");
-            if (src >= 0) mat.baseColorTexture = textureOfImage[size_t(src)];
-            const int set = gm.pbrMetallicRoughness.baseColorTexture.texCoord;
-            if (set < 0 || set > 1) {
-                L.warn("material " + std::to_string(i) + " samples TEXCOORD_" + std::to_string(set) + "; untextured");
-                mat.baseColorTexture = -1;
-            } else {
-                mat.baseColorTexCoord = uint32_t(set);
-            }
-        }
-        if (gm.alphaMode == "MASK") mat.alphaMode = AlphaMode::Mask;
-        else if (gm.alphaMode == "BLEND") mat.alphaMode = AlphaMode::Blend;
-        mat.alphaCutoff = float(gm.alphaCutoff);
-        mat.doubleSided = gm.doubleSided;
-        s.materials.push_back(mat);
+    return textureOfImage;
+}
+
+// A material's texture reference: the texture, the UV set it samples and its KHR_texture_transform
+// (the guard checked the numbers; its texCoord overrides the reference's).
+struct TextureRef {
+    bool used = false;  // the file references a texture here
+    int32_t texture = -1;
+    uint32_t set = 0;
+    glm::dmat3 uvFromFile{1.0};
+};
+
+Result<TextureRef> textureRef(Loader& L, const tg::TextureInfo& info, const std::vector<int32_t>& textureOfImage,
+                              const std::string& path) {
+    TextureRef ref;
+    if (info.index < 0) return ref;
+    const tg::Model& m = L.model;
+    if (size_t(info.index) >= m.textures.size())
+        return L.fail(path + ".index: texture " + std::to_string(info.index) + " is out of range");
+    const int src = m.textures[size_t(info.index)].source;
+    if (src >= int(m.images.size()))
+        return L.fail("texture " + std::to_string(info.index) + " uses image " + std::to_string(src) + ", out of range");
+    ref.used = true;
+    if (src >= 0) ref.texture = textureOfImage[size_t(src)];
+    int set = info.texCoord;
+    if (const auto it = info.extensions.find("KHR_texture_transform"); it != info.extensions.end() && it->second.IsObject()) {
+        const tg::Value& t = it->second;
+        auto pair = [&](const char* key, glm::dvec2 fallback) {
+            if (!t.Has(key) || t.Get(key).ArrayLen() != 2) return fallback;
+            return glm::dvec2(t.Get(key).Get(0).GetNumberAsDouble(), t.Get(key).Get(1).GetNumberAsDouble());
+        };
+        const double rotation = t.Has("rotation") ? t.Get("rotation").GetNumberAsDouble() : 0.0;
+        ref.uvFromFile = textureTransform(pair("offset", {0.0, 0.0}), rotation, pair("scale", {1.0, 1.0}));
+        if (t.Has("texCoord") && t.Get("texCoord").IsNumber()) set = t.Get("texCoord").GetNumberAsInt();
     }
+    if (set < 0 || set > 1) {
+        L.warn(path + " samples TEXCOORD_" + std::to_string(set) + ", but Penumbra reads TEXCOORD_0 and _1 only: ignored");
+        return TextureRef{};
+    }
+    ref.set = uint32_t(set);
+    return ref;
+}
+
+// The KHR_texture_transform each UV set of the material's primitives gets baked in: the base
+// colour texture's, else the emissive texture's. Two different transforms on one set cannot both
+// be baked: the base colour's wins, with a warning.
+MaterialUv bakedUvs(Loader& L, const TextureRef& base, const TextureRef& emissive, const std::string& path) {
+    MaterialUv uv;
+    for (const TextureRef* ref : {&base, &emissive}) {
+        if (!ref->used || ref->uvFromFile == glm::dmat3(1.0)) continue;
+        if (ref == &emissive && base.used && base.set == emissive.set) continue;
+        uv.transformed[ref->set] = true;
+        uv.uvFromFile[ref->set] = ref->uvFromFile;
+    }
+    if (base.used && emissive.used && base.set == emissive.set && base.uvFromFile != emissive.uvFromFile)
+        L.warn(path + ".emissiveTexture: samples TEXCOORD_" + std::to_string(emissive.set) +
+               " as the base colour texture does, with another KHR_texture_transform; the base colour's is baked into "
+               "the coordinates, so the emissive texture is sampled with it");
+    return uv;
+}
+
+Result<void> loadMaterial(Loader& L, size_t i, const std::vector<int32_t>& textureOfImage) {
+    const tg::Material& gm = L.model.materials[i];
+    const std::string path = "materials[" + std::to_string(i) + "]";
+    Material mat;
+    mat.name = gm.name;
+    const auto& f = gm.pbrMetallicRoughness.baseColorFactor;
+    if (f.size() == 4) mat.baseColor = glm::vec4(float(f[0]), float(f[1]), float(f[2]), float(f[3]));
+    auto base = textureRef(L, gm.pbrMetallicRoughness.baseColorTexture, textureOfImage, path + ".pbrMetallicRoughness.baseColorTexture");
+    if (!base) return penumbra::Unexpected(base.error());
+    mat.baseColorTexture = base->texture;
+    mat.baseColorTexCoord = base->set;
+    auto emissive = textureRef(L, gm.emissiveTexture, textureOfImage, path + ".emissiveTexture");
+    if (!emissive) return penumbra::Unexpected(emissive.error());
+    mat.emissiveTexture = emissive->texture;
+    mat.emissiveTexCoord = emissive->set;
+    double strength = 1.0;
+    if (const auto it = gm.extensions.find("KHR_materials_emissive_strength"); it != gm.extensions.end() && it->second.Has("emissiveStrength"))
+        strength = it->second.Get("emissiveStrength").GetNumberAsDouble();
+    if (gm.emissiveFactor.size() == 3)
+        mat.emissive = glm::vec3(glm::dvec3(gm.emissiveFactor[0], gm.emissiveFactor[1], gm.emissiveFactor[2]) * strength);
+    L.materialUv.push_back(bakedUvs(L, *base, *emissive, path));
+    if (gm.alphaMode == "MASK") mat.alphaMode = AlphaMode::Mask;
+    else if (gm.alphaMode == "BLEND") mat.alphaMode = AlphaMode::Blend;
+    mat.alphaCutoff = float(gm.alphaCutoff);
+    mat.doubleSided = gm.doubleSided;
+    L.out.scene.materials.push_back(mat);
+    return {};
+}
+
+Result<void> loadMaterials(Loader& L) {
+    const std::vector<int32_t> textureOfImage = loadTextures(L);
+    for (size_t i = 0; i < L.model.materials.size(); ++i)
+        if (auto r = loadMaterial(L, i, textureOfImage); !r) return r;
     Material fallback;
     fallback.name = "default";
-    s.materials.push_back(fallback);
-    L.defaultMaterial = uint32_t(s.materials.size() - 1);
+    L.out.scene.materials.push_back(fallback);
+    L.defaultMaterial = uint32_t(L.out.scene.materials.size() - 1);
     return {};
 }
 
@@ -481,29 +518,50 @@ void untextureMissingUvs(Loader& L) {
     for (MeshInstance& inst : s.instances) {
         const Material& mat = s.materials[inst.material];
         const Mesh& mesh = s.meshes[inst.mesh];
-        if (mat.baseColorTexture < 0 || !(mat.baseColorTexCoord == 0 ? mesh.uv0 : mesh.uv1).empty()) continue;
-        L.warn("mesh '" + mesh.name + "' has no TEXCOORD_" + std::to_string(mat.baseColorTexCoord) +
-               " for its material's texture; drawn untextured");
+        const bool base = mat.baseColorTexture >= 0 && (mat.baseColorTexCoord == 0 ? mesh.uv0 : mesh.uv1).empty();
+        const bool emissive = mat.emissiveTexture >= 0 && (mat.emissiveTexCoord == 0 ? mesh.uv0 : mesh.uv1).empty();
+        if (!base && !emissive) continue;
+        L.warn("mesh '" + mesh.name + "' has no TEXCOORD_" + std::to_string(base ? mat.baseColorTexCoord : mat.emissiveTexCoord) +
+               " for its material's " + (base ? "texture" : "emissive texture") + "; drawn without it");
         Material copy = mat;
-        copy.baseColorTexture = -1;
+        if (base) copy.baseColorTexture = -1;
+        if (emissive) copy.emissiveTexture = -1;
         s.materials.push_back(copy);
         inst.material = uint32_t(s.materials.size() - 1);
     }
 }
 
-Result<GltfScene> convert(const std::string& name, const tg::Model& model, const std::string& warnings) {
-    Loader L{name, model, {}, {}, {}};
-    L.out.scene.name = name;
-    if (!warnings.empty()) L.warn(warnings);
+// Names every extension the file uses or requires that Penumbra does not implement (warnings and
+// GltfScene::unsupported); a required one that encodes data Penumbra cannot decode is an error.
+Result<void> checkExtensions(Loader& L) {
+    static const char* const implemented[] = {"KHR_lights_punctual", "KHR_mesh_quantization", "KHR_texture_transform",
+                                              "EXT_mesh_gpu_instancing", "KHR_materials_emissive_strength"};
     static const char* const undecodable[] = {"KHR_draco_mesh_compression", "EXT_meshopt_compression",
                                               "KHR_texture_basisu", "EXT_texture_webp"};
-    for (const std::string& ext : model.extensionsRequired) {
-        if (std::find(std::begin(undecodable), std::end(undecodable), ext) != std::end(undecodable))
-            return penumbra::Unexpected(L.fail("requires extension " + ext + ", which encodes data Penumbra cannot decode").error());
-        if (ext != "KHR_lights_punctual" && ext != "KHR_mesh_quantization")
+    auto in = [](const auto& list, const std::string& e) { return std::find(std::begin(list), std::end(list), e) != std::end(list); };
+    for (const std::string& ext : L.model.extensionsRequired)
+        if (in(undecodable, ext)) return L.fail("requires extension " + ext + ", which encodes data Penumbra cannot decode");
+    std::vector<std::string> names = L.model.extensionsUsed;
+    names.insert(names.end(), L.model.extensionsRequired.begin(), L.model.extensionsRequired.end());
+    for (const std::string& ext : names) {
+        if (in(implemented, ext) || in(L.out.unsupported, ext)) continue;
+        L.out.unsupported.push_back(ext);
+        if (in(L.model.extensionsRequired, ext))
             L.warn("required extension " + ext + " is not supported; it only changes appearance, so the file loads without it");
+        else
+            L.warn("extension " + ext + " is not supported; what it adds is ignored");
     }
+    return {};
+}
+
+Result<GltfScene> convert(const std::string& name, const tg::Model& model, const std::string& warnings,
+                          const GltfLimits& limits, const GltfLoadOptions& options) {
+    Loader L{.name = name, .model = model, .limits = limits, .options = options};
+    L.out.scene.name = name;
+    if (!warnings.empty()) L.warn(warnings);
+    if (auto r = checkExtensions(L); !r) return penumbra::Unexpected(r.error());
     if (auto r = loadMaterials(L); !r) return penumbra::Unexpected(r.error());
+    if (auto r = poseNodes(L); !r) return penumbra::Unexpected(r.error());
     std::vector<int> roots;
     if (!model.scenes.empty()) {
         const int si = model.defaultScene >= 0 ? model.defaultScene : 0;
@@ -601,7 +659,7 @@ bool loadImage(tg::Image* image, const int index, std::string* err, std::string*
 }
 
 Result<GltfScene> load(std::span<const uint8_t> bytes, const std::string& name, const std::string& baseDir,
-                       const GltfLimits& limits) {
+                       const GltfLimits& limits, const GltfLoadOptions& options) {
     auto guarded = gltf_detail::guardGltf(bytes, name, baseDir, limits);
     if (!guarded) return penumbra::Unexpected(guarded.error());
     tg::TinyGLTF loader;
@@ -623,7 +681,7 @@ Result<GltfScene> load(std::span<const uint8_t> bytes, const std::string& name, 
     }
     while (!warn.empty() && warn.back() == '\n') warn.pop_back();
     for (char& c : warn) if (c == '\n') c = ';';
-    return convert(name, model, warn);
+    return convert(name, model, warn, limits, options);
 }
 
 // Every failure, running out of memory included, becomes a result naming the input.
@@ -641,17 +699,17 @@ Result<GltfScene> guarded(const std::string& name, F&& f) {
 }  // namespace
 
 Result<GltfScene> loadGltfFromMemory(std::span<const uint8_t> bytes, const std::string& name, const std::string& baseDir,
-                                     const GltfLimits& limits) {
-    return guarded(name, [&] { return load(bytes, name, baseDir, limits); });
+                                     const GltfLimits& limits, const GltfLoadOptions& options) {
+    return guarded(name, [&] { return load(bytes, name, baseDir, limits, options); });
 }
 
-Result<GltfScene> loadGltf(const std::string& path, const GltfLimits& limits) {
+Result<GltfScene> loadGltf(const std::string& path, const GltfLimits& limits, const GltfLoadOptions& options) {
     return guarded(path, [&]() -> Result<GltfScene> {
         auto bytes = gltf_detail::readRegularFile(path, limits.maxFileBytes, path);
         if (!bytes) return penumbra::Unexpected(bytes.error());
         std::string dir = std::filesystem::path(path).parent_path().string();
         if (dir.empty()) dir = ".";
-        return load(*bytes, path, dir, limits);
+        return load(*bytes, path, dir, limits, options);
     });
 }
 

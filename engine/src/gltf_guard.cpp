@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cfloat>
 #include <cmath>
@@ -167,6 +168,41 @@ std::optional<uint64_t> dataUriBytes(const std::string& uri) {
     return std::nullopt;
 }
 
+// What an accessor may hold for a use the spec types: its accessor type and the component types
+// (with or without `normalized`) allowed.
+enum class Norm : uint8_t { Plain, Normalized, Either };
+struct Kind {
+    uint64_t componentType;
+    Norm normalized;
+};
+struct Use {
+    const char* type;
+    std::array<Kind, 5> kinds;
+    size_t kindCount;
+    const char* expected;  // for messages
+};
+constexpr uint64_t kByte = 5120, kUByte = 5121, kShort = 5122, kUShort = 5123, kFloat = 5126;
+constexpr Use kTargetDelta{"VEC3", {{{kFloat, Norm::Plain}, {kByte, Norm::Either}, {kShort, Norm::Either}}}, 3,
+                           "VEC3 float, byte or short (a morph target)"};
+constexpr Use kJoints{"VEC4", {{{kUByte, Norm::Plain}, {kUShort, Norm::Plain}}}, 2, "VEC4 unsigned byte or short (JOINTS_n)"};
+constexpr Use kWeights{"VEC4", {{{kFloat, Norm::Plain}, {kUByte, Norm::Normalized}, {kUShort, Norm::Normalized}}}, 3,
+                       "VEC4 float, or normalized unsigned byte or short (WEIGHTS_n)"};
+constexpr Use kInverseBind{"MAT4", {{{kFloat, Norm::Plain}}}, 1, "MAT4 float (inverse bind matrices)"};
+constexpr Use kTranslation{"VEC3", {{{kFloat, Norm::Plain}}}, 1, "VEC3 float (EXT_mesh_gpu_instancing TRANSLATION)"};
+constexpr Use kScale{"VEC3", {{{kFloat, Norm::Plain}}}, 1, "VEC3 float (EXT_mesh_gpu_instancing SCALE)"};
+constexpr Use kInstanceRotation{"VEC4", {{{kFloat, Norm::Plain}, {kByte, Norm::Normalized}, {kShort, Norm::Normalized}}}, 3,
+                                "VEC4 float, or normalized byte or short (EXT_mesh_gpu_instancing ROTATION)"};
+constexpr Use kTimes{"SCALAR", {{{kFloat, Norm::Plain}}}, 1, "SCALAR float (keyframe times)"};
+constexpr Use kVec3Keys{"VEC3", {{{kFloat, Norm::Plain}}}, 1, "VEC3 float (translation or scale keyframes)"};
+constexpr Use kRotationKeys{"VEC4",
+                            {{{kFloat, Norm::Plain}, {kByte, Norm::Normalized}, {kUByte, Norm::Normalized},
+                              {kShort, Norm::Normalized}, {kUShort, Norm::Normalized}}},
+                            5, "VEC4 float or a normalized integer type (rotation keyframes)"};
+constexpr Use kWeightKeys{"SCALAR",
+                          {{{kFloat, Norm::Plain}, {kByte, Norm::Normalized}, {kUByte, Norm::Normalized},
+                            {kShort, Norm::Normalized}, {kUShort, Norm::Normalized}}},
+                          5, "SCALAR float or a normalized integer type (weight keyframes)"};
+
 // One pass over the parsed document. Every check returns the first problem, named by JSON path.
 class Guard {
 public:
@@ -182,7 +218,7 @@ public:
         if (auto r = lights(); !r) return r;
         for (auto step : {&Guard::buffers, &Guard::bufferViews, &Guard::accessors, &Guard::images, &Guard::textures,
                           &Guard::materials, &Guard::meshes, &Guard::cameras, &Guard::nodes, &Guard::scenes,
-                          &Guard::skinsAndAnimations, &Guard::nodeGraph})
+                          &Guard::skins, &Guard::animations, &Guard::nodeGraph, &Guard::decodedSize})
             if (auto r = (this->*step)(); !r) return r;
         return {};
     }
@@ -414,6 +450,25 @@ private:
         return {};
     }
 
+    // Accessor `index`, referenced at `path`, holds what `use` allows; returns its count. Every
+    // such reference is a decode by the loader, summed against GltfLimits::maxAccessorBytes.
+    Result<uint64_t> accessorFor(uint64_t index, const Use& use, const std::string& path) {
+        const json& a = item("accessors", index);
+        const std::string type = a["type"].get<std::string>();
+        const uint64_t ct = uint64_t(a["componentType"].get<double>()), n = uint64_t(a["count"].get<double>());
+        const bool normalized = a.contains("normalized") && a["normalized"].get<bool>();
+        bool ok = false;
+        for (size_t k = 0; k < use.kindCount; ++k)
+            ok |= use.kinds[k].componentType == ct &&
+                  (use.kinds[k].normalized == Norm::Either || (use.kinds[k].normalized == Norm::Normalized) == normalized);
+        if (type != use.type || !ok)
+            return fail(path, "accessors[" + std::to_string(index) + "] holds " + type + " of componentType " +
+                                  std::to_string(ct) + (normalized ? " (normalized)" : "") + ", not " + use.expected);
+        decoded_ += n * componentCount(type) * sizeof(double);
+        return n;
+    }
+    uint64_t accessorCount(uint64_t index) const { return uint64_t(item("accessors", index)["count"].get<double>()); }
+
     Result<void> accessors() {
         for (size_t i = 0; i < count("accessors"); ++i) {
             const json& a = item("accessors", i);
@@ -501,6 +556,15 @@ private:
         if (auto r = integer(*it, "texCoord", p, 0, 255); !r) return penumbra::Unexpected(r.error());
         for (const char* k : {"scale", "strength"})
             if (auto r = number(*it, k, p, -kFloatMax, kFloatMax); !r) return penumbra::Unexpected(r.error());
+        const auto ext = it->find("extensions");
+        if (ext == it->end() || !ext->is_object() || !ext->contains("KHR_texture_transform")) return {};
+        const json& t = (*ext)["KHR_texture_transform"];
+        const std::string pt = at(at(p, "extensions"), "KHR_texture_transform");
+        if (!t.is_object()) return fail(pt, "is not an object");
+        for (const char* k : {"offset", "scale"})
+            if (auto r = numbers(t, k, pt, 2, -kFloatMax, kFloatMax); !r) return penumbra::Unexpected(r.error());
+        if (auto r = number(t, "rotation", pt, -kFloatMax, kFloatMax); !r) return penumbra::Unexpected(r.error());
+        if (auto r = integer(t, "texCoord", pt, 0, 255); !r) return penumbra::Unexpected(r.error());
         return {};
     }
 
@@ -520,6 +584,13 @@ private:
             for (const char* k : {"normalTexture", "occlusionTexture", "emissiveTexture"})
                 if (auto r = textureRef(m, k, p); !r) return r;
             if (auto r = numbers(m, "emissiveFactor", p, 3, 0, 1); !r) return penumbra::Unexpected(r.error());
+            if (const auto ext = m.find("extensions"); ext != m.end() && ext->is_object() &&
+                                                       ext->contains("KHR_materials_emissive_strength")) {
+                const json& es = (*ext)["KHR_materials_emissive_strength"];
+                const std::string pe = at(at(p, "extensions"), "KHR_materials_emissive_strength");
+                if (!es.is_object()) return fail(pe, "is not an object");
+                if (auto r = number(es, "emissiveStrength", pe, 0, kFloatMax); !r) return penumbra::Unexpected(r.error());
+            }
             if (auto r = number(m, "alphaCutoff", p, 0, kFloatMax); !r) return penumbra::Unexpected(r.error());
             auto mode = string(m, "alphaMode", p);
             if (!mode) return penumbra::Unexpected(mode.error());
@@ -530,46 +601,93 @@ private:
     }
 
     Result<void> meshes() {
-        uint64_t decoded = 0;
         for (size_t i = 0; i < count("meshes"); ++i) {
             const json& m = item("meshes", i);
             const std::string p = at("meshes", i);
             if (auto r = arrayOfObjects(m, "primitives", at(p, "primitives")); !r) return r;
             if (!m.contains("primitives") || m["primitives"].empty()) return fail(p, "has no primitives");
-            if (auto r = numbers(m, "weights", p, 0, -kFloatMax, kFloatMax); !r) return penumbra::Unexpected(r.error());
+            auto weights = numbers(m, "weights", p, 0, -kFloatMax, kFloatMax);
+            if (!weights) return penumbra::Unexpected(weights.error());
+            bool skinnable = true;
             for (size_t k = 0; k < m["primitives"].size(); ++k) {
                 const json& prim = m["primitives"][k];
                 const std::string pp = at(at(p, "primitives"), k);
-                if (!prim.contains("attributes") || !prim["attributes"].is_object())
-                    return fail(pp, "has no attributes object");
-                for (const auto& [attr, value] : prim["attributes"].items()) {
-                    const json wrapped = {{attr, value}};
-                    auto a = index(wrapped, attr.c_str(), at(pp, "attributes"), "accessors");
-                    if (!a) return penumbra::Unexpected(a.error());
-                    if (attr == "POSITION" || attr == "NORMAL" || attr == "TEXCOORD_0" || attr == "TEXCOORD_1")
-                        decoded += decodedBytes_[**a];
-                }
-                auto ind = index(prim, "indices", pp, "accessors");
-                auto mat = index(prim, "material", pp, "materials");
-                auto mode = integer(prim, "mode", pp, 0, UINT32_MAX);
-                for (auto* r : {&ind, &mat, &mode})
-                    if (!*r) return penumbra::Unexpected(r->error());
-                if (mode->value_or(4) > 6)
-                    return fail(at(pp, "mode"), std::to_string(**mode) + " is an unsupported primitive mode (glTF has 0..6)");
-                if (*ind) decoded += decodedBytes_[**ind];
-                if (auto r = arrayOfObjects(prim, "targets", at(pp, "targets")); !r) return r;
-                for (size_t t = 0; prim.contains("targets") && t < prim["targets"].size(); ++t)
-                    for (const auto& [attr, value] : prim["targets"][t].items()) {
-                        const json wrapped = {{attr, value}};
-                        if (auto a = index(wrapped, attr.c_str(), at(at(pp, "targets"), t), "accessors"); !a)
-                            return penumbra::Unexpected(a.error());
-                    }
+                if (auto r = primitive(prim, pp); !r) return r;
+                const uint64_t targets = prim.contains("targets") ? prim["targets"].size() : 0;
+                if (k > 0 && targets != meshTargets_.back())
+                    return fail(at(pp, "targets"), "has " + std::to_string(targets) + " morph targets but primitives[0] has " +
+                                                       std::to_string(meshTargets_.back()) + " (they must agree)");
+                if (k == 0) meshTargets_.push_back(targets);
+                skinnable &= prim["attributes"].contains("JOINTS_0") && prim["attributes"].contains("WEIGHTS_0");
             }
+            if (!weights->empty() && weights->size() != meshTargets_.back())
+                return fail(at(p, "weights"), "has " + std::to_string(weights->size()) + " values for " +
+                                                  std::to_string(meshTargets_.back()) + " morph targets");
+            meshSkinnable_.push_back(skinnable);
+            meshPrimitives_.push_back(m["primitives"].size());
         }
-        if (decoded > limits_.maxAccessorBytes)
-            return fail("meshes", "the primitives' accessors decode to " + std::to_string(decoded >> 20) +
-                                      " MiB, over GltfLimits::maxAccessorBytes (" +
-                                      std::to_string(limits_.maxAccessorBytes >> 20) + " MiB)");
+        return {};
+    }
+
+    Result<void> primitive(const json& prim, const std::string& pp) {
+        if (!prim.contains("attributes") || !prim["attributes"].is_object()) return fail(pp, "has no attributes object");
+        for (const auto& [attr, value] : prim["attributes"].items()) {
+            const json wrapped = {{attr, value}};
+            auto a = index(wrapped, attr.c_str(), at(pp, "attributes"), "accessors");
+            if (!a) return penumbra::Unexpected(a.error());
+            if (attr == "POSITION" || attr == "NORMAL" || attr == "TEXCOORD_0" || attr == "TEXCOORD_1") decoded_ += decodedBytes_[**a];
+        }
+        auto ind = index(prim, "indices", pp, "accessors");
+        auto mat = index(prim, "material", pp, "materials");
+        auto mode = integer(prim, "mode", pp, 0, UINT32_MAX);
+        for (auto* r : {&ind, &mat, &mode})
+            if (!*r) return penumbra::Unexpected(r->error());
+        if (mode->value_or(4) > 6)
+            return fail(at(pp, "mode"), std::to_string(**mode) + " is an unsupported primitive mode (glTF has 0..6)");
+        if (*ind) decoded_ += decodedBytes_[**ind];
+        if (auto r = arrayOfObjects(prim, "targets", at(pp, "targets")); !r) return r;
+        const json& attrs = prim["attributes"];
+        const std::optional<uint64_t> vertices =
+            attrs.contains("POSITION") ? std::optional(accessorCount(attrs["POSITION"].get<uint64_t>())) : std::nullopt;
+        if (auto r = skinAttributes(attrs, at(pp, "attributes"), vertices); !r) return r;
+        for (size_t t = 0; prim.contains("targets") && t < prim["targets"].size(); ++t)
+            for (const auto& [attr, value] : prim["targets"][t].items()) {
+                const std::string pt = at(at(pp, "targets"), t);
+                const json wrapped = {{attr, value}};
+                auto a = index(wrapped, attr.c_str(), pt, "accessors");
+                if (!a) return penumbra::Unexpected(a.error());
+                if (attr != "POSITION" && attr != "NORMAL" && attr != "TANGENT") continue;
+                auto n = accessorFor(**a, kTargetDelta, at(pt, attr));
+                if (!n) return penumbra::Unexpected(n.error());
+                if (vertices && *n != *vertices)
+                    return fail(at(pt, attr), "has " + std::to_string(*n) + " elements but the primitive's POSITION has " +
+                                                  std::to_string(*vertices));
+            }
+        return {};
+    }
+
+    // JOINTS_n and WEIGHTS_n: in pairs, of the types the spec allows, one per vertex.
+    Result<void> skinAttributes(const json& attrs, const std::string& path, std::optional<uint64_t> vertices) {
+        for (const auto& [attr, value] : attrs.items()) {
+            const bool joints = attr.rfind("JOINTS_", 0) == 0;
+            if (!joints && attr.rfind("WEIGHTS_", 0) != 0) continue;
+            const std::string partner = joints ? "WEIGHTS_" + attr.substr(7) : "JOINTS_" + attr.substr(8);
+            if (!attrs.contains(partner)) return fail(at(path, attr), "has no " + partner + " beside it");
+            auto n = accessorFor(value.get<uint64_t>(), joints ? kJoints : kWeights, at(path, attr));
+            if (!n) return penumbra::Unexpected(n.error());
+            if (vertices && *n != *vertices)
+                return fail(at(path, attr), "has " + std::to_string(*n) + " elements but POSITION has " + std::to_string(*vertices));
+        }
+        return {};
+    }
+
+    // What the loader decodes, summed: primitive attributes and indices, morph targets, joints and
+    // weights, inverse bind matrices, instance transforms and animation keyframes.
+    Result<void> decodedSize() {
+        if (decoded_ > limits_.maxAccessorBytes)
+            return fail("accessors", "what the loader decodes (primitives, morph targets, skins, instances, animations) "
+                                     "comes to " + std::to_string(decoded_ >> 20) + " MiB, over GltfLimits::maxAccessorBytes (" +
+                                     std::to_string(limits_.maxAccessorBytes >> 20) + " MiB)");
         return {};
     }
 
@@ -647,6 +765,7 @@ private:
             for (auto* r : {&matrix, &t, &q, &s})
                 if (!*r) return penumbra::Unexpected(r->error());
             if (auto r = numbers(n, "weights", p, 0, -kFloatMax, kFloatMax); !r) return penumbra::Unexpected(r.error());
+            if (auto r = meshUse(n, p, i); !r) return r;
             if (!matrix->empty()) {
                 const auto& m = *matrix;  // column-major: the last row is m[3], m[7], m[11], m[15]
                 if (std::abs(m[3]) > 1e-6 || std::abs(m[7]) > 1e-6 || std::abs(m[11]) > 1e-6 || std::abs(m[15] - 1) > 1e-6)
@@ -671,6 +790,45 @@ private:
         return {};
     }
 
+    // A mesh node's weights and skin against its mesh; its EXT_mesh_gpu_instancing instances.
+    Result<void> meshUse(const json& n, const std::string& p, size_t i) {
+        nodeInstances_.push_back(1);
+        if (!n.contains("mesh")) return {};
+        const size_t mesh = n["mesh"].get<size_t>();
+        if (n.contains("weights") && n["weights"].size() != meshTargets_[mesh])
+            return fail(at(p, "weights"), "has " + std::to_string(n["weights"].size()) + " values for the " +
+                                              std::to_string(meshTargets_[mesh]) + " morph targets of meshes[" +
+                                              std::to_string(mesh) + "]");
+        if (n.contains("skin") && !meshSkinnable_[mesh])
+            return fail(at(p, "skin"), "skins meshes[" + std::to_string(mesh) +
+                                           "], but not every primitive of it has JOINTS_0 and WEIGHTS_0");
+        const auto ext = n.find("extensions");
+        if (ext == n.end() || !ext->is_object() || !ext->contains("EXT_mesh_gpu_instancing")) return {};
+        const json& gi = (*ext)["EXT_mesh_gpu_instancing"];
+        const std::string pa = at(at(at(p, "extensions"), "EXT_mesh_gpu_instancing"), "attributes");
+        if (!gi.is_object() || !gi.contains("attributes") || !gi["attributes"].is_object()) return fail(pa, "is not an object");
+        std::optional<uint64_t> instances;
+        for (const auto& [attr, value] : gi["attributes"].items()) {
+            const json wrapped = {{attr, value}};
+            auto a = index(wrapped, attr.c_str(), pa, "accessors");
+            if (!a) return penumbra::Unexpected(a.error());
+            const Use* use = attr == "TRANSLATION" ? &kTranslation : attr == "ROTATION" ? &kInstanceRotation
+                                                                    : attr == "SCALE"    ? &kScale : nullptr;
+            if (!use && attr.rfind('_', 0) != 0)
+                return fail(at(pa, attr), "is not TRANSLATION, ROTATION, SCALE or an application's _NAME");
+            if (!use) continue;
+            auto count = accessorFor(**a, *use, at(pa, attr));
+            if (!count) return penumbra::Unexpected(count.error());
+            if (instances && *count != *instances)
+                return fail(pa, "its accessors have unequal counts (" + std::to_string(*instances) + " and " +
+                                    std::to_string(*count) + ")");
+            instances = *count;
+        }
+        if (!instances) return fail(pa, "has none of TRANSLATION, ROTATION and SCALE");
+        nodeInstances_[i] = *instances;
+        return {};
+    }
+
     Result<void> scenes() {
         for (size_t i = 0; i < count("scenes"); ++i)
             if (auto r = indexArray(item("scenes", i), "nodes", at("scenes", i), "nodes"); !r) return r;
@@ -678,33 +836,94 @@ private:
         return {};
     }
 
-    Result<void> skinsAndAnimations() {
+    Result<void> skins() {
         for (size_t i = 0; i < count("skins"); ++i) {
             const json& s = item("skins", i);
             const std::string p = at("skins", i);
             if (auto r = indexArray(s, "joints", p, "nodes"); !r) return r;
-            if (auto r = index(s, "inverseBindMatrices", p, "accessors"); !r) return penumbra::Unexpected(r.error());
+            auto bind = index(s, "inverseBindMatrices", p, "accessors");
+            if (!bind) return penumbra::Unexpected(bind.error());
             if (auto r = index(s, "skeleton", p, "nodes"); !r) return penumbra::Unexpected(r.error());
+            const size_t joints = s.contains("joints") ? s["joints"].size() : 0;
+            if (joints == 0) return fail(p, "has no joints");
+            if (!*bind) continue;
+            auto n = accessorFor(**bind, kInverseBind, at(p, "inverseBindMatrices"));
+            if (!n) return penumbra::Unexpected(n.error());
+            if (*n < joints)
+                return fail(at(p, "inverseBindMatrices"), "holds " + std::to_string(*n) + " matrices for " +
+                                                              std::to_string(joints) + " joints");
         }
+        return {};
+    }
+
+    Result<void> animations() {
         for (size_t i = 0; i < count("animations"); ++i) {
             const json& a = item("animations", i);
             const std::string p = at("animations", i);
             if (auto r = arrayOfObjects(a, "samplers", at(p, "samplers")); !r) return r;
             if (auto r = arrayOfObjects(a, "channels", at(p, "channels")); !r) return r;
             const size_t samplers = a.contains("samplers") ? a["samplers"].size() : 0;
-            for (size_t k = 0; k < samplers; ++k)
-                for (const char* key : {"input", "output"})
-                    if (auto r = index(a["samplers"][k], key, at(at(p, "samplers"), k), "accessors"); !r)
-                        return penumbra::Unexpected(r.error());
-            for (size_t k = 0; a.contains("channels") && k < a["channels"].size(); ++k) {
-                const json& c = a["channels"][k];
-                const std::string pc = at(at(p, "channels"), k);
-                if (auto r = integer(c, "sampler", pc, 0, samplers ? samplers - 1 : 0); !r || !samplers)
-                    return fail(at(pc, "sampler"), "is not an index into the animation's samplers");
-                if (c.contains("target") && c["target"].is_object())
-                    if (auto r = index(c["target"], "node", at(pc, "target"), "nodes"); !r) return penumbra::Unexpected(r.error());
+            std::vector<uint64_t> keys(samplers);
+            for (size_t k = 0; k < samplers; ++k) {
+                auto n = animationSampler(a["samplers"][k], at(at(p, "samplers"), k));
+                if (!n) return penumbra::Unexpected(n.error());
+                keys[k] = *n;
             }
+            for (size_t k = 0; a.contains("channels") && k < a["channels"].size(); ++k)
+                if (auto r = channel(a, p, k, keys); !r) return r;
         }
+        return {};
+    }
+
+    // A sampler: input times (SCALAR float), an output and a known interpolation. Returns the
+    // number of keyframes.
+    Result<uint64_t> animationSampler(const json& s, const std::string& ps) {
+        auto input = index(s, "input", ps, "accessors");
+        auto output = index(s, "output", ps, "accessors");
+        for (auto* r : {&input, &output})
+            if (!*r) return penumbra::Unexpected(r->error());
+        if (!*input || !*output) return fail(ps, "needs input and output");
+        auto interpolation = string(s, "interpolation", ps);
+        if (!interpolation) return penumbra::Unexpected(interpolation.error());
+        if (!interpolation->empty() && *interpolation != "LINEAR" && *interpolation != "STEP" && *interpolation != "CUBICSPLINE")
+            return fail(at(ps, "interpolation"), "'" + *interpolation + "' is not LINEAR, STEP or CUBICSPLINE");
+        return accessorFor(**input, kTimes, at(ps, "input"));
+    }
+
+    // A channel: its sampler's output is of the type its path needs, with one value per keyframe
+    // (three for CUBICSPLINE: in-tangent, value, out-tangent), times the morph targets for weights.
+    Result<void> channel(const json& anim, const std::string& p, size_t which, const std::vector<uint64_t>& keys) {
+        const json& c = anim["channels"][which];
+        const std::string pc = at(at(p, "channels"), which);
+        if (auto r = integer(c, "sampler", pc, 0, keys.empty() ? 0 : keys.size() - 1); !r || keys.empty() || !c.contains("sampler"))
+            return fail(at(pc, "sampler"), "is not an index into the animation's samplers");
+        if (!c.contains("target") || !c["target"].is_object()) return fail(pc, "has no target object");
+        const json& t = c["target"];
+        auto node = index(t, "node", at(pc, "target"), "nodes");
+        auto path = string(t, "path", at(pc, "target"));
+        if (!node) return penumbra::Unexpected(node.error());
+        if (!path) return penumbra::Unexpected(path.error());
+        const bool weights = *path == "weights";
+        if (!*node || (!weights && *path != "translation" && *path != "rotation" && *path != "scale")) return {};
+        const json& target = item("nodes", **node);
+        const std::string pt = at(pc, "target");
+        if (!weights && target.contains("matrix"))
+            return fail(pt, "animates nodes[" + std::to_string(**node) + "], which has a matrix (an animated node must use TRS)");
+        const uint64_t targets = !weights ? 1 : target.contains("mesh") ? meshTargets_[target["mesh"].get<size_t>()] : 0;
+        if (targets == 0) return fail(pt, "animates the weights of nodes[" + std::to_string(**node) + "], which has no morph targets");
+        const size_t k = c["sampler"].get<size_t>();
+        const json& s = anim["samplers"][k];
+        const std::string ps = at(at(at(p, "samplers"), k), "output");
+        const Use& use = weights ? kWeightKeys : *path == "rotation" ? kRotationKeys : kVec3Keys;
+        auto n = accessorFor(s["output"].get<uint64_t>(), use, ps);
+        if (!n) return penumbra::Unexpected(n.error());
+        const bool cubic = s.value("interpolation", std::string()) == "CUBICSPLINE";
+        const uint64_t expected = keys[k] * targets * (cubic ? 3 : 1);
+        if (*n != expected)
+            return fail(ps, "has " + std::to_string(*n) + " elements; " + std::to_string(keys[k]) + " keyframes" +
+                                (cubic ? " of CUBICSPLINE (in-tangent, value, out-tangent)" : "") +
+                                (weights ? " of " + std::to_string(targets) + " weights" : "") + " need " +
+                                std::to_string(expected));
         return {};
     }
 
@@ -720,6 +939,8 @@ private:
         std::vector<uint8_t> colour(n, White);
         const uint64_t cap = limits_.maxNodePlacements;
         std::vector<uint64_t> placements(n, 0);  // the node and everything under it, saturated at cap + 1
+        const uint64_t capI = limits_.maxInstances;
+        std::vector<uint64_t> instances(n, 0);   // the mesh instances they make, saturated at capI + 1
         for (size_t start = 0; start < n; ++start) {
             if (colour[start] != White) continue;
             std::vector<std::pair<size_t, size_t>> stack{{start, 0}};  // node, next child
@@ -735,19 +956,37 @@ private:
                     }
                     continue;
                 }
-                uint64_t total = 1;
-                for (size_t c : children[node]) total = std::min(cap + 1, total + placements[c]);
+                uint64_t total = 1, made = ownInstances(node, capI + 1);
+                for (size_t c : children[node]) {
+                    total = std::min(cap + 1, total + placements[c]);
+                    made = std::min(capI + 1, made + instances[c]);
+                }
                 placements[node] = total;
+                instances[node] = made;
                 colour[node] = Black;
                 stack.pop_back();
             }
         }
-        uint64_t total = 0;
-        for (size_t root : roots(children)) total = std::min(cap + 1, total + placements[root]);
+        uint64_t total = 0, made = 0;
+        for (size_t root : roots(children)) {
+            total = std::min(cap + 1, total + placements[root]);
+            made = std::min(capI + 1, made + instances[root]);
+        }
         if (total > cap)
             return fail("nodes", "the scene places more than " + std::to_string(cap) +
                                      " nodes once shared children are expanded (GltfLimits::maxNodePlacements)");
+        if (made > capI)
+            return fail("nodes", "the scene makes more than " + std::to_string(capI) + " mesh instances once shared children "
+                                 "and EXT_mesh_gpu_instancing are expanded (GltfLimits::maxInstances)");
         return {};
+    }
+
+    // The mesh instances one placement of `node` makes: its primitives times its instances.
+    uint64_t ownInstances(size_t node, uint64_t saturate) const {
+        const json& n = item("nodes", node);
+        if (!n.contains("mesh")) return 0;
+        const uint64_t prims = meshPrimitives_[n["mesh"].get<size_t>()], each = nodeInstances_[node];
+        return each != 0 && prims > saturate / each ? saturate : std::min(saturate, prims * each);
     }
 
     std::string cycleText(const std::vector<std::pair<size_t, size_t>>& stack, size_t back) const {
@@ -786,6 +1025,10 @@ private:
     std::vector<uint64_t> bufferBytes_, decodedBytes_;
     std::vector<View> views_;
     size_t lightCount_ = 0;
+    uint64_t decoded_ = 0;                        // what the loader decodes, as doubles
+    std::vector<uint64_t> meshTargets_, meshPrimitives_;  // per mesh
+    std::vector<bool> meshSkinnable_;             // per mesh: every primitive has JOINTS_0 and WEIGHTS_0
+    std::vector<uint64_t> nodeInstances_;         // per node: EXT_mesh_gpu_instancing count, else 1
 };
 
 }  // namespace

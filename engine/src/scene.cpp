@@ -63,6 +63,10 @@ Result<void> validateScene(const Scene& s) {
         for (size_t v = 0; v < m.positions.size(); ++v)
             if (!finite(m.positions[v]) || !finite(m.normals[v]))
                 return bad(s, name + " vertex " + std::to_string(v) + " is not finite (NaN or infinity)");
+        for (const auto* uv : {&m.uv0, &m.uv1})
+            for (size_t v = 0; v < uv->size(); ++v)
+                if (!std::isfinite((*uv)[v].x) || !std::isfinite((*uv)[v].y))
+                    return bad(s, name + " uv" + (uv == &m.uv0 ? "0 " : "1 ") + std::to_string(v) + " is not finite (NaN or infinity)");
         for (size_t k = 0; k < m.indices.size(); ++k)
             if (m.indices[k] >= m.positions.size())
                 return bad(s, name + " index " + std::to_string(k) + " = " + std::to_string(m.indices[k]) +
@@ -79,6 +83,12 @@ Result<void> validateScene(const Scene& s) {
             return bad(s, "material " + std::to_string(i) + " uses texture " + std::to_string(m.baseColorTexture) +
                               ", out of range (" + std::to_string(s.textures.size()) + " textures)");
         if (m.baseColorTexCoord > 1) return bad(s, "material " + std::to_string(i) + " uses a texture coordinate set above 1");
+        if (m.emissiveTexture >= int32_t(s.textures.size()))
+            return bad(s, "material " + std::to_string(i) + " uses emissive texture " + std::to_string(m.emissiveTexture) +
+                              ", out of range (" + std::to_string(s.textures.size()) + " textures)");
+        if (m.emissiveTexCoord > 1) return bad(s, "material " + std::to_string(i) + " samples its emissive texture with a set above 1");
+        if (!finite(m.emissive) || m.emissive.x < 0 || m.emissive.y < 0 || m.emissive.z < 0)
+            return bad(s, "material " + std::to_string(i) + " has a negative or non-finite emissive factor");
     }
     size_t triangles = 0;
     for (size_t i = 0; i < s.instances.size(); ++i) {
@@ -94,6 +104,9 @@ Result<void> validateScene(const Scene& s) {
         if (mat.baseColorTexture >= 0 && (mat.baseColorTexCoord == 0 ? mesh.uv0 : mesh.uv1).empty())
             return bad(s, name + " has a textured material but its mesh has no TEXCOORD_" +
                               std::to_string(mat.baseColorTexCoord));
+        if (mat.emissiveTexture >= 0 && (mat.emissiveTexCoord == 0 ? mesh.uv0 : mesh.uv1).empty())
+            return bad(s, name + " has an emissive texture but its mesh has no TEXCOORD_" +
+                              std::to_string(mat.emissiveTexCoord));
         triangles += mesh.indices.size() / 3;
     }
     if (triangles == 0) return bad(s, "has no triangles to draw");

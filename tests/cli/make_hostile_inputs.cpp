@@ -188,6 +188,71 @@ void jsonAttacks() {
     write("number_overflow.gltf", "{\"asset\":{\"version\":\"2.0\"},\"nodes\":[{\"translation\":[1e400,0,0]}]}");
 }
 
+// Claims of what the loader poses (EXT_mesh_gpu_instancing, morph targets, skins, animations) and
+// of KHR_texture_transform and KHR_materials_emissive_strength: refused by the guard, or by the
+// loader where only the data shows them.
+void posingAttacks() {
+    auto instanced = [](const std::string& name, const std::function<json(GltfBuilder&)>& attributes) {
+        GltfBuilder b = quadScene();
+        const json attrs = attributes(b);
+        b.doc()["nodes"][0]["extensions"] = {{"EXT_mesh_gpu_instancing", {{"attributes", attrs}}}};
+        b.addUsed("EXT_mesh_gpu_instancing");
+        write(name, b.glb());
+    };
+    instanced("instancing_count_mismatch.glb", [](GltfBuilder& b) {
+        return json{{"TRANSLATION", b.floats({0, 0, 0, 1, 0, 0}, "VEC3", 3)}, {"SCALE", b.floats({1, 1, 1}, "VEC3", 3)}};
+    });
+    instanced("instancing_rotation_nan.glb", [](GltfBuilder& b) {
+        return json{{"ROTATION", b.floats({0, 0, 0, 1, 0, 0, std::nanf(""), 1}, "VEC4", 4)}};
+    });
+    instanced("instancing_huge.glb", [](GltfBuilder& b) {  // 2^23 instances from a view-less (all zero) accessor
+        const int a = b.floats({0, 0, 0}, "VEC3", 3);
+        b.doc()["accessors"][size_t(a)].erase("bufferView");
+        b.doc()["accessors"][size_t(a)]["count"] = 1u << 23;
+        return json{{"TRANSLATION", a}};
+    });
+    auto skinned = [](const std::string& name, const std::vector<uint8_t>& joints, int bindMatrices) {
+        GltfBuilder b;
+        const int pos = b.floats({0, 0, 0, 1, 0, 0, 0, 1, 0}, "VEC3", 3);
+        const int weights = b.floats({1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0}, "VEC4", 4);
+        b.mesh({{"POSITION", pos}, {"JOINTS_0", b.ubytes(joints, "VEC4", 4)}, {"WEIGHTS_0", weights}});
+        const std::vector<float> identity = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+        std::vector<float> bind;
+        for (int i = 0; i < bindMatrices; ++i) bind.insert(bind.end(), identity.begin(), identity.end());
+        b.node({{"mesh", 0}, {"skin", b.skin({1, 2}, bindMatrices ? b.floats(bind, "MAT4", 16) : -1)}});
+        b.node({{"children", {2}}});
+        b.node(json::object(), false);
+        write(name, b.glb());
+    };
+    skinned("skin_joint_range.glb", {0, 0, 0, 0, 5, 0, 0, 0, 1, 0, 0, 0}, 2);  // joint 5 of a two-joint skin
+    skinned("skin_bind_matrices_short.glb", {0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0}, 1);
+    {  // a morph target with 3 deltas for the quad's 4 vertices
+        GltfBuilder b = quadScene();
+        b.targets(0, {{{"POSITION", b.floats({0, 0, 0, 0, 0, 0, 0, 0, 1}, "VEC3", 3)}}});
+        write("morph_target_count.glb", b.glb());
+    }
+    auto animated = [](const std::string& name, const std::vector<float>& times, const std::vector<float>& values,
+                       const char* interpolation) {
+        GltfBuilder b = quadScene();
+        b.animation({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}}},
+                    {{{"input", b.floats(times, "SCALAR", 1)}, {"output", b.floats(values, "VEC3", 3)},
+                      {"interpolation", interpolation}}});
+        write(name, b.glb());
+    };
+    animated("animation_input_decreasing.glb", {0, 2, 1}, {0, 0, 0, 1, 0, 0, 2, 0, 0}, "LINEAR");
+    animated("animation_cubic_count.glb", {0, 1}, {0, 0, 0, 1, 0, 0}, "CUBICSPLINE");  // 2 values, not 3 per key
+    auto value = [](const std::string& name, const json& material) {
+        GltfBuilder b = quadScene();
+        b.doc()["materials"] = json::array({material});
+        b.doc()["textures"] = json::array({json::object()});
+        b.doc()["meshes"][0]["primitives"][0]["material"] = 0;
+        write(name, b.glb());
+    };
+    value("texture_transform_huge.glb",
+          {{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}, {"extensions", {{"KHR_texture_transform", {{"offset", {1e39, 0}}}}}}}}}}});
+    value("emissive_strength_negative.glb", {{"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", -1}}}}}});
+}
+
 void uriAttacks() {
     GltfBuilder quad = quadScene();
     write("quad.bin", quad.bin());
@@ -224,6 +289,7 @@ int main(int argc, char** argv) {
     ::mkdir(g_dir.c_str(), 0755);
     glbAttacks();
     jsonAttacks();
+    posingAttacks();
     uriAttacks();
     bigValidFile();
     if (!g_ok) {

@@ -1,5 +1,6 @@
 // Builds small glTF 2.0 files in memory for tests: accessors over one binary buffer, nodes,
-// meshes, lights and cameras, written as GLB. Hand-made inputs whose expected contents are known
+// meshes, morph targets, skins, animations, materials with BMP textures, lights and cameras,
+// written as GLB. Hand-made inputs whose expected contents are known
 // exactly (conventions, strips and fans, bad input), independent of the loader under test.
 #pragma once
 
@@ -25,6 +26,17 @@ public:
         return accessor(v.data(), v.size() * 4, 5126, type, v.size() / components);
     }
     int indices(const std::vector<uint16_t>& v) { return accessor(v.data(), v.size() * 2, 5123, "SCALAR", v.size()); }
+    // Unsigned bytes or shorts (JOINTS_n), or normalized ones (WEIGHTS_n, rotations).
+    int ubytes(const std::vector<uint8_t>& v, const char* type, size_t components, bool normalized = false) {
+        const int a = accessor(v.data(), v.size(), 5121, type, v.size() / components);
+        if (normalized) doc_["accessors"][size_t(a)]["normalized"] = true;
+        return a;
+    }
+    int ushorts(const std::vector<uint16_t>& v, const char* type, size_t components, bool normalized = false) {
+        const int a = accessor(v.data(), v.size() * 2, 5123, type, v.size() / components);
+        if (normalized) doc_["accessors"][size_t(a)]["normalized"] = true;
+        return a;
+    }
 
     // A mesh with one primitive; attributes name -> accessor. Returns the mesh index.
     int mesh(const nlohmann::json& attributes, int indexAccessor = -1, int mode = 4, int material = -1) {
@@ -50,6 +62,45 @@ public:
     int camera(const nlohmann::json& c) {
         doc_["cameras"].push_back(c);
         return int(doc_["cameras"].size() - 1);
+    }
+    // Morph targets (a list of {attribute: accessor}) on every primitive of `mesh`, with default weights.
+    void targets(int mesh, const nlohmann::json& targets, const std::vector<double>& weights = {}) {
+        for (auto& prim : doc_["meshes"][size_t(mesh)]["primitives"]) prim["targets"] = targets;
+        if (!weights.empty()) doc_["meshes"][size_t(mesh)]["weights"] = weights;
+    }
+    int skin(const std::vector<int>& joints, int inverseBindMatrices = -1) {
+        nlohmann::json s = {{"joints", joints}};
+        if (inverseBindMatrices >= 0) s["inverseBindMatrices"] = inverseBindMatrices;
+        doc_["skins"].push_back(s);
+        return int(doc_["skins"].size() - 1);
+    }
+    // An animation of channels {node, path, sampler} over samplers {input, output, interpolation}.
+    int animation(const nlohmann::json& channels, const nlohmann::json& samplers, const std::string& name = {}) {
+        nlohmann::json a = {{"channels", channels}, {"samplers", samplers}};
+        if (!name.empty()) a["name"] = name;
+        doc_["animations"].push_back(a);
+        return int(doc_["animations"].size() - 1);
+    }
+    int material(const nlohmann::json& m) {
+        doc_["materials"].push_back(m);
+        return int(doc_["materials"].size() - 1);
+    }
+    // A width x height 24-bit BMP of one colour in the binary buffer, as image and texture; returns the texture.
+    int bmpTexture(int width, int height, uint8_t r, uint8_t g, uint8_t b) {
+        const uint32_t row = uint32_t(width * 3 + 3) / 4 * 4, size = 54 + row * uint32_t(height);
+        std::string bmp(size, '\0');
+        auto put = [&](size_t at, uint32_t v, int bytes) { for (int i = 0; i < bytes; ++i) bmp[at + size_t(i)] = char(v >> (8 * i)); };
+        bmp[0] = 'B', bmp[1] = 'M';
+        put(2, size, 4), put(10, 54, 4), put(14, 40, 4), put(18, uint32_t(width), 4), put(22, uint32_t(height), 4);
+        put(26, 1, 2), put(28, 24, 2);
+        for (int y = 0; y < height; ++y)
+            for (int x = 0; x < width; ++x) put(54 + size_t(y) * row + size_t(x) * 3, uint32_t(b) | uint32_t(g) << 8 | uint32_t(r) << 16, 3);
+        while (bin_.size() % 4) bin_ += '\0';
+        doc_["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", bin_.size()}, {"byteLength", bmp.size()}});
+        bin_ += bmp;
+        doc_["images"].push_back({{"bufferView", int(doc_["bufferViews"].size() - 1)}, {"mimeType", "image/bmp"}});
+        doc_["textures"].push_back({{"source", int(doc_["images"].size() - 1)}});
+        return int(doc_["textures"].size() - 1);
     }
     void addUsed(const std::string& ext) {
         for (const auto& e : doc_["extensionsUsed"]) if (e == ext) return;

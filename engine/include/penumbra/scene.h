@@ -50,6 +50,11 @@ struct Material {
     float alphaCutoff = 0.5f;
     bool doubleSided = false;
     bool castsShadowWhenBlended = false;
+    // Emission (glTF emissiveFactor times KHR_materials_emissive_strength): linear RGB, >= 0, may
+    // exceed 1. The texture (sRGB) multiplies it; the renderer does not draw emission yet.
+    glm::vec3 emissive{0.0f};
+    int32_t emissiveTexture = -1;  // index into Scene::textures, -1: none
+    uint32_t emissiveTexCoord = 0;  // 0: uv0, 1: uv1
 };
 
 struct MeshInstance {
@@ -124,7 +129,7 @@ struct Scene {
 
 // Checks every index and count a renderer relies on: mesh, material and texture indices in range,
 // normals/uvs sized like positions, triangle indices in range and a multiple of three, finite
-// positions, normals and transforms, and at least one triangle.
+// positions, normals, uvs, emissive factors and transforms, and at least one triangle.
 Result<void> validateScene(const Scene& scene);
 
 // Geometry helpers (object space, unit normals, CCW front faces, uv0 over each face).
