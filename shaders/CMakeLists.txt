@@ -24,5 +24,6 @@ penumbra_compile_shaders(
           ${CMAKE_CURRENT_SOURCE_DIR}/lit_shadow2d.frag ${CMAKE_CURRENT_SOURCE_DIR}/lit_shadowcube.frag
           ${CMAKE_CURRENT_SOURCE_DIR}/lit_aov.frag ${CMAKE_CURRENT_SOURCE_DIR}/lit_shadow2d_aov.frag
           ${CMAKE_CURRENT_SOURCE_DIR}/lit_shadowcube_aov.frag ${CMAKE_CURRENT_SOURCE_DIR}/planar.vert
-          ${CMAKE_CURRENT_SOURCE_DIR}/planar_mask.frag)
+          ${CMAKE_CURRENT_SOURCE_DIR}/planar_mask.frag ${CMAKE_CURRENT_SOURCE_DIR}/fullscreen.vert
+          ${CMAKE_CURRENT_SOURCE_DIR}/tonemap.frag)
 add_custom_target(penumbra_forward_shaders DEPENDS ${forward_spv})

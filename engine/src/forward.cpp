@@ -131,6 +131,8 @@ Result<void> ForwardRenderer::Impl::init(const ForwardRendererInfo& info) {
     layoutLit_ = take(createLayout(ctx_, setLayoutLit_, sizeof(DrawPush), both, "penumbra.forward.layout"), err);
     layoutShadowed_ = take(createLayout(ctx_, setLayoutShadowed_, sizeof(DrawPush), both, "penumbra.forward.layout.shadowed"), err);
     textureSampler_ = take(createTextureSampler(ctx_, "penumbra.texture.sampler"), err);
+    if (info.toneMapper != ToneMapper::None && err.message.empty())
+        if (auto ok = createToneMapPipeline(); !ok) err = ok.error();
     if (!err.message.empty()) return penumbra::Unexpected(err);
 
     const auto align = static_cast<uint32_t>(ctx_.caps().limits.minUniformBufferOffsetAlignment);
@@ -142,6 +144,43 @@ Result<void> ForwardRenderer::Impl::init(const ForwardRendererInfo& info) {
     auto shadowPass = ShadowPass::create(ctx_, info.framesInFlight);
     if (!shadowPass) return penumbra::Unexpected(shadowPass.error());
     shadowPass_ = std::move(*shadowPass);
+    return {};
+}
+
+VkFormat ForwardRenderer::Impl::mainColorFormat() const {
+    return info_.toneMapper == ToneMapper::None ? info_.colorFormat : info_.hdrFormat;
+}
+
+Result<void> ForwardRenderer::Impl::createToneMapPipeline() {
+    const VkDescriptorSetLayoutBinding binding{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+    VkDescriptorSetLayoutCreateInfo set{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    set.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
+    set.bindingCount = 1;
+    set.pBindings = &binding;
+    if (VkResult r = ctx_.vk().vkCreateDescriptorSetLayout(ctx_.device(), &set, nullptr, &setLayoutToneMap_); r != VK_SUCCESS)
+        return vulkanError(r, "vkCreateDescriptorSetLayout(penumbra.tonemap.set)");
+    VkPipelineLayoutCreateInfo layout{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layout.setLayoutCount = 1;
+    layout.pSetLayouts = &setLayoutToneMap_;
+    if (VkResult r = ctx_.vk().vkCreatePipelineLayout(ctx_.device(), &layout, nullptr, &layoutToneMap_); r != VK_SUCCESS)
+        return vulkanError(r, "vkCreatePipelineLayout(penumbra.tonemap.layout)");
+    Error err;
+    VkShaderModule vert = take(forward::createModule(ctx_, forward::Shader::FullscreenVert, "fullscreen.vert"), err);
+    VkShaderModule frag = take(forward::createModule(ctx_, forward::Shader::ToneMapFrag, "tonemap.frag"), err);
+    if (err.message.empty()) {
+        PipelineDesc d;
+        d.layout = layoutToneMap_;
+        d.vert = vert;
+        d.frag = frag;
+        d.colorCount = 1;
+        d.color = info_.colorFormat;
+        d.vertexInput = false;
+        d.depthTest = d.depthWrite = false;
+        toneMap_ = take(createPipeline(ctx_, d, "penumbra.tonemap.pbr_neutral"), err);
+    }
+    for (VkShaderModule m : {vert, frag})
+        if (m) ctx_.vk().vkDestroyShaderModule(ctx_.device(), m, nullptr);
+    if (!err.message.empty()) return penumbra::Unexpected(err);
     return {};
 }
 
@@ -163,7 +202,7 @@ Result<ForwardRenderer::Impl::MainPipelines> ForwardRenderer::Impl::ensureMainPi
         d.vert = vert;
         d.frag = frag;
         d.colorCount = info_.aov ? 3 : 1;
-        d.color = info_.colorFormat;
+        d.color = mainColorFormat();
         d.depth = info_.depthFormat;
         d.reversedDepth = info_.reversedDepth;
         d.filterSpec = filterCode;
@@ -201,6 +240,9 @@ ForwardRenderer::Impl::~Impl() {
     for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_})
         if (l) vk.vkDestroyDescriptorSetLayout(dev, l, nullptr);
     if (textureSampler_) vk.vkDestroySampler(dev, textureSampler_, nullptr);
+    if (toneMap_) vk.vkDestroyPipeline(dev, toneMap_, nullptr);
+    if (layoutToneMap_) vk.vkDestroyPipelineLayout(dev, layoutToneMap_, nullptr);
+    if (setLayoutToneMap_) vk.vkDestroyDescriptorSetLayout(dev, setLayoutToneMap_, nullptr);
     for (VkSampler s : lightMapSamplers_) if (s) vk.vkDestroySampler(dev, s, nullptr);
     destroyImage(ctx_, lightMap_);
 }
@@ -706,7 +748,10 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         [&](PassBuilder& b, MainData& d) {
             AttachmentOptions colorAtt;
             colorAtt.clear.color = {{view.clearColor.r, view.clearColor.g, view.clearColor.b, view.clearColor.a}};
-            d.color = b.writeColor(frame.color, colorAtt);
+            const ImageHandle target = info_.toneMapper == ToneMapper::None
+                                           ? frame.color
+                                           : b.createImage("main.hdr", {info_.hdrFormat, view.width, view.height});
+            d.color = b.writeColor(target, colorAtt);
             if (aov) {
                 AttachmentOptions zero;
                 zero.clear.color = {{0.0f, 0.0f, 0.0f, 0.0f}};
@@ -774,6 +819,33 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
             }
         });
     out.color = main.color;
+    if (info_.toneMapper != ToneMapper::None) {
+        struct ToneData { ImageHandle hdr, color; };
+        const auto& tone = graph.addPass<ToneData>(
+            "tonemap",
+            [&](PassBuilder& b, ToneData& t) {
+                t.hdr = b.read(main.color, ImageRead::Sampled, kStageFragment);
+                AttachmentOptions load;
+                load.load = LoadOp::DontCare;  // every pixel is written
+                t.color = b.writeColor(frame.color, load);
+            },
+            [this](PassContext& ctx, const ToneData& t) {
+                const VulkanFunctions& vk = ctx.context().vk();
+                setViewport(vk, ctx.cmd(), ctx.renderArea());
+                const VkDescriptorImageInfo image{textureSampler_, ctx.view(t.hdr), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
+                VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+                w.dstBinding = 0;
+                w.descriptorCount = 1;
+                w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+                w.pImageInfo = &image;
+                vk.vkCmdBindPipeline(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, toneMap_);
+                vk.vkCmdSetCullMode(ctx.cmd(), VK_CULL_MODE_NONE);  // dynamic state: the main pass left back-face culling on
+                vk.vkCmdSetFrontFace(ctx.cmd(), VK_FRONT_FACE_COUNTER_CLOCKWISE);
+                vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layoutToneMap_, 0, 1, &w);
+                vk.vkCmdDraw(ctx.cmd(), 3, 1, 0, 0);
+            });
+        out.color = tone.color;
+    }
     out.depth = main.depth;
     if (aov) out.aov = {main.position, main.normalV};
     return out;

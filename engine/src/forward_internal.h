@@ -18,7 +18,7 @@ using namespace penumbra::detail;
 // The forward renderer's shaders (shaders/lit*, shaders/planar*), embedded in penumbra_forward.
 enum class Shader {
     LitVert, LitFrag, LitShadow2dFrag, LitShadowCubeFrag, LitAovFrag, LitShadow2dAovFrag, LitShadowCubeAovFrag,
-    PlanarVert, PlanarMaskFrag
+    PlanarVert, PlanarMaskFrag, FullscreenVert, ToneMapFrag
 };
 std::span<const uint32_t> spirv(Shader id);
 inline Result<VkShaderModule> createModule(const Context& ctx, Shader id, const char* name) {
@@ -148,6 +148,12 @@ struct ForwardRenderer::Impl {
     uint64_t uploadGeneration_ = 0;
     VkSampler textureSampler_ = VK_NULL_HANDLE;
     uint32_t uniformStride_ = 256;
+    // The tone mapper (ForwardRendererInfo::toneMapper): its pipeline over the HDR main pass.
+    Result<void> createToneMapPipeline();
+    VkDescriptorSetLayout setLayoutToneMap_ = VK_NULL_HANDLE;
+    VkPipelineLayout layoutToneMap_ = VK_NULL_HANDLE;
+    VkPipeline toneMap_ = VK_NULL_HANDLE;
+    VkFormat mainColorFormat() const;  // what the main pass renders into
     uint64_t frame_ = 0;
 };
 

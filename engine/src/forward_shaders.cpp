@@ -10,6 +10,8 @@
 #include "spv/lit_vert.h"
 #include "spv/planar_mask_frag.h"
 #include "spv/planar_vert.h"
+#include "spv/fullscreen_vert.h"
+#include "spv/tonemap_frag.h"
 
 namespace penumbra::forward {
 
@@ -24,6 +26,8 @@ std::span<const uint32_t> spirv(Shader id) {
         case Shader::LitShadowCubeAovFrag: return lit_shadowcube_aov_frag_spv;
         case Shader::PlanarVert: return planar_vert_spv;
         case Shader::PlanarMaskFrag: return planar_mask_frag_spv;
+        case Shader::FullscreenVert: return fullscreen_vert_spv;
+        case Shader::ToneMapFrag: return tonemap_frag_spv;
     }
     return {};
 }

@@ -26,9 +26,9 @@ Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, con
         attrs.push_back({PENUMBRA_LOCATION_UV1, 1, VK_FORMAT_R32G32_SFLOAT, offsetof(Attributes, uv1)});
     }
     VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    vertexInput.vertexBindingDescriptionCount = d.attributes ? 2 : 1;
+    vertexInput.vertexBindingDescriptionCount = !d.vertexInput ? 0 : d.attributes ? 2 : 1;
     vertexInput.pVertexBindingDescriptions = bindings;
-    vertexInput.vertexAttributeDescriptionCount = uint32_t(attrs.size());
+    vertexInput.vertexAttributeDescriptionCount = d.vertexInput ? uint32_t(attrs.size()) : 0;
     vertexInput.pVertexAttributeDescriptions = attrs.data();
     VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
     assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;

@@ -17,6 +17,7 @@ struct PipelineDesc {
     VkFormat color = VK_FORMAT_UNDEFINED, depth = VK_FORMAT_UNDEFINED;
     bool depthBias = false, depthClamp = false;
     bool attributes = true;    // binding 1 (normal, uv0, uv1); false: positions only
+    bool vertexInput = true;   // false: no vertex buffers at all (full-screen passes)
     bool uvOnly = false;       // binding 1 holds only uv0 at offset 0 (alpha-masked light pass)
     bool dynamicStride = false;  // vertex strides come from vkCmdBindVertexBuffers2
     bool depthTest = true, depthWrite = true;

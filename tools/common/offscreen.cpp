@@ -71,6 +71,7 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
     info.aov = aov;
     info.reversedDepth = reversedDepth;
     info.mergeStaticCasters = !request || request->mergeStaticCasters;
+    info.toneMapper = request ? request->toneMapper : ToneMapper::None;
     auto renderer = ForwardRenderer::create(ctx, info);
     if (!renderer) return penumbra::Unexpected(renderer.error());
     f->renderer_ = std::move(*renderer);

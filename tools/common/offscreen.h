@@ -39,6 +39,7 @@ struct RenderRequest {
     std::optional<ViewMatrices> matrices;
     bool reversedDepth = false;
     bool mergeStaticCasters = true;  // ForwardRendererInfo::mergeStaticCasters
+    ToneMapper toneMapper = ToneMapper::None;  // tests check linear colour; penumbra-view tone-maps
     float exposure = 0.0f;  // 0: automatic (the selected light gives about 1 at the scene's centre)
 };
 

@@ -7,11 +7,13 @@
 #include "args.h"
 #include "cli.h"
 #include "image_io.h"
+#include "metering.h"
 #include "offscreen.h"
 #include "renderdoc.h"
 #include "bake.h"
 #include "reference.h"
 #include "scene_input.h"
+#include <penumbra/gltf.h>
 #ifdef PENUMBRA_HAVE_WINDOW
 #include "window.h"
 #endif
@@ -62,7 +64,11 @@ constexpr const char* kUsageTail =
     "  --light-radius R      radius of the selected point or spot light, metres\n"
     "  --sun-angle A         angular radius of the selected directional light, radians\n"
     "  --ground              add a receiver plane under the scene\n"
-    "  --exposure E          light intensity scale (default: automatic)\n"
+    "  --time T              a glTF file posed at T seconds of its animation (default: the static\n"
+    "                        pose); --animation I picks the animation (default 0; alone: T = 0)\n"
+    "  --exposure E          light intensity scale (default: metered, the median direct\n"
+    "                        illuminance of the lit surfaces the camera sees at 1)\n"
+    "  --tone-map T          neutral (Khronos PBR Neutral, default) | none (linear, clamped at 1)\n"
     "  --frames N            render N frames and print median GPU ms per pass\n"
     "  --graph-dot FILE      write the frame's render graph as Graphviz DOT\n"
     "  --validate            enable VK_LAYER_KHRONOS_validation (also PENUMBRA_VALIDATE=1)\n"
@@ -84,6 +90,26 @@ std::string usage() {
     return std::string(kUsageHead) + defaults + kUsageTail;
 }
 
+// --time T, --animation I: the glTF file posed by penumbra::GltfLoadOptions, completed as
+// tools::loadSceneInput completes scenes (which takes no pose).
+Result<Scene> loadPosedScene(const std::string& path, const tools::SceneInput& input, const GltfLoadOptions& pose,
+                             std::vector<std::string>& warnings) {
+    if (!tools::isScenePath(path))
+        return makeError(Errc::InvalidArgument, "--time and --animation pose a glTF file; '" + path + "' is a built-in scene");
+    auto loaded = loadGltf(path, {}, pose);
+    if (!loaded && loaded.error().code == Errc::InvalidArgument)  // the pose was refused, not the file
+        return makeError(Errc::InvalidArgument, "--animation " + std::to_string(pose.animation) + ": " + loaded.error().message);
+    if (!loaded) return penumbra::Unexpected(loaded.error());
+    warnings.insert(warnings.end(), loaded->warnings.begin(), loaded->warnings.end());
+    Scene scene = std::move(loaded->scene);
+    if (scene.cameras.empty()) addDefaultCamera(scene);
+    if (scene.lights.empty()) addDefaultLight(scene);
+    if (input.ground) addGroundPlane(scene);
+    coverSceneWithCameras(scene);
+    if (auto ok = validateScene(scene); !ok) return penumbra::Unexpected(ok.error());
+    return scene;
+}
+
 int fail(int code, const std::string& message) { return tools::fail(kTool, code, message); }
 int fail(const Error& error) { return tools::fail(kTool, error); }
 
@@ -97,7 +123,7 @@ int run(int argc, char** argv) {
                                     "cascade-lambda", "shadow-distance", "shadow-strength", "shadow-color",
                                     "texels-per-pixel", "planar-offset", "planar-opacity", "planar-bias-constant",
                                     "planar-bias-slope", "lightmap-filter", "texel-size", "lightmap-view",
-                                    "renderdoc-capture"});
+                                    "renderdoc-capture", "tone-map", "time", "animation"});
     if (!args) return fail(2, args.error().message);
     if (args->flag("help")) {
         std::fputs(usage().c_str(), stdout);
@@ -223,7 +249,15 @@ int run(int argc, char** argv) {
     std::vector<std::string> warnings;
     tools::SceneInput input;
     input.ground = args->flag("ground");
-    auto scene = tools::loadSceneInput(sceneName, input, warnings);
+    auto poseTime = args->number("time", 0, 0, 1e9);
+    auto poseAnimation = args->integer("animation", 0, 0, 1 << 20);
+    if (!poseTime) return fail(2, poseTime.error().message);
+    if (!poseAnimation) return fail(2, poseAnimation.error().message);
+    GltfLoadOptions pose;
+    pose.time = *poseTime;
+    pose.animation = int32_t(*poseAnimation);
+    auto scene = args->has("time") || args->has("animation") ? loadPosedScene(sceneName, input, pose, warnings)
+                                                             : tools::loadSceneInput(sceneName, input, warnings);
     for (const std::string& w : warnings) std::fprintf(stderr, "penumbra-view: warning: %s\n", w.c_str());
     if (!scene) return fail(scene.error());
     if (req.light >= scene->lights.size())
@@ -251,6 +285,23 @@ int run(int argc, char** argv) {
                          sceneName.c_str(), scene->lights.size());
     }
 
+    const std::string toneMap = args->string("tone-map", "neutral");
+    if (toneMap != "neutral" && toneMap != "none") return fail(2, "--tone-map '" + toneMap + "' is not one of neutral, none");
+    req.toneMapper = toneMap == "neutral" ? ToneMapper::PbrNeutral : ToneMapper::None;
+    // Exposure from what the camera sees (tools/reference/metering.h), unless --exposure is given.
+    reference::MeterResult metered;
+    if (!args->has("exposure")) {
+        auto occluders = reference::RayCaster::create(*scene, true);
+        auto everything = reference::RayCaster::create(*scene, false);
+        if (!occluders || !everything) return fail(occluders ? everything.error() : occluders.error());
+        std::vector<Light> shaded{scene->lights[req.light]};
+        shaded.insert(shaded.end(), req.moreLights.begin(), req.moreLights.end());
+        const Camera& cam = scene->cameras[req.camera];
+        metered = reference::meterExposure(**occluders, **everything, shaded, viewMatrix(cam),
+                                           projectionMatrix(cam, double(req.width) / req.height), req.width, req.height);
+        req.exposure = metered.exposure;
+    }
+
     if (args->flag("window")) {
 #ifdef PENUMBRA_HAVE_WINDOW
         tools::WindowOptions w;
@@ -263,6 +314,7 @@ int run(int argc, char** argv) {
         w.singleLight = args->flag("single-light");
         if (req.lightMap.enabled) return fail(2, "--window: --technique lightmap is headless only for now");
         w.exposure = req.exposure;
+        w.toneMapper = req.toneMapper;
         w.frames = args->has("frames") ? req.frames : 0;
         w.screenshot = args->string("screenshot");
         w.validate = args->flag("validate");
@@ -352,6 +404,8 @@ int run(int argc, char** argv) {
                         {"cache", req.shadows.cache},
                         {"strength", double(req.shadows.strength)},
                         {"exposure", double(frame->exposure)},
+                        {"exposure_metered_lux", metered.percentileLux},
+                        {"tone_mapper", toneMap},
                         {"ground", input.ground},
                         {"light", int64_t(req.light)},
                         {"camera", int64_t(req.camera)}};

@@ -185,7 +185,10 @@ int runWindow(const Scene& scene, const WindowOptions& o) {
     if (!present) return fail("the device's queue cannot present to this window");
     auto swapchain = createSwapchain(ctx, surface, o.width, o.height);
     if (!swapchain) return fail(swapchain.error().describe());
-    auto frames = FrameRenderer::create(**device, scene, swapchain->extent.width, swapchain->extent.height, false, true);
+    RenderRequest rendering;
+    rendering.toneMapper = o.toneMapper;
+    auto frames = FrameRenderer::create(**device, scene, swapchain->extent.width, swapchain->extent.height, false, true,
+                                        VK_FORMAT_D32_SFLOAT, &rendering);
     if (!frames) return fail(frames.error().describe());
 
     State state;

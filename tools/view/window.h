@@ -20,6 +20,7 @@ struct WindowOptions {
     PlanarSettings planar{};
     bool singleLight = false;  // shade the selected light alone (else every light up to four)
     float exposure = 0.0f;
+    ToneMapper toneMapper = ToneMapper::PbrNeutral;
     uint32_t frames = 0;     // 0: until closed; else exit after N frames (tests)
     std::string screenshot;  // after the last frame, capture the window from the X server to PNG
     bool validate = false;

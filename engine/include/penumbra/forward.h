@@ -28,6 +28,12 @@
 
 namespace penumbra {
 
+// How the main pass's linear colour reaches the target (docs/exposure.md).
+enum class ToneMapper {
+    None,        // the main pass writes the target directly: linear, clamped at 1 (tests' analytic checks)
+    PbrNeutral,  // an HDR main pass, then Khronos PBR Neutral into the target: hues kept, highlights rolled off
+};
+
 struct ForwardRendererInfo {
     VkFormat colorFormat = VK_FORMAT_R8G8B8A8_UNORM;
     VkFormat depthFormat = VK_FORMAT_D32_SFLOAT;  // the main pass's depth buffer
@@ -39,6 +45,8 @@ struct ForwardRendererInfo {
     // (docs/shadow-maps.md measures it against one draw per instance). Costs a world-space copy
     // of their positions.
     bool mergeStaticCasters = true;
+    ToneMapper toneMapper = ToneMapper::None;
+    VkFormat hdrFormat = VK_FORMAT_R16G16B16A16_SFLOAT;  // the main pass's target when tone mapping
 };
 
 // Light maps at run time: light-mapped instances (MeshInstance::lightmapped, uv1 into the map
