@@ -139,9 +139,16 @@ void planDirectional(ShadowPlan& plan, const Light& light, const ShadowScene& sc
     plan.layers = count;
     double prev = nearD;
     for (uint32_t i = 0; i < count; ++i) {
-        // Blend zones overlap the next cascade: fit each slice up to its blended end.
-        const double end = i + 1 < count ? splits[i] + (splits[i] - prev) * double(s.cascadeBlend) : splits[i];
-        const auto slice = f.slice(prev, std::min(end, farD));
+        // The main pass blends the last cascadeBlend of cascade i - 1 (measured from the previous
+        // split, or from the eye for cascade 0, as penumbraShadow2D() does) with cascade i, so
+        // cascade i starts where that blend starts: fitted from the split, the blend zone's far
+        // corners fell outside it and read as lit there (a leak along each split).
+        double begin = prev;
+        if (i > 0) {
+            const double before = i >= 2 ? splits[i - 2] : 0.0;
+            begin = std::max(nearD, splits[i - 1] - (splits[i - 1] - before) * double(s.cascadeBlend));
+        }
+        const auto slice = f.slice(begin, std::min(splits[i], farD));
         glm::dvec3 center(0.0);
         for (const glm::dvec3& c : slice) center += c / 8.0;
         double radius = 0;
@@ -399,8 +406,15 @@ ShadowUniforms makeShadowUniforms(const ShadowPlan& plan, const ShadowSettings& 
     ShadowUniforms u{};
     const ViewFrustum f = viewFrustum(view);
     const glm::dmat4 toWorld = glm::translate(glm::dmat4(1.0), f.position);
+    // The test-only lookup shift (ShadowSettings::testLookupShiftTexels): one texel is 2 / res of
+    // NDC, added in clip space as that much of w so perspective maps shift alike.
+    glm::dmat4 shifted(1.0);
+    if (plan.resolution > 0 && plan.type != LightType::Point) {
+        shifted[3][0] = 2.0 * double(s.testLookupShiftTexels.x) / plan.resolution;
+        shifted[3][1] = 2.0 * double(s.testLookupShiftTexels.y) / plan.resolution;
+    }
     for (uint32_t i = 0; i < 6; ++i) {
-        u.clipFromWorld[i] = glm::mat4(plan.clipFromWorld[i] * toWorld);
+        u.clipFromWorld[i] = glm::mat4(shifted * plan.clipFromWorld[i] * toWorld);
         u.texelWorld[i / 4][i % 4] = float(plan.texelWorld[i]);
         u.depthRange[i / 4][i % 4] = float(plan.depthRange[i]);
     }

@@ -179,6 +179,23 @@ float penumbraCubeDepth(vec3 v) {
     return f * (m - n) / ((f - n) * m);
 }
 
+// The depth a receiver at light-to-point vector v compares against: its own, nearer the light by
+// PENUMBRA_CUBE_DEPTH_MARGIN_TEXELS texels along the face axis. A surface square to a face's axis
+// (a wall seen head-on, the floor straight below the light) has no depth slope in that face, so
+// the light pass gives it no slope bias; a receiver that meets it at a concave corner (wall and
+// floor, wall and wall) then compares against its own depth and rounding decides: acne along the
+// room's corners, in D32 where a hidden face shares the corner, in D16 all along them (a D16 step
+// at a cube's far plane is about 0.4 texel). The normal offset does not help there: it moves the
+// lookup along the receiver's normal, across the face axis. This margin is along the axis only,
+// so it moves no shadow edge sideways; a caster less than half a texel in front of a receiver (in
+// depth along the axis) lets light through, as a depth bias of that size would.
+#ifndef PENUMBRA_CUBE_DEPTH_MARGIN_TEXELS
+#define PENUMBRA_CUBE_DEPTH_MARGIN_TEXELS 0.5
+#endif
+float penumbraCubeCompareDepth(vec3 v) {
+    return penumbraCubeDepth(v * (1.0 - 2.0 * PENUMBRA_CUBE_DEPTH_MARGIN_TEXELS / PENUMBRA_SHADOW_DATA.params.w));
+}
+
 // A cube tap toward direction d compares against the depth of the receiver plane (point v on it,
 // normal nrm, light at the origin) where d meets it.
 float penumbraCubeTap(samplerCubeShadow cmp, vec3 d, vec3 v, vec3 nrm, float z) {
@@ -186,7 +203,7 @@ float penumbraCubeTap(samplerCubeShadow cmp, vec3 d, vec3 v, vec3 nrm, float z) 
     float zt = z;
     if (abs(denom) > 1e-4 * length(d)) {
         float t = dot(v, nrm) / denom;
-        if (t > 0.0) zt = clamp(penumbraCubeDepth(d * t), z - 0.05, z + 0.05);
+        if (t > 0.0) zt = clamp(penumbraCubeCompareDepth(d * t), z - 0.05, z + 0.05);
     }
     return texture(cmp, vec4(d, clamp(zt, 0.0, 1.0)));
 }
@@ -197,8 +214,8 @@ float penumbraShadowCube(samplerCubeShadow cmp, samplerCube depth, vec3 wsPos, v
     float res = PENUMBRA_SHADOW_DATA.params.w;
     vec3 v = v0 + wsN * (PENUMBRA_SHADOW_DATA.params.y * 2.0 * m0 / res);
     float m = max(abs(v.x), max(abs(v.y), abs(v.z)));
-    float z = penumbraCubeDepth(v);
-    if (z > 1.0) return 1.0;
+    if (penumbraCubeDepth(v) > 1.0) return 1.0;
+    float z = penumbraCubeCompareDepth(v);
     int filterMode = penumbraFilterMode();
     if (filterMode == PENUMBRA_FILTER_HARD || filterMode == PENUMBRA_FILTER_BILINEAR ||
         filterMode == PENUMBRA_FILTER_BILINEAR_SHADER)

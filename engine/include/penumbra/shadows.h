@@ -56,6 +56,11 @@ struct ShadowSettings {
     float maxDistance = 0.0f;         // directional: shadow distance from the camera, 0 = far plane
     float texelsPerPixel = 0.0f;      // > 0: bound the resolution by the light's screen coverage
     bool cache = true;                // keep maps whose light, casters and frustum are unchanged
+    // TEST ONLY, never set it in a product: slides every 2D-map lookup (directional cascades,
+    // spot) by this many texels in the map's u and v, as a wrong texel-centre convention would.
+    // The accuracy tests inject it to prove they see a half-texel error (docs/testing.md). It
+    // changes only the main pass's ShadowUniforms::clipFromWorld; cube maps ignore it.
+    glm::vec2 testLookupShiftTexels{0.0f};
 };
 
 // The view the shadows are planned for: the host's own camera matrices, exactly as it renders with
