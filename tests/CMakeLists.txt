@@ -24,7 +24,7 @@ else()
 endif()
 
 add_executable(penumbra_cpu_tests cpu/graph_test.cpp cpu/scene_test.cpp cpu/gltf_test.cpp cpu/shadow_plan_test.cpp
-               cpu/planar_test.cpp)
+               cpu/planar_test.cpp cpu/shadow_atlas_test.cpp)
 target_link_libraries(penumbra_cpu_tests PRIVATE penumbra::forward penumbra::gltf nlohmann_json::nlohmann_json GTest::gtest_main)
 target_include_directories(penumbra_cpu_tests PRIVATE support)
 target_compile_definitions(penumbra_cpu_tests PRIVATE PENUMBRA_ASSETS_DIR="${PENUMBRA_ASSETS_DIR}"
@@ -37,6 +37,8 @@ set_tests_properties(${cpu_graph_tests} PROPERTIES LABELS "cpu;graph")
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/gltf_test.cpp TEST_LIST cpu_gltf_tests)
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/shadow_plan_test.cpp TEST_LIST cpu_shadow_tests)
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/planar_test.cpp TEST_LIST cpu_planar_tests)
+gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/shadow_atlas_test.cpp TEST_LIST cpu_atlas_tests)
+set_tests_properties(${cpu_atlas_tests} PROPERTIES LABELS "cpu;shadow")
 set_tests_properties(${cpu_planar_tests} PROPERTIES LABELS "cpu;planar")
 set_tests_properties(${cpu_shadow_tests} PROPERTIES LABELS "cpu;shadow")
 set_tests_properties(${cpu_scene_tests} ${cpu_gltf_tests} PROPERTIES LABELS "cpu;scene")
@@ -44,7 +46,9 @@ set_tests_properties(${cpu_scene_tests} ${cpu_gltf_tests} PROPERTIES LABELS "cpu
 add_executable(penumbra_gpu_tests gpu/gpu_fixture.cpp gpu/foundation_test.cpp gpu/graph_gpu_test.cpp
                gpu/first_picture_test.cpp gpu/scene_gpu_test.cpp gpu/shadow_reference_test.cpp
                gpu/shadow_behaviour_test.cpp gpu/dump_test.cpp gpu/planar_gpu_test.cpp
-               gpu/stability_test.cpp gpu/lightmap_gpu_test.cpp gpu/several_lights_test.cpp)
+               gpu/stability_test.cpp gpu/lightmap_gpu_test.cpp gpu/several_lights_test.cpp gpu/host_camera_test.cpp
+               gpu/exposure_test.cpp
+               gpu/vulkan12_test.cpp)
 target_link_libraries(penumbra_gpu_tests PRIVATE penumbra_toolkit penumbra_reference penumbra_dumpmaps penumbra_bake nlohmann_json::nlohmann_json GTest::gtest)
 target_include_directories(penumbra_gpu_tests PRIVATE support)
 target_compile_definitions(penumbra_gpu_tests PRIVATE PENUMBRA_ASSETS_DIR="${PENUMBRA_ASSETS_DIR}")
@@ -58,23 +62,58 @@ gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/dump_test.cpp TEST_LIST gp
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/planar_gpu_test.cpp gpu/several_lights_test.cpp TEST_LIST gpu_planar_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/stability_test.cpp TEST_LIST gpu_stability_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/lightmap_gpu_test.cpp TEST_LIST gpu_lightmap_tests)
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/host_camera_test.cpp TEST_LIST gpu_host_camera_tests)
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/exposure_test.cpp TEST_LIST gpu_exposure_tests)
+set_tests_properties(${gpu_exposure_tests} PROPERTIES LABELS "gpu;scene" ENVIRONMENT "${gpu_env}")
+set_tests_properties(${gpu_host_camera_tests} PROPERTIES LABELS "gpu;shadow" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_lightmap_tests} PROPERTIES LABELS "gpu;lightmap" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_stability_tests} PROPERTIES LABELS "gpu;shadow;stability" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_planar_tests} PROPERTIES LABELS "gpu;planar" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_dump_tests} PROPERTIES LABELS "gpu;dump" ENVIRONMENT "${gpu_env}")
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/shadow_reference_test.cpp gpu/shadow_behaviour_test.cpp TEST_LIST gpu_shadowref_tests)
 set_tests_properties(${gpu_shadowref_tests} PROPERTIES LABELS "gpu;shadow" ENVIRONMENT "${gpu_env}")
+# Shadow edges and injected faults at 1280x720 (docs/testing.md).
+target_sources(penumbra_gpu_tests PRIVATE gpu/edge_accuracy_test.cpp gpu/timing_test.cpp)
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/edge_accuracy_test.cpp TEST_LIST gpu_edge_tests)
+set_tests_properties(${gpu_edge_tests} PROPERTIES LABELS "gpu;shadow;accuracy" ENVIRONMENT "${gpu_env}")
+# Timings of known workloads against each other (more taps cost more), never against a clock.
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/timing_test.cpp TEST_LIST gpu_timing_tests)
+set_tests_properties(${gpu_timing_tests} PROPERTIES LABELS "gpu;shadow;timing" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_foundation_tests} PROPERTIES LABELS "gpu" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_graph_tests} PROPERTIES LABELS "gpu;graph" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_shadow_tests} PROPERTIES LABELS "gpu;shadow" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_scene_tests} PROPERTIES LABELS "gpu;scene" ENVIRONMENT "${gpu_env}")
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/out)
 
-# The viewer as a user runs it, with validation: must exit 0 with zero messages.
-add_test(NAME view.default.validated
-         COMMAND penumbra-view default --out ${CMAKE_CURRENT_BINARY_DIR}/out/view_default.png
-                 --graph-dot ${CMAKE_CURRENT_BINARY_DIR}/out/view_default.dot --validate --frames 2)
-set_tests_properties(view.default.validated PROPERTIES LABELS "gpu;scene")
+# Reads back what a tool wrote (tests/cli/check_outputs.cpp), for the tests below that would
+# otherwise check exit 0 only.
+add_executable(penumbra_check_outputs cli/check_outputs.cpp)
+target_link_libraries(penumbra_check_outputs PRIVATE penumbra::dump nlohmann_json::nlohmann_json PkgConfig::STB)
+penumbra_set_warnings(penumbra_check_outputs)
+# penumbra_run_then_check(NAME LABELS RUN <cmd...> OUTPUTS <files...> CHECK <cmd...> [CHECK2 <cmd...>]
+#                         [STDOUT_HAS <strings...>])
+function(penumbra_run_then_check name labels)
+  cmake_parse_arguments(PARSE_ARGV 2 A "" "" "RUN;OUTPUTS;CHECK;CHECK2;STDOUT_HAS")
+  set(args "")
+  foreach(key RUN OUTPUTS CHECK CHECK2 STDOUT_HAS)
+    if(DEFINED A_${key})
+      string(REPLACE ";" "|" v "${A_${key}}")
+      list(APPEND args "-D${key}=${v}")
+    endif()
+  endforeach()
+  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} ${args} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_then_check.cmake)
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}")
+endfunction()
+
+# The viewer as a user runs it, with validation: exit 0 with zero messages (it exits 1 on any),
+# and the image and graph it wrote read back: a 960x540 picture, a digraph with the light and
+# main passes.
+set(view_default ${CMAKE_CURRENT_BINARY_DIR}/out/view_default)
+penumbra_run_then_check(view.default.validated "gpu;scene"
+  RUN $<TARGET_FILE:penumbra-view> default --out ${view_default}.png --graph-dot ${view_default}.dot --validate --frames 2
+  OUTPUTS ${view_default}.png ${view_default}.dot
+  CHECK $<TARGET_FILE:penumbra_check_outputs> png ${view_default}.png 960 540
+  CHECK2 $<TARGET_FILE:penumbra_check_outputs> dot ${view_default}.dot main shadow.)
 # The GLSL contract against the compiled SPIR-V (docs/embedding.md's bindings table).
 find_program(PENUMBRA_SPIRV_CROSS spirv-cross REQUIRED)
 add_executable(penumbra_glsl_contract_test cpu/glsl_contract_test.cpp)
@@ -251,12 +290,25 @@ penumbra_hostile(uri_nul.gltf "contains control characters")
 penumbra_hostile(uri_wrong_length.gltf "byteLength is 4096 but its uri holds 108 bytes")
 penumbra_hostile(uri_data_bad.gltf "not padded base64")
 penumbra_hostile(input.fifo.gltf "is a FIFO, not a regular file")
-# Every output of the viewer on a real model: PNG, AOV and stats, validated.
-add_test(NAME view.gltf.outputs
-         COMMAND penumbra-view ${PENUMBRA_ASSETS_DIR}/Duck/Duck.glb --ground --validate --width 320 --height 180
-                 --out ${CMAKE_CURRENT_BINARY_DIR}/out/view_duck.png --aov ${CMAKE_CURRENT_BINARY_DIR}/out/view_duck.exr
-                 --stats ${CMAKE_CURRENT_BINARY_DIR}/out/view_duck.json)
-set_tests_properties(view.gltf.outputs PROPERTIES LABELS "gpu;scene")
+penumbra_hostile(instancing_count_mismatch.glb "nodes[0].extensions.EXT_mesh_gpu_instancing.attributes: its accessors have unequal counts")
+penumbra_hostile(instancing_rotation_nan.glb "EXT_mesh_gpu_instancing.attributes.ROTATION accessor 3 holds a non-finite value")
+penumbra_hostile(instancing_huge.glb "GltfLimits::maxInstances")
+penumbra_hostile(skin_joint_range.glb "meshes[0].primitives[0].attributes.JOINTS_0: vertex 1 names joint 5, but skins[0] has 2 joints")
+penumbra_hostile(skin_bind_matrices_short.glb "skins[0].inverseBindMatrices: holds 1 matrices for 2 joints")
+penumbra_hostile(morph_target_count.glb "meshes[0].primitives[0].targets[0].POSITION: has 3 elements but the primitive's POSITION has 4")
+penumbra_hostile(animation_input_decreasing.glb "animations[0].samplers[0].input: keyframe times are not strictly increasing")
+penumbra_hostile(animation_cubic_count.glb "animations[0].samplers[0].output: has 2 elements")
+penumbra_hostile(texture_transform_huge.glb "baseColorTexture.extensions.KHR_texture_transform.offset[0]: 1e+39")
+penumbra_hostile(emissive_strength_negative.glb "extensions.KHR_materials_emissive_strength.emissiveStrength: -1 is out of range")
+# Every output of the viewer on a real model, validated, then parsed: the PNG, the AOV against
+# contracts/aov.md, the stats' camera, lights and ground, and every covered P projecting into its
+# own pixel with the stats' camera.
+set(view_duck ${CMAKE_CURRENT_BINARY_DIR}/out/view_duck)
+penumbra_run_then_check(view.gltf.outputs "gpu;scene"
+  RUN $<TARGET_FILE:penumbra-view> ${PENUMBRA_ASSETS_DIR}/Duck/Duck.glb --ground --validate --width 320 --height 180
+      --out ${view_duck}.png --aov ${view_duck}.exr --stats ${view_duck}.json
+  OUTPUTS ${view_duck}.png ${view_duck}.exr ${view_duck}.json
+  CHECK $<TARGET_FILE:penumbra_check_outputs> view ${view_duck}.png ${view_duck}.exr ${view_duck}.json 320 180 --ground)
 
 # Every light up to four shaded with its own shadows, as the stats report it.
 add_test(NAME view.lights.stats
@@ -267,12 +319,24 @@ set_tests_properties(view.lights.stats PROPERTIES LABELS "gpu;scene;shadow")
 # The embedding sample in each integration style (docs/embedding.md), its own device with
 # validation and synchronization validation on: it fails on any message, on a descriptor set
 # written more than once (the map's view must be stable) and on a missing shadow.
+# Each run's picture is read back (640x360), its stdout must show the map cached after the first
+# frame and the descriptor set written once; then graph and barriers (the same frame through the
+# graph or through record()) must give the same picture.
 if(TARGET penumbra-embed-sample)
   foreach(style graph barriers camera)
-    add_test(NAME sample.embed.${style} COMMAND penumbra-embed-sample --validate --frames 4 --style ${style}
-                                               --out ${CMAKE_CURRENT_BINARY_DIR}/out/embed_${style}.png)
-    set_tests_properties(sample.embed.${style} PROPERTIES LABELS "gpu;shadow")
+    set(png ${CMAKE_CURRENT_BINARY_DIR}/out/embed_${style}.png)
+    penumbra_run_then_check(sample.embed.${style} "gpu;shadow"
+      RUN $<TARGET_FILE:penumbra-embed-sample> --validate --frames 4 --style ${style} --out ${png}
+      OUTPUTS ${png}
+      CHECK $<TARGET_FILE:penumbra_check_outputs> png ${png} 640 360
+      STDOUT_HAS "frame 1: " "(cached, no light pass)" "descriptor set writes: 1 over 4 frames")
+    set_tests_properties(sample.embed.${style} PROPERTIES FIXTURES_SETUP embed_${style})
   endforeach()
+  add_test(NAME sample.embed.styles_agree
+           COMMAND penumbra_image_diff ${CMAKE_CURRENT_BINARY_DIR}/out/embed_graph.png
+                   ${CMAKE_CURRENT_BINARY_DIR}/out/embed_barriers.png --tolerance 1 --max-fraction 0
+                   --diff ${CMAKE_CURRENT_BINARY_DIR}/out/embed_graph_barriers_diff.png)
+  set_tests_properties(sample.embed.styles_agree PROPERTIES LABELS "gpu;shadow" FIXTURES_REQUIRED "embed_graph;embed_barriers")
 endif()
 
 # penumbra-dump: files that Debian's OpenEXR tools accept, and its bad input.
@@ -312,7 +376,11 @@ function(penumbra_bad_bake name needle)
 endfunction()
 penumbra_bad_bake(missing_scene "no such file" ${bad_dir}/missing.glb --out ${bad_dir}/bake_out.exr)
 penumbra_bad_bake(texel_size "--texel-size" lightmapped --texel-size 0 --out ${bad_dir}/bake_out.exr)
-penumbra_bad_bake(unwritable "/nonexistent-dir/lm.exr" lightmapped --out /nonexistent-dir/lm.exr)
+# An --out whose directory is missing, inside an output directory that exists: the message names
+# the path it was given, and the output directory is unchanged afterwards (no file, no temporary,
+# no directory made on the way).
+penumbra_expect_clean_failure(bake.bad.unwritable "missing/lm.exr" "--out" "cpu;lightmap"
+                              $<TARGET_FILE:penumbra-bake> lightmapped --out <OUT>/missing/lm.exr)
 penumbra_bad_bake(malformed "malformed.gltf" ${bad_dir}/malformed.gltf --out ${bad_dir}/bake_out.exr)
 
 # The window under Xvfb against the headless render of the same view.
@@ -344,3 +412,68 @@ endif()
 if(PENUMBRA_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
+
+# ---- Vulkan 1.2 devices and RenderDoc (docs/embedding.md "Vulkan 1.2 devices", docs/debugging.md
+# "RenderDoc") -------------------------------------------------------------------------------------
+# gpu/vulkan12_test.cpp holds two programs: its GPU half runs in penumbra_gpu_tests (registered
+# here by name, as gtest_add_tests cannot see the file's #ifdef), its fake-driver half in a CPU-only
+# executable of its own.
+add_test(NAME Vulkan12.RendersTheSameFramesAsVulkan13WithoutValidationMessages
+         COMMAND penumbra_gpu_tests --gtest_filter=Vulkan12.RendersTheSameFramesAsVulkan13WithoutValidationMessages)
+set_tests_properties(Vulkan12.RendersTheSameFramesAsVulkan13WithoutValidationMessages PROPERTIES
+                     LABELS "gpu;vulkan12" ENVIRONMENT "${gpu_env}")
+add_executable(penumbra_vulkan12_cpu_tests gpu/vulkan12_test.cpp)
+target_compile_definitions(penumbra_vulkan12_cpu_tests PRIVATE PENUMBRA_FAKE_DRIVER_TESTS=1)
+target_link_libraries(penumbra_vulkan12_cpu_tests PRIVATE penumbra::penumbra GTest::gtest_main)
+penumbra_set_warnings(penumbra_vulkan12_cpu_tests)
+add_test(NAME vulkan12.context.fake_driver COMMAND penumbra_vulkan12_cpu_tests)
+set_tests_properties(vulkan12.context.fake_driver PROPERTIES LABELS "cpu;vulkan12")
+# The viewer on the 1.2 path as a user runs it: zero validation messages.
+add_test(NAME view.vulkan12.validated
+         COMMAND ${CMAKE_COMMAND} -E env PENUMBRA_VULKAN_API=1.2
+                 $<TARGET_FILE:penumbra-view> default --validate --out ${CMAKE_CURRENT_BINARY_DIR}/out/view_vulkan12.png)
+set_tests_properties(view.vulkan12.validated PROPERTIES LABELS "gpu;vulkan12")
+penumbra_expect_clean_failure(view.bad.env_vulkan_api "is not a Vulkan version Penumbra runs at" PENUMBRA_VULKAN_API
+                              "cpu;vulkan12" ${CMAKE_COMMAND} -E env PENUMBRA_VULKAN_API=1.1
+                              $<TARGET_FILE:penumbra-view> default --out <OUT>/x.png)
+# RenderDoc (Debian: renderdoccmd, librenderdoc, python3-renderdoc; librenderdoc-dev to build
+# --renderdoc-capture). python3-renderdoc's module is built for Debian's own python3 and lives in
+# /usr/lib/python3/dist-packages, which another interpreter first on PATH (pyenv, a venv) does not
+# search: take the first candidate that imports it, or PENUMBRA_RENDERDOC_PYTHON.
+find_program(PENUMBRA_RENDERDOCCMD renderdoccmd)
+find_file(PENUMBRA_RENDERDOC_APP_H renderdoc_app.h)
+find_program(PENUMBRA_PATH_PYTHON3 python3)
+set(PENUMBRA_RENDERDOC_PYTHON "" CACHE FILEPATH "a python3 that can import renderdoc (python3-renderdoc)")
+if(NOT PENUMBRA_RENDERDOC_PYTHON)
+  foreach(candidate ${PENUMBRA_PATH_PYTHON3} /usr/bin/python3)
+    execute_process(COMMAND ${candidate} -c "import renderdoc" RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+    if(rc EQUAL 0)
+      set(PENUMBRA_RENDERDOC_PYTHON ${candidate} CACHE FILEPATH "a python3 that can import renderdoc (python3-renderdoc)" FORCE)
+      break()
+    endif()
+  endforeach()
+endif()
+if(PENUMBRA_RENDERDOC_APP_H)
+  # Without RenderDoc in the process --renderdoc-capture is bad input: exit 2, nothing written.
+  penumbra_expect_clean_failure(view.bad.renderdoc_absent "RenderDoc is not loaded in this process" "--renderdoc-capture"
+                                "cpu;renderdoc" ${CMAKE_COMMAND} -E env --unset=ENABLE_VULKAN_RENDERDOC_CAPTURE
+                                $<TARGET_FILE:penumbra-view> default --out <OUT>/x.png --renderdoc-capture <OUT>/x.rdc)
+  penumbra_expect_clean_failure(view.bad.renderdoc_window "is for headless frames" "--renderdoc-capture" "cpu;renderdoc"
+                                $<TARGET_FILE:penumbra-view> default --window --renderdoc-capture <OUT>/x.rdc)
+endif()
+if(PENUMBRA_RENDERDOC_APP_H AND PENUMBRA_RENDERDOCCMD AND PENUMBRA_RENDERDOC_PYTHON)
+  # RenderDoc 1.24 reports lavapipe as Vulkan 1.2.0 (it lacks bufferDeviceAddressCaptureReplay),
+  # so the captured device must have been made for the 1.2 path.
+  add_test(NAME view.renderdoc.capture
+           COMMAND ${CMAKE_COMMAND} -DVIEW=$<TARGET_FILE:penumbra-view> -DRENDERDOCCMD=${PENUMBRA_RENDERDOCCMD}
+                   -DPYTHON=${PENUMBRA_RENDERDOC_PYTHON} -DCHECK=${CMAKE_CURRENT_SOURCE_DIR}/cli/renderdoc_check.py
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/out/renderdoc -DEXPECT_API=1.2
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/renderdoc_capture.cmake)
+  # Skipped, not passed, while the render graph labels no passes (docs/debugging.md, "RenderDoc").
+  set_tests_properties(view.renderdoc.capture PROPERTIES LABELS "gpu;renderdoc" TIMEOUT 300
+                       SKIP_REGULAR_EXPRESSION "RENDERDOC_LABELS_ABSENT")
+else()
+  message(STATUS "penumbra: RenderDoc tests off (need renderdoc_app.h, renderdoccmd and a python3 importing renderdoc: "
+                 "Debian librenderdoc-dev renderdoccmd python3-renderdoc)")
+endif()
+# ---- end of Vulkan 1.2 devices and RenderDoc ------------------------------------------------------

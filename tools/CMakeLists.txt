@@ -18,7 +18,8 @@ penumbra_set_warnings(penumbra_toolkit)
 
 # The CPU ray-cast reference (Embree 3) for tests, benchmarks and the baker.
 find_package(embree 3 CONFIG REQUIRED)
-add_library(penumbra_reference STATIC reference/reference.cpp reference/metering.cpp)
+add_library(penumbra_reference STATIC reference/reference.cpp reference/frame_check.cpp reference/edges.cpp
+            reference/metering.cpp)
 target_include_directories(penumbra_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/reference)
 target_link_libraries(penumbra_reference PUBLIC penumbra_toolkit PRIVATE embree)
 penumbra_set_warnings(penumbra_reference)

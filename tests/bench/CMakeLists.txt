@@ -2,9 +2,11 @@ find_package(benchmark REQUIRED)
 add_executable(penumbra_bench_graph graph_bench.cpp)
 target_link_libraries(penumbra_bench_graph PRIVATE penumbra::penumbra benchmark::benchmark)
 penumbra_set_warnings(penumbra_bench_graph)
-# A short run in ctest keeps the benchmark building and running; the figures come from a full
-# run (docs/render-graph.md).
-add_test(NAME bench.graph.smoke COMMAND penumbra_bench_graph --benchmark_min_time=0.01)
+# A short run in ctest keeps the benchmark building and running and checks what it reports
+# (graph_smoke.cmake); the figures in docs/render-graph.md come from a full run.
+add_test(NAME bench.graph.smoke
+         COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:penumbra_bench_graph> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/graph_smoke.json
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/graph_smoke.cmake)
 set_tests_properties(bench.graph.smoke PROPERTIES LABELS "cpu;graph;bench")
 
 # Shadow-map GPU costs against floors measured in the same run (docs/shadow-maps.md).

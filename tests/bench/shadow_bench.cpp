@@ -8,6 +8,9 @@
 //   3. Sascha Willems' shadowmapping defaults (2048^2 D16, 3x3 PCF, bias 1.25 constant and 1.75
 //      slope) beside Penumbra's defaults: cost and error against the ray-cast reference.
 // Run: build/bin/penumbra_bench_shadow [--quick] [--frames N] [--csv FILE]
+// It also asserts what it measures (exit 1, each failure on stderr): every time positive and
+// finite, a 7x7 box filter costlier than a hard compare, Penumbra's defaults with no acne and at
+// most 0.05% leaks against the reference's own view, planar shadows within 0.2% mismatch.
 #include "offscreen.h"
 #include "reference.h"
 #include "extreme_scenes.h"
@@ -18,9 +21,11 @@
 #include "floors.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <string>
 
 using namespace penumbra;
@@ -32,6 +37,14 @@ struct Options {
     uint32_t frames = 7;
     std::string csv;
 };
+
+int g_failures = 0;
+void check(bool ok, const std::string& what) {
+    if (ok) return;
+    std::fprintf(stderr, "penumbra_bench_shadow: %s\n", what.c_str());
+    ++g_failures;
+}
+bool positive(double ms) { return std::isfinite(ms) && ms > 0; }
 
 double lightPassMs(const tools::RenderResult& r) {
     double t = 0;
@@ -102,6 +115,9 @@ int main(int argc, char** argv) {
         char name[96];
         std::snprintf(name, sizeof name, "%s %u^2 %zu tris", lightTypeName(c.type), c.res, scene.triangleCount());
         std::printf("%-28s %8.2f  %8.2f   %5.2fx   %8.2f   %5.2fx\n", name, ours, bare, ours / bare, split, split / bare);
+        check(positive(ours) && positive(bare) && positive(split),
+              std::string(name) + ": light pass " + std::to_string(ours) + " ms, per-draw " + std::to_string(split) + " ms, bare " +
+                  std::to_string(bare) + " ms");
         csv += std::string("light,") + name + "," + std::to_string(ours) + "," + std::to_string(bare) + "," + std::to_string(ours / bare) +
                ",per-draw " + std::to_string(split / bare) + "\n";
     }
@@ -123,6 +139,8 @@ int main(int argc, char** argv) {
     none.enabled = false;
     (void)mainMs(none);  // warm-up: the first frames of a process pay for lazy driver work
     const double base = mainMs(none);
+    check(positive(base), "main pass without shadows: " + std::to_string(base) + " ms");
+    std::map<std::string, double> filterMs;
     struct FilterCase { const char* name; ShadowFilter f; uint32_t size; bool shader; uint32_t taps; };
     const FilterCase filters[] = {{"hard", ShadowFilter::Hard, 3, false, 1},      {"pcf 2x2 (sampler)", ShadowFilter::Bilinear, 3, false, 1},
                                   {"pcf 2x2 (shader)", ShadowFilter::Bilinear, 3, true, 4}, {"box 3x3", ShadowFilter::Box, 3, false, 9},
@@ -136,9 +154,16 @@ int main(int argc, char** argv) {
         const double m = mainMs(s), cost = std::max(m - base, 0.0);
         const double bare = floors.comparePass(f.taps, o.quick ? 320 : 1280, o.quick ? 180 : 720, o.frames);
         std::printf("%-20s %8.2f  %8.2f  %4u  %7.2f  %5.2fx\n", f.name, m, cost, f.taps, bare, cost / bare);
+        check(positive(m) && positive(bare), std::string(f.name) + ": main " + std::to_string(m) + " ms, bare " + std::to_string(bare) + " ms");
+        filterMs[f.name] = m;
         csv += std::string("filter,") + f.name + "," + std::to_string(cost) + "," + std::to_string(bare) + "," +
                std::to_string(cost / bare) + ",main " + std::to_string(m) + "\n";
     }
+
+    // Known workloads against each other, not against a clock: 49 compares per pixel cost more
+    // than one.
+    check(filterMs["box 7x7"] > filterMs["hard"], "box 7x7 (" + std::to_string(filterMs["box 7x7"]) + " ms) not costlier than hard (" +
+                                                      std::to_string(filterMs["hard"]) + " ms)");
 
     // 3. Sascha Willems' shadowmapping defaults beside Penumbra's.
     std::printf("\nscene            settings        light ms  main ms  mismatch   acne     leaks    mae\n");
@@ -157,6 +182,7 @@ int main(int argc, char** argv) {
     if (!o.quick) scenes.push_back({"grazing_poles", test::grazingPoles()});
     for (const auto& [name, scene] : scenes) {
         auto caster = reference::RayCaster::create(scene);
+        auto everything = reference::RayCaster::create(scene, false);
         for (const auto& [label, s] : {std::pair<const char*, ShadowSettings>{"willems", willems}, {"penumbra", ours}}) {
             tools::RenderRequest req;
             req.width = 640;
@@ -166,8 +192,11 @@ int main(int argc, char** argv) {
             req.aov = true;
             req.shadows = s;
             auto r = tools::renderOffscreen(**dev, scene, req);
-            if (!r || !caster) return 1;
-            const auto m = reference::compareVisibility(r->aov, **caster, scene.lights[0]);
+            if (!r || !caster || !everything) return 1;
+            const auto camera = reference::CameraModel::of(scene.cameras[0], req.width, req.height);
+            const auto m = reference::compareWithReference(r->aov, **caster, **everything, camera, scene.lights[0]).metrics;
+            if (std::string(label) == "penumbra")
+                check(m.acne == 0 && m.leakFraction <= 0.0005, name + ", Penumbra's defaults: " + m.describe());
             std::printf("%-16s %-14s %8.2f %8.2f  %7.3f%%  %6.3f%%  %6.3f%%  %.4f\n", name.c_str(), label, lightPassMs(*r),
                         r->medianMs["main"], m.mismatch * 100, m.acneFraction * 100, m.leakFraction * 100, m.meanAbsError);
             csv += "peer," + name + " " + label + "," + std::to_string(lightPassMs(*r) + r->medianMs["main"]) + ",,," +
@@ -201,14 +230,20 @@ int main(int argc, char** argv) {
         for (size_t k = 0; k < c.moreLights; ++k) req.moreLights.push_back(test::sunFromElevation(40.0 + 10.0 * double(k), 60.0 + 90.0 * double(k)));
         auto r = tools::renderOffscreen(**dev, planarScene, req);
         if (!r || !everything || !occluders) return 1;
-        const auto picked = reference::pickInstances(**everything, r->view, r->proj, req.width, req.height);
-        std::vector<uint8_t> mask(picked.size());
-        for (size_t i = 0; i < picked.size(); ++i) mask[i] = picked[i] != UINT32_MAX && planarScene.instances[picked[i]].receiver;
-        const auto m = reference::compareVisibility(r->aov, **occluders, planarScene.lights[0], 1, 2, nullptr, &mask);
+        const auto camera = reference::CameraModel::of(planarScene.cameras[0], req.width, req.height);
+        const auto surfaces = reference::castCameraRays(**everything, camera);
+        std::vector<uint8_t> mask(surfaces.size());
+        for (size_t i = 0; i < surfaces.size(); ++i)
+            mask[i] = surfaces[i].hit() && planarScene.instances[surfaces[i].instance].receiver;
+        reference::CompareOptions co;
+        co.mask = &mask;
+        const auto m = reference::compareWithReference(r->aov, **occluders, **everything, camera, planarScene.lights[0], co).metrics;
+        if (c.planar) check(m.mismatch <= 0.002, std::string(c.name) + ": receiver mismatch " + m.describe());
         std::printf("%-26s %8.2f %8.2f %8.2f  %7.3f%%\n", c.name, r->frameMs, r->medianMs["main"], r->medianMs["planar.mask"],
                     m.mismatch * 100);
         csv += std::string("planar,") + c.name + "," + std::to_string(r->frameMs) + ",,," + "mismatch " + std::to_string(m.mismatch) + "\n";
     }
     if (!o.csv.empty()) std::ofstream(o.csv) << csv;
-    return 0;
+    if (g_failures) std::fprintf(stderr, "penumbra_bench_shadow: %d check(s) failed\n", g_failures);
+    return g_failures ? 1 : 0;
 }

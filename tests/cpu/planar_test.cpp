@@ -80,30 +80,49 @@ TEST(Planar, BlinnPointLightMatrixMatchesTheIntersection) {
     std::printf("point: worst scaled error %.2e (tolerance %.2e)\n", worst, 16 * kEps);
 }
 
-TEST(Planar, GeneralFormEqualsZ0MatrixPrefixedByThePlaneTransform) {
+// The general matrix against the light ray itself: for random planes, suns and point lights, the
+// shadow of P must be where the ray from the light through P (or along the sun's direction) meets
+// the plane, solved here in double with no help from the module (exactShadow), and it must lie on
+// that ray: on the plane, and collinear with the light and P. In float (as the GPU applies it) the
+// error is bounded by 16 epsilon of the magnitudes, amplified near a point light as in Blinn's
+// matrix by |l - p| / distance(P to the light along n) (<= 10 here: P stays 10% short of the light).
+TEST(Planar, GeneralMatrixPutsEveryShadowWhereTheLightRayMeetsThePlane) {
     std::mt19937_64 rng(3);
     std::uniform_real_distribution<double> u(-1, 1);
+    double worstDouble = 0, worstFloat = 0;
+    size_t checked = 0;
     for (int i = 0; i < 2000; ++i) {
         const Plane pl = *makePlane({u(rng), u(rng), u(rng)}, {5 * u(rng), 5 * u(rng), 5 * u(rng)});
-        const glm::dmat4 T = planeToZ0(pl), Tinv = glm::inverse(T);
         for (int kind = 0; kind < 2; ++kind) {
             glm::dvec4 light;
             if (kind == 0) light = glm::dvec4(pl.normal * 2.0 + glm::dvec3(u(rng), u(rng), u(rng)) * 0.5, 0.0);
             else light = glm::dvec4(-pl.normal * pl.d + pl.normal * (1.0 + std::abs(u(rng))) * 3.0 + glm::dvec3(u(rng), u(rng), u(rng)), 1.0);
             const glm::dmat4 general = *planarShadowMatrix(pl, light);
-            const glm::dvec4 lz = T * light;  // the light in the plane's frame
-            const glm::dmat4 z0 = kind == 0 ? *planarShadowDirectionalZ0(glm::dvec3(lz)) : *planarShadowPointZ0(glm::dvec3(lz) / lz.w);
-            const glm::dmat4 prefixed = Tinv * z0 * T;
             for (int k = 0; k < 20; ++k) {
-                glm::dvec3 p(5 * u(rng), 5 * u(rng), 5 * u(rng));
-                // Keep p between the plane and a point light so both forms are defined.
-                if (kind == 1 && (pl.distance(p) <= 0 || pl.distance(p) >= pl.distance(glm::dvec3(light)) * 0.9)) continue;
-                const glm::dvec3 a = applyDouble(general, p), b = applyDouble(prefixed, p);
-                ASSERT_LT(glm::length(a - b), 1e-9 * (1 + glm::length(a))) << "plane " << i << " kind " << kind;
-                ASSERT_NEAR(pl.distance(a), 0.0, 1e-9 * (1 + glm::length(a)));
+                const glm::dvec3 p(5 * u(rng), 5 * u(rng), 5 * u(rng));
+                // P on the light's side of the plane and, for a point light, 10% short of it.
+                const double h = pl.distance(p), hl = kind == 1 ? pl.distance(glm::dvec3(light)) : 1.0;
+                if (h <= 0 || (kind == 1 && h >= hl * 0.9) || (kind == 0 && glm::dot(pl.normal, glm::dvec3(light)) <= 0)) continue;
+                const glm::dvec3 exact = exactShadow(pl, light, p);
+                ASSERT_NEAR(pl.distance(exact), 0.0, 1e-9 * (1 + glm::length(exact)));
+                // On the ray: the direction from P to its shadow is the light ray's.
+                const glm::dvec3 ray = kind == 0 ? -glm::dvec3(light) : p - glm::dvec3(light);
+                ASSERT_LT(glm::length(glm::cross(glm::normalize(exact - p), glm::normalize(ray))), 1e-9);
+                const double scale = glm::length(exact) + glm::length(p) + glm::length(glm::dvec3(light));
+                const double amplification = kind == 1 ? hl / (hl - h) : 1.0;
+                const double errD = glm::length(applyDouble(general, p) - exact) / scale;
+                const double errF = glm::length(applyFloat(general, p) - exact) / (scale * amplification);
+                worstDouble = std::max(worstDouble, errD);
+                worstFloat = std::max(worstFloat, errF);
+                ASSERT_LE(errD, 1e-12) << "plane " << i << " kind " << kind;
+                ASSERT_LE(errF, 16 * kEps) << "plane " << i << " kind " << kind;
+                ++checked;
             }
         }
     }
+    EXPECT_GT(checked, 20000u);
+    std::printf("general: %zu points, worst relative error %.2e in double, %.2e in float (tolerance %.2e)\n", checked,
+                worstDouble, worstFloat, 16 * kEps);
 }
 
 TEST(Planar, EdgeCases) {

@@ -24,25 +24,117 @@ ShadowScene sceneOf(const Scene& s) {
 }
 }  // namespace
 
-TEST(ShadowPlan, DirectionalCascadesCoverEveryVisibleReceiverCorner) {
-    Scene s = *builtinScene("default");
+// Every receiver point the camera can see lies inside (x, y and depth) the cascade its view depth
+// selects, and inside the next one too where the main pass blends them (the last cascadeBlend of
+// each cascade, penumbraShadow2D()). What the camera sees is decided here from the Camera's own
+// fields (position, target, up, yfov, aspect), not from the planner's frustum: a grid of points
+// over the receivers' bounds, kept where they project inside the view.
+namespace {
+// Checks one view (see the test below); returns the number of points checked and blended.
+std::pair<size_t, size_t> expectCascadesCover(const Scene& s, uint32_t cascades, uint32_t W, uint32_t H) {
     const ShadowScene ss = sceneOf(s);
     ShadowSettings settings;
-    settings.cascades = 3;
-    const ShadowPlan plan = planShadow(s.lights[0], ss, s.cameras[0], 960, 540, settings, true);
-    ASSERT_TRUE(plan.rendered) << plan.reason;
-    EXPECT_EQ(plan.layers, 3u);
-    for (uint32_t i = 1; i < 3; ++i) EXPECT_GT(plan.splits[i], plan.splits[i - 1]);
-    // Every receiver corner lies inside the last cascade's box (depth included).
-    for (int i = 0; i < 8; ++i) {
-        const Bounds& b = ss.receivers;
-        const glm::dvec3 p((i & 1) ? b.max.x : b.min.x, (i & 2) ? b.max.y : b.min.y, (i & 4) ? b.max.z : b.min.z);
-        const glm::dvec4 c = plan.clipFromWorld[2] * glm::dvec4(p, 1.0);
-        EXPECT_GE(c.z, 0.0);
-        EXPECT_LE(c.z, 1.0);
+    settings.cascades = cascades;
+    const ShadowPlan plan = planShadow(s.lights[0], ss, s.cameras[0], W, H, settings, true);
+    EXPECT_TRUE(plan.rendered) << plan.reason;
+    if (!plan.rendered) return {0, 0};
+    EXPECT_EQ(plan.layers, cascades);
+    for (uint32_t i = 1; i < plan.layers; ++i) EXPECT_GT(plan.splits[i], plan.splits[i - 1]);
+    EXPECT_LT(plan.texelWorld[0], plan.texelWorld[plan.layers - 1]) << "the first cascade's texels are the finest";
+    // Depth: every receiver corner inside every cascade (the depth range spans the whole scene).
+    const Bounds& b = ss.receivers;
+    for (uint32_t c = 0; c < plan.layers; ++c)
+        for (int i = 0; i < 8; ++i) {
+            const glm::dvec3 p((i & 1) ? b.max.x : b.min.x, (i & 2) ? b.max.y : b.min.y, (i & 4) ? b.max.z : b.min.z);
+            const glm::dvec4 clip = plan.clipFromWorld[c] * glm::dvec4(p, 1.0);
+            EXPECT_GE(clip.z, 0.0) << "cascade " << c << " corner " << i;
+            EXPECT_LE(clip.z, 1.0) << "cascade " << c << " corner " << i;
+        }
+    // x and y: the visible points, by the camera's own fields: a grid over the receivers' top
+    // faces (the floor, the boxes' tops) and up through their height, kept where they project
+    // inside the view between its near and far planes.
+    const Camera& cam = s.cameras[0];
+    const glm::dvec3 fwd = glm::normalize(cam.target - cam.position), right = glm::normalize(glm::cross(fwd, cam.up)),
+                     up = glm::cross(right, fwd);
+    const double tanY = std::tan(cam.yfov * 0.5), aspect = double(W) / H;
+    size_t checked = 0, blended = 0, failed = 0;
+    auto inside = [&](uint32_t c, const glm::dvec3& p) {
+        const glm::dvec4 clip = plan.clipFromWorld[c] * glm::dvec4(p, 1.0);
+        return std::abs(clip.x) <= 1.0 && std::abs(clip.y) <= 1.0 && clip.z >= 0.0 && clip.z <= 1.0;
+    };
+    for (const MeshInstance& inst : s.instances) {
+        const Bounds ib = s.instanceBounds(inst);
+        constexpr int kSteps = 96;
+        for (int ix = 0; ix <= kSteps; ++ix)
+            for (int iz = 0; iz <= kSteps; ++iz) {
+                const glm::dvec3 p(ib.min.x + (ib.max.x - ib.min.x) * ix / kSteps, ib.max.y, ib.min.z + (ib.max.z - ib.min.z) * iz / kSteps);
+                const glm::dvec3 v = p - cam.position;
+                const double depth = glm::dot(v, fwd);
+                if (depth <= cam.znear || depth > cam.zfar) continue;
+                const double x = glm::dot(v, right) / (depth * tanY * aspect), y = glm::dot(v, up) / (depth * tanY);
+                if (std::abs(x) > 1 || std::abs(y) > 1) continue;
+                uint32_t c = 0;
+                while (c + 1 < plan.layers && depth > plan.splits[c]) ++c;
+                if (!inside(c, p) && failed++ < 5) ADD_FAILURE() << "point (" << p.x << ", " << p.y << ", " << p.z << ") depth " << depth << " outside cascade " << c;
+                const double start = c == 0 ? 0.0 : plan.splits[c - 1];
+                const double blendStart = plan.splits[c] - (plan.splits[c] - start) * double(settings.cascadeBlend);
+                if (c + 1 < plan.layers && depth > blendStart) {
+                    if (!inside(c + 1, p) && failed++ < 5)
+                        ADD_FAILURE() << "blended point (" << p.x << ", " << p.y << ", " << p.z << ") depth " << depth << " outside cascade " << c + 1;
+                    ++blended;
+                }
+                ++checked;
+            }
     }
-    // The first cascade's texels are the finest.
-    EXPECT_LT(plan.texelWorld[0], plan.texelWorld[2]);
+    EXPECT_EQ(failed, 0u) << s.name << ": visible points outside the cascade that shades them";
+    return {checked, blended};
+}
+
+// A camera with near 0.01 m and far 1 km over a 2 km ground (tools/common/extreme_scenes.h's
+// deep_view): four cascades, each far narrower than the scene.
+Scene deepView() {
+    Scene s;
+    s.name = "deep_view";
+    s.meshes.push_back(makeBox({0.5f, 0.5f, 0.5f}));
+    s.materials.push_back(Material{});
+    auto box = [&](glm::dvec3 c, glm::dvec3 size) {
+        MeshInstance inst;
+        inst.worldFromObject = glm::scale(glm::translate(glm::dmat4(1.0), c), size);
+        s.instances.push_back(inst);
+    };
+    box({0, -0.5, 0}, {2000, 1.0, 2000});
+    for (int i = 0; i < 8; ++i) {
+        const double d = 2.0 * std::pow(2.2, i);
+        box({0.3 * d, d * 0.05, -d}, glm::dvec3(d * 0.1));
+    }
+    Light sun = defaultSun();
+    const double e = glm::radians(35.0), a = glm::radians(60.0);
+    sun.direction = -glm::dvec3(std::cos(e) * std::cos(a), std::sin(e), std::cos(e) * std::sin(a));
+    s.lights.push_back(sun);
+    Camera c;
+    c.position = {0.0, 1.6, 1.0};
+    c.target = {0.6, 0.0, -8.0};
+    c.znear = 0.01;
+    c.zfar = 1000.0;
+    c.yfov = 0.9;
+    s.cameras.push_back(c);
+    return s;
+}
+}  // namespace
+
+// Every receiver point the camera can see lies inside (x, y and depth) the cascade its view depth
+// selects, and inside the next one too where the main pass blends them (the last cascadeBlend of
+// each cascade, penumbraShadow2D()). What the camera sees is decided here from the Camera's own
+// fields (position, target, up, yfov, aspect), not from the planner's frustum. The deep view's
+// cascades are tight enough that fitting each from its split (not from the blend before it)
+// leaves blended points outside.
+TEST(ShadowPlan, DirectionalCascadesCoverEveryVisibleReceiverPoint) {
+    const auto [checked, blended] = expectCascadesCover(*builtinScene("default"), 3, 960, 540);
+    EXPECT_GT(checked, 2000u);
+    EXPECT_GT(blended, 100u) << "the blend zones must be in view, or their check proves nothing";
+    const auto [deepChecked, deepBlended] = expectCascadesCover(deepView(), 4, 1280, 720);
+    EXPECT_GT(deepChecked, 2000u);
+    EXPECT_GT(deepBlended, 100u);
 }
 
 TEST(ShadowPlan, SubTexelCameraMotionMovesTheMapByWholeTexelsOnly) {

@@ -4,7 +4,10 @@
 #include <penumbra/resources.h>
 #include <penumbra/timing.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstring>
+#include <vector>
 
 using namespace penumbra;
 using penumbra::test::device;
@@ -97,33 +100,65 @@ TEST_F(Foundation, ImpossibleImageSizeIsAnError) {
     EXPECT_NE(r.error().message.find("'huge' is 100000x16, over the device limit"), std::string::npos) << r.error().message;
 }
 
-TEST_F(Foundation, TimestampsMeasureRecordedRegions) {
+// Timestamps around two known workloads in one command buffer: clearing a 64x64 image once and a
+// 2048x2048 image eight times (8192 times the texels). The larger must measure longer, in the
+// median of five submissions; no absolute duration is asserted (speed is never a timed assert).
+TEST_F(Foundation, TimestampsOrderKnownWorkloadsBySize) {
     auto timer = GpuTimer::create(ctx(), 4);
     ASSERT_TRUE(timer);
-    auto image = createImage(ctx(), {VK_FORMAT_R8G8B8A8_UNORM, 512, 512, 1, 1, false, VK_IMAGE_USAGE_TRANSFER_DST_BIT}, "t");
-    ASSERT_TRUE(image);
-    ASSERT_TRUE(device().submitAndWait([&](VkCommandBuffer cmd) {
-        (*timer)->reset(cmd);
-        VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-        b.dstStageMask = VK_PIPELINE_STAGE_2_CLEAR_BIT;
-        b.dstAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-        b.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-        b.image = image->image;
-        b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-        VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-        dep.imageMemoryBarrierCount = 1;
-        dep.pImageMemoryBarriers = &b;
-        ctx().vk().vkCmdPipelineBarrier2(cmd, &dep);
-        const uint32_t region = (*timer)->begin(cmd, "clear");
-        VkClearColorValue c{{1, 0, 0, 1}};
-        ctx().vk().vkCmdClearColorImage(cmd, image->image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &c, 1, &b.subresourceRange);
-        (*timer)->end(cmd, region);
-    }));
-    auto results = (*timer)->results();
-    ASSERT_TRUE(results);
-    ASSERT_EQ(results->size(), 1u);
-    EXPECT_EQ((*results)[0].name, "clear");
-    EXPECT_GE((*results)[0].ms, 0.0);
-    EXPECT_LT((*results)[0].ms, 10000.0);
-    destroyImage(ctx(), *image);
+    auto small = createImage(ctx(), {VK_FORMAT_R8G8B8A8_UNORM, 64, 64, 1, 1, false, VK_IMAGE_USAGE_TRANSFER_DST_BIT}, "t.small");
+    auto large = createImage(ctx(), {VK_FORMAT_R8G8B8A8_UNORM, 2048, 2048, 1, 1, false, VK_IMAGE_USAGE_TRANSFER_DST_BIT}, "t.large");
+    ASSERT_TRUE(small && large);
+    std::vector<double> smallMs, largeMs;
+    for (int run = 0; run < 5; ++run) {
+        ASSERT_TRUE(device().submitAndWait([&](VkCommandBuffer cmd) {
+            (*timer)->reset(cmd);
+            VkImageMemoryBarrier2 b[2]{{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2}, {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2}};
+            for (int i = 0; i < 2; ++i) {
+                b[i].dstStageMask = VK_PIPELINE_STAGE_2_CLEAR_BIT;
+                b[i].dstAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+                b[i].newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+                b[i].image = i == 0 ? small->image : large->image;
+                b[i].subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+            }
+            VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+            dep.imageMemoryBarrierCount = 2;
+            dep.pImageMemoryBarriers = b;
+            ctx().vk().vkCmdPipelineBarrier2(cmd, &dep);
+            VkClearColorValue c{{1, 0, 0, 1}};
+            const uint32_t r0 = (*timer)->begin(cmd, "small");
+            ctx().vk().vkCmdClearColorImage(cmd, small->image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &c, 1, &b[0].subresourceRange);
+            (*timer)->end(cmd, r0);
+            const uint32_t r1 = (*timer)->begin(cmd, "large");
+            for (int k = 0; k < 8; ++k) {
+                if (k > 0) {  // each clear after the one before (write after write)
+                    VkImageMemoryBarrier2 waw = b[1];
+                    waw.srcStageMask = VK_PIPELINE_STAGE_2_CLEAR_BIT;
+                    waw.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+                    waw.oldLayout = waw.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+                    VkDependencyInfo d{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+                    d.imageMemoryBarrierCount = 1;
+                    d.pImageMemoryBarriers = &waw;
+                    ctx().vk().vkCmdPipelineBarrier2(cmd, &d);
+                }
+                c.float32[1] = float(k) / 8;
+                ctx().vk().vkCmdClearColorImage(cmd, large->image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &c, 1, &b[1].subresourceRange);
+            }
+            (*timer)->end(cmd, r1);
+        }));
+        auto results = (*timer)->results();
+        ASSERT_TRUE(results);
+        ASSERT_EQ(results->size(), 2u);
+        EXPECT_EQ((*results)[0].name, "small");
+        EXPECT_EQ((*results)[1].name, "large");
+        smallMs.push_back((*results)[0].ms);
+        largeMs.push_back((*results)[1].ms);
+    }
+    std::sort(smallMs.begin(), smallMs.end());
+    std::sort(largeMs.begin(), largeMs.end());
+    std::printf("median clear: 64x64 once %.4f ms, 2048x2048 eight times %.4f ms\n", smallMs[2], largeMs[2]);
+    EXPECT_GE(smallMs[2], 0.0);
+    EXPECT_GT(largeMs[2], smallMs[2]) << "8192 times the texels must take longer";
+    destroyImage(ctx(), *small);
+    destroyImage(ctx(), *large);
 }

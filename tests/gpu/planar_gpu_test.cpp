@@ -18,6 +18,7 @@ struct PlanarRun {
     reference::ShadowMetrics metrics;
     std::vector<uint32_t> picked;  // instance per pixel, from the reference
     size_t outsideDrawn = 0;       // pixels the renderer covered where the camera ray meets nothing
+    size_t aovMismatches = 0;      // pixels whose AOV describes what the reference camera does not see
 };
 
 PlanarRun runPlanar(const Scene& scene, const std::string& name, PlanarOffset offset, VkFormat depth = VK_FORMAT_D32_SFLOAT,
@@ -38,7 +39,12 @@ PlanarRun runPlanar(const Scene& scene, const std::string& name, PlanarOffset of
     run.frame = std::move(*frame);
     auto everything = reference::RayCaster::create(scene, false);
     auto casters = reference::RayCaster::create(scene, true);
-    run.picked = reference::pickInstances(**everything, run.frame.view, run.frame.proj, req.width, req.height);
+    // What each pixel sees, from the reference's own camera rays (the scene's Camera), not from
+    // the frame's matrices.
+    const auto camera = reference::CameraModel::of(scene.cameras[0], req.width, req.height);
+    const std::vector<reference::SurfaceSample> surfaces = reference::castCameraRays(**everything, camera);
+    run.picked.resize(surfaces.size());
+    for (size_t i = 0; i < surfaces.size(); ++i) run.picked[i] = surfaces[i].instance;
     std::vector<uint8_t> receiverMask(run.picked.size(), 0);
     for (size_t i = 0; i < run.picked.size(); ++i) {
         receiverMask[i] = run.picked[i] != UINT32_MAX && scene.instances[run.picked[i]].receiver;
@@ -58,7 +64,12 @@ PlanarRun runPlanar(const Scene& scene, const std::string& name, PlanarOffset of
         run.outsideDrawn += !nearReceiver && run.picked[i] == UINT32_MAX && run.frame.aov.position[i * 4 + 3] > 0.5f &&
                             run.frame.aov.normalVisibility[i * 4 + 1] > 0.99f && run.frame.aov.normalVisibility[i * 4 + 3] < 0.5f;
     }
-    run.metrics = reference::compareVisibility(run.frame.aov, **casters, scene.lights[0], 1, 2, nullptr, &receiverMask);
+    reference::CompareOptions co;
+    co.softSamples = 1;
+    co.mask = &receiverMask;
+    const reference::Comparison cmp = reference::compareWithReference(run.frame.aov, **casters, **everything, camera, scene.lights[0], co);
+    run.metrics = cmp.metrics;
+    run.aovMismatches = cmp.aov.mismatches();
     std::printf("%-26s %s shadow outside the receiver %zu\n", name.c_str(), run.metrics.describe().c_str(), run.outsideDrawn);
     (void)tools::writePng(test::outDir() + "/planar_" + name + ".png", tools::encodeSrgb(run.frame.linear));
     return run;
@@ -71,6 +82,7 @@ void expectExact(const PlanarRun& r, const std::string& name) {
     // Z-fighting would show as receiver pixels away from any shadow edge with the wrong answer.
     EXPECT_EQ(r.metrics.acne + r.metrics.leaks, 0u) << name << ": " << r.metrics.describe();
     EXPECT_EQ(r.outsideDrawn, 0u) << name << ": shadow drawn outside the receiver";
+    EXPECT_LE(double(r.aovMismatches), 1e-4 * double(r.metrics.covered)) << name << ": the AOV is not what the camera sees";
 }
 
 Scene overlapping() {
@@ -135,11 +147,28 @@ TEST_F(PlanarGpu, TheExtremes) {
     expectExact(runPlanar(close, "light_1mm_above", PlanarOffset::DepthBias), "light_1mm_above");
     // The default scene 100 km from the origin.
     expectExact(runPlanar(*builtinScene("far"), "far", PlanarOffset::DepthBias), "far");
-    // A light below the receiver: nothing to shadow on its lit side, and nothing is drawn.
+    // A light below the receiver: nothing to shadow on its lit side, so planar shadows must draw
+    // nothing: the frame equals the same frame without planar shadows, pixel for pixel (V is 0
+    // on every receiver pixel there, as it faces away, so comparing V alone would prove nothing).
     Scene below = *builtinScene("planar");
     below.lights[0].position = {0.1, -1.0, 0.2};
     const PlanarRun r = runPlanar(below, "light_below", PlanarOffset::DepthBias);
-    EXPECT_EQ(r.metrics.mismatches, 0u);
+    tools::RenderRequest plain;
+    plain.width = 320;
+    plain.height = 180;
+    plain.aov = true;
+    plain.shadows.enabled = false;
+    auto without = tools::renderOffscreen(test::device(), below, plain);
+    ASSERT_TRUE(without) << without.error().describe();
+    ASSERT_EQ(without->linear.pixels.size(), r.frame.linear.pixels.size());
+    size_t differ = 0, lit = 0;
+    for (size_t i = 0; i < without->linear.pixels.size(); i += 4) {
+        for (int c = 0; c < 3; ++c) differ += without->linear.pixels[i + size_t(c)] != r.frame.linear.pixels[i + size_t(c)] ? 1 : 0;
+        lit += without->aov.normalVisibility[i + 3] > 0.5f;
+    }
+    (void)tools::writePng(test::outDir() + "/planar_light_below_without.png", tools::encodeSrgb(without->linear));
+    EXPECT_EQ(differ, 0u) << "planar shadows drew something for a light below the receiver";
+    EXPECT_GT(lit, 100u) << "the light below must light something (the casters' undersides), or the frames prove nothing";
 }
 
 TEST_F(PlanarGpu, OverlappingShadowsAreUniformlyDark) {

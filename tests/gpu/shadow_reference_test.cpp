@@ -1,13 +1,13 @@
-// Shadow maps against the CPU ray-cast reference (Embree): per-pixel visibility V from the frame's
-// AOVs compared with exact visibility toward the light (contracts/aov.md metrics). Targets at the
-// default settings: acne 0 and leaks at most 0.05% of judged pixels on every scene.
+// Shadow maps against the CPU ray-cast reference (Embree), at the size users render (1280x720):
+// the reference casts its own camera rays from each scene's Camera, finds P and N itself, checks
+// the AOV against them and judges V there (reference::compareWithReference); edges are measured
+// in texels and pixels (reference::measureEdges). The targets and their reasons are in
+// tests/gpu/shadow_accuracy.h (Targets) and docs/testing.md; edge_accuracy_test.cpp proves that
+// they catch the faults they are meant to.
 #include <penumbra/builtin_scenes.h>
-#include "gpu_fixture.h"
 #include "extreme_scenes.h"
+#include "shadow_accuracy.h"
 
-#include "aov_io.h"
-#include "offscreen.h"
-#include "reference.h"
 #include "scene_input.h"
 
 #include <nlohmann/json.hpp>
@@ -18,121 +18,101 @@ using namespace penumbra;
 
 namespace {
 
-struct Case {
-    std::string name;
-    Scene scene;
-};
-
-reference::ShadowMetrics check(const Scene& scene, const std::string& name, const ShadowSettings& settings,
-                               uint32_t w = 320, uint32_t h = 180) {
-    tools::RenderRequest req;
-    req.width = w;
-    req.height = h;
-    req.aov = true;
-    req.shadows = settings;
-    auto frame = tools::renderOffscreen(test::device(), scene, req);
-    EXPECT_TRUE(frame) << name << ": " << (frame ? "" : frame.error().describe());
-    if (!frame) return {};
-    auto caster = reference::RayCaster::create(scene);
-    EXPECT_TRUE(caster);
-    if (!caster) return {};
-    std::vector<float> exact;
-    const reference::ShadowMetrics m = reference::compareVisibility(frame->aov, **caster, scene.lights[0], 64, 2, &exact);
-    // A picture of the comparison: grey lit, dark shadowed (exact), red where V says lit but the
-    // light is blocked, blue where V says shadowed but the light is visible.
-    tools::Rgba8Image cmp{w, h, std::vector<uint8_t>(size_t(w) * h * 4, 255)};
-    for (size_t i = 0; i < exact.size(); ++i) {
-        uint8_t* px = &cmp.pixels[i * 4];
-        if (exact[i] < 0) { px[0] = px[1] = px[2] = 230; continue; }
-        const bool lit = exact[i] >= 0.5f, v = frame->aov.normalVisibility[i * 4 + 3] >= 0.5f;
-        const uint8_t g = lit ? 170 : 60;
-        px[0] = px[1] = px[2] = g;
-        if (v && !lit) { px[0] = 255; px[1] = px[2] = 0; }
-        if (!v && lit) { px[2] = 255; px[0] = px[1] = 0; }
-    }
-    (void)tools::writePng(test::outDir() + "/shadowref_" + name + "_compare.png", cmp);
-    std::printf("%-22s %-40s %s\n", name.c_str(), frame->shadow.reason.c_str(), m.describe().c_str());
-    (void)tools::writePng(test::outDir() + "/shadowref_" + name + ".png", tools::encodeSrgb(frame->linear));
-    return m;
-}
-
-void expectTargets(const reference::ShadowMetrics& m, const std::string& name) {
-    EXPECT_GT(m.judged, 1000u) << name;
-    EXPECT_EQ(m.acne, 0u) << name << ": " << m.describe();
-    EXPECT_LE(m.leakFraction, 0.0005) << name << ": " << m.describe();
-    // Partial acne (a lit surface at V 0.75) passes the 0.5 threshold; the mean error catches it.
-    EXPECT_LT(m.meanAbsError, 0.01) << name << ": " << m.describe();
+void expectTargets(const test::Judged& j, const test::Targets& t = {}) {
+    const auto missed = test::violations(j, t);
+    EXPECT_TRUE(missed.empty()) << j.name << " misses:" << test::joined(missed) << test::whereWrong(j);
 }
 
 }  // namespace
 
 class ShadowReference : public penumbra::test::GpuTest {};
 
+// The six built-in scenes with hard lights (two of them cube maps) at the defaults.
 TEST_F(ShadowReference, BuiltinScenesAtDefaultSettings) {
     for (const char* name : {"default", "cube_on_plane", "spotsoft", "pointroom", "planar", "far"}) {
         Scene s = *builtinScene(name);
         for (Light& l : s.lights) l.radius = 0;  // hard: exact visibility is 0 or 1
-        const auto m = check(s, name, ShadowSettings{});
-        expectTargets(m, name);
-        EXPECT_GT(m.shadowed, 100u) << name << ": shadows should be in view";
+        test::Targets t;
+        t.minShadowed = 100;
+        expectTargets(test::judge(s, name, tools::RenderRequest{}), t);
     }
 }
 
 TEST_F(ShadowReference, ExtremeScenesAtDefaultSettings) {
-    std::vector<Case> cases = {{"grazing_poles", test::grazingPoles()},
-                               {"hovering_slab", test::hoveringSlab()},
-                               {"thin_wall", test::thinWall()},
-                               {"tiny", test::scaled(*builtinScene("default"), 0.001, "tiny")},
-                               {"huge", test::scaled(*builtinScene("default"), 1000.0, "huge")},
-                               {"deep_view", test::deepView()}};
-    for (const Case& c : cases) {
-        const auto m = check(c.scene, c.name, ShadowSettings{});
-        expectTargets(m, c.name);
-        EXPECT_GT(m.shadowed, 50u) << c.name << ": shadows should be in view";
+    const std::vector<std::pair<std::string, Scene>> cases = {{"grazing_poles", test::grazingPoles()},
+                                                              {"hovering_slab", test::hoveringSlab()},
+                                                              {"thin_wall", test::thinWall()},
+                                                              {"tiny", test::scaled(*builtinScene("default"), 0.001, "tiny")},
+                                                              {"huge", test::scaled(*builtinScene("default"), 1000.0, "huge")},
+                                                              {"deep_view", test::deepView()},
+                                                              {"seam_room", test::seamRoom()}};
+    for (const auto& [name, scene] : cases) expectTargets(test::judge(scene, name, tools::RenderRequest{}));
+}
+
+// The cube-map rooms with D16 maps: the format whose rounding left acne along every corner where
+// the walls meet (63 pixels in the seam room, 24 in the point room at 1280x720) before the cube
+// lookup compared half a texel nearer the light along the face axis (penumbra_shadow.glsl,
+// PENUMBRA_CUBE_DEPTH_MARGIN_TEXELS).
+TEST_F(ShadowReference, CubeMapRoomsWithD16Maps) {
+    for (const auto& [name, scene] : {std::pair<std::string, Scene>{"pointroom", *builtinScene("pointroom")}, {"seam_room", test::seamRoom()}}) {
+        tools::RenderRequest req;
+        req.shadows.format = VK_FORMAT_D16_UNORM;
+        expectTargets(test::judge(scene, name + "_d16", req));
     }
 }
 
-// Every filter and format on one scene: they must render cleanly and stay near the reference
-// (wider kernels blur edges, so only the mean error is bounded here; tradeoffs.md has the rest).
+// Every filter and format on one scene, with the same acne and leak targets as the defaults
+// (a filter that leaks a quarter of the shadow fails the leak bound, not only the mean error).
+// Wider kernels soften edges on purpose, so the mean error and edge bounds widen with the kernel
+// radius r in texels (1 for 2x2 and 3x3, 2 for 5x5 and the 2-texel disk, 3 for 7x7): mean error
+// below 0.01 r, edge median within 0.5 and p95 within 1.5 r of a texel or pixel; the mismatch
+// bound and the fitted shift stay (a symmetric kernel moves no edge).
 TEST_F(ShadowReference, EveryFilterAndFormat) {
     const Scene s = *builtinScene("default");
-    for (ShadowFilter f : {ShadowFilter::Hard, ShadowFilter::Bilinear, ShadowFilter::Box, ShadowFilter::Poisson}) {
-        for (VkFormat format : {VK_FORMAT_D32_SFLOAT, VK_FORMAT_D16_UNORM}) {
-            ShadowSettings settings;
-            settings.filter = f;
-            settings.format = format;
-            settings.shaderBilinear = f == ShadowFilter::Bilinear && format == VK_FORMAT_D16_UNORM;
-            const std::string name = std::string("filter_") + shadowFilterName(f) + (format == VK_FORMAT_D16_UNORM ? "_d16" : "_d32");
-            const auto m = check(s, name, settings);
-            EXPECT_EQ(m.acne, 0u) << name << ": " << m.describe();
-            EXPECT_LT(m.meanAbsError, 0.02) << name << ": " << m.describe();
-        }
-    }
-    for (uint32_t size : {5u, 7u}) {
-        ShadowSettings settings;
-        settings.filter = ShadowFilter::Box;
-        settings.pcfSize = size;
-        const auto m = check(s, "filter_box" + std::to_string(size), settings);
-        EXPECT_LT(m.meanAbsError, 0.03) << m.describe();
+    struct Case { ShadowFilter filter; uint32_t pcf; VkFormat format; double radius; };
+    std::vector<Case> cases;
+    for (ShadowFilter f : {ShadowFilter::Hard, ShadowFilter::Bilinear, ShadowFilter::Box, ShadowFilter::Poisson})
+        for (VkFormat format : {VK_FORMAT_D32_SFLOAT, VK_FORMAT_D16_UNORM})
+            cases.push_back({f, 3, format, f == ShadowFilter::Poisson ? 2.0 : 1.0});
+    cases.push_back({ShadowFilter::Box, 5, VK_FORMAT_D32_SFLOAT, 2.0});
+    cases.push_back({ShadowFilter::Box, 7, VK_FORMAT_D32_SFLOAT, 3.0});
+    for (const Case& c : cases) {
+        tools::RenderRequest req;
+        req.shadows.filter = c.filter;
+        req.shadows.pcfSize = c.pcf;
+        req.shadows.format = c.format;
+        req.shadows.shaderBilinear = c.filter == ShadowFilter::Bilinear && c.format == VK_FORMAT_D16_UNORM;
+        const std::string name = std::string("filter_") + shadowFilterName(c.filter) +
+                                 (c.filter == ShadowFilter::Box ? std::to_string(c.pcf) : "") +
+                                 (c.format == VK_FORMAT_D16_UNORM ? "_d16" : "_d32");
+        test::Targets t;
+        t.meanAbsError = 0.01 * c.radius;
+        t.edgeP95 = 1.5 * c.radius;
+        expectTargets(test::judge(s, name, req), t);
     }
 }
 
-// Soft shadows: PCSS against the visible fraction of the light (64 samples per pixel).
+// Soft shadows: PCSS against the visible fraction of the light (64 source samples per pixel, so
+// at 320x180: at 1280x720 the reference alone would cast 60 million rays per frame).
 TEST_F(ShadowReference, PcssApproachesTheAreaLightsVisibleFraction) {
+    test::JudgeOptions small;
+    small.width = 320;
+    small.height = 180;
     for (const char* name : {"spotsoft", "pointroom", "default"}) {
         Scene s = *builtinScene(name);
         Light& l = s.lights[0];
         if (l.type == LightType::Directional) l.angularRadius = 0.02f;
         else if (l.radius == 0) l.radius = 0.1f;
-        ShadowSettings pcss;
-        pcss.filter = ShadowFilter::Pcss;
-        ShadowSettings hard;
-        hard.filter = ShadowFilter::Hard;
-        const auto soft = check(s, std::string("pcss_") + name, pcss);
-        const auto crisp = check(s, std::string("pcss_hard_") + name, hard);
+        tools::RenderRequest pcss, hard;
+        pcss.shadows.filter = ShadowFilter::Pcss;
+        hard.shadows.filter = ShadowFilter::Hard;
+        const auto soft = test::judge(s, std::string("pcss_") + name, pcss, small);
+        const auto crisp = test::judge(s, std::string("pcss_hard_") + name, hard, small);
+        ASSERT_TRUE(soft.ok && crisp.ok);
+        EXPECT_EQ(soft.cmp.aov.mismatches(), 0u) << name << ": " << soft.cmp.aov.describe();
         // PCSS must be closer to the soft truth than a hard shadow is.
-        EXPECT_LT(soft.meanAbsError, crisp.meanAbsError) << name;
-        EXPECT_LT(soft.meanAbsError, 0.03) << name << ": " << soft.describe();
+        EXPECT_LT(soft.cmp.metrics.meanAbsError, crisp.cmp.metrics.meanAbsError) << name;
+        EXPECT_LT(soft.cmp.metrics.meanAbsError, 0.03) << name << ": " << soft.cmp.metrics.describe();
     }
 }
 
@@ -149,7 +129,6 @@ TEST_F(ShadowReference, SharedModelsOnAGroundPlane) {
         ASSERT_TRUE(scene) << scene.error().message;
         // The default sun, so every model gets the same light (point lights come from the file's own).
         scene->lights.insert(scene->lights.begin(), defaultSun());
-        const auto metrics = check(*scene, name, ShadowSettings{});
-        expectTargets(metrics, name);
+        expectTargets(test::judge(*scene, name, tools::RenderRequest{}));
     }
 }

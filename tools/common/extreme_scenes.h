@@ -119,6 +119,37 @@ inline Scene deepView() {
     return s;
 }
 
+// A wide room lit by a bare bulb in its middle, seen from near one end: the cube map's face seams
+// cross the far wall as two vertical lines (|x| = |z| from the bulb) and the floor and ceiling
+// as a square, and every wall meets the floor in view. Built like the pointroom (wall boxes on a
+// floor slab that runs under them), with a box and a ball on the floor.
+inline Scene seamRoom() {
+    Scene s;
+    s.name = "seam_room";
+    const double w = 8.0, d = 5.0, h = 3.0, t = 0.1;
+    const glm::vec3 floor{0.6f, 0.58f, 0.55f}, wall{0.82f, 0.80f, 0.76f};
+    addBox(s, {0, -t / 2, 0}, {w + 2 * t, t, d + 2 * t}, floor, true);
+    addBox(s, {0, h + t / 2, 0}, {w + 2 * t, t, d + 2 * t}, wall);
+    addBox(s, {-(w + t) / 2, h / 2, 0}, {t, h, d}, wall);
+    addBox(s, {(w + t) / 2, h / 2, 0}, {t, h, d}, wall);
+    addBox(s, {0, h / 2, -(d + t) / 2}, {w + 2 * t, h, t}, wall);
+    addBox(s, {0, h / 2, (d + t) / 2}, {w + 2 * t, h, t}, wall);
+    addBox(s, {1.2, 0.35, -0.9}, {0.7, 0.7, 0.7}, {0.5f, 0.45f, 0.4f});
+    s.meshes.push_back(makeSphere(0.3f, 32, 16));
+    MeshInstance ball;
+    ball.mesh = uint32_t(s.meshes.size() - 1);
+    ball.material = 1;
+    ball.worldFromObject = glm::translate(glm::dmat4(1.0), {-1.4, 0.3, -1.2});
+    s.instances.push_back(ball);
+    Light bulb;
+    bulb.type = LightType::Point;
+    bulb.position = {0.0, 1.5, 0.0};
+    bulb.intensity = 6.0f;
+    s.lights.push_back(bulb);
+    s.cameras.push_back(lookAt({0.6, 1.7, 2.3}, {-0.2, 0.9, -2.5}, 0.05, 20.0, 1.2));
+    return s;
+}
+
 // A ground plane and a grid of spheres (1,024 triangles each) of about `triangles` triangles in
 // all, under a light of `type` (a sun, or a point or spot light above the middle looking down).
 inline Scene casterField(size_t triangles, LightType type) {

@@ -1,13 +1,17 @@
 #include "reference.h"
+#include "reference_internal.h"
 
 #include <embree3/rtcore.h>
 
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <thread>
 
 namespace penumbra::reference {
 
@@ -21,6 +25,28 @@ struct RayCaster::Impl {
         if (device) rtcReleaseDevice(device);
     }
 };
+
+namespace {
+// Intersection context with the caller's choice of culling (Embree's pattern: the context is the
+// first member, so the filter can cast back to it).
+struct CullContext {
+    RTCIntersectContext ctx;
+    bool cullBackFaces = false;
+};
+
+// On single-sided geometry: drops a hit on the back face (Embree's geometric normal points out of
+// the counter-clockwise front face) when the ray's context asks, as the main pass's culling does.
+void cullBackFace(const RTCFilterFunctionNArguments* args) {
+    const auto* context = reinterpret_cast<const CullContext*>(args->context);
+    if (!context->cullBackFaces) return;
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] != -1) continue;
+        const RTCRay ray = rtcGetRayFromRayN(args->ray, args->N, i);
+        const RTCHit hit = rtcGetHitFromHitN(args->hit, args->N, i);
+        if (ray.dir_x * hit.Ng_x + ray.dir_y * hit.Ng_y + ray.dir_z * hit.Ng_z > 0.0f) args->valid[i] = 0;
+    }
+}
+}  // namespace
 
 RayCaster::~RayCaster() = default;
 
@@ -60,6 +86,7 @@ Result<std::unique_ptr<RayCaster>> RayCaster::create(const Scene& scene, bool ca
             idx[t + 1] = m.indices[t + (mirrored ? 2 : 1)];
             idx[t + 2] = m.indices[t + (mirrored ? 1 : 2)];
         }
+        if (!mat.doubleSided) rtcSetGeometryIntersectFilterFunction(g, cullBackFace);
         rtcCommitGeometry(g);
         rtcAttachGeometry(I.scene, g);
         rtcReleaseGeometry(g);
@@ -87,10 +114,14 @@ bool RayCaster::occluded(const glm::dvec3& o, const glm::dvec3& d, double tMax) 
     return ray.tfar < 0.0f;
 }
 
-std::optional<Hit> RayCaster::intersect(const glm::dvec3& o, const glm::dvec3& d, double tMax) const {
+
+std::optional<Hit> RayCaster::intersect(const glm::dvec3& o, const glm::dvec3& d, double tMax, double tMin,
+                                        bool cullBackFaces) const {
     const glm::dvec3 ro = o - impl_->origin;
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
+    CullContext cull;
+    rtcInitIntersectContext(&cull.ctx);
+    cull.cullBackFaces = cullBackFaces;
+    RTCIntersectContext& ctx = cull.ctx;
     RTCRayHit rh{};
     rh.ray.org_x = float(ro.x);
     rh.ray.org_y = float(ro.y);
@@ -98,6 +129,7 @@ std::optional<Hit> RayCaster::intersect(const glm::dvec3& o, const glm::dvec3& d
     rh.ray.dir_x = float(d.x);
     rh.ray.dir_y = float(d.y);
     rh.ray.dir_z = float(d.z);
+    rh.ray.tnear = float(tMin);
     rh.ray.tfar = float(std::min(tMax, 1e30));
     rh.ray.mask = 0xffffffffu;
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -195,52 +227,36 @@ std::vector<uint32_t> pickInstances(const RayCaster& everything, const glm::dmat
     return out;
 }
 
-ShadowMetrics compareVisibility(const tools::AovImages& aov, const RayCaster& caster, const Light& light, int softSamples,
-                                int boundaryPx, std::vector<float>* exactOut, const std::vector<uint8_t>* mask) {
-    const uint32_t w = aov.width, h = aov.height;
-    std::vector<float> exact(size_t(w) * h, -1.0f);
-    const bool soft = (light.type == LightType::Directional ? light.angularRadius : light.radius) > 0;
-    ShadowMetrics m;
-    for (uint32_t y = 0; y < h; ++y) {
-        for (uint32_t x = 0; x < w; ++x) {
-            const size_t i = size_t(y) * w + x;
-            if (aov.position[i * 4 + 3] < 0.5f) continue;
-            if (mask && !(*mask)[i]) continue;
-            ++m.covered;
-            // World P from the camera-relative copy when there is one (float world coordinates
-            // far from the origin step in millimetres).
-            const std::vector<float>& src = aov.relative.empty() ? aov.position : aov.relative;
-            const glm::dvec3 p = glm::dvec3(src[i * 4], src[i * 4 + 1], src[i * 4 + 2]) + (aov.relative.empty() ? glm::dvec3(0.0) : aov.origin);
-            const glm::dvec3 n = glm::normalize(glm::dvec3(aov.normalVisibility[i * 4], aov.normalVisibility[i * 4 + 1],
-                                                           aov.normalVisibility[i * 4 + 2]));
-            if (light.type != LightType::Directional) {
-                const glm::dvec3 d = p - light.position;
-                const double dist = glm::length(d);
-                if (light.range > 0 && dist > double(light.range)) continue;
-                if (light.type == LightType::Spot &&
-                    glm::dot(d / dist, glm::normalize(light.direction)) < std::cos(double(light.outerConeAngle)))
-                    continue;
-            }
-            // Offset: 1e-5 of the scene's size, far below any feature the tests resolve.
-            exact[i] = float(caster.visibility(light, p, n, caster.sceneScale() * 1e-5, soft ? softSamples : 1));
-        }
-    }
+
+namespace detail {
+
+// The per-pixel tallies of contracts/aov.md from exact visibility (-1: not judged) and V.
+void tally(const std::vector<float>& exact, const std::vector<float>& normalVisibility, uint32_t w, uint32_t h,
+           int boundaryPx, ShadowMetrics& m, size_t* edgePixels) {
     auto litAt = [&](int x, int y) -> int {
         if (x < 0 || y < 0 || x >= int(w) || y >= int(h)) return -1;
         const float e = exact[size_t(y) * w + size_t(x)];
         return e < 0 ? -1 : e >= 0.5f ? 1 : 0;
     };
     double absSum = 0;
+    size_t edges = 0;
     for (uint32_t y = 0; y < h; ++y) {
         for (uint32_t x = 0; x < w; ++x) {
             const size_t i = size_t(y) * w + x;
             if (exact[i] < 0) continue;
             ++m.judged;
-            const float v = aov.normalVisibility[i * 4 + 3];
+            const float v = normalVisibility[i * 4 + 3];
             const bool lit = exact[i] >= 0.5f;
             m.shadowed += !lit;
             absSum += std::abs(double(v) - double(exact[i]));
             if ((v >= 0.5f) != lit) ++m.mismatches;
+            for (const auto& [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+                const int l = litAt(int(x) + dx, int(y) + dy);
+                if (l >= 0 && l != int(lit)) {
+                    ++edges;
+                    break;
+                }
+            }
             bool boundary = false;
             for (int dy = -boundaryPx; dy <= boundaryPx && !boundary; ++dy)
                 for (int dx = -boundaryPx; dx <= boundaryPx && !boundary; ++dx) {
@@ -258,6 +274,50 @@ ShadowMetrics compareVisibility(const tools::AovImages& aov, const RayCaster& ca
         m.leakFraction = double(m.leaks) / double(m.judged);
         m.meanAbsError = absSum / double(m.judged);
     }
+    if (edgePixels) *edgePixels = edges;
+}
+
+SurfaceSample castOne(const RayCaster& everything, const CameraModel& cam, double x, double y) {
+    glm::dvec3 o, d;
+    double t0, t1;
+    cam.ray(x, y, o, d, t0, t1);
+    SurfaceSample s;
+    const auto hit = everything.intersect(o, d, t1, t0, /*cullBackFaces=*/true);
+    if (!hit) return s;
+    s.p = o + d * hit->t;
+    s.n = glm::dot(hit->normal, d) > 0 ? -hit->normal : hit->normal;
+    s.depth = glm::dot(s.p - cam.eye, cam.forward);
+    s.instance = hit->instance;
+    return s;
+}
+}  // namespace detail
+
+using namespace detail;
+
+ShadowMetrics compareVisibility(const tools::AovImages& aov, const RayCaster& caster, const Light& light, int softSamples,
+                                int boundaryPx, std::vector<float>* exactOut, const std::vector<uint8_t>* mask) {
+    const uint32_t w = aov.width, h = aov.height;
+    std::vector<float> exact(size_t(w) * h, -1.0f);
+    const bool soft = softLight(light);
+    ShadowMetrics m;
+    for (uint32_t y = 0; y < h; ++y) {
+        for (uint32_t x = 0; x < w; ++x) {
+            const size_t i = size_t(y) * w + x;
+            if (aov.position[i * 4 + 3] < 0.5f) continue;
+            if (mask && !(*mask)[i]) continue;
+            ++m.covered;
+            // World P from the camera-relative copy when there is one (float world coordinates
+            // far from the origin step in millimetres).
+            const std::vector<float>& src = aov.relative.empty() ? aov.position : aov.relative;
+            const glm::dvec3 p = glm::dvec3(src[i * 4], src[i * 4 + 1], src[i * 4 + 2]) + (aov.relative.empty() ? glm::dvec3(0.0) : aov.origin);
+            const glm::dvec3 n = glm::normalize(glm::dvec3(aov.normalVisibility[i * 4], aov.normalVisibility[i * 4 + 1],
+                                                           aov.normalVisibility[i * 4 + 2]));
+            if (!inLightsReach(light, p)) continue;
+            // Offset: 1e-5 of the scene's size, far below any feature the tests resolve.
+            exact[i] = float(caster.visibility(light, p, n, caster.sceneScale() * 1e-5, soft ? softSamples : 1));
+        }
+    }
+    tally(exact, aov.normalVisibility, w, h, boundaryPx, m, nullptr);
     if (exactOut) *exactOut = std::move(exact);
     return m;
 }
