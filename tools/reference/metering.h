@@ -30,7 +30,8 @@ struct MeterResult {
     size_t samples = 0, lit = 0;
 };
 
-// `percentile` in (0, 1]; the view's `clipFromWorld` maps world to Vulkan clip space.
+// `percentile` in (0, 1]; `viewFromWorld` and `clipFromView` are the view's matrices (Vulkan clip
+// space, any depth mapping); `grid` columns of rays, rows in the image's aspect.
 MeterResult meterExposure(const RayCaster& occluders, const RayCaster& everything, std::span<const Light> lights,
                           const glm::dmat4& viewFromWorld, const glm::dmat4& clipFromView, uint32_t width, uint32_t height,
                           double percentile = 0.5, uint32_t grid = 96);
