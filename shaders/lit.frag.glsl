@@ -34,6 +34,10 @@ layout(location = 1) out vec4 outPosition;  // xyz: camera-relative P, w: 1 (cov
 layout(location = 2) out vec4 outNormalV;   // xyz: geometric N facing the camera, w: V
 #endif
 
+#ifndef PENUMBRA_AOV_EDGE_ON
+#define PENUMBRA_AOV_EDGE_ON 0.002
+#endif
+
 void main() {
     vec4 albedo = draw.baseColor;
     if (draw.material.z > -0.5) albedo *= texture(baseColorMap, texCoord);
@@ -58,7 +62,12 @@ void main() {
 #endif
     vec3 shade = mix(vec3(1.0), mix(frame.shadow.color.rgb, vec3(1.0), visibility), frame.shadow.params.x);
     vec3 direct = frame.lightColor.rgb * penumbraAttenuation(wsPosition) * ndotl * shade;
-    float aovVisibility = dot(ng, l) > 0.0 ? visibility : 0.0;
+    // contracts/aov.md: V = 0 where the surface faces away from the light. Edge-on (|N.L| about
+    // 0) the sign of N.L is float noise in the derivative normal, and the map's answer there is
+    // noise too, so V is 0 up to PENUMBRA_AOV_EDGE_ON (0.002: a tenth of a degree past edge-on;
+    // docs/shadow-maps.md, "The AOV at edge-on surfaces"). The shading is not changed: its N.L
+    // is as small there.
+    float aovVisibility = dot(ng, l) > PENUMBRA_AOV_EDGE_ON ? visibility : 0.0;
     int flags = int(draw.material.w + 0.5);  // 1: light-mapped, 2: planar receiver
     // Planar shadows: the mask pass marked, in this light's channel, where a flattened caster
     // covers this receiver; writing 1 twice is still 1, so overlaps never darken twice.

@@ -45,7 +45,8 @@ TEST_F(ShadowReference, ExtremeScenesAtDefaultSettings) {
                                                               {"tiny", test::scaled(*builtinScene("default"), 0.001, "tiny")},
                                                               {"huge", test::scaled(*builtinScene("default"), 1000.0, "huge")},
                                                               {"deep_view", test::deepView()},
-                                                              {"seam_room", test::seamRoom()}};
+                                                              {"seam_room", test::seamRoom()},
+                                                              {"edge_on", test::edgeOnBoxes()}};
     for (const auto& [name, scene] : cases) expectTargets(test::judge(scene, name, tools::RenderRequest{}));
 }
 

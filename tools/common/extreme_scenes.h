@@ -85,6 +85,18 @@ inline Scene thinWall() {
     return s;
 }
 
+// Boxes whose +z and -z faces are exactly edge-on to the sun (its direction has no z): there the
+// AOV's V must be 0 (contracts/aov.md, up to the documented edge-on epsilon), not the map's noise.
+inline Scene edgeOnBoxes() {
+    Scene s;
+    s.name = "edge_on";
+    addBox(s, {0, -0.05, 0}, {12, 0.1, 12}, {0.8f, 0.8f, 0.8f}, true);
+    for (int i = 0; i < 3; ++i) addBox(s, {-1.2 + 1.2 * i, 0.5, 0.3 * i}, {0.5, 1.0, 0.6}, {0.7f, 0.4f, 0.3f});
+    s.lights.push_back(sunFromElevation(40.0, 0.0));
+    s.cameras.push_back(lookAt({0.8, 1.6, 5.0}, {-0.3, 0.4, 0.0}, 0.1, 40.0));
+    return s;
+}
+
 // Everything uniformly scaled about the origin (x0.001 tiny, x1000 huge).
 inline Scene scaled(Scene s, double k, const char* name) {
     s.name = name;

@@ -162,6 +162,10 @@ int agreement(const tools::AovImages& aov, size_t i, const SurfaceSample& s, con
 }
 }  // namespace
 
+namespace {
+constexpr double kAovEdgeOn = 0.002;  // shaders/lit.frag.glsl PENUMBRA_AOV_EDGE_ON
+}  // namespace
+
 Comparison compareWithReference(const tools::AovImages& aov, const RayCaster& casters, const RayCaster& everything,
                                 const CameraModel& cam, const Light& light, const CompareOptions& o) {
     PENUMBRA_CHECK(aov.width == cam.width && aov.height == cam.height, "compareWithReference: AOV and camera sizes differ");
@@ -196,10 +200,16 @@ Comparison compareWithReference(const tools::AovImages& aov, const RayCaster& ca
             if (!s.hit()) continue;
             if (o.mask && !(*o.mask)[i]) continue;
             if (!inLightsReach(light, s.p)) continue;
-            // Edge-on to the light (|N.L| < 0.002, a tenth of a degree): whether it faces the light,
-            // and so whether V is 0 by contracts/aov.md, is down to float rounding of the normal
-            // (dFdx/dFdy in the main pass against the double geometric normal here).
-            if (std::abs(glm::dot(s.n, towardLight(light, s.p))) < 0.002) continue;
+            // Edge-on: the renderer writes V = 0 where its N.L is at most kAovEdgeOn (0.002, the
+            // main pass's PENUMBRA_AOV_EDGE_ON), its normal from float screen derivatives. So V
+            // must be 0 where the exact N.L is at most half that, and is not judged within half of
+            // it on either side of kAovEdgeOn, where float rounding of the normal decides.
+            const double ndotl = glm::dot(s.n, towardLight(light, s.p));
+            if (ndotl <= 0.5 * kAovEdgeOn) {
+                c.exact[i] = 0.0f;
+                continue;
+            }
+            if (ndotl < 1.5 * kAovEdgeOn) continue;
             // Offset: 1e-5 of the scene's size, far below any feature the tests resolve.
             c.exact[i] = float(casters.visibility(light, s.p, s.n, casters.sceneScale() * 1e-5, soft ? o.softSamples : 1));
         }
