@@ -36,6 +36,7 @@ penumbra_library(penumbra penumbra
   src/shaders.cpp
   src/scene.cpp
   src/planar.cpp
+  src/planar_receivers.cpp
   src/shadow_plan.cpp
   src/shadow_pass.cpp
   src/shadow_atlas.cpp

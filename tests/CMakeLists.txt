@@ -24,7 +24,7 @@ else()
 endif()
 
 add_executable(penumbra_cpu_tests cpu/graph_test.cpp cpu/scene_test.cpp cpu/gltf_test.cpp cpu/shadow_plan_test.cpp
-               cpu/planar_test.cpp cpu/shadow_atlas_test.cpp)
+               cpu/planar_test.cpp cpu/shadow_atlas_test.cpp cpu/planar_receivers_test.cpp)
 target_link_libraries(penumbra_cpu_tests PRIVATE penumbra::forward penumbra::gltf nlohmann_json::nlohmann_json GTest::gtest_main)
 target_include_directories(penumbra_cpu_tests PRIVATE support)
 target_compile_definitions(penumbra_cpu_tests PRIVATE PENUMBRA_ASSETS_DIR="${PENUMBRA_ASSETS_DIR}"
@@ -37,6 +37,8 @@ set_tests_properties(${cpu_graph_tests} PROPERTIES LABELS "cpu;graph")
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/gltf_test.cpp TEST_LIST cpu_gltf_tests)
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/shadow_plan_test.cpp TEST_LIST cpu_shadow_tests)
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/planar_test.cpp TEST_LIST cpu_planar_tests)
+gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/planar_receivers_test.cpp TEST_LIST cpu_planar_receiver_tests)
+set_tests_properties(${cpu_planar_receiver_tests} PROPERTIES LABELS "cpu;planar")
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/shadow_atlas_test.cpp TEST_LIST cpu_atlas_tests)
 set_tests_properties(${cpu_atlas_tests} PROPERTIES LABELS "cpu;shadow")
 set_tests_properties(${cpu_planar_tests} PROPERTIES LABELS "cpu;planar")
@@ -180,6 +182,11 @@ penumbra_bad_input(nan "non-finite" nan.glb ${bad_dir}/nan.glb)
 penumbra_bad_input(mode "11 is an unsupported primitive mode" bad_mode.glb ${bad_dir}/bad_mode.glb)
 penumbra_bad_input(light_index "--light 5 is out of range" good.glb ${bad_dir}/good.glb --light 5)
 penumbra_bad_input(camera_index "--camera 3 is out of range" good.glb ${bad_dir}/good.glb --camera 3)
+# Planar receivers found in a file that marks none, or a warning (tests/cli/planar_receivers.cmake).
+add_test(NAME view.planar.receivers_found
+         COMMAND ${CMAKE_COMMAND} -DVIEW=$<TARGET_FILE:penumbra-view> -DDIR=${bad_dir}
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/out/planar_receivers -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/planar_receivers.cmake)
+set_tests_properties(view.planar.receivers_found PROPERTIES LABELS "gpu;planar" FIXTURES_REQUIRED bad_inputs)
 # Posing options (docs/scenes-and-viewer.md, "Instancing, morph targets, skins and animation").
 penumbra_bad_input(time_nan "--time 'nan' is not a finite number" --time ${bad_dir}/good.glb --time nan)
 penumbra_bad_input(time_negative "--time -1 is out of range" --time ${bad_dir}/good.glb --time -1)

@@ -89,6 +89,13 @@ std::string encodeStatsJson(const StatsInput& in) {
     for (const auto& m : in.shadowMaps)
         maps.push_back({{"light", m.light}, {"rendered", m.rendered}, {"size", m.size}, {"format", m.format}, {"reason", m.reason}});
     j["shadow_maps"] = maps;
+    if (!in.planarReceiversFrom.empty()) {
+        json candidates = json::array();
+        for (const auto& c : in.planarCandidates)
+            candidates.push_back({{"instance", c.instance}, {"chosen", c.chosen}, {"coverage", finite(c.coverage)}, {"reason", c.reason}});
+        j["planar_receivers"] = {{"from", in.planarReceiversFrom}, {"instances", in.planarReceivers}, {"candidates", candidates}};
+    }
+    j["unsupported"] = in.unsupported;
     j["graph"] = {{"passes", f.stats.passes}, {"culled_passes", f.stats.culledPasses},
                   {"transient_bytes", f.stats.transientBytesAliased}, {"barriers", f.stats.barriers}};
     return j.dump(2) + "\n";

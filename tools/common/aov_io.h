@@ -27,6 +27,14 @@ struct StatsInput {
     std::map<std::string, StatsParam> params;  // every knob that shaped the frame
     struct ShadowMap { uint32_t light; bool rendered; uint32_t size; std::string format, reason; };
     std::vector<ShadowMap> shadowMaps;
+    // Planar shadows' receivers: where they came from ("scene": marked by the scene or --ground;
+    // "found": penumbra::findPlanarReceivers; "none"), and every planar mesh the search judged.
+    struct PlanarCandidate { uint32_t instance; bool chosen; double coverage; std::string reason; };
+    std::string planarReceiversFrom;  // empty: planar shadows were off
+    std::vector<uint32_t> planarReceivers;
+    std::vector<PlanarCandidate> planarCandidates;
+    // What the scene file uses that Penumbra does not implement (GltfScene::unsupported).
+    std::vector<std::string> unsupported;
 };
 
 std::string encodeStatsJson(const StatsInput& in);

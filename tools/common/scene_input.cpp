@@ -20,6 +20,7 @@ Result<Scene> loadSceneInput(const std::string& nameOrPath, const SceneInput& in
         if (!loaded) return penumbra::Unexpected(loaded.error());
         scene = std::move(loaded->scene);
         warnings.insert(warnings.end(), loaded->warnings.begin(), loaded->warnings.end());
+        if (input.unsupported) *input.unsupported = loaded->unsupported;
     } else {
         auto builtin = builtinScene(nameOrPath);
         if (!builtin) return penumbra::Unexpected(builtin.error());

@@ -12,6 +12,7 @@ namespace penumbra::tools {
 
 struct SceneInput {
     bool ground = false;  // add a receiver plane under the scene's bounds
+    std::vector<std::string>* unsupported = nullptr;  // when set, receives a glTF file's GltfScene::unsupported
 };
 
 // Errors name the input: Errc::Io (missing file), Errc::ParseError (malformed file),

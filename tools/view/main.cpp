@@ -14,6 +14,7 @@
 #include "reference.h"
 #include "scene_input.h"
 #include <penumbra/gltf.h>
+#include <penumbra/planar_receivers.h>
 #ifdef PENUMBRA_HAVE_WINDOW
 #include "window.h"
 #endif
@@ -101,6 +102,7 @@ Result<Scene> loadPosedScene(const std::string& path, const tools::SceneInput& i
         return makeError(Errc::InvalidArgument, "--animation " + std::to_string(pose.animation) + ": " + loaded.error().message);
     if (!loaded) return penumbra::Unexpected(loaded.error());
     warnings.insert(warnings.end(), loaded->warnings.begin(), loaded->warnings.end());
+    if (input.unsupported) *input.unsupported = loaded->unsupported;
     Scene scene = std::move(loaded->scene);
     if (scene.cameras.empty()) addDefaultCamera(scene);
     if (scene.lights.empty()) addDefaultLight(scene);
@@ -249,6 +251,8 @@ int run(int argc, char** argv) {
     std::vector<std::string> warnings;
     tools::SceneInput input;
     input.ground = args->flag("ground");
+    std::vector<std::string> unsupported;
+    input.unsupported = &unsupported;
     auto poseTime = args->number("time", 0, 0, 1e9);
     auto poseAnimation = args->integer("animation", 0, 0, 1 << 20);
     if (!poseTime) return fail(2, poseTime.error().message);
@@ -266,6 +270,27 @@ int run(int argc, char** argv) {
     if (req.camera >= scene->cameras.size())
         return fail(2, "--camera " + std::to_string(req.camera) + " is out of range: " + sceneName + " has " +
                            std::to_string(scene->cameras.size()) + " camera(s)");
+    // Planar shadows need receivers. When the scene marks none (no penumbra_receiver extra, no
+    // --ground), the planar meshes its casters stand on (penumbra/planar_receivers.h); when there
+    // are none either, a warning: the frame would show no planar shadow.
+    std::string receiversFrom;
+    PlanarReceiverSearch receiverSearch;
+    if (req.planar.enabled) {
+        receiversFrom = "scene";
+        receiverSearch = markPlanarReceivers(*scene);
+        if (!receiverSearch.chosen.empty()) receiversFrom = "found";
+        const bool any = std::any_of(scene->instances.begin(), scene->instances.end(), [](const MeshInstance& i) { return i.receiver; });
+        if (!any) {
+            receiversFrom = "none";
+            std::fprintf(stderr,
+                         "penumbra-view: warning: --technique planar: %s marks no receiver and has no planar mesh under its "
+                         "casters (%zu planar mesh(es) judged); no planar shadow is drawn (try --ground)\n",
+                         sceneName.c_str(), receiverSearch.planar.size());
+        }
+        for (const PlanarReceiverCandidate& c : receiverSearch.planar)
+            if (c.chosen)
+                std::fprintf(stderr, "penumbra-view: planar receiver: instance %u (%s)\n", c.instance, c.reason.c_str());
+    }
     Light& selected = scene->lights[req.light];
     if (args->has("light-radius")) {
         if (selected.type == LightType::Directional) return fail(2, "--light-radius applies to point and spot lights; light " + std::to_string(req.light) + " is directional");
@@ -409,6 +434,12 @@ int run(int argc, char** argv) {
                         {"ground", input.ground},
                         {"light", int64_t(req.light)},
                         {"camera", int64_t(req.camera)}};
+        stats.unsupported = unsupported;
+        stats.planarReceiversFrom = receiversFrom;
+        for (uint32_t i = 0; i < scene->instances.size(); ++i)
+            if (req.planar.enabled && scene->instances[i].receiver) stats.planarReceivers.push_back(i);
+        for (const PlanarReceiverCandidate& c : receiverSearch.planar)
+            stats.planarCandidates.push_back({c.instance, c.chosen, c.coverage, c.reason});
         // Each light's map as planned, in the order they were shaded (the selected one first).
         const std::string planarReason = "planar shadows (no map), mask channel ";
         auto entry = [&](uint32_t index, const ShadowPlan& p, size_t channel) {
