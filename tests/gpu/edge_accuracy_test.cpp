@@ -173,11 +173,14 @@ TEST_F(EdgeAccuracy, SeesFourTimesTheNormalOffset) {
     EXPECT_FALSE(slabContact(s, "slab_normal_offset_x4").empty()) << "the contact check passes a 4x normal offset";
 }
 
-// A constant depth bias of 2000 steps: with D32 that is a fraction of a millimetre for the sun's
-// orthographic maps (and the targets rightly pass there), but about 10 cm of depth at 3 m in a cube
-// map, where light leaks through the thin wall and along the room's contacts.
+// A constant depth bias of 2000 steps: enough depth that shadows detach from their casters'
+// contacts (peter-panning). Measured (docs/testing.md): on thin_wall (a point light's cube map)
+// the edges move, edge p95 fails; on deep_view (a sun over a long view) the mismatches pass their
+// bound. The leaks stay under their 0.05% target on both, so each scene names the target that
+// must catch it.
 TEST_F(EdgeAccuracy, SeesAHugeConstantBias) {
     ShadowSettings s;
     s.biasConstant = 2000.0f;
-    expectCaught("bias_constant_2000", s, {"thin_wall", "deep_view"});
+    expectCaught("bias_constant_2000", s, {"thin_wall"}, "edge p95");
+    expectCaught("bias_constant_2000", s, {"deep_view"}, "mismatches");
 }
