@@ -21,5 +21,9 @@ void main() {
     hsShadow = shadow;  // divided per fragment: a vertex at the light's height maps to infinity
     gl_ClipDistance[0] = dot(planar.clipBeyondLight, ws);
     gl_ClipDistance[1] = dot(planar.clipLightSide, ws);
-    gl_Position = draw.clipFromObject * vec4(osPosition, 1.0);
+    // The lift: z (and so depth, z / w) scaled toward the camera by a few depth steps, in clip
+    // space so that x and y, and with them the shadow's outline on screen, do not move.
+    vec4 clip = draw.clipFromObject * vec4(osPosition, 1.0);
+    clip.z *= planar.counts.y;
+    gl_Position = clip;
 }

@@ -184,20 +184,20 @@ void ForwardRenderer::Impl::destroyMaskPipelines(MaskPipelines& p) const {
 }
 
 namespace {
-// Eight D32F depth steps at the receiver's distance, in metres along the view: the lift that
-// keeps a flattened shadow above its receiver whatever the scale. The step size in z is the same
-// for a standard and a reversed (or infinite) projection: |d depth / dz| = n f / (z^2 (f - n)).
-double planarLift(const PlanarDepthRange& view, const glm::dvec3& centreRel, double planeDistance) {
-    constexpr double kSteps = 8.0, kStep = 1.0 / 16777216.0;
-    const double n = view.nearDistance, f = view.farDistance;
-    if (view.orthographic) return kSteps * kStep * (f - n);
-    const double z = std::clamp(glm::length(centreRel), std::abs(planeDistance), f);
-    const double farFactor = std::isfinite(f) ? (f - n) / f : 1.0;  // infinite far: z^2 / n
-    return kSteps * kStep * z * z * farFactor / n;
+// The DepthBias path's lift (PlanarSettings::lift): depth scaled toward the camera by eight steps
+// of a float depth, wherever the pixel is (a float's step at depth d is between d 2^-24 and
+// d 2^-23), for a standard (toward 0) or reversed (toward 1) mapping. Done on clip-space z, it
+// moves nothing on screen. Lifting the projection plane along its normal instead (as before)
+// shortened every shadow by lift / tan(elevation): under a sun 3 degrees high, 19 times the
+// lift, a pixel or more at 1280x720 across a wide floor (docs/planar-shadows.md).
+float planarLiftFactor(bool lift, bool reversed) {
+    constexpr double kSteps = 8.0, kStep = 1.0 / 8388608.0;  // 2^-23
+    if (!lift) return 1.0f;
+    return float(reversed ? 1.0 + kSteps * kStep : 1.0 - kSteps * kStep);
 }
 }  // namespace
 
-void ForwardRenderer::Impl::drawPlanarMasks(VkCommandBuffer cmd, const PlanarDepthRange& depthRange, const glm::dvec3& origin,
+void ForwardRenderer::Impl::drawPlanarMasks(VkCommandBuffer cmd, [[maybe_unused]] const PlanarDepthRange& depthRange, const glm::dvec3& origin,
                                       const glm::dmat4& clipFromWorldRel, const std::vector<Light>& lights,
                                       const PlanarSettings& s, VkDeviceSize slot) const {
     const VkDeviceSize base = slot * planarStride_ * kMaxReceivers * kMaxLights;
@@ -231,11 +231,7 @@ void ForwardRenderer::Impl::drawPlanarMasks(VkCommandBuffer cmd, const PlanarDep
             Plane rel = r.plane;
             rel.d = r.plane.d + glm::dot(r.plane.normal, origin);
             if (glm::dot(glm::dvec4(rel.normal, rel.d), lightH) <= 0) continue;  // the light is not on the lit side
-            // DepthBias path: on top of the raster bias, lift the projection plane toward the light
-            // by a few depth steps at the receiver's distance (D32F constant bias is nearly a no-op).
-            Plane lifted = rel;
-            if (s.offset == PlanarOffset::DepthBias && s.lift) lifted.d -= planarLift(depthRange, r.centre - origin, rel.d);
-            auto shadowM = planarShadowMatrix(lifted, lightH);
+            auto shadowM = planarShadowMatrix(rel, lightH);
             if (!shadowM) continue;
             const PlanarClip clip = clipDistances(rel, lightH);
             PlanarUniforms u{};
@@ -252,7 +248,8 @@ void ForwardRenderer::Impl::drawPlanarMasks(VkCommandBuffer cmd, const PlanarDep
                 const glm::dvec2 normal = glm::normalize(glm::dvec2(b.y - a.y, a.x - b.x));  // outward for CCW
                 u.edges[e] = glm::vec4(glm::vec2(normal), float(glm::dot(normal, a)), 0.0f);
             }
-            u.counts = glm::vec4(float(n), 0, 0, 0);
+            // DepthBias path: on top of the raster bias (D32F constant bias is nearly a no-op), the lift.
+            u.counts = glm::vec4(float(n), planarLiftFactor(s.offset == PlanarOffset::DepthBias && s.lift, info_.reversedDepth), 0, 0);
             const VkDeviceSize offset = base + VkDeviceSize(planarStride_) * (li * kMaxReceivers + ri);
             std::memcpy(static_cast<char*>(planarUniforms_.mapped) + offset, &u, sizeof u);
             const VkDescriptorBufferInfo info{planarUniforms_.buffer, offset, sizeof(PlanarUniforms)};

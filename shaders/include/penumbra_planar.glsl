@@ -12,7 +12,7 @@ layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_PLANAR_UBO, std140) 
     vec4 axisU;            // xyz: in-plane axis; w: origin offset along it
     vec4 axisV;
     vec4 edges[8];         // the receiver's convex outline: inside when dot(xy, uv) <= z for all
-    vec4 counts;           // x: edges
+    vec4 counts;           // x: edges, y: the lift's factor on clip-space z (1: none)
 } planar;
 
 #endif

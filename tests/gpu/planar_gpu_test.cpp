@@ -21,17 +21,9 @@ struct PlanarRun {
     size_t aovMismatches = 0;      // pixels whose AOV describes what the reference camera does not see
 };
 
-PlanarRun runPlanar(const Scene& scene, const std::string& name, PlanarOffset offset, VkFormat depth = VK_FORMAT_D32_SFLOAT,
-                    float opacity = 1.0f) {
-    tools::RenderRequest req;
-    req.width = 320;
-    req.height = 180;
+// Renders `req` (with AOVs) and judges its receiver pixels against the reference.
+PlanarRun judgeReceivers(const Scene& scene, const std::string& name, tools::RenderRequest req) {
     req.aov = true;
-    req.mainDepth = depth;
-    req.shadows.enabled = false;
-    req.planar.enabled = true;
-    req.planar.offset = offset;
-    req.planar.opacity = opacity;
     PlanarRun run;
     auto frame = tools::renderOffscreen(test::device(), scene, req);
     EXPECT_TRUE(frame) << (frame ? "" : frame.error().describe());
@@ -73,6 +65,19 @@ PlanarRun runPlanar(const Scene& scene, const std::string& name, PlanarOffset of
     std::printf("%-26s %s shadow outside the receiver %zu\n", name.c_str(), run.metrics.describe().c_str(), run.outsideDrawn);
     (void)tools::writePng(test::outDir() + "/planar_" + name + ".png", tools::encodeSrgb(run.frame.linear));
     return run;
+}
+
+PlanarRun runPlanar(const Scene& scene, const std::string& name, PlanarOffset offset, VkFormat depth = VK_FORMAT_D32_SFLOAT,
+                    float opacity = 1.0f, uint32_t width = 320, uint32_t height = 180) {
+    tools::RenderRequest req;
+    req.width = width;
+    req.height = height;
+    req.mainDepth = depth;
+    req.shadows.enabled = false;
+    req.planar.enabled = true;
+    req.planar.offset = offset;
+    req.planar.opacity = opacity;
+    return judgeReceivers(scene, name, req);
 }
 
 void expectExact(const PlanarRun& r, const std::string& name) {
@@ -169,6 +174,33 @@ TEST_F(PlanarGpu, TheExtremes) {
     (void)tools::writePng(test::outDir() + "/planar_light_below_without.png", tools::encodeSrgb(without->linear));
     EXPECT_EQ(differ, 0u) << "planar shadows drew something for a light below the receiver";
     EXPECT_GT(lit, 100u) << "the light below must light something (the casters' undersides), or the frames prove nothing";
+}
+
+// Under a sun 3 degrees above the horizon at the size users render (1280x720): the projection is
+// exact at pixel centres, so planar shadows must be at least as exact on the receiver as the
+// shadow map at its defaults, within 1 in 10^5 of exact, with no z-fighting.
+TEST_F(PlanarGpu, GrazingEdgesAtTheSizeUsersRenderAreAsExactAsTheMap) {
+    // The poles on their 40 m slab, and on a 400 m one whose centre lies 30 m past the poles: a
+    // receiver far larger than the view, as a terrain or a level's floor is.
+    Scene wide = test::grazingPoles();
+    wide.instances[0].worldFromObject = glm::scale(glm::translate(glm::dmat4(1.0), {-30.0, -0.05, 0.0}), {400.0, 0.1, 400.0});
+    for (const auto& [label, grazing] : {std::pair<std::string, Scene>{"grazing", test::grazingPoles()}, {"grazing_wide", wide}})
+    for (const PlanarOffset offset : {PlanarOffset::DepthBias, PlanarOffset::Ordering}) {
+        const std::string name = label + (offset == PlanarOffset::DepthBias ? "_720p_bias" : "_720p_order");
+        const PlanarRun planar = runPlanar(grazing, name, offset, VK_FORMAT_D32_SFLOAT, 1.0f, 1280, 720);
+        tools::RenderRequest map;
+        map.width = 1280;
+        map.height = 720;
+        const PlanarRun mapped = judgeReceivers(grazing, label + "_720p_map", map);
+        EXPECT_LE(planar.metrics.mismatch, mapped.metrics.mismatch)
+            << name << ": " << planar.metrics.describe() << "\n  the map: " << mapped.metrics.describe();
+        // Exact at pixel centres: what is left is rounding at a pixel centre within float of an
+        // edge, 1 in 10^5 at most. (Lifting the projection plane along its normal, as the bias path
+        // did, shortened each shadow by the lift / tan 3 degrees: 9 pixels here, 116 on the wide
+        // floor, where the lift was sized at the floor's far-away centre.)
+        EXPECT_LE(double(planar.metrics.mismatches), 1e-5 * double(planar.metrics.judged)) << name << ": " << planar.metrics.describe();
+        expectExact(planar, name);
+    }
 }
 
 TEST_F(PlanarGpu, OverlappingShadowsAreUniformlyDark) {
