@@ -74,25 +74,7 @@ int main(int argc, char** argv) {
         floor["rotation"] = {-0.7071067811865476, 0, 0, 0.7071067811865476};  // -90 degrees about x
         floor["scale"] = {6, 6, 6};
         floor["translation"] = {-3, 0, 3};
-        std::vector<float> pos, nrm;
-        std::vector<uint16_t> idx;
-        for (int axis = 0; axis < 3; ++axis)
-            for (float side : {-1.0f, 1.0f}) {
-                // The face at coordinate `side` of `axis`, its corners counter-clockwise seen from outside.
-                const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-                const uint16_t base = uint16_t(pos.size() / 3);
-                for (auto [a, c] : {std::pair{-1.0f, -1.0f}, {1.0f, -1.0f}, {1.0f, 1.0f}, {-1.0f, 1.0f}}) {
-                    float p[3], n[3] = {0, 0, 0};
-                    p[axis] = 0.5f * side;
-                    p[u] = 0.5f * a;
-                    p[v] = 0.5f * c * side;  // mirrored on the negative side keeps the winding outward
-                    n[axis] = side;
-                    pos.insert(pos.end(), p, p + 3);
-                    nrm.insert(nrm.end(), n, n + 3);
-                }
-                for (uint16_t k : {0, 1, 2, 0, 2, 3}) idx.push_back(uint16_t(base + k));
-            }
-        b.mesh({{"POSITION", b.floats(pos, "VEC3", 3)}, {"NORMAL", b.floats(nrm, "VEC3", 3)}}, b.indices(idx));
+        b.box();
         b.node({{"mesh", 1}, {"translation", {0, 1.0, 0}}});
         ok &= write(dir + "/own_floor.glb", b.glb());
     }

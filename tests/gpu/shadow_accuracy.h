@@ -32,6 +32,9 @@ struct JudgeOptions {
     // The normal offset the edge fit attributes to the technique by design (EdgeOptions): the
     // documented default, whatever the frame used, so that a wrong offset shows as a shift.
     double documentedNormalOffset = 0.5;
+    // The scene the reference casts its rays against, when the test built the truth itself (a
+    // posed glTF file placed again by the test's own code); default: the rendered scene.
+    const Scene* truth = nullptr;
 };
 
 // The targets at the default settings, and why each is where it is (docs/testing.md).
@@ -85,8 +88,9 @@ inline Judged judge(const Scene& scene, const std::string& name, const tools::Re
     EXPECT_TRUE(frame) << name << ": " << (frame ? "" : frame.error().describe());
     if (!frame) return j;
     j.frame = std::move(*frame);
-    auto casters = reference::RayCaster::create(scene, true);
-    auto everything = reference::RayCaster::create(scene, false);
+    const Scene& truth = o.truth ? *o.truth : scene;
+    auto casters = reference::RayCaster::create(truth, true);
+    auto everything = reference::RayCaster::create(truth, false);
     EXPECT_TRUE(casters && everything) << name;
     if (!casters || !everything) return j;
     const Light& light = scene.lights[req.light];

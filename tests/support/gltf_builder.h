@@ -13,6 +13,33 @@
 
 namespace penumbra::test {
 
+// A unit cube (corners at +-0.5): 24 vertices with face normals, each face counter-clockwise seen
+// from outside (its two triangles' cross products point along the normal).
+struct BoxData {
+    std::vector<float> positions, normals;
+    std::vector<uint16_t> indices;
+};
+inline BoxData boxData() {
+    BoxData d;
+    for (int axis = 0; axis < 3; ++axis)
+        for (float side : {-1.0f, 1.0f}) {
+            const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+            const uint16_t base = uint16_t(d.positions.size() / 3);
+            const float corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+            for (const auto& c : corners) {
+                float p[3], n[3] = {0, 0, 0};
+                p[axis] = 0.5f * side;
+                p[u] = 0.5f * c[0];
+                p[v] = 0.5f * c[1] * side;  // mirrored on the negative side keeps the winding outward
+                n[axis] = side;
+                d.positions.insert(d.positions.end(), p, p + 3);
+                d.normals.insert(d.normals.end(), n, n + 3);
+            }
+            for (int k : {0, 1, 2, 0, 2, 3}) d.indices.push_back(uint16_t(base + k));
+        }
+    return d;
+}
+
 class GltfBuilder {
 public:
     GltfBuilder() {
@@ -114,6 +141,13 @@ public:
         const int pos = floats({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, "VEC3", 3);
         const int nrm = floats({0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1}, "VEC3", 3);
         return mesh({{"POSITION", pos}, {"NORMAL", nrm}}, indices({0, 1, 2, 0, 2, 3}));
+    }
+
+    // boxData() as a mesh; returns the mesh index.
+    int box(int material = -1) {
+        const BoxData d = boxData();
+        return mesh({{"POSITION", floats(d.positions, "VEC3", 3)}, {"NORMAL", floats(d.normals, "VEC3", 3)}}, indices(d.indices), 4,
+                    material);
     }
 
     std::vector<uint8_t> glb() const {
