@@ -226,6 +226,7 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     plannedBytes_ += uint64_t(held.width) * held.height * held.layers * bytesPerTexel(held.format);
     KeyHash key;
     for (uint32_t i = 0; i < out.plan.layers; ++i) key.add(out.plan.clipFromWorld[i]);
+    key.add(out.plan.faceMask);  // a face that joins must be drawn
     key.add(settings.format);
     key.add(settings.biasConstant);
     key.add(settings.biasSlope);
@@ -302,6 +303,7 @@ void ShadowPass::addLightPasses(RenderGraph& graph, const Planned& p, ShadowLigh
         auto casters = std::make_shared<std::vector<ShadowCaster>>(p.casters);
         static const char* const faces[6] = {"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
         for (uint32_t layer = 0; layer < plan.layers; ++layer) {
+            if (!(plan.faceMask & (1u << layer))) continue;  // a culled cube face: never sampled
             std::string passName = p.name + "." + lightTypeName(plan.type);
             if (plan.type == LightType::Point) passName += std::string(".") + faces[layer];
             else if (plan.layers > 1) passName += ".c" + std::to_string(layer);

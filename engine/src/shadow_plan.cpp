@@ -5,7 +5,9 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <vector>
 
 namespace penumbra {
 
@@ -50,6 +52,83 @@ double farthestCorner(const glm::dvec3& p, const Bounds& b) {
     double d = 0;
     for (const glm::dvec3& c : corners(b)) d = std::max(d, glm::length(c - p));
     return d;
+}
+
+// A convex region as half-spaces dot(n, x) + d <= 0, n unit.
+struct HalfSpace {
+    glm::dvec3 n{0.0};
+    double d = 0;
+};
+
+HalfSpace halfSpace(const glm::dvec3& normal, const glm::dvec3& point) {
+    const glm::dvec3 n = glm::normalize(normal);
+    return {n, -glm::dot(n, point)};
+}
+
+// Whether bounded half-spaces meet (within `eps`, a distance): a non-empty bounded intersection
+// has a vertex, where three of the planes meet, inside all of them.
+bool intersects(const std::vector<HalfSpace>& h, double eps) {
+    const size_t n = h.size();
+    for (size_t i = 0; i < n; ++i)
+        for (size_t j = i + 1; j < n; ++j)
+            for (size_t k = j + 1; k < n; ++k) {
+                const glm::dvec3 jk = glm::cross(h[j].n, h[k].n), ki = glm::cross(h[k].n, h[i].n), ij = glm::cross(h[i].n, h[j].n);
+                const double det = glm::dot(h[i].n, jk);
+                if (std::abs(det) < 1e-12) continue;
+                const glm::dvec3 x = -(h[i].d * jk + h[j].d * ki + h[k].d * ij) / det;
+                bool inside = true;
+                for (const HalfSpace& q : h) inside = inside && glm::dot(q.n, x) + q.d <= eps;
+                if (inside) return true;
+            }
+    return false;
+}
+
+// The view's frustum between view depths d0 and d1 as six half-spaces.
+std::vector<HalfSpace> frustumHalfSpaces(const ViewFrustum& f, double d0, double d1) {
+    const auto c = f.slice(d0, d1);
+    glm::dvec3 centre(0.0);
+    for (const glm::dvec3& p : c) centre += p / 8.0;
+    // Faces by corner index (bit 0: x, bit 1: y, bit 2: far): near, far, -x, +x, -y, +y.
+    static const int faces[6][3] = {{0, 1, 3}, {4, 5, 7}, {0, 2, 6}, {1, 3, 7}, {0, 1, 5}, {2, 3, 7}};
+    std::vector<HalfSpace> out;
+    for (const auto& face : faces) {
+        const glm::dvec3 a = c[size_t(face[0])], b = c[size_t(face[1])], e = c[size_t(face[2])];
+        glm::dvec3 n = glm::cross(b - a, e - a);
+        if (glm::length(n) == 0) continue;
+        if (glm::dot(n, centre - a) > 0) n = -n;  // outward
+        out.push_back(halfSpace(n, a));
+    }
+    return out;
+}
+
+// Cube faces whose pyramid, widened to the slope `t` (1 + the filter's reach in tangent units),
+// meets the region: the receivers in view, within the light's reach.
+uint32_t cubeFacesMeeting(const glm::dvec3& light, const std::vector<HalfSpace>& region, double t, double eps) {
+    static const glm::dvec3 axes[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    uint32_t mask = 0;
+    for (uint32_t face = 0; face < 6; ++face) {
+        const glm::dvec3 a = axes[face / 2] * ((face & 1) ? -1.0 : 1.0);
+        const glm::dvec3 u = axes[(face / 2 + 1) % 3], v = axes[(face / 2 + 2) % 3];
+        std::vector<HalfSpace> h = region;
+        h.push_back(halfSpace(-a, light));  // in front of the light along the face's axis
+        for (const glm::dvec3& side : {u, -u, v, -v}) h.push_back(halfSpace(side - t * a, light));
+        if (intersects(h, eps)) mask |= 1u << face;
+    }
+    return mask;
+}
+
+// How far, in texels, a lookup reaches from its own texel: the filter's radius, the normal
+// offset and a texel of rounding.
+double filterReachTexels(const ShadowSettings& s) {
+    double r = 1;
+    switch (s.filter) {
+    case ShadowFilter::Hard:
+    case ShadowFilter::Bilinear: r = 1; break;
+    case ShadowFilter::Box: r = std::ceil(double(s.pcfSize) / 2); break;
+    case ShadowFilter::Poisson: r = double(s.poissonRadiusTexels) + 1; break;
+    case ShadowFilter::Pcss: r = double(s.pcssMaxRadiusTexels) + 1; break;
+    }
+    return r + double(s.normalOffsetTexels) + 2;
 }
 
 uint32_t boundByScreen(uint32_t resolution, double coveredPixels, float texelsPerPixel) {
@@ -222,6 +301,7 @@ void planLocal(ShadowPlan& plan, const Light& light, const ShadowScene& scene, c
         reach.add(light.position + glm::dvec3(range));
         visible = intersect(visible, reach);
     }
+    const Bounds visibleBox = visible;  // receivers in the frustum's box, within reach
     if (visible.empty() || scene.casters.empty()) {
         plan.reason = visible.empty() ? "its light reaches no receiver in view" : "no shadow casters";
         return;
@@ -262,6 +342,25 @@ void planLocal(ShadowPlan& plan, const Light& light, const ShadowScene& scene, c
             plan.texelWorld[face] = 2.0 / res;
         }
         plan.reason = "cube map, near " + std::to_string(near) + " m, far " + std::to_string(far) + " m";
+        if (s.cullCubeFaces) {
+            // The faces that see a receiver in view: the view's frustum (to the shadow distance)
+            // and the receivers' bounds within the light's reach, against each face's pyramid
+            // widened by the lookup's reach (a texel is 2 / res in tangent units at the face's edge).
+            std::vector<HalfSpace> region = frustumHalfSpaces(f, f.nearDistance, shadowFar(f, view, scene, unbounded));
+            const Bounds box = visibleBox;
+            for (int axis = 0; axis < 3; ++axis) {
+                glm::dvec3 n(0.0);
+                n[axis] = 1;
+                region.push_back(halfSpace(n, box.max));
+                region.push_back(halfSpace(-n, box.min));
+            }
+            const double t = 1.0 + 2.0 * filterReachTexels(s) / res;
+            const double eps = 1e-9 * std::max(glm::length(box.extent()), glm::length(box.center() - light.position) + 1e-300);
+            plan.faceMask = cubeFacesMeeting(light.position, region, t, eps);
+            const int culled = 6 - std::popcount(plan.faceMask);
+            if (culled > 0)
+                plan.reason += ", " + std::to_string(culled) + " face(s) culled (no receiver in view)";
+        }
     }
     plan.rendered = true;
 }

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <random>
 
@@ -361,4 +362,105 @@ TEST(ShadowView, JitteredOffAxisViewIsCoveredByItsCascades) {
         }
     }
     EXPECT_GT(checked, 500u);
+}
+
+// Cube faces that see no receiver in view get no light pass (ShadowSettings::cullCubeFaces).
+// The truth is decided here from the Camera's own fields: a dense grid over the receivers'
+// surfaces, kept where it projects inside the view, and each kept point's direction from the light
+// (the Vulkan table's major axis, widened by the lookup's reach). Every face such a point reaches
+// must be kept; and for two views worked out by hand, the culled faces are exactly those no
+// receiver can reach: a light above everything (+Y culled), and a light behind and beside a camera
+// looking away from it (only +X and +Z kept).
+namespace {
+Scene lampScene(const Camera& cam) {
+    Scene s;
+    s.meshes.push_back(makeBox({0.5f, 0.5f, 0.5f}));
+    s.materials.push_back(Material{});
+    auto add = [&](glm::dvec3 c, glm::dvec3 size) {
+        MeshInstance inst;
+        inst.worldFromObject = glm::scale(glm::translate(glm::dmat4(1.0), c), size);
+        s.instances.push_back(inst);
+    };
+    add({0, -0.05, 0}, {20, 0.1, 20});  // the floor, y in [-0.1, 0]
+    add({0, 0.5, 0}, {1, 1, 1});        // a box under the lamp
+    add({8, 0.25, 5}, {0.5, 0.5, 0.5}); // a box in the second view
+    Light lamp;
+    lamp.type = LightType::Point;
+    lamp.position = {0, 3, 0};
+    s.lights.push_back(lamp);
+    s.cameras.push_back(cam);
+    return s;
+}
+
+// The faces the visible receiver surface reaches, from the camera's own fields.
+uint32_t facesSeen(const Scene& s, uint32_t W, uint32_t H, double t) {
+    const Camera& cam = s.cameras[0];
+    const glm::dvec3 fwd = glm::normalize(cam.target - cam.position), right = glm::normalize(glm::cross(fwd, cam.up)),
+                     up = glm::cross(right, fwd);
+    const double tanY = std::tan(cam.yfov * 0.5), aspect = double(W) / H;
+    auto visible = [&](const glm::dvec3& p) {
+        const glm::dvec3 d = p - cam.position;
+        const double z = glm::dot(d, fwd);
+        if (z < cam.znear || z > cam.zfar) return false;
+        return std::abs(glm::dot(d, right)) <= z * tanY * aspect && std::abs(glm::dot(d, up)) <= z * tanY;
+    };
+    uint32_t seen = 0;
+    const glm::dvec3 light = s.lights[0].position;
+    auto mark = [&](const glm::dvec3& p) {
+        if (!visible(p)) return;
+        const glm::dvec3 d = p - light;
+        for (uint32_t face = 0; face < 6; ++face) {
+            const int a = int(face / 2);
+            const double along = (face & 1) ? -d[a] : d[a];
+            if (along > 0 && std::abs(d[(a + 1) % 3]) <= t * along && std::abs(d[(a + 2) % 3]) <= t * along) seen |= 1u << face;
+        }
+    };
+    // The floor's top and the boxes' faces, every 2 cm.
+    for (double x = -10; x <= 10; x += 0.02)
+        for (double z = -10; z <= 10; z += 0.02) mark({x, 0, z});
+    for (size_t i = 1; i < s.instances.size(); ++i) {
+        const Bounds b = s.instanceBounds(s.instances[i]);
+        for (double u = 0; u <= 1; u += 0.02)
+            for (double v = 0; v <= 1; v += 0.02)
+                for (int axis = 0; axis < 3; ++axis)
+                    for (int side = 0; side < 2; ++side) {
+                        glm::dvec3 p;
+                        p[axis] = side ? b.max[axis] : b.min[axis];
+                        p[(axis + 1) % 3] = b.min[(axis + 1) % 3] + u * (b.max[(axis + 1) % 3] - b.min[(axis + 1) % 3]);
+                        p[(axis + 2) % 3] = b.min[(axis + 2) % 3] + v * (b.max[(axis + 2) % 3] - b.min[(axis + 2) % 3]);
+                        mark(p);
+                    }
+    }
+    return seen;
+}
+}  // namespace
+
+TEST(ShadowPlan, CubeFacesWithNoReceiverInViewGetNoPass) {
+    const uint32_t W = 1280, H = 720;
+    Camera above;  // looking at the lamp's box from the front: the lamp above everything
+    above.position = {0, 1.5, 6};
+    above.target = {0, 0, 0};
+    above.znear = 0.1;
+    above.zfar = 40;
+    Camera away;  // beside the lamp, looking away from it along +z
+    away.position = {8, 1, 0};
+    away.target = {8, 0, 6};
+    away.yfov = 0.8;
+    away.znear = 0.1;
+    away.zfar = 40;
+    const std::pair<Camera, uint32_t> cases[] = {{above, 0x3fu & ~(1u << 2)}, {away, (1u << 0) | (1u << 4)}};
+    for (const auto& [cam, expected] : cases) {
+        const Scene s = lampScene(cam);
+        ShadowSettings settings;
+        const ShadowPlan plan = planShadow(s.lights[0], sceneOf(s), cam, W, H, settings, true);
+        ASSERT_TRUE(plan.rendered) << plan.reason;
+        const double t = 1.0 + 2.0 * (1 + double(settings.normalOffsetTexels) + 2) / plan.resolution;  // pcf reach
+        const uint32_t seen = facesSeen(s, W, H, 1.0);
+        EXPECT_EQ(plan.faceMask & seen, seen) << "a face a visible receiver falls in was culled: mask " << plan.faceMask << ", seen " << seen;
+        EXPECT_EQ(plan.faceMask & facesSeen(s, W, H, t), facesSeen(s, W, H, t)) << "culled within the lookup's reach";
+        EXPECT_EQ(plan.faceMask, expected) << plan.reason << " (seen " << seen << ")";
+        EXPECT_NE(plan.reason.find(std::to_string(6 - std::popcount(expected)) + " face(s) culled"), std::string::npos) << plan.reason;
+        settings.cullCubeFaces = false;
+        EXPECT_EQ(planShadow(s.lights[0], sceneOf(s), cam, W, H, settings, true).faceMask, 0x3fu) << "the knob off keeps all six";
+    }
 }

@@ -50,6 +50,26 @@ TEST_F(ShadowReference, ExtremeScenesAtDefaultSettings) {
     for (const auto& [name, scene] : cases) expectTargets(test::judge(scene, name, tools::RenderRequest{}));
 }
 
+// A lamp behind the camera: four of its cube faces see no receiver in view and get no light pass,
+// and the two that do still meet every target at 1280x720 (their lookups near the culled faces'
+// seams included). With culling off the same frame has six passes and the same figures.
+TEST_F(ShadowReference, CubeFacesOutOfViewGetNoPass) {
+    for (const bool cull : {true, false}) {
+        tools::RenderRequest req;
+        req.shadows.cullCubeFaces = cull;
+        req.timing = true;  // per-pass timings name the passes that ran
+        const test::Judged j = test::judge(test::lampBehind(), cull ? "lamp_behind" : "lamp_behind_all_faces", req);
+        expectTargets(j);
+        size_t passes = 0;
+        double lightMs = 0;
+        for (const auto& [name, ms] : j.frame.medianMs)
+            if (name.rfind("shadow.point.", 0) == 0) ++passes, lightMs += ms;
+        std::printf("  %s: %zu light passes, %.2f ms (one frame, lavapipe)\n", j.name.c_str(), passes, lightMs);
+        EXPECT_EQ(passes, cull ? 2u : 6u) << j.frame.shadow.reason;
+        EXPECT_EQ(j.frame.shadow.faceMask, cull ? 0x11u : 0x3fu) << j.frame.shadow.reason;
+    }
+}
+
 // The cube-map rooms with D16 maps: the format whose rounding left acne along every corner where
 // the walls meet (63 pixels in the seam room, 24 in the point room at 1280x720) before the cube
 // lookup compared half a texel nearer the light along the face axis (penumbra_shadow.glsl,

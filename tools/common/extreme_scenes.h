@@ -97,6 +97,25 @@ inline Scene edgeOnBoxes() {
     return s;
 }
 
+// A lamp behind and beside a camera that looks away from it: only the lamp's +X and +Z cube
+// faces see receivers in view (ShadowSettings::cullCubeFaces culls the other four). Boxes ahead
+// of the camera cast their shadows away from the lamp, into the view.
+inline Scene lampBehind() {
+    Scene s;
+    s.name = "lamp_behind";
+    addBox(s, {0, -0.05, 0}, {20, 0.1, 20}, {0.8f, 0.8f, 0.8f}, true);
+    addBox(s, {0, 0.5, 0}, {1, 1, 1}, {0.6f, 0.6f, 0.6f});
+    addBox(s, {8, 0.25, 5}, {0.5, 0.5, 0.5}, {0.7f, 0.4f, 0.3f});
+    addBox(s, {9.5, 0.6, 7}, {0.4, 1.2, 0.4}, {0.3f, 0.5f, 0.7f});
+    Light p;
+    p.type = LightType::Point;
+    p.position = {0, 3, 0};
+    p.intensity = 60.0f;
+    s.lights.push_back(p);
+    s.cameras.push_back(lookAt({8, 1, 0}, {8, 0, 6}, 0.1, 40.0));
+    return s;
+}
+
 // Everything uniformly scaled about the origin (x0.001 tiny, x1000 huge).
 inline Scene scaled(Scene s, double k, const char* name) {
     s.name = name;

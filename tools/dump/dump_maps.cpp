@@ -28,6 +28,7 @@ Result<MapDump> dumpShadowMap(StandaloneDevice& dev, const Scene& scene, const s
                               uint32_t camera, uint32_t width, uint32_t height, const ShadowSettings& settingsIn) {
     ShadowSettings settings = settingsIn;
     settings.cache = false;  // the map of this frame, rendered now
+    settings.cullCubeFaces = false;  // a dump shows every face, seen or not
     auto frames = FrameRenderer::create(dev, scene, width, height, false, false);
     if (!frames) return penumbra::Unexpected(frames.error());
     FrameView frameView;

@@ -56,6 +56,9 @@ struct ShadowSettings {
     float maxDistance = 0.0f;         // directional: shadow distance from the camera, 0 = far plane
     float texelsPerPixel = 0.0f;      // > 0: bound the resolution by the light's screen coverage
     bool cache = true;                // keep maps whose light, casters and frustum are unchanged
+    // Point lights: a cube face whose frustum (widened by the filter's reach) holds no receiver in
+    // view gets no light pass; its texels are left as they were and never read. Off: all six.
+    bool cullCubeFaces = true;
     // TEST ONLY, never set it in a product: slides every 2D-map lookup (directional cascades,
     // spot) by this many texels in the map's u and v, as a wrong texel-centre convention would.
     // The accuracy tests inject it to prove they see a half-texel error (docs/testing.md). It
@@ -110,6 +113,9 @@ struct ShadowPlan {
     std::array<double, 6> depthRange{};         // ortho: far - near of each layer (world units)
     double nearPlane = 0, farPlane = 0;         // perspective (spot, point)
     bool depthClamp = false;                    // casters in front of the near plane are clamped to it
+    // Point: bit f set when cube face f (+X, -X, +Y, -Y, +Z, -Z) gets its light pass
+    // (ShadowSettings::cullCubeFaces); the other layers are never sampled. Others: every layer.
+    uint32_t faceMask = 0x3f;
 };
 
 // std140 mirror of `PenumbraShadow` in shaders/include/penumbra_shadow.glsl: what a main pass
