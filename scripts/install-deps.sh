@@ -14,6 +14,7 @@ PACKAGES=(
   libglfw3-dev libx11-dev libxrandr-dev xvfb xauth libembree-dev
   clang-14 libclang-rt-14-dev llvm-14
   librenderdoc-dev renderdoccmd python3-renderdoc
+  python3-matplotlib
 )
 
 missing=()

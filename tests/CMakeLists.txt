@@ -381,6 +381,36 @@ add_test(NAME bench.tradeoffs.quick
          COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:penumbra-bench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/out/bench-quick
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_quick.cmake)
 set_tests_properties(bench.tradeoffs.quick PROPERTIES LABELS "gpu;bench")
+# docs/plot_tradeoffs.py (docs/tradeoffs.md, "Pareto fronts") over the checked-in matrix: every
+# scene of docs/tradeoffs-results.csv gets its PNG (removed before, required after), and the
+# first and last read back as 1200x750 images. Debian's matplotlib is for Debian's python3, so
+# /usr/bin is searched first (PENUMBRA_PLOT_PYTHON3 overrides); without matplotlib the script
+# says "matplotlib is not importable" (exit 77) and the test is skipped.
+find_program(PENUMBRA_PLOT_PYTHON3 NAMES python3 HINTS /usr/bin)
+set(plot_csv ${PROJECT_SOURCE_DIR}/docs/tradeoffs-results.csv)
+set(plot_out ${CMAKE_CURRENT_BINARY_DIR}/out/plots)
+file(MAKE_DIRECTORY ${plot_out})
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${plot_csv})
+file(STRINGS ${plot_csv} plot_rows)
+list(REMOVE_AT plot_rows 0)
+set(plot_pngs "")
+foreach(row IN LISTS plot_rows)
+  string(REGEX MATCH "^[^,]+" plot_scene "${row}")
+  list(APPEND plot_pngs ${plot_out}/pareto_${plot_scene}.png)
+endforeach()
+list(REMOVE_DUPLICATES plot_pngs)
+if(PENUMBRA_PLOT_PYTHON3 AND plot_pngs)
+  list(GET plot_pngs 0 plot_first)
+  list(GET plot_pngs -1 plot_last)
+  penumbra_run_then_check(docs.plots.tradeoffs "cpu;docs"
+    RUN ${PENUMBRA_PLOT_PYTHON3} ${PROJECT_SOURCE_DIR}/docs/plot_tradeoffs.py ${plot_csv} --out ${plot_out} --machine ctest
+    OUTPUTS ${plot_pngs}
+    CHECK $<TARGET_FILE:penumbra_check_outputs> png ${plot_first} 1200 750
+    CHECK2 $<TARGET_FILE:penumbra_check_outputs> png ${plot_last} 1200 750)
+  set_tests_properties(docs.plots.tradeoffs PROPERTIES SKIP_REGULAR_EXPRESSION "matplotlib is not importable")
+else()
+  message(STATUS "penumbra: docs.plots.tradeoffs off (no python3 found)")
+endif()
 
 # penumbra-bake's bad input.
 function(penumbra_bad_bake name needle)

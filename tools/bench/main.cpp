@@ -176,7 +176,8 @@ std::vector<const Row*> paretoFront(const std::vector<const Row*>& rows) {
     return front;
 }
 
-// Linear time on x, log error on y, shared by the SVG and the PNG.
+// Linear time on x, log error on y. A quick look only: the readable plots (PNG, with axes, units,
+// labels and a legend) are drawn from results.csv by docs/plot_tradeoffs.py (docs/tradeoffs.md).
 struct PlotScale {
     double W, H, L, R, T, B, tMax = 1e-9, lo = 0, hi = 1;
     PlotScale(const std::vector<const Row*>& rows, double w, double h, double l, double r, double t, double b)
@@ -194,39 +195,6 @@ struct PlotScale {
     double x(double t) const { return L + (W - L - R) * t / (tMax * 1.05); }
     double y(double e) const { return T + (H - T - B) * (1 - (std::log10(std::max(e, std::pow(10.0, lo))) - lo) / (hi - lo)); }
 };
-
-// The same plot as a PNG (points, the front and axes; the SVG carries the labels).
-tools::Rgba8Image pngPlot(const std::vector<const Row*>& rows, const std::vector<const Row*>& front) {
-    const int W = 720, H = 440, L = 70, R = 20, T = 40, B = 50;
-    tools::Rgba8Image img{uint32_t(W), uint32_t(H), std::vector<uint8_t>(size_t(W) * H * 4, 255)};
-    const PlotScale sc(rows, W, H, L, R, T, B);
-    const double lo = sc.lo, hi = sc.hi;
-    auto X = [&](double t) { return sc.x(t); };
-    auto Y = [&](double e) { return sc.y(e); };
-    auto put = [&](int x, int y, uint8_t r, uint8_t g, uint8_t b) {
-        if (x < 0 || y < 0 || x >= W || y >= H) return;
-        uint8_t* p = &img.pixels[(size_t(y) * W + size_t(x)) * 4];
-        p[0] = r, p[1] = g, p[2] = b;
-    };
-    auto line = [&](double x0, double y0, double x1, double y1, uint8_t r, uint8_t g, uint8_t b) {
-        const int n = int(std::max(std::abs(x1 - x0), std::abs(y1 - y0))) + 1;
-        for (int i = 0; i <= n; ++i)
-            for (int w = -1; w <= 0; ++w) put(int(x0 + (x1 - x0) * i / n) + w, int(y0 + (y1 - y0) * i / n), r, g, b);
-    };
-    line(L, H - B, W - R, H - B, 0, 0, 0);
-    line(L, T, L, H - B, 0, 0, 0);
-    for (int d = int(std::ceil(lo)); d <= int(std::floor(hi)); ++d) line(L - 6, Y(std::pow(10.0, d)), L, Y(std::pow(10.0, d)), 0, 0, 0);
-    for (size_t i = 1; i < front.size(); ++i)
-        line(X(front[i - 1]->num("frame_ms")), Y(front[i - 1]->num("error")), X(front[i]->num("frame_ms")), Y(front[i]->num("error")), 220, 50, 50);
-    for (const Row* r : rows) {
-        const bool peer = r->v.at("family") == "peer";
-        const int cx = int(X(r->num("frame_ms"))), cy = int(Y(r->num("error")));
-        for (int dy = -3; dy <= 3; ++dy)
-            for (int dx = -3; dx <= 3; ++dx)
-                if (dx * dx + dy * dy <= 9) put(cx + dx, cy + dy, peer ? 40 : 50, peer ? 160 : 100, peer ? 40 : 200);
-    }
-    return img;
-}
 
 std::string svgPlot(const std::string& title, const std::vector<const Row*>& rows, const std::vector<const Row*>& front) {
     const double W = 720, H = 440, L = 70, R = 20, T = 40, B = 50;
@@ -488,8 +456,6 @@ int run(int argc, char** argv) {
     for (const auto& [scene, list] : byScene) {
         const auto front = paretoFront(list);
         files.push_back({dir + "/pareto_" + scene + ".svg", svgPlot(scene + ": error against GPU time", list, front)});
-        auto png = tools::encodePng(pngPlot(list, front));
-        if (png) files.push_back({dir + "/pareto_" + scene + ".png", std::move(*png)});
     }
     // Presets: average time and error of each shadow-map config over the scenes that ran them all.
     std::map<std::string, std::pair<double, double>> sums;
