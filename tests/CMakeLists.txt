@@ -196,6 +196,8 @@ penumbra_bad_input(time_nan "--time 'nan' is not a finite number" --time ${bad_d
 penumbra_bad_input(time_negative "--time -1 is out of range" --time ${bad_dir}/good.glb --time -1)
 penumbra_bad_input(animation_missing "--animation 3: " --animation ${bad_dir}/good.glb --animation 3)
 penumbra_bad_input(time_builtin "is a built-in scene" "'default'" default --time 1)
+penumbra_bad_input(fps_static "does not move" "'default'" default --fps 30)
+penumbra_bad_input(animation_builtin "one motion" "'animated'" animated --animation 0)
 penumbra_bad_input(size_zero "is out of range" --width default --width 0)
 penumbra_bad_input(size_huge "is out of range" --height default --height 100000)
 penumbra_bad_input(bad_option "unknown option" --no-such-option default --no-such-option 1)
@@ -436,7 +438,33 @@ if(PENUMBRA_HAVE_WINDOW AND XVFB_RUN)
            COMMAND ${CMAKE_COMMAND} -DVIEW=$<TARGET_FILE:penumbra-view> -DDIFF=$<TARGET_FILE:penumbra_image_diff>
                    -DSCENE=default -DOUT=${CMAKE_CURRENT_BINARY_DIR}/out -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/window_screenshot.cmake)
   set_tests_properties(view.window.screenshot PROPERTIES LABELS "gpu;scene")
+  # The animated scene plays in the window, frame for frame as headless (tests/cli/window_animated.cmake).
+  add_test(NAME view.window.animated
+           COMMAND ${CMAKE_COMMAND} -DVIEW=$<TARGET_FILE:penumbra-view> -DDIFF=$<TARGET_FILE:penumbra_image_diff>
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/out -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/window_animated.cmake)
+  set_tests_properties(view.window.animated PROPERTIES LABELS "gpu;scene")
 endif()
+# The animated built-in scene headless (docs/scenes-and-viewer.md, "The animated scene"): 120
+# frames at 60 fps from t = 0 print each light's map per frame and the totals: the ball laps for
+# 1.5 s (frames 0-89) and rests from frame 90, so the spots' maps are re-rendered on frames 0-90
+# (every upload changes the casters) and kept on the other 29, the turning sun's on all 120.
+set(view_animated ${CMAKE_CURRENT_BINARY_DIR}/out/view_animated)
+penumbra_run_then_check(view.animated.frames "gpu;scene;stability"
+  RUN $<TARGET_FILE:penumbra-view> animated --frames 120 --width 320 --height 180 --validate --out ${view_animated}.png
+  OUTPUTS ${view_animated}.png
+  CHECK $<TARGET_FILE:penumbra_check_outputs> png ${view_animated}.png 320 180
+  STDOUT_HAS "frame 90 t=1.5000 s (uploaded):  light 0 rendered  light 1 rendered  light 2 rendered"
+             "frame 91 t=1.5167 s:  light 0 cached  light 1 cached  light 2 rendered"
+             "light 0 'orbit spot': rendered 91 times (91 light passes), cached 29 times"
+             "light 1 'still spot': rendered 91 times (91 light passes), cached 29 times"
+             "light 2 'turning sun': rendered 120 times")
+# One pose by --time, checked against the ray cast (--check) with its stats.
+penumbra_run_then_check(view.animated.time "gpu;scene"
+  RUN $<TARGET_FILE:penumbra-view> animated --time 0.6 --width 320 --height 180 --check --validate
+      --out ${view_animated}_t0.6.png
+  OUTPUTS ${view_animated}_t0.6.png
+  CHECK $<TARGET_FILE:penumbra_check_outputs> png ${view_animated}_t0.6.png 320 180
+  STDOUT_HAS "check against the ray-cast reference")
 
 # An installed-package consumer: install into the build tree, then configure and build
 # tests/consumer against it with find_package(penumbra CONFIG).

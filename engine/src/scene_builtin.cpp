@@ -3,6 +3,8 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <functional>
 #include <map>
 
@@ -222,19 +224,75 @@ Scene farScene() {
     return s;
 }
 
+// The animated scene (docs/scenes-and-viewer.md, "The animated scene"): a ball orbiting a block
+// under one spot, a still spot over a crate that the ball never reaches, and a sun that turns.
+// Every motion is a closed form of t, so tests recompute the truth from the formulas.
+constexpr double kTwoPi = 6.283185307179586;
+constexpr double kOrbitRadius = 1.1, kOrbitHeight = 0.9, kBallRadius = 0.35;
+constexpr double kLapSeconds = 1.5, kOrbitPeriod = 2.0;  // one lap in 1.5 s, then 0.5 s at rest
+constexpr double kSunElevation = 0.8726646259971648;     // 50 degrees
+constexpr double kSunAzimuth0 = 0.6, kSunTurnSeconds = 20.0;
+const glm::dvec3 kOrbitCentre{-2.0, kOrbitHeight, 0.0};
+
+double orbitAngle(double t) {
+    const double u = t - kOrbitPeriod * std::floor(t / kOrbitPeriod);
+    return kTwoPi * std::min(u / kLapSeconds, 1.0);
+}
+
+Light spotDown(const std::string& name, glm::dvec3 position, float outer, float candela) {
+    Light l;
+    l.name = name;
+    l.type = LightType::Spot;
+    l.position = position;
+    l.direction = {0.0, -1.0, 0.0};
+    l.innerConeAngle = outer * 0.8f;
+    l.outerConeAngle = outer;
+    l.intensity = candela;
+    return l;
+}
+
+Scene animatedScene(double t) {
+    Builder b;
+    b.s.name = "animated";
+    const uint32_t plane = b.mesh(makePlane(5.0f)), box = b.mesh(makeBox({0.5f, 0.5f, 0.5f}));
+    const uint32_t ball = b.mesh(makeSphere(float(kBallRadius), 40, 20, "ball"));
+    b.add(plane, glm::dmat4(1.0), {0.76f, 0.76f, 0.74f}, "ground").receiver = true;
+    // The pillar is the tallest static caster (2 m): the ball stays inside the static casters'
+    // bounds, so no light's plan (near, far, fit) changes as it moves.
+    b.add(box, at({0.3, 1.0, -2.5}, 0.2, {0.4, 2.0, 0.4}), {0.45f, 0.5f, 0.6f}, "pillar");
+    b.add(box, at({-2.0, 0.3, 0.0}, 0.5, {0.6, 0.6, 0.6}), {0.8f, 0.35f, 0.25f}, "block");
+    b.add(box, at({2.4, 0.35, 1.3}, 0.3, {0.7, 0.7, 0.7}), {0.3f, 0.55f, 0.35f}, "crate");
+    const double theta = orbitAngle(t);
+    const glm::dvec3 ballAt = kOrbitCentre + kOrbitRadius * glm::dvec3(std::cos(theta), 0.0, std::sin(theta));
+    b.add(ball, at(ballAt), {0.9f, 0.8f, 0.3f}, "ball").dynamic = true;
+    b.s.lights.push_back(spotDown("orbit spot", {-2.0, 4.0, 0.0}, 0.6f, 8.0f));  // 0.5 lux on the ground below
+    b.s.lights.push_back(spotDown("still spot", {2.5, 3.5, 1.5}, 0.45f, 6.0f));  // 0.49 lux below
+    Light sun = defaultSun();
+    sun.name = "turning sun";
+    const double phi = kSunAzimuth0 + kTwoPi * t / kSunTurnSeconds;
+    sun.direction = -glm::dvec3(std::cos(kSunElevation) * std::cos(phi), std::sin(kSunElevation),
+                                std::cos(kSunElevation) * std::sin(phi));
+    sun.intensity = 1.0f;
+    b.s.lights.push_back(sun);
+    b.camera({0.5, 5.5, 8.0}, {0.0, 0.4, 0.0}, 0.1, 40.0);
+    return b.s;
+}
+
 const std::map<std::string, std::function<Scene()>>& registry() {
     static const std::map<std::string, std::function<Scene()>> scenes = {
         {"default", defaultScene}, {"cube_on_plane", cubeOnPlane}, {"planar", planarScene},
         {"pointroom", pointRoom},  {"spotsoft", spotSoft},         {"lightmapped", lightmapped},
-        {"far", farScene},         {"planar_lights", planarLights}};
+        {"far", farScene},         {"planar_lights", planarLights}, {"animated", [] { return animatedScene(0.0); }}};
     return scenes;
 }
 
 }  // namespace
 
 std::vector<std::string> builtinSceneNames() {
-    return {"default", "cube_on_plane", "planar", "planar_lights", "pointroom", "spotsoft", "lightmapped", "far"};
+    return {"default", "cube_on_plane", "planar", "planar_lights", "pointroom", "spotsoft", "lightmapped", "far", "animated"};
 }
+
+bool builtinSceneAnimated(const std::string& name) { return name == "animated"; }
 
 Result<Scene> builtinScene(const std::string& name) {
     if (auto it = registry().find(name); it != registry().end()) return it->second();
@@ -244,6 +302,12 @@ Result<Scene> builtinScene(const std::string& name) {
         known += n;
     }
     return makeError(Errc::InvalidArgument, "unknown built-in scene '" + name + "' (known: " + known + ")");
+}
+
+Result<Scene> builtinSceneAt(const std::string& name, double t) {
+    if (!std::isfinite(t)) return makeError(Errc::InvalidArgument, "builtinSceneAt: time " + std::to_string(t) + " is not finite");
+    if (name == "animated") return animatedScene(t);
+    return builtinScene(name);
 }
 
 }  // namespace penumbra

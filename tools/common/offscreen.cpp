@@ -93,21 +93,44 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
         if (!buf) return penumbra::Unexpected(buf.error());
         f->aovReadback_[i] = *buf;
     }
-    Result<void> uploaded;
-    if (auto up = dev.submitAndWait([&](VkCommandBuffer cmd) {
-            uploaded = f->renderer_->upload(cmd, scene);
-            if (uploaded && request && request->lightMapTexels)
-                uploaded = f->renderer_->uploadLightMap(cmd, request->lightMapWidth, request->lightMapHeight,
-                                                        *request->lightMapTexels);
-        });
-        !up)
-        return penumbra::Unexpected(up.error());
-    f->renderer_->releaseUploads();
-    if (!uploaded) return penumbra::Unexpected(uploaded.error());
+    if (auto up = f->uploadScene(scene, request); !up) return penumbra::Unexpected(up.error());
     GraphOptions graphOptions;
     graphOptions.timing = timing;
     f->graph_ = std::make_unique<RenderGraph>(&ctx, graphOptions);
     return f;
+}
+
+Result<void> FrameRenderer::uploadScene(const Scene& scene, const RenderRequest* request) {
+    Result<void> uploaded;
+    if (auto up = device_.submitAndWait([&](VkCommandBuffer cmd) {
+            uploaded = renderer_->upload(cmd, scene);
+            if (uploaded && request && request->lightMapTexels)
+                uploaded = renderer_->uploadLightMap(cmd, request->lightMapWidth, request->lightMapHeight, *request->lightMapTexels);
+        });
+        !up)
+        return up;
+    renderer_->releaseUploads();
+    return uploaded;
+}
+
+bool instancesMoved(const Scene& a, const Scene& b) {
+    if (a.instances.size() != b.instances.size()) return true;
+    for (size_t i = 0; i < a.instances.size(); ++i)
+        if (a.instances[i].worldFromObject != b.instances[i].worldFromObject) return true;
+    return false;
+}
+
+FrameShadowLog shadowLogOf(const ForwardOutputs& out, const RenderGraph& graph) {
+    FrameShadowLog log;
+    for (size_t k = 0; k < out.lights.size(); ++k) {
+        log.mapped.push_back(out.lights[k].plan.rendered);
+        log.cached.push_back(out.lights[k].cached);
+        const std::string prefix = k == 0 ? std::string("shadow.") : "shadow" + std::to_string(k) + ".";
+        uint32_t passes = 0;
+        for (uint32_t p : graph.order()) passes += graph.passName(p).rfind(prefix, 0) == 0;
+        log.lightPasses.push_back(passes);
+    }
+    return log;
 }
 
 FrameRenderer::~FrameRenderer() {
@@ -233,13 +256,29 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
     std::map<std::string, std::vector<double>> samples;
     std::vector<double> frameTotals, cpuTimes;
     const uint32_t count = std::max(req.frames, 1u);
+    Scene posed;  // the animated scene's pose of this frame (frame 0: `scene` itself)
+    const Scene* current = &scene;
+    std::vector<Light> moreLights = req.moreLights;
     for (uint32_t f = 0; f < count; ++f) {
+        bool uploaded = f == 0;
+        if (req.poseAt && f > 0) {
+            auto next = req.poseAt(req.startTime + double(f) * req.frameSeconds);
+            if (!next) return penumbra::Unexpected(next.error());
+            if (instancesMoved(*current, *next)) {
+                if (auto up = (*frames)->uploadScene(*next, &req); !up) return penumbra::Unexpected(up.error());
+                uploaded = true;
+            }
+            posed = std::move(*next);
+            current = &posed;
+            // The same lights as asked for, in their new poses.
+            if (!req.moreLights.empty()) moreLights = lightsBeside(posed, req.light, req.moreLights.size());
+        }
         Result<ForwardOutputs> out;
         auto submitted = dev.submitAndWait(
             [&](VkCommandBuffer cmd) {
                 const auto t0 = std::chrono::steady_clock::now();
-                out = (*frames)->record(cmd, view, scene.lights[req.light], req.shadows, f + 1 == count, {}, req.planar,
-                                        req.lightMap, req.moreLights);
+                out = (*frames)->record(cmd, view, current->lights[req.light], req.shadows, f + 1 == count, {}, req.planar,
+                                        req.lightMap, moreLights);
                 cpuTimes.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
             });
         if (!out) return penumbra::Unexpected(out.error());
@@ -251,6 +290,10 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         result.moreShadows.clear();
         for (size_t l = 1; l < out->lights.size(); ++l) result.moreShadows.push_back(out->lights[l].plan);
         result.shadowCached = out->lights[0].cached;
+        FrameShadowLog log = shadowLogOf(*out, (*frames)->graph());
+        log.time = req.poseAt ? req.startTime + double(f) * req.frameSeconds : 0.0;
+        log.uploaded = uploaded;
+        result.frameLog.push_back(std::move(log));
         double total = 0;
         for (const PassTiming& t : (*frames)->timings()) {
             samples[t.pass].push_back(t.ms);

@@ -41,6 +41,22 @@ struct RenderRequest {
     bool mergeStaticCasters = true;  // ForwardRendererInfo::mergeStaticCasters
     ToneMapper toneMapper = ToneMapper::None;  // tests check linear colour; penumbra-view tone-maps
     float exposure = 0.0f;  // 0: automatic (the selected light gives about 1 at the scene's centre)
+    // An animated scene (penumbra::builtinSceneAt): frame f shows poseAt(startTime + f *
+    // frameSeconds), the scene given to renderOffscreen being that pose at startTime. A frame
+    // whose instances moved re-uploads the scene. The lights come from each pose: `light`, and
+    // when moreLights is given, as many lights beside it (lightsBeside; moreLights is taken to be
+    // that list). The camera and the exposure stay those of the first frame. Empty: static.
+    std::function<Result<Scene>(double)> poseAt;
+    double startTime = 0.0, frameSeconds = 1.0 / 60.0;
+};
+
+// What one frame did with each light's map, lights in shading order (the selected one first).
+struct FrameShadowLog {
+    double time = 0.0;        // the pose's time (animated scenes), else 0
+    bool uploaded = false;    // the scene was (re-)uploaded before this frame
+    std::vector<bool> mapped;   // the light has a shadow map this frame
+    std::vector<bool> cached;   // its map was kept: no light pass
+    std::vector<uint32_t> lightPasses;  // light passes in the frame's graph for it (faces, cascades)
 };
 
 // The per-pixel AOVs as the main pass wrote them, row 0 at the top, RGBA32F each.
@@ -66,7 +82,15 @@ struct RenderResult {
     std::vector<ShadowPlan> moreShadows;      // RenderRequest::moreLights' plans, in order
     bool shadowCached = false;
     float exposure = 1.0f;
+    std::vector<FrameShadowLog> frameLog;     // one per frame rendered
 };
+
+// Whether two poses of one scene differ in any instance transform (then it must be re-uploaded).
+bool instancesMoved(const Scene& a, const Scene& b);
+
+// This frame's log entry from its outputs and its compiled graph (light passes are named
+// "shadow." for the first light, "shadowK." for the K-th, docs/shadow-maps.md).
+FrameShadowLog shadowLogOf(const ForwardOutputs& out, const RenderGraph& graph);
 
 // The exposure renderOffscreen() picks when none is asked for: 0.8 over the illuminance the light
 // (and `more`, the lights shaded beside it) gives at the scene's centre (lux for the sun,
@@ -97,6 +121,10 @@ public:
     // After the frame's command buffer completed: its pass timings, then the read-back pixels.
     std::vector<PassTiming> timings() { return graph_->readTimings(); }
     Result<void> readPixels(RenderResult& result, const glm::dvec3& origin);
+    // Replaces the scene before the next record() (an animated scene's new pose): uploads it and
+    // waits for the device, so call it between frames, with no frame of this renderer in flight.
+    // The maps stay; the renderer's cache rules decide which are kept (ForwardRenderer).
+    Result<void> uploadScene(const Scene& scene, const RenderRequest* request = nullptr);
 
     const Image& target() const { return target_; }
     RenderGraph& graph() { return *graph_; }

@@ -13,6 +13,23 @@ bool isScenePath(const std::string& s) {
     return s.find('/') != std::string::npos || endsWith(".gltf") || endsWith(".glb");
 }
 
+namespace {
+Result<Scene> complete(Scene scene, const SceneInput& input) {
+    if (scene.cameras.empty()) addDefaultCamera(scene);
+    if (scene.lights.empty()) addDefaultLight(scene);
+    if (input.ground) addGroundPlane(scene);
+    coverSceneWithCameras(scene);
+    if (auto ok = validateScene(scene); !ok) return penumbra::Unexpected(ok.error());
+    return scene;
+}
+}  // namespace
+
+Result<Scene> loadBuiltinSceneAt(const std::string& name, const SceneInput& input, double t) {
+    auto scene = builtinSceneAt(name, t);
+    if (!scene) return scene;
+    return complete(std::move(*scene), input);
+}
+
 Result<Scene> loadSceneInput(const std::string& nameOrPath, const SceneInput& input, std::vector<std::string>& warnings) {
     Scene scene;
     if (isScenePath(nameOrPath)) {
@@ -26,12 +43,7 @@ Result<Scene> loadSceneInput(const std::string& nameOrPath, const SceneInput& in
         if (!builtin) return penumbra::Unexpected(builtin.error());
         scene = std::move(*builtin);
     }
-    if (scene.cameras.empty()) addDefaultCamera(scene);
-    if (scene.lights.empty()) addDefaultLight(scene);
-    if (input.ground) addGroundPlane(scene);
-    coverSceneWithCameras(scene);
-    if (auto ok = validateScene(scene); !ok) return penumbra::Unexpected(ok.error());
-    return scene;
+    return complete(std::move(scene), input);
 }
 
 }  // namespace penumbra::tools

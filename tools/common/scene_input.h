@@ -19,6 +19,10 @@ struct SceneInput {
 // Errc::InvalidArgument (unknown built-in name). Warnings are appended to `warnings`.
 Result<Scene> loadSceneInput(const std::string& nameOrPath, const SceneInput& input, std::vector<std::string>& warnings);
 
+// A built-in scene posed at `t` seconds (penumbra::builtinSceneAt), completed the same way.
+// Errc::InvalidArgument for an unknown name or a time that is not finite.
+Result<Scene> loadBuiltinSceneAt(const std::string& name, const SceneInput& input, double t);
+
 // True when the argument names a file rather than a built-in scene.
 bool isScenePath(const std::string& nameOrPath);
 

@@ -13,6 +13,7 @@
 #include "bake.h"
 #include "reference.h"
 #include "scene_input.h"
+#include <penumbra/builtin_scenes.h>
 #include <penumbra/gltf.h>
 #include <penumbra/planar_receivers.h>
 #ifdef PENUMBRA_HAVE_WINDOW
@@ -32,7 +33,7 @@ constexpr const char* kTool = "penumbra-view";
 constexpr const char* kUsageHead =
     "usage: penumbra-view SCENE [options]\n"
     "  SCENE                 a .gltf/.glb file, or a built-in scene: default, cube_on_plane, planar,\n"
-    "                        planar_lights, pointroom, spotsoft, lightmapped, far\n"
+    "                        planar_lights, pointroom, spotsoft, lightmapped, far, animated (moves)\n"
     "  --out FILE.png        write the frame (headless)\n"
     "  --aov FILE.exr        write per-pixel P, N, V, A (contracts/aov.md)\n"
     "  --stats FILE.json     write camera, lights, knobs and timings (contracts/aov.md)\n"
@@ -66,7 +67,10 @@ constexpr const char* kUsageTail =
     "  --sun-angle A         angular radius of the selected directional light, radians\n"
     "  --ground              add a receiver plane under the scene\n"
     "  --time T              a glTF file posed at T seconds of its animation (default: the static\n"
-    "                        pose); --animation I picks the animation (default 0; alone: T = 0)\n"
+    "                        pose); --animation I picks the animation (default 0; alone: T = 0);\n"
+    "                        the animated built-in scene posed at T (default 0)\n"
+    "  --fps F               animated built-in scene: --frames and --window --frames step its time\n"
+    "                        by 1/F s a frame (default 60) and print each light's map per frame\n"
     "  --exposure E          light intensity scale (default: metered, the median direct\n"
     "                        illuminance of the lit surfaces the camera sees at 1)\n"
     "  --tone-map T          neutral (Khronos PBR Neutral, default) | none (linear, clamped at 1)\n"
@@ -77,7 +81,8 @@ constexpr const char* kUsageTail =
     "                        (docs/debugging.md)\n"
     "  --window              open an interactive window (GLFW): drag to orbit, scroll to dolly,\n"
     "                        1/2/3 technique, [ ] resolution, - = slope bias, , . normal offset,\n"
-    "                        L light, C camera, Esc quit; per-pass GPU times in the title\n"
+    "                        L light, C camera, Space pause (animated), Esc quit; per-pass GPU\n"
+    "                        times in the title\n"
     "  --screenshot FILE.png with --window: capture the window from the X server after --frames\n";
 
 std::string usage() {
@@ -93,10 +98,18 @@ std::string usage() {
 
 // --time T, --animation I: the glTF file posed by penumbra::GltfLoadOptions, completed as
 // tools::loadSceneInput completes scenes (which takes no pose).
+// The animated built-in scene takes --time alone; a static built-in scene takes neither.
 Result<Scene> loadPosedScene(const std::string& path, const tools::SceneInput& input, const GltfLoadOptions& pose,
-                             std::vector<std::string>& warnings) {
+                             bool animationGiven, std::vector<std::string>& warnings) {
+    if (!tools::isScenePath(path) && builtinSceneAnimated(path)) {
+        if (animationGiven)
+            return makeError(Errc::InvalidArgument, "--animation picks a glTF file's animation; '" + path +
+                                                        "' is a built-in scene with one motion (pose it with --time)");
+        return tools::loadBuiltinSceneAt(path, input, pose.time.value_or(0.0));
+    }
     if (!tools::isScenePath(path))
-        return makeError(Errc::InvalidArgument, "--time and --animation pose a glTF file; '" + path + "' is a built-in scene");
+        return makeError(Errc::InvalidArgument, "--time and --animation pose a glTF file or the animated built-in scene; '" +
+                                                    path + "' is a built-in scene that does not move");
     auto loaded = loadGltf(path, {}, pose);
     if (!loaded && loaded.error().code == Errc::InvalidArgument)  // the pose was refused, not the file
         return makeError(Errc::InvalidArgument, "--animation " + std::to_string(pose.animation) + ": " + loaded.error().message);
@@ -112,6 +125,29 @@ Result<Scene> loadPosedScene(const std::string& path, const tools::SceneInput& i
     return scene;
 }
 
+// Per frame of an animated run, each shaded light's map: rendered (with its light passes), kept
+// from an earlier frame (cached), or none; then the totals per light.
+void printShadowLog(const Scene& scene, const tools::RenderRequest& req, const std::vector<tools::FrameShadowLog>& log) {
+    std::vector<uint32_t> order{req.light};  // the shading order: the selected light, then the others
+    for (uint32_t i = 0; i < scene.lights.size() && order.size() < 1 + req.moreLights.size(); ++i)
+        if (i != req.light) order.push_back(i);
+    std::vector<uint32_t> renders(order.size(), 0), passes(order.size(), 0);
+    for (size_t f = 0; f < log.size(); ++f) {
+        std::printf("frame %zu t=%.4f s%s:", f, log[f].time, log[f].uploaded ? " (uploaded)" : "");
+        for (size_t k = 0; k < order.size() && k < log[f].mapped.size(); ++k) {
+            const bool rendered = log[f].mapped[k] && !log[f].cached[k];
+            renders[k] += rendered;
+            passes[k] += log[f].lightPasses[k];
+            std::printf("  light %u %s", order[k], !log[f].mapped[k] ? "no map" : rendered ? "rendered" : "cached");
+        }
+        std::printf("\n");
+    }
+    std::printf("shadow maps over %zu frames:\n", log.size());
+    for (size_t k = 0; k < order.size(); ++k)
+        std::printf("  light %u '%s': rendered %u times (%u light passes), cached %zu times\n", order[k],
+                    scene.lights[order[k]].name.c_str(), renders[k], passes[k], log.size() - renders[k]);
+}
+
 int fail(int code, const std::string& message) { return tools::fail(kTool, code, message); }
 int fail(const Error& error) { return tools::fail(kTool, error); }
 
@@ -125,7 +161,7 @@ int run(int argc, char** argv) {
                                     "cascade-lambda", "shadow-distance", "shadow-strength", "shadow-color",
                                     "texels-per-pixel", "planar-offset", "planar-opacity", "planar-bias-constant",
                                     "planar-bias-slope", "lightmap-filter", "texel-size", "lightmap-view",
-                                    "renderdoc-capture", "tone-map", "time", "animation"});
+                                    "renderdoc-capture", "tone-map", "time", "animation", "fps"});
     if (!args) return fail(2, args.error().message);
     if (args->flag("help")) {
         std::fputs(usage().c_str(), stdout);
@@ -260,8 +296,16 @@ int run(int argc, char** argv) {
     GltfLoadOptions pose;
     pose.time = *poseTime;
     pose.animation = int32_t(*poseAnimation);
-    auto scene = args->has("time") || args->has("animation") ? loadPosedScene(sceneName, input, pose, warnings)
+    const bool animated = !tools::isScenePath(sceneName) && builtinSceneAnimated(sceneName);
+    auto fps = args->number("fps", 60, 1e-3, 1e6);
+    if (!fps) return fail(2, fps.error().message);
+    if (args->has("fps") && !animated)
+        return fail(2, "--fps steps the time of the animated built-in scene; '" + sceneName + "' does not move");
+    if (animated && req.lightMap.enabled && req.frames > 1)
+        return fail(2, "--technique lightmap bakes one pose; '" + sceneName + "' moves (render it with --frames 1)");
+    auto scene = args->has("time") || args->has("animation") ? loadPosedScene(sceneName, input, pose, args->has("animation"), warnings)
                                                              : tools::loadSceneInput(sceneName, input, warnings);
+
     for (const std::string& w : warnings) std::fprintf(stderr, "penumbra-view: warning: %s\n", w.c_str());
     if (!scene) return fail(scene.error());
     if (req.light >= scene->lights.size())
@@ -299,6 +343,21 @@ int run(int argc, char** argv) {
     if (args->has("sun-angle")) {
         if (selected.type != LightType::Directional) return fail(2, "--sun-angle applies to directional lights; light " + std::to_string(req.light) + " is not");
         selected.angularRadius = float(*sunAngle);
+    }
+    // The animated scene: frame f at --time + f / --fps (re-uploaded on frames where it moved),
+    // each pose with the selected light's size as given.
+    if (animated) {
+        const Light sized = selected;
+        req.poseAt = [sceneName, input, sized, index = req.light](double t) -> Result<Scene> {
+            auto posed = tools::loadBuiltinSceneAt(sceneName, input, t);
+            if (posed) {
+                posed->lights[index].radius = sized.radius;
+                posed->lights[index].angularRadius = sized.angularRadius;
+            }
+            return posed;
+        };
+        req.startTime = *poseTime;
+        req.frameSeconds = 1.0 / *fps;
     }
 
     // Every light up to four is shaded, each with its own shadows: the selected one first (its
@@ -343,6 +402,9 @@ int run(int argc, char** argv) {
         w.frames = args->has("frames") ? req.frames : 0;
         w.screenshot = args->string("screenshot");
         w.validate = args->flag("validate");
+        w.poseAt = req.poseAt;
+        w.startTime = req.startTime;
+        w.frameSeconds = req.frameSeconds;
         return tools::runWindow(*scene, w);
 #else
         return fail(2, "--window: this penumbra-view was built without GLFW (Debian: libglfw3-dev)");
@@ -378,6 +440,13 @@ int run(int argc, char** argv) {
     }
     auto frame = (*offscreen)->render(*scene, req);
     if (!frame) return fail(frame.error());
+    if (animated && req.frames > 1) {
+        // What the last frame showed, for --check and --stats.
+        auto last = req.poseAt(req.startTime + double(req.frames - 1) * req.frameSeconds);
+        if (!last) return fail(last.error());
+        *scene = std::move(*last);
+        printShadowLog(*scene, req, frame->frameLog);
+    }
     if (capture) {
         auto path = capture->finish();
         if (!path) return fail(path.error());

@@ -55,6 +55,7 @@ struct State {
     uint32_t light = 0, camera = 0;
     bool cameraChanged = false;
     bool interacted = false;  // until the user moves the camera, the scene's camera is used as is
+    bool paused = false;      // Space: an animated scene's time stands still
 };
 
 // Swapchain with images blitted into: one frame in flight, FIFO.
@@ -147,11 +148,13 @@ Result<Rgba8Image> captureWindow(GLFWwindow* window, uint32_t w, uint32_t h) {
     return out;
 }
 
-std::string title(const State& s, const std::map<std::string, double>& ms) {
+// `animation`: an animated scene's time and each light's map ("t 1.25 s RCR"), else empty.
+std::string title(const State& s, const std::map<std::string, double>& ms, const std::string& animation) {
     static const char* names[3] = {"none", "hard", "pcf"};
     char buf[512];
-    int n = std::snprintf(buf, sizeof buf, "penumbra-view  %s  %u^2  slope %.2f  offset %.2f  |", names[s.technique],
-                          s.shadows.resolution, double(s.shadows.biasSlope), double(s.shadows.normalOffsetTexels));
+    int n = std::snprintf(buf, sizeof buf, "penumbra-view  %s  %u^2  slope %.2f  offset %.2f  %s|", names[s.technique],
+                          s.shadows.resolution, double(s.shadows.biasSlope), double(s.shadows.normalOffsetTexels),
+                          animation.c_str());
     for (const auto& [pass, v] : ms)
         if (n > 0 && size_t(n) < sizeof buf) n += std::snprintf(buf + n, sizeof buf - size_t(n), "  %s %.2f ms", pass.c_str(), v);
     return buf;
@@ -159,7 +162,7 @@ std::string title(const State& s, const std::map<std::string, double>& ms) {
 
 }  // namespace
 
-int runWindow(const Scene& scene, const WindowOptions& o) {
+int runWindow(const Scene& startScene, const WindowOptions& o) {
     if (!glfwInit()) return fail("cannot initialise GLFW (is there a display? try xvfb-run)");
     struct GlfwGuard { ~GlfwGuard() { glfwTerminate(); } } glfwGuard;
     if (!glfwVulkanSupported()) return fail("GLFW finds no Vulkan loader");
@@ -187,6 +190,7 @@ int runWindow(const Scene& scene, const WindowOptions& o) {
     if (!swapchain) return fail(swapchain.error().describe());
     RenderRequest rendering;
     rendering.toneMapper = o.toneMapper;
+    Scene scene = startScene;  // an animated scene's current pose
     auto frames = FrameRenderer::create(**device, scene, swapchain->extent.width, swapchain->extent.height, false, true,
                                         VK_FORMAT_D32_SFLOAT, &rendering);
     if (!frames) return fail(frames.error().describe());
@@ -214,6 +218,7 @@ int runWindow(const Scene& scene, const WindowOptions& o) {
         case GLFW_KEY_PERIOD: s.shadows.normalOffsetTexels += 0.25f; break;
         case GLFW_KEY_L: ++s.light; break;
         case GLFW_KEY_C: ++s.camera; s.cameraChanged = true; break;
+        case GLFW_KEY_SPACE: s.paused = !s.paused; break;
         default: break;
         }
     });
@@ -260,8 +265,28 @@ int runWindow(const Scene& scene, const WindowOptions& o) {
     std::map<std::string, std::vector<double>> history;
     int status = 0;
     const VkExtent2D extent = swapchain->extent;
+    double playedSeconds = 0.0, lastClock = glfwGetTime();
     for (uint32_t frame = 0; !glfwWindowShouldClose(window) && (o.frames == 0 || frame < o.frames); ++frame) {
         glfwPollEvents();
+        // The animation: the previous frame has completed (its fence), so the scene may be replaced.
+        const double now = glfwGetTime();
+        if (!state.paused) playedSeconds += now - lastClock;
+        lastClock = now;
+        const double sceneTime = o.startTime + (o.frames ? double(frame) * o.frameSeconds : playedSeconds);
+        if (o.poseAt && frame > 0) {
+            auto posed = o.poseAt(sceneTime);
+            if (!posed) {
+                status = fail(posed.error().describe());
+                break;
+            }
+            if (instancesMoved(scene, *posed)) {
+                if (auto up = (*frames)->uploadScene(*posed); !up) {
+                    status = fail(up.error().describe());
+                    break;
+                }
+            }
+            scene = std::move(*posed);
+        }
         state.light %= uint32_t(scene.lights.size());
         if (state.cameraChanged) {
             state.camera %= uint32_t(scene.cameras.size());
@@ -342,7 +367,15 @@ int runWindow(const Scene& scene, const WindowOptions& o) {
             std::sort(sorted.begin(), sorted.end());
             medians[t.pass] = sorted[sorted.size() / 2];
         }
-        glfwSetWindowTitle(window, title(state, medians).c_str());
+        std::string animation;
+        if (o.poseAt) {
+            char clock[32];
+            std::snprintf(clock, sizeof clock, "t %.2f s ", sceneTime);
+            animation = clock;
+            for (const LightOutputs& l : out->lights) animation += !l.plan.rendered ? '-' : l.cached ? 'C' : 'R';
+            animation += "  ";
+        }
+        glfwSetWindowTitle(window, title(state, medians, animation).c_str());
     }
     vkQueueWaitIdle(ctx.queue());
     if (status == 0 && !o.screenshot.empty()) {
