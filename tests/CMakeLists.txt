@@ -76,6 +76,10 @@ gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/shadow_reference_test.cpp 
 set_tests_properties(${gpu_shadowref_tests} PROPERTIES LABELS "gpu;shadow" ENVIRONMENT "${gpu_env}")
 # Shadow edges and injected faults at 1280x720 (docs/testing.md).
 target_sources(penumbra_gpu_tests PRIVATE gpu/edge_accuracy_test.cpp gpu/timing_test.cpp)
+# A map drawn every N frames, sampled with the plan it was drawn with (ShadowSettings::updateEveryFrames).
+target_sources(penumbra_gpu_tests PRIVATE gpu/shadow_update_test.cpp)
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/shadow_update_test.cpp TEST_LIST gpu_update_tests)
+set_tests_properties(${gpu_update_tests} PROPERTIES LABELS "gpu;shadow" ENVIRONMENT "${gpu_env}")
 # Posed glTF (instancing, morphs, skins) against the reference of the test's own placement.
 target_sources(penumbra_gpu_tests PRIVATE gpu/posed_gltf_test.cpp)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/posed_gltf_test.cpp TEST_LIST gpu_posed_tests)

@@ -232,10 +232,28 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     key.add(settings.biasSlope);
     key.add(r.castersVersion);
     const uint64_t contentKey = key.h | 1;  // never 0, the "nothing yet" key
-    out.cached = settings.cache && (*map)->everRendered && (*map)->contentKey == contentKey;
-    (*map)->contentKey = settings.cache ? contentKey : 0;
-    out.image = (*map)->image.image;
-    out.view = (*map)->sampledView;
+    LightMap& m = **map;
+    out.cached = settings.cache && m.everRendered && m.contentKey == contentKey;
+    // A changed map waits for its update interval (ShadowSettings::updateEveryFrames); meanwhile
+    // the frame samples what was drawn, with the plan and light it was drawn with. Never a map
+    // that was never drawn, nor one a newly seen cube face would read undrawn.
+    if (!out.cached && settings.cache && m.everRendered && !r.refresh && m.drawnPlan.resolution == out.plan.resolution &&
+        m.drawnPlan.layers == out.plan.layers && (out.plan.faceMask & ~m.drawnPlan.faceMask) == 0) {
+        const uint32_t every = settings.updateEveryFrames;
+        if (every == 0 || frame_ < m.drawnFrame + every) {
+            out.cached = out.stale = true;
+            out.plan = m.drawnPlan;
+            out.uniforms = makeShadowUniforms(out.plan, settings, m.drawnLight, view, /*hardwareBilinear=*/true);
+        }
+    }
+    if (!out.stale) m.contentKey = settings.cache ? contentKey : 0;
+    if (!out.cached) {
+        m.drawnPlan = out.plan;
+        m.drawnLight = r.light;
+        m.drawnFrame = frame_;
+    }
+    out.image = m.image.image;
+    out.view = m.sampledView;
     Planned p;
     p.output = outputs_.size() - 1;
     p.settings = settings;

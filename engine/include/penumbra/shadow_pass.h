@@ -81,6 +81,7 @@ struct ShadowLightRequest {
     ShadowScene scene;                      // the casters' and receivers' bounds
     std::span<const ShadowCaster> casters;
     uint64_t castersVersion = 0;            // changes whenever the casters moved or changed
+    bool refresh = false;                   // draw the map this frame if it changed (ShadowSettings::updateEveryFrames)
     std::string name = "shadow";            // prefixes the passes and the map ("shadow.point.+X")
 };
 
@@ -89,6 +90,7 @@ struct ShadowLightOutputs {
     ShadowPlan plan;           // plan.rendered false: no map, no pass, no memory (plan.reason says why)
     ShadowUniforms uniforms;   // the PenumbraShadow block (camera-relative to the view given)
     bool cached = false;       // the map was kept from an earlier frame: no light pass this frame
+    bool stale = false;        // kept although its contents changed (updateEveryFrames): plan is the drawn one
     VkImage image = VK_NULL_HANDLE;     // the light's map (see the contract above)
     VkImageView view = VK_NULL_HANDLE;  // to bind; the same every frame while the map keeps its size
     ImageHandle map;           // after addPasses(): the map in that graph (read it as CompareSampled)
@@ -163,6 +165,10 @@ private:
         uint64_t contentKey = 0;     // what the map holds (0: nothing yet)
         uint64_t lastFrame = 0;
         bool everRendered = false;   // its layout is kLeftState (else UNDEFINED)
+        // What it was last drawn with, for frames that sample it stale (updateEveryFrames).
+        ShadowPlan drawnPlan;
+        Light drawnLight;
+        uint64_t drawnFrame = 0;
     };
     Result<LightMap*> mapFor(uint64_t id, const ShadowPlan& plan, VkFormat format);
     void destroyMap(LightMap& m);

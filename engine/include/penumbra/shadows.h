@@ -56,6 +56,12 @@ struct ShadowSettings {
     float maxDistance = 0.0f;         // directional: shadow distance from the camera, 0 = far plane
     float texelsPerPixel = 0.0f;      // > 0: bound the resolution by the light's screen coverage
     bool cache = true;                // keep maps whose light, casters and frustum are unchanged
+    // How often a map whose contents changed is drawn again (ShadowPass): 1, whenever it changes;
+    // N > 1, at most every N frames, the frames between sampling the last map drawn with the plan
+    // it was drawn with (shadows lag moving casters and lights by up to N - 1 frames); 0, only on
+    // ShadowLightRequest::refresh (on demand). A new or resized map, or a cube face that comes
+    // into view, is drawn at once whatever this says.
+    uint32_t updateEveryFrames = 1;
     // Point lights: a cube face whose frustum (widened by the filter's reach) holds no receiver in
     // view gets no light pass; its texels are left as they were and never read. Off: all six.
     bool cullCubeFaces = true;
