@@ -36,7 +36,7 @@ struct Named {
 
 std::vector<Named> scenesToCheck() {
     std::vector<Named> out;
-    for (const char* name : {"default", "cube_on_plane", "planar", "planar_lights", "pointroom", "spotsoft", "far"})
+    for (const char* name : {"default", "cube_on_plane", "planar", "planar_lights", "pointroom", "spotsoft", "far", "animated"})
     {
         Named named;
         named.name = name;
