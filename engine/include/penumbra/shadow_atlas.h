@@ -1,9 +1,11 @@
 // penumbra/shadow_atlas.h: where every shadowed light's maps live: tiles of one square depth image
 // (after Godot's shadow atlas: power-of-two tiles, each light's size chosen each frame from what it
 // covers on screen, moved only when its size class changes). This is the CPU half: a buddy
-// allocator over the atlas with hysteresis and a priority order; the GPU image is ShadowPass's.
+// allocator over the atlas with hysteresis and a priority order. ShadowPass does not draw into an
+// atlas yet: each light still has its own persistent image under ShadowPass's memory budget
+// (docs/frame-design.md says why and what is left).
 //
-// Each frame the host (or ShadowPass) asks for a tile per key (a light's face or cascade) with the
+// Each frame the host asks for a tile per key (a light's face or cascade) with the
 // size it wants and a priority; update() keeps every tile whose size class holds, gives the rest
 // tiles most important first, halving a request that does not fit until it does (down to
 // minTile), and leaves a request that still does not fit without a tile (`Placement::reason`).
