@@ -30,8 +30,10 @@ if [ "${PENUMBRA_SKIP_SANITIZE:-0}" != "1" ]; then
   echo "   keeps process-lifetime allocations that LeakSanitizer would report)"
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-sanitize --output-on-failure -j "$jobs" -L cpu
+  # "slow": tests whose cost under the sanitizers is out of proportion to the code they reach
+  # (tests/CMakeLists.txt says which and why); they run in the Release pass above.
   ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --test-dir build-sanitize --output-on-failure -j "$jobs" -L gpu
+    ctest --test-dir build-sanitize --output-on-failure -j "$jobs" -L gpu -LE slow
 fi
 if [ "${PENUMBRA_SKIP_FUZZ:-0}" != "1" ]; then
   echo "== fuzz the glTF loader (libFuzzer + ASan + UBSan, clang-14, 120 s)"

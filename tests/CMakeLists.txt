@@ -67,6 +67,10 @@ gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/lightmap_gpu_test.cpp TEST
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/host_camera_test.cpp TEST_LIST gpu_host_camera_tests)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/exposure_test.cpp TEST_LIST gpu_exposure_tests)
 set_tests_properties(${gpu_exposure_tests} PROPERTIES LABELS "gpu;scene" ENVIRONMENT "${gpu_env}")
+# 16 scenes metered and rendered five ways each: 30 s in Release, 200 s under the sanitizers, where
+# scripts/test.sh leaves out the "slow" label (its code paths, the tone-map pass and the metering,
+# run there in Exposure.ToneMapperFollowsPbrNeutral and the viewer's tests).
+set_tests_properties(Exposure.EveryScenesShadowsShowAndLittleIsClipped PROPERTIES LABELS "gpu;scene;slow")
 set_tests_properties(${gpu_host_camera_tests} PROPERTIES LABELS "gpu;shadow" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_lightmap_tests} PROPERTIES LABELS "gpu;lightmap" ENVIRONMENT "${gpu_env}")
 set_tests_properties(${gpu_stability_tests} PROPERTIES LABELS "gpu;shadow;stability" ENVIRONMENT "${gpu_env}")
@@ -539,7 +543,10 @@ if(PENUMBRA_RENDERDOC_APP_H)
   penumbra_expect_clean_failure(view.bad.renderdoc_window "is for headless frames" "--renderdoc-capture" "cpu;renderdoc"
                                 $<TARGET_FILE:penumbra-view> default --window --renderdoc-capture <OUT>/x.rdc)
 endif()
-if(PENUMBRA_RENDERDOC_APP_H AND PENUMBRA_RENDERDOCCMD AND PENUMBRA_RENDERDOC_PYTHON)
+# Not under the sanitizers: renderdoccmd preloads RenderDoc into the program, and ASan refuses to
+# run unless its own runtime comes first ("ASan runtime does not come first in initial library
+# list"); the Release pass runs the capture.
+if(PENUMBRA_RENDERDOC_APP_H AND PENUMBRA_RENDERDOCCMD AND PENUMBRA_RENDERDOC_PYTHON AND NOT PENUMBRA_SANITIZE)
   # RenderDoc 1.24 reports lavapipe as Vulkan 1.2.0 (it lacks bufferDeviceAddressCaptureReplay),
   # so the captured device must have been made for the 1.2 path.
   add_test(NAME view.renderdoc.capture
@@ -550,6 +557,8 @@ if(PENUMBRA_RENDERDOC_APP_H AND PENUMBRA_RENDERDOCCMD AND PENUMBRA_RENDERDOC_PYT
   # Skipped, not passed, while the render graph labels no passes (docs/debugging.md, "RenderDoc").
   set_tests_properties(view.renderdoc.capture PROPERTIES LABELS "gpu;renderdoc" TIMEOUT 300
                        SKIP_REGULAR_EXPRESSION "RENDERDOC_LABELS_ABSENT")
+elseif(PENUMBRA_SANITIZE)
+  message(STATUS "penumbra: view.renderdoc.capture off under the sanitizers (RenderDoc's preload comes before ASan's runtime)")
 else()
   message(STATUS "penumbra: RenderDoc tests off (need renderdoc_app.h, renderdoccmd and a python3 importing renderdoc: "
                  "Debian librenderdoc-dev renderdoccmd python3-renderdoc)")
