@@ -9,17 +9,20 @@ find_program(PENUMBRA_GLSLANG glslangValidator REQUIRED)
 find_program(PENUMBRA_SPIRV_VAL spirv-val REQUIRED)
 
 # penumbra_compile_shaders(OUT_HEADERS <var> INCLUDE_DIRS <dirs> DEPENDS <shared headers>
-#                          SOURCES <files>)
+#                          SOURCES <files> [DEFINES <NAME=VALUE ...>])
 # For each shaders/foo.frag it makes <build>/generated/spv/foo_frag.h with
 #   inline constexpr uint32_t foo_frag_spv[] = {...};
 function(penumbra_compile_shaders)
-  cmake_parse_arguments(ARG "" "OUT_HEADERS" "INCLUDE_DIRS;DEPENDS;SOURCES" ${ARGN})
+  cmake_parse_arguments(ARG "" "OUT_HEADERS" "INCLUDE_DIRS;DEPENDS;SOURCES;DEFINES" ${ARGN})
   set(target_env vulkan1.2)
   set(out_dir ${PROJECT_BINARY_DIR}/generated/spv)
   file(MAKE_DIRECTORY ${out_dir})
   set(include_flags "")
   foreach(dir IN LISTS ARG_INCLUDE_DIRS)
     list(APPEND include_flags -I${dir})
+  endforeach()
+  foreach(def IN LISTS ARG_DEFINES)
+    list(APPEND include_flags -D${def})
   endforeach()
   set(headers "")
   foreach(src IN LISTS ARG_SOURCES)

@@ -10,7 +10,7 @@
 layout(push_constant) uniform Draw {
     mat4 worldFromObject;
     vec4 baseColor;
-    vec4 material;  // x: alpha cutoff, y: PENUMBRA_ALPHA_*, z: texture set (-1: none)
+    vec4 material;  // x: alpha cutoff (y, z, w: see lit.vert; the pipeline's litFeatures decide)
 } draw;
 
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_BASE_COLOR) uniform sampler2D baseColorMap;
@@ -28,6 +28,10 @@ layout(location = 0) in vec3 wsPosition;
 layout(location = 1) in vec3 wsNormal;
 layout(location = 2) in vec2 texCoord;
 layout(location = 3) in vec2 lightMapCoord;
+#if defined(PENUMBRA_SHADOW_2D)
+layout(location = 4) in vec4 lsClip[4];        // lit.vert.glsl: per layer, without the normal offset,
+layout(location = 8) in vec4 lsClipOffset[4];  // and the offset along the vertex normal
+#endif
 layout(location = 0) out vec4 outColor;
 #ifdef PENUMBRA_AOV
 layout(location = 1) out vec4 outPosition;  // xyz: camera-relative P, w: 1 (coverage)
@@ -38,24 +42,68 @@ layout(location = 2) out vec4 outNormalV;   // xyz: geometric N facing the camer
 #define PENUMBRA_AOV_EDGE_ON 0.002
 #endif
 
+// What this pipeline's draws use (PENUMBRA_FEATURE_*, set per draw by forward.cpp): a feature
+// that is off is constant-folded away when the pipeline is made, so an untextured opaque draw
+// pays nothing for textures, alpha, planar masks or light maps. Lavapipe runs both sides of
+// every branch a pixel group disagrees on, and a uniform branch is not free either, so these
+// are pipeline constants rather than tests (docs/shadow-maps.md, "Where the main pass's time
+// goes").
+layout(constant_id = PENUMBRA_SPEC_ID_FEATURES) const int litFeatures = 0;
+const bool litTextured = (litFeatures & PENUMBRA_FEATURE_TEXTURED) != 0;
+const bool litPlanar = (litFeatures & PENUMBRA_FEATURE_PLANAR) != 0;
+const bool litLightMapped = (litFeatures & PENUMBRA_FEATURE_LIGHT_MAPPED) != 0;
+const bool litOneLayer = (litFeatures & PENUMBRA_FEATURE_ONE_LAYER) != 0;
+const int litAlphaMode = (litFeatures >> PENUMBRA_FEATURE_ALPHA_SHIFT) & 3;
+
+#if defined(PENUMBRA_SHADOW_2D)
+// One layer's interpolated coordinates, by selects: an input array indexed per pixel would be
+// copied to scratch memory.
+#define litPick(a, i) ((i) == 0 ? a[0] : (i) == 1 ? a[1] : (i) == 2 ? a[2] : a[3])
+#endif
+
 void main() {
+    // PENUMBRA_SKIPS: measurement only (penumbra_shadow.glsl); bits here: 1 the texture, 2 the
+    // alpha modes, 4 the planar mask, 8 the light map, 16 the derivative normal.
     vec4 albedo = draw.baseColor;
-    if (draw.material.z > -0.5) albedo *= texture(baseColorMap, texCoord);
-    int alphaMode = int(draw.material.y);
-    if (alphaMode == PENUMBRA_ALPHA_MASK && albedo.a < draw.material.x) discard;
-    if (alphaMode != PENUMBRA_ALPHA_BLEND) albedo.a = 1.0;
+    if (!PENUMBRA_SKIPS(1) && litTextured) albedo *= texture(baseColorMap, texCoord);
+#if !PENUMBRA_SKIPS(2)
+    if (litAlphaMode == PENUMBRA_ALPHA_MASK && albedo.a < draw.material.x) discard;
+    if (litAlphaMode != PENUMBRA_ALPHA_BLEND) albedo.a = 1.0;
+#endif
 
     vec3 n = normalize(wsNormal);
     if (!gl_FrontFacing) n = -n;  // double-sided surfaces light their back faces too
     vec3 l = penumbraToLight(wsPosition);
     float ndotl = max(dot(n, l), 0.0);
     // Geometric normal facing the camera (at the origin of camera-relative space).
+#if PENUMBRA_SKIPS(16)
+    vec3 ng = n;
+#else
     vec3 ng = normalize(cross(dFdx(wsPosition), dFdy(wsPosition)));
     if (dot(ng, -wsPosition) < 0.0) ng = -ng;
+#endif
     float visibility = 1.0;
 #if defined(PENUMBRA_SHADOW_2D)
-    if (ndotl > 0.0 || dot(ng, l) > 0.0)
-        visibility = penumbraShadow2D(shadowMap, shadowDepth, wsPosition, dot(n, ng) > 0.0 ? n : ng, gl_FragCoord.xy);
+    // The vertices' light clip coordinates, the normal offset on the side the face shows; a
+    // sun's cascade (and the next one where they blend) is picked per pixel by view depth.
+    if (ndotl > 0.0 || dot(ng, l) > 0.0) {
+        vec3 nOffset = dot(n, ng) > 0.0 ? n : ng;
+        float side = gl_FrontFacing ? 1.0 : -1.0;
+        if (litOneLayer) {
+            visibility = penumbraLayer2DFromClip(shadowMap, shadowDepth, lsClip[0] + side * lsClipOffset[0], wsPosition, nOffset, 0,
+                                                 gl_FragCoord.xy);
+        } else {
+            float blend;
+            int c = penumbraCascade(wsPosition, blend);
+            visibility = penumbraLayer2DFromClip(shadowMap, shadowDepth, litPick(lsClip, c) + side * litPick(lsClipOffset, c), wsPosition,
+                                                 nOffset, c, gl_FragCoord.xy);
+            if (blend > 0.0) {
+                int d = min(c + 1, 3);
+                visibility = mix(visibility, penumbraLayer2DFromClip(shadowMap, shadowDepth, litPick(lsClip, d) + side * litPick(lsClipOffset, d),
+                                                                     wsPosition, nOffset, d, gl_FragCoord.xy), blend);
+            }
+        }
+    }
 #elif defined(PENUMBRA_SHADOW_CUBE)
     if (ndotl > 0.0 || dot(ng, l) > 0.0)
         visibility = penumbraShadowCube(shadowMap, shadowDepth, wsPosition, dot(n, ng) > 0.0 ? n : ng, gl_FragCoord.xy);
@@ -68,15 +116,14 @@ void main() {
     // docs/shadow-maps.md, "The AOV at edge-on surfaces"). The shading is not changed: its N.L
     // is as small there.
     float aovVisibility = dot(ng, l) > PENUMBRA_AOV_EDGE_ON ? visibility : 0.0;
-    int flags = int(draw.material.w + 0.5);  // 1: light-mapped, 2: planar receiver
     // Planar shadows: the mask pass marked, in this light's channel, where a flattened caster
     // covers this receiver; writing 1 twice is still 1, so overlaps never darken twice.
-    if ((flags & 2) != 0 && frame.planarShade.w > 0.5) {
+    if (!PENUMBRA_SKIPS(4) && litPlanar) {
         float covered = texelFetch(planarMask, ivec2(gl_FragCoord.xy), 0)[int(frame.passParams.x)];
         direct *= mix(vec3(1.0), frame.planarShade.rgb, covered);
         aovVisibility *= 1.0 - covered * frame.passParams.y;  // y: opacity
     }
-    if ((flags & 1) != 0 && frame.lightMapParams.y > 0.5) {
+    if (!PENUMBRA_SKIPS(8) && litLightMapped) {
         // Light-mapped (static): the baked irradiance of every static light, shadows included,
         // darkened only by dynamic casters' shadow map (static shadows are in the map already).
         vec4 baked = texture(lightMap, lightMapCoord);

@@ -1,35 +1,3 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-#include "penumbra_common.glsl"
-
-layout(location = PENUMBRA_LOCATION_POSITION) in vec3 osPosition;
-layout(location = PENUMBRA_LOCATION_NORMAL) in vec3 osNormal;
-layout(location = PENUMBRA_LOCATION_UV0) in vec2 uv0;
-layout(location = PENUMBRA_LOCATION_UV1) in vec2 uv1;
-
-layout(push_constant) uniform Draw {
-    mat4 worldFromObject;  // camera-relative
-    vec4 baseColor;
-    vec4 material;         // x: alpha cutoff, y: PENUMBRA_ALPHA_*, z: texture set (-1: none), w: 1 light-mapped
-} draw;
-
-// The same depth in every light's pass: added lights are drawn with an equal-depth test. The
-// position math is `precise` (no fused or reordered operations, SPIR-V NoContraction), so every
-// pipeline built from this shader computes the same bits. Not `invariant gl_Position`: glslang
-// puts Invariant on a gl_PerVertex member, which Mesa reports as an invalid decoration.
-
-layout(location = 0) out vec3 wsPosition;
-layout(location = 1) out vec3 wsNormal;
-layout(location = 2) out vec2 texCoord;
-layout(location = 3) out vec2 lightMapCoord;
-
-void main() {
-    precise vec4 ws = draw.worldFromObject * vec4(osPosition, 1.0);
-    wsPosition = ws.xyz;
-    // Normals go through the inverse transpose, so non-uniform and negative scales stay right.
-    wsNormal = transpose(inverse(mat3(draw.worldFromObject))) * osNormal;
-    texCoord = draw.material.z > 0.5 ? uv1 : uv0;
-    lightMapCoord = uv1;
-    precise vec4 csPosition = frame.clipFromWorld * ws;
-    gl_Position = csPosition;
-}
+#include "lit.vert.glsl"

@@ -46,7 +46,6 @@ struct DrawPush {
 };
 static_assert(sizeof(DrawPush) == PENUMBRA_PUSH_CONSTANT_BYTES);
 
-
 void setViewport(const VulkanFunctions& vk, VkCommandBuffer cmd, VkExtent2D area) {
     const VkViewport viewport{0, 0, float(area.width), float(area.height), 0.0f, 1.0f};
     const VkRect2D scissor{{0, 0}, area};
@@ -184,44 +183,6 @@ Result<void> ForwardRenderer::Impl::createToneMapPipeline() {
     return {};
 }
 
-Result<ForwardRenderer::Impl::MainPipelines> ForwardRenderer::Impl::ensureMainPipelines(Variant variant, int filterCode, bool blend,
-                                                                           bool additive) {
-    if (variant == Unshadowed) filterCode = -1;
-    MainPipelines& m = main_[{variant, filterCode}];
-    if (m.opaque && (!blend || m.blend) && (!additive || m.additive) && (!(blend && additive) || m.additiveBlend)) return m;
-    using Id = forward::Shader;
-    const Id fragIds[2][VariantCount] = {{Id::LitFrag, Id::LitShadow2dFrag, Id::LitShadowCubeFrag},
-                                         {Id::LitAovFrag, Id::LitShadow2dAovFrag, Id::LitShadowCubeAovFrag}};
-    static const char* const variantNames[VariantCount] = {"", ".shadow2d", ".shadowcube"};
-    Error err;
-    VkShaderModule vert = take(forward::createModule(ctx_, Id::LitVert, "lit.vert"), err);
-    VkShaderModule frag = take(forward::createModule(ctx_, fragIds[info_.aov][variant], "lit.frag"), err);
-    if (err.message.empty()) {
-        PipelineDesc d;
-        d.layout = variant != Unshadowed ? layoutShadowed_ : layoutLit_;
-        d.vert = vert;
-        d.frag = frag;
-        d.colorCount = info_.aov ? 3 : 1;
-        d.color = mainColorFormat();
-        d.depth = info_.depthFormat;
-        d.reversedDepth = info_.reversedDepth;
-        d.filterSpec = filterCode;
-        const std::string name = std::string("penumbra.forward") + variantNames[variant] + (info_.aov ? ".aov" : "") +
-                                 (filterCode >= 0 ? ".f" + std::to_string(filterCode) : std::string());
-        if (!m.opaque) m.opaque = take(createPipeline(ctx_, d, name), err);
-        d.additive = true;
-        if (additive && !m.additive) m.additive = take(createPipeline(ctx_, d, name + ".added"), err);
-        d.blend = true;
-        if (additive && blend && !m.additiveBlend) m.additiveBlend = take(createPipeline(ctx_, d, name + ".added.blend"), err);
-        d.additive = false;
-        if (blend && !m.blend) m.blend = take(createPipeline(ctx_, d, name + ".blend"), err);
-    }
-    for (VkShaderModule mod : {vert, frag})
-        if (mod) ctx_.vk().vkDestroyShaderModule(ctx_.device(), mod, nullptr);
-    if (!err.message.empty()) return penumbra::Unexpected(err);
-    return m;
-}
-
 ForwardRenderer::Impl::~Impl() {
     const VulkanFunctions& vk = ctx_.vk();
     const VkDevice dev = ctx_.device();
@@ -234,8 +195,7 @@ ForwardRenderer::Impl::~Impl() {
     for (VkPipelineLayout l : {layoutPlanar_, layoutMaskDepth_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
     if (setLayoutPlanar_) vk.vkDestroyDescriptorSetLayout(dev, setLayoutPlanar_, nullptr);
     destroyBuffer(ctx_, planarUniforms_);
-    for (auto& [key, m] : main_)
-        for (VkPipeline p : {m.opaque, m.blend, m.additive, m.additiveBlend}) if (p) vk.vkDestroyPipeline(dev, p, nullptr);
+    for (auto& [key, p] : main_) vk.vkDestroyPipeline(dev, p, nullptr);
     for (VkPipelineLayout l : {layoutLit_, layoutShadowed_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
     for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_})
         if (l) vk.vkDestroyDescriptorSetLayout(dev, l, nullptr);
@@ -323,12 +283,13 @@ Result<void> ForwardRenderer::Impl::upload(VkCommandBuffer cmd, const Scene& sce
     hasBlend_ = std::any_of(draws_.begin(), draws_.end(), [](const DrawItem& d) { return d.alphaMode == AlphaMode::Blend; });
     hasLightMapped_ = std::any_of(draws_.begin(), draws_.end(), [](const DrawItem& d) { return d.lightmapped; });
     hasUnmapped_ = std::any_of(draws_.begin(), draws_.end(), [](const DrawItem& d) { return !d.lightmapped; });
+    findFeatureSets();
     const int defaultFilter = shaderFilterCode(ShadowSettings{}.filter, false, true);
-    if (auto ok = ensureMainPipelines(Unshadowed, -1, hasBlend_); !ok) return penumbra::Unexpected(ok.error());
+    if (auto ok = ensureMainPipelines(Unshadowed, -1); !ok) return penumbra::Unexpected(ok.error());
     for (const Light& l : scene.lights) {
         if (!l.castsShadow) continue;
-        if (auto ok = ensureMainPipelines(l.type == LightType::Point ? ShadowCube : Shadow2D, defaultFilter, hasBlend_); !ok)
-            return penumbra::Unexpected(ok.error());
+        for (Variant v : shadowVariants(l.type, ShadowSettings{}))
+            if (auto ok = ensureMainPipelines(v, defaultFilter); !ok) return penumbra::Unexpected(ok.error());
     }
     for (Buffer* b : {&positions_, &attributes_, &indices_}) destroyBuffer(ctx_, *b);
     const VkPipelineStageFlags2 vertexStage = VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT;
@@ -445,7 +406,9 @@ void ForwardRenderer::Impl::releaseUploads() {
 }
 
 namespace {
-// w: flags, 1 light-mapped, 2 reads the planar mask.
+// z: the texture coordinate set lit.vert reads (-1: untextured). The fragment shader takes the
+// alpha mode, planar mask and light map from its pipeline's features (forward_pipelines.cpp); y
+// and w still carry them for debuggers' sake.
 glm::vec4 materialParams(float cutoff, AlphaMode mode, int32_t texture, uint32_t texCoord, bool lightmapped, bool planarReceiver) {
     return {cutoff, float(static_cast<int>(mode)), texture < 0 ? -1.0f : float(texCoord),
             float((lightmapped ? 1 : 0) + (planarReceiver ? 2 : 0))};
@@ -462,10 +425,10 @@ void ForwardRenderer::Impl::drawMain(VkCommandBuffer cmd, Variant shadowed, cons
     const glm::dmat4 relative = glm::translate(glm::dmat4(1.0), -origin);
     VkPipeline bound = VK_NULL_HANDLE;
     int32_t boundTexture = -2;
-    for (const DrawItem& d : draws_) {
-        if ((d.alphaMode == AlphaMode::Blend && !how.blend) || (d.alphaMode != AlphaMode::Blend && !how.opaque)) continue;
-        if ((how.subset == Subset::LightMapped && !d.lightmapped) || (how.subset == Subset::Unmapped && d.lightmapped)) continue;
-        const VkPipeline pipe = d.alphaMode == AlphaMode::Blend ? how.blend : how.opaque;
+    for (size_t k = 0; k < draws_.size(); ++k) {
+        const DrawItem& d = draws_[k];
+        const VkPipeline pipe = (*how.pipelines)[k];
+        if (!pipe || (d.alphaMode == AlphaMode::Blend) != how.blendPhase) continue;
         if (pipe != bound) {
             vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
             bound = pipe;
@@ -515,26 +478,16 @@ Result<void> ForwardRenderer::Impl::uploadLightMap(VkCommandBuffer cmd, uint32_t
 
 size_t ForwardRenderer::Impl::cachedShadowBytes() const { return shadowPass_->mapBytes(); }
 
-const ForwardRenderer::Impl::MainPipelines* ForwardRenderer::Impl::findMainPipelines(Variant variant, int filterCode, bool blend,
-                                                                                  bool additive) const {
-    if (variant == Unshadowed) filterCode = -1;
-    const auto it = main_.find({variant, filterCode});
-    if (it == main_.end()) return nullptr;
-    const MainPipelines& m = it->second;
-    const bool complete = m.opaque && (!blend || m.blend) && (!additive || m.additive) && (!(blend && additive) || m.additiveBlend);
-    return complete ? &m : nullptr;
-}
-
 Result<void> ForwardRenderer::Impl::prepare(const ForwardPrepareInfo& info) {
     PENUMBRA_CHECK(info.lights >= 1 && info.lights <= kMaxForwardLights,
                    "ForwardRenderer::prepare: lights must be 1.." + std::to_string(kMaxForwardLights));
     const bool additive = info.lights > 1;
-    if (auto ok = ensureMainPipelines(Unshadowed, -1, hasBlend_, additive); !ok) return penumbra::Unexpected(ok.error());
+    if (auto ok = ensureMainPipelines(Unshadowed, -1, additive); !ok) return penumbra::Unexpected(ok.error());
     for (const ShadowSettings& s : info.shadows) {
         const int code = shaderFilterCode(s.filter, s.shaderBilinear, true);
         for (LightType type : info.lightTypes)
-            if (auto ok = ensureMainPipelines(type == LightType::Point ? ShadowCube : Shadow2D, code, hasBlend_, additive); !ok)
-                return penumbra::Unexpected(ok.error());
+            for (Variant v : shadowVariants(type, s))
+                if (auto ok = ensureMainPipelines(v, code, additive); !ok) return penumbra::Unexpected(ok.error());
     }
     if (info.planar)
         if (auto ok = ensurePlanarPipelines(info.lights); !ok) return ok;
@@ -542,12 +495,11 @@ Result<void> ForwardRenderer::Impl::prepare(const ForwardPrepareInfo& info) {
 }
 
 namespace {
-// What the frame's view gives: matrices, the camera-relative origin and the planar lift's depths.
+// What the frame's view gives: matrices and the camera-relative origin.
 struct ViewSetup {
     glm::dmat4 view{1.0}, proj{1.0};
     glm::dvec3 origin{0.0};
     ShadowView shadowView;
-    PlanarDepthRange depthRange;
 };
 ViewSetup viewSetup(const FrameView& v) {
     ViewSetup out;
@@ -566,7 +518,6 @@ ViewSetup viewSetup(const FrameView& v) {
     }
     const ViewFrustum f = viewFrustum(out.shadowView);
     out.origin = f.position;
-    out.depthRange = {f.nearDistance, f.farDistance, f.orthographic};
     return out;
 }
 }  // namespace
@@ -622,9 +573,8 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
     const uint32_t slot = static_cast<uint32_t>(frame_ % info_.framesInFlight);
     struct DrawSet {
         bool first = true;  // the first light: ambient, depth and AOVs; else blended on
-        Subset subset = Subset::All;
         Variant variant = Unshadowed;
-        MainPipelines pipes;
+        std::vector<VkPipeline> pipelines;  // per draw (null: not in this set), all prepared
         const ShadowLightOutputs* shadow = nullptr;  // its map: the handle is filled by addPasses()
         ImageHandle map;
         VkImageView mapView = VK_NULL_HANDLE;
@@ -660,21 +610,21 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         }
         DrawSet ds;
         ds.first = i == 0;
-        ds.subset = subset;
-        ds.variant = !shadow.plan.rendered ? Unshadowed : shadow.plan.type == LightType::Point ? ShadowCube : Shadow2D;
+        ds.variant = !shadow.plan.rendered                  ? Unshadowed
+                     : shadow.plan.type == LightType::Point ? ShadowCube
+                     : shadow.plan.layers == 1              ? Shadow2DOneLayer
+                                                            : Shadow2D;
         ds.shadow = &shadow;
         ds.mapView = shadow.view;
         // Every pipeline was made before the frame (upload(), prepare()).
-        const MainPipelines* pipes = findMainPipelines(ds.variant, filterCode, hasBlend_, !ds.first);
-        if (!pipes) {
-            static const char* const names[VariantCount] = {"unshadowed", "2D shadow map", "cube shadow map"};
+        if (auto pipes = mainPipelinesFor(ds.variant, filterCode, !ds.first, subset, masks, lightMap.enabled); pipes) {
+            ds.pipelines = std::move(*pipes);
+        } else {
             failure = Error{Errc::InvalidArgument, VK_SUCCESS,
-                            std::string("ForwardRenderer::addPasses: the ") + names[ds.variant] + " pipelines for filter '" +
-                                shadowFilterName(settings.filter) + "'" + (ds.first ? "" : " (added light)") +
-                                " were not prepared: call prepare() with these lights and settings first"};
+                            "ForwardRenderer::addPasses: " + pipes.error().message + " for filter '" + shadowFilterName(settings.filter) +
+                                "' were not prepared: call prepare() with these lights and settings first"};
             return;
         }
-        ds.pipes = *pipes;
 
         FrameUniforms u{};
         u.clipFromWorld = glm::mat4(out.proj * out.view * toWorld);
@@ -731,10 +681,10 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                 depthAtt.store = false;
                 d.depth = b.writeDepth(b.createImage("planar.mask.depth", {info_.depthFormat, view.width, view.height}), depthAtt);
             },
-            [this, lights, planar, slot, depthRange = setup.depthRange, origin = out.origin,
+            [this, lights, planar, slot, origin = out.origin,
              clipRel = out.proj * out.view * toWorld](PassContext& ctx, const MaskData&) {
                 setViewport(ctx.context().vk(), ctx.cmd(), ctx.renderArea());
-                drawPlanarMasks(ctx.cmd(), depthRange, origin, clipRel, lights, planar, slot);
+                drawPlanarMasks(ctx.cmd(), origin, clipRel, lights, planar, slot);
             });
         planarMask = maskPass.mask;
     }
@@ -811,10 +761,9 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                 add(PENUMBRA_BINDING_PLANAR_MASK, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &maskInfo;
                 vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, count, writes.data());
                 MainDraw how;
-                if (blendPhase) how.blend = ld.first ? ld.pipes.blend : ld.pipes.additiveBlend;
-                else how.opaque = ld.first ? ld.pipes.opaque : ld.pipes.additive;
+                how.pipelines = &ld.pipelines;
+                how.blendPhase = blendPhase;
                 how.planarMask = d.mask.valid();
-                how.subset = ld.subset;
                 drawMain(ctx.cmd(), ld.variant, how, origin);
             }
         });

@@ -6,6 +6,7 @@
 
 #include <penumbra/forward.h>
 
+#include <compare>
 #include <map>
 #include <memory>
 #include <string>
@@ -17,7 +18,7 @@ using namespace penumbra::detail;
 
 // The forward renderer's shaders (shaders/lit*, shaders/planar*), embedded in penumbra_forward.
 enum class Shader {
-    LitVert, LitFrag, LitShadow2dFrag, LitShadowCubeFrag, LitAovFrag, LitShadow2dAovFrag, LitShadowCubeAovFrag,
+    LitVert, LitShadow2dVert, LitFrag, LitShadow2dFrag, LitShadowCubeFrag, LitAovFrag, LitShadow2dAovFrag, LitShadowCubeAovFrag,
     PlanarVert, PlanarMaskFrag, FullscreenVert, ToneMapFrag
 };
 std::span<const uint32_t> spirv(Shader id);
@@ -39,12 +40,6 @@ inline size_t maskFormatIndex(size_t lights) { return lights <= 1 ? 0 : lights =
 
 namespace penumbra {
 
-// What the planar lift needs of the view's depth mapping.
-struct PlanarDepthRange {
-    double nearDistance = 0.05, farDistance = 100.0;  // farDistance may be infinite
-    bool orthographic = false;
-};
-
 // The forward renderer's state, out of the installed header (ForwardRenderer holds a pointer).
 struct ForwardRenderer::Impl {
     explicit Impl(const Context& ctx) : ctx_(ctx) {}
@@ -57,26 +52,39 @@ struct ForwardRenderer::Impl {
     Result<ForwardOutputs> addPasses(RenderGraph& graph, const ForwardFrame& frame);
     size_t cachedShadowBytes() const;
 
-    enum Variant { Unshadowed, Shadow2D, ShadowCube, VariantCount };
+    // The light's shadow: none, a 2D map of several layers (cascades, chosen per pixel), a 2D map
+    // of one layer (spot, one cascade: no cascade code at all, which lavapipe would run anyway),
+    // a cube map.
+    enum Variant { Unshadowed, Shadow2D, Shadow2DOneLayer, ShadowCube, VariantCount };
+    static std::vector<Variant> shadowVariants(LightType type, const ShadowSettings& settings);
     Result<void> uploadTextures(VkCommandBuffer cmd, const Scene& scene);
-    // One light's draw of the main pass: its pipelines (an added light's blend on), whether the
-    // receivers read the planar mask, and which draws it covers. Opaque draws are skipped where
-    // `opaque` is null, blended ones where `blend` is.
+    // One light's draw of the main pass: each draw's pipeline (null: not drawn by this light, as
+    // with light maps on, where static and dynamic draws take different lights), and which phase:
+    // opaque draws first, then blended ones.
     enum class Subset { All, LightMapped, Unmapped };  // which draws (light maps on: static or dynamic)
     struct MainDraw {
-        VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE;
+        const std::vector<VkPipeline>* pipelines = nullptr;  // one per draws_ entry
+        bool blendPhase = false;
         bool planarMask = false;
-        Subset subset = Subset::All;
     };
     void drawMain(VkCommandBuffer cmd, Variant variant, const MainDraw& how, const glm::dvec3& origin) const;
-    // The main-pass pipelines of a variant, specialised for one shader filter code.
-    struct MainPipelines {
-        VkPipeline opaque = VK_NULL_HANDLE, blend = VK_NULL_HANDLE;            // the first light
-        VkPipeline additive = VK_NULL_HANDLE, additiveBlend = VK_NULL_HANDLE;  // an added light
+    // A main-pass pipeline: the light's shadow variant and filter code, what the draw uses
+    // (PENUMBRA_FEATURE_* and the alpha mode: the fragment shader's specialization constant) and
+    // whether it adds a further light. Every one is made before the frame (upload(), prepare()).
+    struct MainKey {
+        Variant variant = Unshadowed;
+        int filter = -1;
+        uint32_t features = 0;
+        bool additive = false;
+        auto operator<=>(const MainKey&) const = default;
     };
-    Result<MainPipelines> ensureMainPipelines(Variant variant, int filterCode, bool blend, bool additive = false);
-    // The prepared pipelines of a variant and filter, or null when prepare() did not make them all.
-    const MainPipelines* findMainPipelines(Variant variant, int filterCode, bool blend, bool additive) const;
+    Result<void> ensureMainPipelines(Variant variant, int filterCode, bool additive = false);
+    Result<VkPipeline> createMainPipeline(const MainKey& key, VkShaderModule vert, VkShaderModule frag);
+    VkPipeline findMainPipeline(const MainKey& key) const;  // null when not prepared
+    // One light's pipeline for each draw (null for draws outside `subset`); an error names what
+    // was not prepared.
+    Result<std::vector<VkPipeline>> mainPipelinesFor(Variant variant, int filterCode, bool additive, Subset subset, bool planarMasks,
+                                                     bool lightMaps) const;
 
     struct DrawItem {
         uint32_t firstIndex, indexCount;
@@ -108,7 +116,7 @@ struct ForwardRenderer::Impl {
     Result<void> ensurePlanarPipelines(size_t lights);
     void destroyMaskPipelines(MaskPipelines& p) const;
     // The planar mask pass: receivers' depth, then each light's flattened casters into its channel.
-    void drawPlanarMasks(VkCommandBuffer cmd, const PlanarDepthRange& depthRange, const glm::dvec3& origin, const glm::dmat4& clipFromWorld,
+    void drawPlanarMasks(VkCommandBuffer cmd, const glm::dvec3& origin, const glm::dmat4& clipFromWorld,
                          const std::vector<Light>& lights, const PlanarSettings& planar, VkDeviceSize slot) const;
     const Context& ctx_;
     ForwardRendererInfo info_{};
@@ -122,7 +130,10 @@ struct ForwardRenderer::Impl {
     ShadowScene shadowScene_{};
     VkDescriptorSetLayout setLayoutLit_ = VK_NULL_HANDLE, setLayoutShadowed_ = VK_NULL_HANDLE;
     VkPipelineLayout layoutLit_ = VK_NULL_HANDLE, layoutShadowed_ = VK_NULL_HANDLE;
-    std::map<std::pair<int, int>, MainPipelines> main_;  // (variant, filter): made as scenes and settings need them
+    std::map<MainKey, VkPipeline> main_;  // made as scenes and settings need them
+    // The feature sets the scene's draws can take (with and without planar masks and light maps).
+    std::vector<uint32_t> featureSets_;
+    void findFeatureSets();
     bool hasBlend_ = false;
     bool hasLightMapped_ = false, hasUnmapped_ = false;  // draws with and without a light map
     std::unique_ptr<ShadowPass> shadowPass_;

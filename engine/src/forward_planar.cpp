@@ -197,7 +197,7 @@ float planarLiftFactor(bool lift, bool reversed) {
 }
 }  // namespace
 
-void ForwardRenderer::Impl::drawPlanarMasks(VkCommandBuffer cmd, [[maybe_unused]] const PlanarDepthRange& depthRange, const glm::dvec3& origin,
+void ForwardRenderer::Impl::drawPlanarMasks(VkCommandBuffer cmd, const glm::dvec3& origin,
                                       const glm::dmat4& clipFromWorldRel, const std::vector<Light>& lights,
                                       const PlanarSettings& s, VkDeviceSize slot) const {
     const VkDeviceSize base = slot * planarStride_ * kMaxReceivers * kMaxLights;

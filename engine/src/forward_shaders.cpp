@@ -7,6 +7,7 @@
 #include "spv/lit_shadow2d_frag.h"
 #include "spv/lit_shadowcube_aov_frag.h"
 #include "spv/lit_shadowcube_frag.h"
+#include "spv/lit_shadow2d_vert.h"
 #include "spv/lit_vert.h"
 #include "spv/planar_mask_frag.h"
 #include "spv/planar_vert.h"
@@ -18,6 +19,7 @@ namespace penumbra::forward {
 std::span<const uint32_t> spirv(Shader id) {
     switch (id) {
         case Shader::LitVert: return lit_vert_spv;
+        case Shader::LitShadow2dVert: return lit_shadow2d_vert_spv;
         case Shader::LitFrag: return lit_frag_spv;
         case Shader::LitShadow2dFrag: return lit_shadow2d_frag_spv;
         case Shader::LitShadowCubeFrag: return lit_shadowcube_frag_spv;

@@ -10,11 +10,14 @@ namespace penumbra::detail {
 Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, const std::string& name) {
     VkPipelineShaderStageCreateInfo stages[2]{};
     stages[0] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, d.vert, "main", nullptr};
-    const VkSpecializationMapEntry entry{0, 0, sizeof(int32_t)};
-    const int32_t filter = d.filterSpec;
-    const VkSpecializationInfo spec{1, &entry, sizeof filter, &filter};
+    // Both constants whenever either is set, an unset one at its shader default (filter -1: read at
+    // run time; features 0: none).
+    const VkSpecializationMapEntry entries[2] = {{PENUMBRA_SPEC_ID_FILTER, 0, sizeof(int32_t)},
+                                                 {PENUMBRA_SPEC_ID_FEATURES, sizeof(int32_t), sizeof(int32_t)}};
+    const int32_t values[2] = {d.filterSpec, d.featuresSpec < 0 ? 0 : d.featuresSpec};
+    const VkSpecializationInfo spec{2, entries, sizeof values, values};
     stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, d.frag, "main",
-                 d.filterSpec >= 0 ? &spec : nullptr};
+                 d.filterSpec >= 0 || d.featuresSpec >= 0 ? &spec : nullptr};
     const VkVertexInputBindingDescription bindings[2] = {{0, 3 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX},
                                                          {1, sizeof(Attributes), VK_VERTEX_INPUT_RATE_VERTEX}};
     std::vector<VkVertexInputAttributeDescription> attrs = {{PENUMBRA_LOCATION_POSITION, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}};

@@ -24,6 +24,15 @@
 #ifndef PENUMBRA_SHADOW_DATA
 #error "define PENUMBRA_SHADOW_DATA to the PenumbraShadow block before including penumbra_shadow.glsl"
 #endif
+// Measurement only: PENUMBRA_MEASURE_SKIP is a bit set of main-pass features compiled out, so
+// scripts/measure-main-pass.sh can time what each costs (docs/shadow-maps.md, "Where the main
+// pass's time goes"). Bits here: 32 cascade selection and blend, 64 the light-space matrix, 128
+// the normal offset, 256 the receiver-plane bias, 512 the filter's lookups. 0 removes nothing.
+#ifndef PENUMBRA_MEASURE_SKIP
+#define PENUMBRA_MEASURE_SKIP 0
+#endif
+#define PENUMBRA_SKIPS(bit) ((PENUMBRA_MEASURE_SKIP & (bit)) != 0)
+
 #ifdef PENUMBRA_SHADOW_FILTER
 int penumbraFilterMode() { return PENUMBRA_SHADOW_FILTER; }
 #else
@@ -77,6 +86,9 @@ float penumbraTap2D(sampler2DArrayShadow cmp, vec3 ts, vec2 offsetUv, vec2 dz, f
 
 float penumbraFilter2D(sampler2DArrayShadow cmp, sampler2DArray depth, vec3 ts, vec2 dz, int layer,
                        vec2 fragCoord) {
+#if PENUMBRA_SKIPS(512)
+    return clamp(ts.x + ts.y + ts.z + dz.x + dz.y, 0.0, 1.0);  // the coordinates stay live, no lookup
+#endif
     int filterMode = penumbraFilterMode();
     float res = PENUMBRA_SHADOW_DATA.params.w;
     float L = float(layer);
@@ -125,20 +137,57 @@ float penumbraFilter2D(sampler2DArrayShadow cmp, sampler2DArray depth, vec3 ts, 
     return sum / float(nf);
 }
 
-float penumbraLayer2D(sampler2DArrayShadow cmp, sampler2DArray depth, vec3 wsPos, vec3 wsN,
-                      int layer, vec2 fragCoord) {
-    // The normal offset is in texels of the map's world size at the receiver.
+// A map texel's world size at the receiver; the normal offset is params.y of them.
+float penumbraTexelAt(int layer, vec3 wsPos) {
     float texel = penumbraTexelWorld(layer);
     if (PENUMBRA_SHADOW_DATA.viewForward.w < 0.5) texel *= length(wsPos - PENUMBRA_SHADOW_DATA.light.xyz);
-    vec3 p = wsPos + wsN * (PENUMBRA_SHADOW_DATA.params.y * texel);
-    vec4 cs = PENUMBRA_SHADOW_DATA.clipFromWorld[layer] * vec4(p, 1.0);
+    return texel;
+}
+
+// A receiver's light clip coordinates in one layer, normal offset included. A vertex shader may
+// compute them per vertex: clip coordinates are affine in the position, so interpolated ones are
+// exact (divide per pixel); only the offset's length, which grows with the distance to a spot
+// light, and the normal's length are interpolated rather than recomputed per pixel.
+vec4 penumbraLightClip(int layer, vec3 wsPos, vec3 wsN) {
+#if PENUMBRA_SKIPS(128)
+    vec3 p = wsPos;
+#else
+    vec3 p = wsPos + wsN * (PENUMBRA_SHADOW_DATA.params.y * penumbraTexelAt(layer, wsPos));
+#endif
+#if PENUMBRA_SKIPS(64)
+    return vec4(p * 0.01, 1.0);
+#else
+    return PENUMBRA_SHADOW_DATA.clipFromWorld[layer] * vec4(p, 1.0);
+#endif
+}
+
+// The normal offset's share of penumbraLightClip: clip coordinates of the offset vector (w 0).
+// A vertex shader that passes penumbraLightClip(layer, P, 0) and this for its unit normal lets
+// each pixel pick the offset's side with one multiply-add: +1 on front faces, -1 on the back
+// faces of double-sided surfaces.
+vec4 penumbraLightClipOffset(int layer, vec3 wsPos, vec3 wsN) {
+#if PENUMBRA_SKIPS(128)
+    return vec4(0.0);
+#elif PENUMBRA_SKIPS(64)
+    return vec4(wsN * 0.01, 0.0);
+#else
+    return PENUMBRA_SHADOW_DATA.clipFromWorld[layer] * vec4(wsN * (PENUMBRA_SHADOW_DATA.params.y * penumbraTexelAt(layer, wsPos)), 0.0);
+#endif
+}
+
+// One layer's visibility from the receiver's light clip coordinates `cs` (penumbraLightClip,
+// per pixel or interpolated); wsPos and wsN serve the receiver-plane bias of the wide filters.
+float penumbraLayer2DFromClip(sampler2DArrayShadow cmp, sampler2DArray depth, vec4 cs, vec3 wsPos, vec3 wsN,
+                              int layer, vec2 fragCoord) {
     if (cs.w <= 0.0) return 1.0;
     vec3 ndc = cs.xyz / cs.w;
     vec3 ts = vec3(ndc.xy * 0.5 + 0.5, ndc.z);
     if (any(lessThan(ts.xy, vec2(0.0))) || any(greaterThan(ts.xy, vec2(1.0))) || ts.z > 1.0) return 1.0;
     // The receiver plane's depth gradient in uv: map two tangent steps and solve the 2x2 system.
     vec2 dz = vec2(0.0);
-    if (penumbraFilterMode() >= PENUMBRA_FILTER_BOX && penumbraFilterMode() <= PENUMBRA_FILTER_PCSS) {
+    if (!PENUMBRA_SKIPS(256) && penumbraFilterMode() >= PENUMBRA_FILTER_BOX && penumbraFilterMode() <= PENUMBRA_FILTER_PCSS) {
+        float texel = penumbraTexelAt(layer, wsPos);
+        vec3 p = wsPos + wsN * (PENUMBRA_SHADOW_DATA.params.y * texel);
         vec3 t1 = normalize(cross(abs(wsN.y) < 0.9 ? vec3(0, 1, 0) : vec3(1, 0, 0), wsN));
         vec3 t2 = cross(wsN, t1);
         float step = texel * 4.0;
@@ -150,23 +199,34 @@ float penumbraLayer2D(sampler2DArrayShadow cmp, sampler2DArray depth, vec3 wsPos
     return penumbraFilter2D(cmp, depth, vec3(ts.xy, max(ts.z, 0.0)), dz, layer, fragCoord);
 }
 
-float penumbraShadow2D(sampler2DArrayShadow cmp, sampler2DArray depth, vec3 wsPos, vec3 wsN,
-                       vec2 fragCoord) {
+float penumbraLayer2D(sampler2DArrayShadow cmp, sampler2DArray depth, vec3 wsPos, vec3 wsN,
+                      int layer, vec2 fragCoord) {
+    return penumbraLayer2DFromClip(cmp, depth, penumbraLightClip(layer, wsPos, wsN), wsPos, wsN, layer, fragCoord);
+}
+
+// Cascades by view depth, blended over the last cascadeBlend of each one: the cascade to read
+// and the weight of the next one (0: none).
+int penumbraCascade(vec3 wsPos, out float blend) {
     int layers = int(PENUMBRA_SHADOW_DATA.layout_.x);
-    if (PENUMBRA_SHADOW_DATA.viewForward.w < 0.5 || layers == 1) return penumbraLayer2D(cmp, depth, wsPos, wsN, 0, fragCoord);
-    // Cascades by view depth, blended over the last cascadeBlend of each one.
+    blend = 0.0;
+    if (PENUMBRA_SKIPS(32) || PENUMBRA_SHADOW_DATA.viewForward.w < 0.5 || layers == 1) return 0;
     float viewDepth = dot(wsPos, PENUMBRA_SHADOW_DATA.viewForward.xyz);
     int c = 0;
     while (c < layers - 1 && viewDepth > PENUMBRA_SHADOW_DATA.splits[c]) ++c;
-    float v = penumbraLayer2D(cmp, depth, wsPos, wsN, c, fragCoord);
     if (c < layers - 1) {
         float start = c == 0 ? 0.0 : PENUMBRA_SHADOW_DATA.splits[c - 1];
         float blendStart = PENUMBRA_SHADOW_DATA.splits[c] - (PENUMBRA_SHADOW_DATA.splits[c] - start) * PENUMBRA_SHADOW_DATA.layout_.y;
-        if (viewDepth > blendStart) {
-            float t = (viewDepth - blendStart) / max(PENUMBRA_SHADOW_DATA.splits[c] - blendStart, 1e-6);
-            v = mix(v, penumbraLayer2D(cmp, depth, wsPos, wsN, c + 1, fragCoord), t);
-        }
+        if (viewDepth > blendStart) blend = (viewDepth - blendStart) / max(PENUMBRA_SHADOW_DATA.splits[c] - blendStart, 1e-6);
     }
+    return c;
+}
+
+float penumbraShadow2D(sampler2DArrayShadow cmp, sampler2DArray depth, vec3 wsPos, vec3 wsN,
+                       vec2 fragCoord) {
+    float blend;
+    int c = penumbraCascade(wsPos, blend);
+    float v = penumbraLayer2D(cmp, depth, wsPos, wsN, c, fragCoord);
+    if (blend > 0.0) v = mix(v, penumbraLayer2D(cmp, depth, wsPos, wsN, c + 1, fragCoord), blend);
     return v;
 }
 
@@ -212,7 +272,7 @@ float penumbraShadowCube(samplerCubeShadow cmp, samplerCube depth, vec3 wsPos, v
     vec3 v0 = wsPos - PENUMBRA_SHADOW_DATA.light.xyz;
     float m0 = max(abs(v0.x), max(abs(v0.y), abs(v0.z)));
     float res = PENUMBRA_SHADOW_DATA.params.w;
-    vec3 v = v0 + wsN * (PENUMBRA_SHADOW_DATA.params.y * 2.0 * m0 / res);
+    vec3 v = v0 + (PENUMBRA_SKIPS(128) ? vec3(0.0) : wsN * (PENUMBRA_SHADOW_DATA.params.y * 2.0 * m0 / res));
     float m = max(abs(v.x), max(abs(v.y), abs(v.z)));
     if (penumbraCubeDepth(v) > 1.0) return 1.0;
     float z = penumbraCubeCompareDepth(v);

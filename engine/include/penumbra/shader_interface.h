@@ -44,6 +44,19 @@
 #define PENUMBRA_SPEC_ID_FILTER 0
 #endif
 
+// Penumbra's own main pass (shaders/lit.frag.glsl) is specialised per draw: a bit set of what the
+// draw uses, so a pipeline carries no per-pixel work for features its draws lack (C++:
+// forward.cpp, mainFeatures(); PENUMBRA_FEATURE_ONE_LAYER is the light's). The alpha mode (PENUMBRA_ALPHA_*) sits in the bits above
+// PENUMBRA_FEATURE_ALPHA_SHIFT.
+#ifndef PENUMBRA_SPEC_ID_FEATURES
+#define PENUMBRA_SPEC_ID_FEATURES 1
+#endif
+#define PENUMBRA_FEATURE_TEXTURED 1       // samples the base colour texture
+#define PENUMBRA_FEATURE_PLANAR 2         // a planar receiver reading the planar mask
+#define PENUMBRA_FEATURE_LIGHT_MAPPED 4   // takes its light from the light map
+#define PENUMBRA_FEATURE_ONE_LAYER 8      // the light's 2D map has one layer: no cascade selection
+#define PENUMBRA_FEATURE_ALPHA_SHIFT 4
+
 // Vertex streams of every Penumbra mesh pipeline: binding 0 holds positions only (all the light
 // pass reads), binding 1 the shading attributes.
 #define PENUMBRA_LOCATION_POSITION 0      // vec3, object space (binding 0)

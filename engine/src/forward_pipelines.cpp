@@ -1,0 +1,112 @@
+// The forward renderer's main-pass pipelines: one per shadow variant, filter, feature set of the
+// scene's draws and added light, all made before the frame (upload(), prepare()) and looked up
+// per draw in addPasses() (docs/shadow-maps.md, "Where the main pass's time goes").
+#include "forward_internal.h"
+
+#include <penumbra/shader_interface.h>
+
+#include <algorithm>
+
+namespace penumbra {
+
+using namespace forward;
+
+namespace {
+
+// What a draw's main-pass pipeline is specialised for (PENUMBRA_FEATURE_*, the alpha mode).
+uint32_t mainFeatures(bool textured, AlphaMode mode, bool planar, bool lightMapped) {
+    static_assert(int(AlphaMode::Blend) == PENUMBRA_ALPHA_BLEND && int(AlphaMode::Mask) == PENUMBRA_ALPHA_MASK);
+    return (textured ? PENUMBRA_FEATURE_TEXTURED : 0u) | (planar ? PENUMBRA_FEATURE_PLANAR : 0u) |
+           (lightMapped ? PENUMBRA_FEATURE_LIGHT_MAPPED : 0u) | (uint32_t(mode) << PENUMBRA_FEATURE_ALPHA_SHIFT);
+}
+
+}  // namespace
+
+// The shadowed variants a light may take with these settings: a sun's cascade count is the
+// view's unless the settings fix it.
+std::vector<ForwardRenderer::Impl::Variant> ForwardRenderer::Impl::shadowVariants(LightType type, const ShadowSettings& settings) {
+    if (type == LightType::Point) return {ShadowCube};
+    if (type == LightType::Spot || settings.cascades == 1) return {Shadow2DOneLayer};
+    if (settings.cascades > 1) return {Shadow2D};
+    return {Shadow2D, Shadow2DOneLayer};
+}
+
+Result<void> ForwardRenderer::Impl::ensureMainPipelines(Variant variant, int filterCode, bool additive) {
+    if (variant == Unshadowed) filterCode = -1;
+    using Id = forward::Shader;
+    const Id fragIds[2][VariantCount] = {{Id::LitFrag, Id::LitShadow2dFrag, Id::LitShadow2dFrag, Id::LitShadowCubeFrag},
+                                         {Id::LitAovFrag, Id::LitShadow2dAovFrag, Id::LitShadow2dAovFrag, Id::LitShadowCubeAovFrag}};
+    Error err;
+    // A 2D map's light clip coordinates come from the vertices (lit.vert.glsl).
+    VkShaderModule vert = variant == Shadow2D || variant == Shadow2DOneLayer ? take(forward::createModule(ctx_, Id::LitShadow2dVert, "lit_shadow2d.vert"), err)
+                                              : take(forward::createModule(ctx_, Id::LitVert, "lit.vert"), err);
+    VkShaderModule frag = take(forward::createModule(ctx_, fragIds[info_.aov][variant], "lit.frag"), err);
+    for (uint32_t features : featureSets_)
+        for (bool added : {false, true}) {
+            const MainKey key{variant, filterCode, features, added};
+            if ((added && !additive) || !err.message.empty() || main_.count(key)) continue;
+            if (VkPipeline p = take(createMainPipeline(key, vert, frag), err)) main_[key] = p;
+        }
+    for (VkShaderModule mod : {vert, frag})
+        if (mod) ctx_.vk().vkDestroyShaderModule(ctx_.device(), mod, nullptr);
+    if (!err.message.empty()) return penumbra::Unexpected(err);
+    return {};
+}
+
+Result<VkPipeline> ForwardRenderer::Impl::createMainPipeline(const MainKey& key, VkShaderModule vert, VkShaderModule frag) {
+    static const char* const variantNames[VariantCount] = {"", ".shadow2d", ".shadow2d1", ".shadowcube"};
+    const bool blend = (key.features >> PENUMBRA_FEATURE_ALPHA_SHIFT) == uint32_t(PENUMBRA_ALPHA_BLEND);
+    PipelineDesc d;
+    d.layout = key.variant != Unshadowed ? layoutShadowed_ : layoutLit_;
+    d.vert = vert;
+    d.frag = frag;
+    d.colorCount = info_.aov ? 3 : 1;
+    d.color = mainColorFormat();
+    d.depth = info_.depthFormat;
+    d.reversedDepth = info_.reversedDepth;
+    d.filterSpec = key.filter;
+    d.featuresSpec = int(key.features | (key.variant == Shadow2DOneLayer ? PENUMBRA_FEATURE_ONE_LAYER : 0u));
+    d.blend = blend;
+    d.additive = key.additive;
+    const std::string name = std::string("penumbra.forward") + variantNames[key.variant] + (info_.aov ? ".aov" : "") +
+                             (key.filter >= 0 ? ".f" + std::to_string(key.filter) : std::string()) + ".m" +
+                             std::to_string(key.features) + (key.additive ? ".added" : "") + (blend ? ".blend" : "");
+    return createPipeline(ctx_, d, name);
+}
+
+VkPipeline ForwardRenderer::Impl::findMainPipeline(const MainKey& key) const {
+    const auto it = main_.find(key);
+    return it == main_.end() ? VK_NULL_HANDLE : it->second;
+}
+
+// Every feature set a draw can take: planar masks and light maps are frame settings, so a
+// receiver or a light-mapped draw gets a pipeline with and one without.
+void ForwardRenderer::Impl::findFeatureSets() {
+    featureSets_.clear();
+    for (const DrawItem& d : draws_)
+        for (bool planar : {false, d.receiver})
+            for (bool mapped : {false, d.lightmapped})
+                featureSets_.push_back(mainFeatures(d.texture >= 0, d.alphaMode, planar, mapped));
+    std::sort(featureSets_.begin(), featureSets_.end());
+    featureSets_.erase(std::unique(featureSets_.begin(), featureSets_.end()), featureSets_.end());
+}
+
+Result<std::vector<VkPipeline>> ForwardRenderer::Impl::mainPipelinesFor(Variant variant, int filterCode, bool additive, Subset subset,
+                                                                        bool planarMasks, bool lightMaps) const {
+    if (variant == Unshadowed) filterCode = -1;
+    std::vector<VkPipeline> pipes(draws_.size(), VK_NULL_HANDLE);
+    for (size_t k = 0; k < draws_.size(); ++k) {
+        const DrawItem& d = draws_[k];
+        if ((subset == Subset::LightMapped && !d.lightmapped) || (subset == Subset::Unmapped && d.lightmapped)) continue;
+        const uint32_t features = mainFeatures(d.texture >= 0, d.alphaMode, planarMasks && d.receiver, lightMaps && d.lightmapped);
+        pipes[k] = findMainPipeline({variant, filterCode, features, additive});
+        if (!pipes[k]) {
+            static const char* const names[VariantCount] = {"unshadowed", "2D shadow map", "one-layer 2D shadow map", "cube shadow map"};
+            return makeError(Errc::InvalidArgument, std::string("the ") + names[variant] + " pipelines" +
+                                                        (additive ? " (added light)" : "") + " of features " + std::to_string(features));
+        }
+    }
+    return pipes;
+}
+
+}  // namespace penumbra
