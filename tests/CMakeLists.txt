@@ -454,17 +454,18 @@ if(PENUMBRA_HAVE_WINDOW AND XVFB_RUN)
 endif()
 # The animated built-in scene headless (docs/scenes-and-viewer.md, "The animated scene"): 120
 # frames at 60 fps from t = 0 print each light's map per frame and the totals: the ball laps for
-# 1.5 s (frames 0-89) and rests from frame 90, so the spots' maps are re-rendered on frames 0-90
-# (every upload changes the casters) and kept on the other 29, the turning sun's on all 120.
+# 1.5 s (frames 0-89) and rests from frame 90, so the orbit spot's map is re-rendered on frames 0-90
+# and kept on the other 29, the still spot's (which the ball never reaches) drawn once, the turning
+# sun's on all 120.
 set(view_animated ${CMAKE_CURRENT_BINARY_DIR}/out/view_animated)
 penumbra_run_then_check(view.animated.frames "gpu;scene;stability"
   RUN $<TARGET_FILE:penumbra-view> animated --frames 120 --width 320 --height 180 --validate --out ${view_animated}.png
   OUTPUTS ${view_animated}.png
   CHECK $<TARGET_FILE:penumbra_check_outputs> png ${view_animated}.png 320 180
-  STDOUT_HAS "frame 90 t=1.5000 s (uploaded):  light 0 rendered  light 1 rendered  light 2 rendered"
+  STDOUT_HAS "frame 90 t=1.5000 s (uploaded):  light 0 rendered  light 1 cached  light 2 rendered"
              "frame 91 t=1.5167 s:  light 0 cached  light 1 cached  light 2 rendered"
              "light 0 'orbit spot': rendered 91 times (91 light passes), cached 29 times"
-             "light 1 'still spot': rendered 91 times (91 light passes), cached 29 times"
+             "light 1 'still spot': rendered 1 times (1 light passes), cached 119 times"
              "light 2 'turning sun': rendered 120 times")
 # One pose by --time, checked against the ray cast (--check) with its stats.
 penumbra_run_then_check(view.animated.time "gpu;scene"

@@ -107,6 +107,7 @@ Result<std::unique_ptr<ForwardRenderer>> ForwardRenderer::create(const Context& 
 ForwardRenderer::ForwardRenderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 ForwardRenderer::~ForwardRenderer() = default;
 Result<void> ForwardRenderer::upload(VkCommandBuffer cmd, const Scene& scene) { return impl_->upload(cmd, scene); }
+Result<void> ForwardRenderer::moveInstances(std::span<const InstanceMove> moves) { return impl_->moveInstances(moves); }
 void ForwardRenderer::releaseUploads() { impl_->releaseUploads(); }
 Result<void> ForwardRenderer::prepare(const ForwardPrepareInfo& info) { return impl_->prepare(info); }
 Result<ForwardOutputs> ForwardRenderer::addPasses(RenderGraph& graph, const ForwardFrame& frame) {
@@ -253,11 +254,12 @@ Result<void> ForwardRenderer::Impl::upload(VkCommandBuffer cmd, const Scene& sce
         indices.insert(indices.end(), m.indices.begin(), m.indices.end());
     }
     draws_.clear();
-    for (const MeshInstance& inst : scene.instances) {
+    for (uint32_t instance = 0; instance < scene.instances.size(); ++instance) {
+        const MeshInstance& inst = scene.instances[instance];
         const Mesh& m = scene.meshes[inst.mesh];
         const Material& mat = scene.materials[inst.material];
         if (m.indices.empty()) continue;
-        DrawItem d{meshStart[inst.mesh].first, static_cast<uint32_t>(m.indices.size()), meshStart[inst.mesh].second,
+        DrawItem d{instance, meshStart[inst.mesh].first, static_cast<uint32_t>(m.indices.size()), meshStart[inst.mesh].second,
                    inst.worldFromObject, mat.baseColor, mat.baseColorTexture, mat.baseColorTexCoord, mat.alphaMode,
                    mat.alphaCutoff, mat.doubleSided, inst.castsShadow, glm::determinant(glm::dmat3(inst.worldFromObject)) < 0,
                    inst.receiver, inst.lightmapped, inst.dynamic};
@@ -319,6 +321,7 @@ Result<void> ForwardRenderer::Impl::upload(VkCommandBuffer cmd, const Scene& sce
     dynamicCasters_.clear();
     if (auto ok = buildMergedCasters(cmd, scene, positions); !ok) return ok;
     mergedSource_.clear();
+    recordInstances(scene);
     for (const DrawItem& d : draws_) {
         if (!d.castsShadow) continue;
         const bool merged = mergedCasters_.buffer != VK_NULL_HANDLE && !d.dynamic && d.alphaMode != AlphaMode::Mask;
@@ -338,8 +341,16 @@ Result<void> ForwardRenderer::Impl::upload(VkCommandBuffer cmd, const Scene& sce
             c.alphaCutoff = d.alphaCutoff;
             c.alpha = d.baseColor.a;
         }
-        if (!merged) casters_.push_back(c);
-        if (d.dynamic) dynamicCasters_.push_back(c);
+        InstanceState& state = instances_[d.instance];
+        state.casts = true;
+        if (!merged) {
+            state.caster = int32_t(casters_.size());
+            casters_.push_back(c);
+        }
+        if (d.dynamic) {
+            state.dynamicCaster = int32_t(dynamicCasters_.size());
+            dynamicCasters_.push_back(c);
+        }
     }
     if (mergedCasters_.buffer) {
         ShadowCaster m;
@@ -595,7 +606,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         request.settings = settings;
         request.scene = dynamicCastersOnly ? dynamicShadowScene_ : shadowScene_;
         request.casters = dynamicCastersOnly ? dynamicCasters_ : casters_;
-        request.castersVersion = uploadGeneration_ * 2 + (dynamicCastersOnly ? 1 : 0);
+        request.castersVersion = castersVersionFor(l, dynamicCastersOnly);
         request.name = i == 0 ? std::string("shadow") : "shadow" + std::to_string(i);
         if (dynamicCastersOnly) request.name += ".dynamic";
         auto planned = shadowPass_->plan(setup.shadowView, request);

@@ -47,6 +47,20 @@ struct ForwardRenderer::Impl {
     Result<void> init(const ForwardRendererInfo& info);
     Result<void> upload(VkCommandBuffer cmd, const Scene& scene);
     void releaseUploads();
+    Result<void> moveInstances(std::span<const ForwardRenderer::InstanceMove> moves);
+    // What the light pass must know of each uploaded instance to move it and to tell which lights
+    // a move touches (forward_motion.cpp).
+    struct InstanceState {
+        Bounds object;               // its mesh's object-space bounds
+        glm::dmat4 worldFromObject{1.0};
+        bool dynamic = false, receiver = false, casts = false;  // casts: into the light pass
+        int32_t draw = -1, caster = -1, dynamicCaster = -1;     // indices into draws_, casters_, dynamicCasters_
+    };
+    std::vector<InstanceState> instances_;
+    void recordInstances(const Scene& scene);
+    void recomputeShadowBounds();
+    // A light's casters version: the upload, and every casting dynamic instance within its reach.
+    uint64_t castersVersionFor(const Light& light, bool dynamicOnly) const;
     Result<void> uploadLightMap(VkCommandBuffer cmd, uint32_t width, uint32_t height, std::span<const float> rgba);
     Result<void> prepare(const ForwardPrepareInfo& info);
     Result<ForwardOutputs> addPasses(RenderGraph& graph, const ForwardFrame& frame);
@@ -87,6 +101,7 @@ struct ForwardRenderer::Impl {
                                                      bool lightMaps) const;
 
     struct DrawItem {
+        uint32_t instance;  // index into the uploaded Scene::instances
         uint32_t firstIndex, indexCount;
         int32_t vertexOffset;
         glm::dmat4 worldFromObject;

@@ -10,6 +10,7 @@
 #include "offscreen.h"
 #include "reference.h"
 
+#include <cmath>
 #include <cstdio>
 
 using namespace penumbra;
@@ -120,4 +121,31 @@ TEST_F(ShadowUpdate, AMapDrawnEveryNFramesIsSampledWithThePlanItWasDrawnWith) {
             EXPECT_GT(ownPose.mismatch, drawnPose.mismatch) << "a ball 3 frames on must leave its shadow behind";
         }
     }
+}
+
+// ForwardRenderer::moveInstances refuses what cannot move, naming the instance, and moves nothing
+// then: an index past the scene, a static instance, a planar receiver, a NaN transform.
+TEST_F(ShadowUpdate, MovingInstancesRefusesWhatCannotMove) {
+    Scene s = *builtinSceneAt("animated", 0.0);
+    s.instances[0].dynamic = true;  // the ground: a receiver, so still refused
+    tools::RenderRequest req;
+    auto renderer = tools::FrameRenderer::create(test::device(), s, 160, 90, false, false, VK_FORMAT_D32_SFLOAT, &req);
+    ASSERT_TRUE(renderer) << renderer.error().describe();
+    const uint32_t ball = uint32_t(s.instances.size() - 1);
+    ASSERT_TRUE(s.instances[ball].dynamic);
+    ForwardRenderer& r = (*renderer)->renderer();
+    auto refused = [&](ForwardRenderer::InstanceMove m, const std::string& needle) {
+        const std::vector<ForwardRenderer::InstanceMove> moves = {{ball, glm::dmat4(1.0)}, m};
+        auto ok = r.moveInstances(moves);
+        ASSERT_FALSE(ok) << needle;
+        EXPECT_EQ(ok.error().code, Errc::InvalidArgument);
+        EXPECT_NE(ok.error().message.find(needle), std::string::npos) << ok.error().message;
+    };
+    refused({uint32_t(s.instances.size()), glm::dmat4(1.0)}, "instance " + std::to_string(s.instances.size()) + " is out of range");
+    refused({1, glm::dmat4(1.0)}, "instance 1 is not dynamic");
+    refused({0, glm::dmat4(1.0)}, "instance 0 is a planar receiver");
+    glm::dmat4 nan(1.0);
+    nan[3][1] = std::nan("");
+    refused({ball, nan}, "a non-finite transform");
+    EXPECT_TRUE(r.moveInstances(std::vector<ForwardRenderer::InstanceMove>{{ball, glm::dmat4(1.0)}}));
 }

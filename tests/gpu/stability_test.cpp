@@ -255,14 +255,13 @@ TEST_F(Stability, AnimatedSceneUnderAStillCameraChangesOnlyWhereTheBallReaches) 
 }
 
 // Counting each light's map renders over 60 frames at 60 fps (t = 1 + (f + 0.5) / 60: half a lap,
-// then the rest), against the truth from the formulas and the current cache rule: a map is kept
-// when its light's plan, the depth knobs and the renderer's casters are unchanged, and
-// ForwardRenderer's casters change with every upload (castersVersion is the upload generation).
-// The ball stays inside the static casters' bounds (checked here), so no plan moves with it:
+// then the rest), against the truth from the formulas and the cache rule: a map is kept when its
+// light's plan, the depth knobs and the casters within its reach are unchanged (the ball is
+// moved, not uploaded: ForwardRenderer::moveInstances, and a light's casters version follows the
+// dynamic casters its range and cone reach). The ball stays inside the static casters' bounds
+// (checked here), so no plan moves with it:
 // - orbit spot (the ball inside its cone): rendered on frame 0 and each frame the ball moved: 31;
-// - still spot (the ball never in its cone, checked here): the same 31 under today's rule, since an
-//   upload changes every light's casters; a renderer that versioned casters per light would
-//   render it once;
+// - still spot (the ball never within a metre of its cone, checked here): frame 0 only: 1;
 // - turning sun: its direction changes every frame: 60.
 TEST_F(Stability, AnimatedSceneRendersEachLightsMapWhenTheCacheRulesSay) {
     const int count = 60;
@@ -288,7 +287,7 @@ TEST_F(Stability, AnimatedSceneRendersEachLightsMapWhenTheCacheRulesSay) {
     for (int f = 0; f < count; ++f) {
         const bool moved = f == 0 || !ballStill(timeOf(f - 1), timeOf(f));
         expected[0] += moved;
-        expected[1] += moved;
+        expected[1] += f == 0;
         expected[2] += 1;
     }
     ASSERT_EQ(expected[0], 31);
@@ -306,8 +305,7 @@ TEST_F(Stability, AnimatedSceneRendersEachLightsMapWhenTheCacheRulesSay) {
         ASSERT_EQ(log.cached.size(), 3u);
         const bool moved = f == 0 || !ballStill(timeOf(f - 1), timeOf(f));
         // The spots stand still and the bounds do not move: their projections are the same on
-        // every frame, so only the casters' version makes them render (what per-light casters
-        // versions would change, docs/scenes-and-viewer.md).
+        // every frame, so only the casters within their reach make them render.
         if (f == 0) firstPlans = run.plans;
         for (int l = 0; l < 2 && run.plans.size() == 3; ++l)
             spotPlansChanged += run.plans[size_t(l)].clipFromWorld[0] != firstPlans[size_t(l)].clipFromWorld[0] ||
@@ -321,7 +319,7 @@ TEST_F(Stability, AnimatedSceneRendersEachLightsMapWhenTheCacheRulesSay) {
             if (!r) {
                 EXPECT_EQ(log.lightPasses[size_t(l)], 0u) << "a cached map has no light pass (light " << l << ", frame " << f << ")";
             }
-            const bool truth = l == 2 || moved;
+            const bool truth = l == 2 || (l == 0 ? moved : f == 0);
             if (r != truth && firstWrong.empty())
                 firstWrong = "light " + std::to_string(l) + " frame " + std::to_string(f) + (r ? " rendered" : " cached");
         }

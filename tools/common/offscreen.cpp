@@ -1,5 +1,7 @@
 #include "offscreen.h"
 
+#include <optional>
+
 #include <tuple>
 
 #include <penumbra/resources.h>
@@ -100,7 +102,35 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
     return f;
 }
 
+namespace {
+// The moves that take `from` to `to` when they differ only in dynamic instances' transforms;
+// nullopt when anything else differs (then the scene must be uploaded).
+std::optional<std::vector<ForwardRenderer::InstanceMove>> dynamicMoves(const Scene& from, const Scene& to) {
+    if (from.instances.size() != to.instances.size() || from.meshes.size() != to.meshes.size() ||
+        from.materials.size() != to.materials.size())
+        return std::nullopt;
+    std::vector<ForwardRenderer::InstanceMove> moves;
+    for (size_t i = 0; i < to.instances.size(); ++i) {
+        const MeshInstance &a = from.instances[i], &b = to.instances[i];
+        if (a.mesh != b.mesh || a.material != b.material || a.dynamic != b.dynamic || a.castsShadow != b.castsShadow ||
+            a.receiver != b.receiver || a.lightmapped != b.lightmapped)
+            return std::nullopt;
+        if (a.worldFromObject == b.worldFromObject) continue;
+        if (!b.dynamic || b.receiver) return std::nullopt;
+        moves.push_back({uint32_t(i), b.worldFromObject});
+    }
+    for (size_t m = 0; m < to.meshes.size(); ++m)
+        if (from.meshes[m].positions != to.meshes[m].positions || from.meshes[m].indices != to.meshes[m].indices) return std::nullopt;
+    return moves;
+}
+}  // namespace
+
 Result<void> FrameRenderer::uploadScene(const Scene& scene, const RenderRequest* request) {
+    if (auto moves = dynamicMoves(uploaded_, scene); moves && !(request && request->lightMapTexels)) {
+        if (auto moved = renderer_->moveInstances(*moves); !moved) return moved;
+        uploaded_ = scene;
+        return {};
+    }
     Result<void> uploaded;
     if (auto up = device_.submitAndWait([&](VkCommandBuffer cmd) {
             uploaded = renderer_->upload(cmd, scene);
@@ -110,6 +140,7 @@ Result<void> FrameRenderer::uploadScene(const Scene& scene, const RenderRequest*
         !up)
         return up;
     renderer_->releaseUploads();
+    if (uploaded) uploaded_ = scene;
     return uploaded;
 }
 

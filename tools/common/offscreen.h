@@ -121,9 +121,11 @@ public:
     // After the frame's command buffer completed: its pass timings, then the read-back pixels.
     std::vector<PassTiming> timings() { return graph_->readTimings(); }
     Result<void> readPixels(RenderResult& result, const glm::dvec3& origin);
-    // Replaces the scene before the next record() (an animated scene's new pose): uploads it and
-    // waits for the device, so call it between frames, with no frame of this renderer in flight.
-    // The maps stay; the renderer's cache rules decide which are kept (ForwardRenderer).
+    // Replaces the scene before the next record() (an animated scene's new pose). When it differs
+    // from the last one only in dynamic instances' transforms, they are moved
+    // (ForwardRenderer::moveInstances: nothing uploaded, only the lights they reach draw their maps
+    // again); else it is uploaded, waiting for the device, so call it between frames, with no frame
+    // of this renderer in flight. The maps stay; the renderer's cache rules decide which are kept.
     Result<void> uploadScene(const Scene& scene, const RenderRequest* request = nullptr);
 
     const Image& target() const { return target_; }
@@ -140,6 +142,7 @@ private:
     uint32_t width_ = 0, height_ = 0;
     bool aov_ = false;
     std::tuple<int, bool, size_t> prepared_{-2, false, 0};  // (filter code, planar, lights) prepared
+    Scene uploaded_;  // the scene as the renderer holds it (for uploadScene's moves)
 };
 
 class Offscreen {

@@ -140,6 +140,18 @@ public:
     Result<void> upload(VkCommandBuffer cmd, const Scene& scene);
     void releaseUploads();
 
+    // Moves instances the uploaded scene marked `dynamic` (MeshInstance::dynamic) to new world
+    // transforms without uploading anything: call it between frames (the transforms are read when
+    // a frame's passes are recorded). Each light's map is drawn again only if a moved instance
+    // casts a shadow and its old or new bounds meet the light's reach (its range, a spot's cone);
+    // other lights keep theirs. Errc::InvalidArgument, nothing moved, for an index out of range,
+    // an instance that is not dynamic or is a planar receiver, or a non-finite transform.
+    struct InstanceMove {
+        uint32_t instance = 0;  // index into the uploaded Scene::instances
+        glm::dmat4 worldFromObject{1.0};
+    };
+    Result<void> moveInstances(std::span<const InstanceMove> moves);
+
     // Makes every pipeline `info` names, now: addPasses() never compiles a pipeline.
     Result<void> prepare(const ForwardPrepareInfo& info);
 
