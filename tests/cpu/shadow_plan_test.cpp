@@ -15,6 +15,13 @@
 using namespace penumbra;
 
 namespace {
+// A box instance of mesh 0 (a unit cube) at `c`, scaled to `size`.
+void addBoxInstance(Scene& s, glm::dvec3 c, glm::dvec3 size) {
+    MeshInstance inst;
+    inst.worldFromObject = glm::scale(glm::translate(glm::dmat4(1.0), c), size);
+    s.instances.push_back(inst);
+}
+
 ShadowScene sceneOf(const Scene& s) {
     ShadowScene out;
     for (const MeshInstance& inst : s.instances) {
@@ -98,11 +105,7 @@ Scene deepView() {
     s.name = "deep_view";
     s.meshes.push_back(makeBox({0.5f, 0.5f, 0.5f}));
     s.materials.push_back(Material{});
-    auto box = [&](glm::dvec3 c, glm::dvec3 size) {
-        MeshInstance inst;
-        inst.worldFromObject = glm::scale(glm::translate(glm::dmat4(1.0), c), size);
-        s.instances.push_back(inst);
-    };
+    auto box = [&](glm::dvec3 c, glm::dvec3 size) { addBoxInstance(s, c, size); };
     box({0, -0.5, 0}, {2000, 1.0, 2000});
     for (int i = 0; i < 8; ++i) {
         const double d = 2.0 * std::pow(2.2, i);
@@ -376,11 +379,7 @@ Scene lampScene(const Camera& cam) {
     Scene s;
     s.meshes.push_back(makeBox({0.5f, 0.5f, 0.5f}));
     s.materials.push_back(Material{});
-    auto add = [&](glm::dvec3 c, glm::dvec3 size) {
-        MeshInstance inst;
-        inst.worldFromObject = glm::scale(glm::translate(glm::dmat4(1.0), c), size);
-        s.instances.push_back(inst);
-    };
+    auto add = [&](glm::dvec3 c, glm::dvec3 size) { addBoxInstance(s, c, size); };
     add({0, -0.05, 0}, {20, 0.1, 20});  // the floor, y in [-0.1, 0]
     add({0, 0.5, 0}, {1, 1, 1});        // a box under the lamp
     add({8, 0.25, 5}, {0.5, 0.5, 0.5}); // a box in the second view

@@ -13,8 +13,7 @@ bool isScenePath(const std::string& s) {
     return s.find('/') != std::string::npos || endsWith(".gltf") || endsWith(".glb");
 }
 
-namespace {
-Result<Scene> complete(Scene scene, const SceneInput& input) {
+Result<Scene> completeScene(Scene scene, const SceneInput& input) {
     if (scene.cameras.empty()) addDefaultCamera(scene);
     if (scene.lights.empty()) addDefaultLight(scene);
     if (input.ground) addGroundPlane(scene);
@@ -22,12 +21,11 @@ Result<Scene> complete(Scene scene, const SceneInput& input) {
     if (auto ok = validateScene(scene); !ok) return penumbra::Unexpected(ok.error());
     return scene;
 }
-}  // namespace
 
 Result<Scene> loadBuiltinSceneAt(const std::string& name, const SceneInput& input, double t) {
     auto scene = builtinSceneAt(name, t);
     if (!scene) return scene;
-    return complete(std::move(*scene), input);
+    return completeScene(std::move(*scene), input);
 }
 
 Result<Scene> loadSceneInput(const std::string& nameOrPath, const SceneInput& input, std::vector<std::string>& warnings) {
@@ -43,7 +41,7 @@ Result<Scene> loadSceneInput(const std::string& nameOrPath, const SceneInput& in
         if (!builtin) return penumbra::Unexpected(builtin.error());
         scene = std::move(*builtin);
     }
-    return complete(std::move(scene), input);
+    return completeScene(std::move(scene), input);
 }
 
 }  // namespace penumbra::tools

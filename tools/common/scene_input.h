@@ -23,6 +23,10 @@ Result<Scene> loadSceneInput(const std::string& nameOrPath, const SceneInput& in
 // Errc::InvalidArgument for an unknown name or a time that is not finite.
 Result<Scene> loadBuiltinSceneAt(const std::string& name, const SceneInput& input, double t);
 
+// Completes a scene as every tool needs it: a default camera and sun when it has none, the ground
+// plane when asked, far planes covering everything, then validateScene().
+Result<Scene> completeScene(Scene scene, const SceneInput& input);
+
 // True when the argument names a file rather than a built-in scene.
 bool isScenePath(const std::string& nameOrPath);
 

@@ -116,13 +116,7 @@ Result<Scene> loadPosedScene(const std::string& path, const tools::SceneInput& i
     if (!loaded) return penumbra::Unexpected(loaded.error());
     warnings.insert(warnings.end(), loaded->warnings.begin(), loaded->warnings.end());
     if (input.unsupported) *input.unsupported = loaded->unsupported;
-    Scene scene = std::move(loaded->scene);
-    if (scene.cameras.empty()) addDefaultCamera(scene);
-    if (scene.lights.empty()) addDefaultLight(scene);
-    if (input.ground) addGroundPlane(scene);
-    coverSceneWithCameras(scene);
-    if (auto ok = validateScene(scene); !ok) return penumbra::Unexpected(ok.error());
-    return scene;
+    return tools::completeScene(std::move(loaded->scene), input);
 }
 
 // Per frame of an animated run, each shaded light's map: rendered (with its light passes), kept
