@@ -357,6 +357,9 @@ void planLocal(ShadowPlan& plan, const Light& light, const ShadowScene& scene, c
             const double t = 1.0 + 2.0 * filterReachTexels(s) / res;
             const double eps = 1e-9 * std::max(glm::length(box.extent()), glm::length(box.center() - light.position) + 1e-300);
             plan.faceMask = cubeFacesMeeting(light.position, region, t, eps);
+            // No face at all means the regions only touch within rounding: keep every face
+            // rather than leave a map that is planned but never drawn.
+            if (plan.faceMask == 0) plan.faceMask = 0x3f;
             const int culled = 6 - std::popcount(plan.faceMask);
             if (culled > 0)
                 plan.reason += ", " + std::to_string(culled) + " face(s) culled (no receiver in view)";
