@@ -50,11 +50,14 @@ bool reaches(const Light& light, const Bounds& b) {
 }  // namespace
 
 void ForwardRenderer::Impl::recordInstances(const Scene& scene) {
+    std::vector<Bounds> meshBounds(scene.meshes.size());  // once per mesh: instances share them
+    for (size_t m = 0; m < scene.meshes.size(); ++m)
+        for (const glm::vec3& p : scene.meshes[m].positions) meshBounds[m].add(glm::dvec3(p));
     instances_.assign(scene.instances.size(), InstanceState{});
     for (size_t i = 0; i < scene.instances.size(); ++i) {
         const MeshInstance& inst = scene.instances[i];
         InstanceState& s = instances_[i];
-        for (const glm::vec3& p : scene.meshes[inst.mesh].positions) s.object.add(glm::dvec3(p));
+        s.object = meshBounds[inst.mesh];
         s.worldFromObject = inst.worldFromObject;
         s.dynamic = inst.dynamic;
         s.receiver = inst.receiver;
