@@ -151,39 +151,6 @@ VkFormat ForwardRenderer::Impl::mainColorFormat() const {
     return info_.toneMapper == ToneMapper::None ? info_.colorFormat : info_.hdrFormat;
 }
 
-Result<void> ForwardRenderer::Impl::createToneMapPipeline() {
-    const VkDescriptorSetLayoutBinding binding{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-    VkDescriptorSetLayoutCreateInfo set{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    set.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
-    set.bindingCount = 1;
-    set.pBindings = &binding;
-    if (VkResult r = ctx_.vk().vkCreateDescriptorSetLayout(ctx_.device(), &set, nullptr, &setLayoutToneMap_); r != VK_SUCCESS)
-        return vulkanError(r, "vkCreateDescriptorSetLayout(penumbra.tonemap.set)");
-    VkPipelineLayoutCreateInfo layout{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    layout.setLayoutCount = 1;
-    layout.pSetLayouts = &setLayoutToneMap_;
-    if (VkResult r = ctx_.vk().vkCreatePipelineLayout(ctx_.device(), &layout, nullptr, &layoutToneMap_); r != VK_SUCCESS)
-        return vulkanError(r, "vkCreatePipelineLayout(penumbra.tonemap.layout)");
-    Error err;
-    VkShaderModule vert = take(forward::createModule(ctx_, forward::Shader::FullscreenVert, "fullscreen.vert"), err);
-    VkShaderModule frag = take(forward::createModule(ctx_, forward::Shader::ToneMapFrag, "tonemap.frag"), err);
-    if (err.message.empty()) {
-        PipelineDesc d;
-        d.layout = layoutToneMap_;
-        d.vert = vert;
-        d.frag = frag;
-        d.colorCount = 1;
-        d.color = info_.colorFormat;
-        d.vertexInput = false;
-        d.depthTest = d.depthWrite = false;
-        toneMap_ = take(createPipeline(ctx_, d, "penumbra.tonemap.pbr_neutral"), err);
-    }
-    for (VkShaderModule m : {vert, frag})
-        if (m) ctx_.vk().vkDestroyShaderModule(ctx_.device(), m, nullptr);
-    if (!err.message.empty()) return penumbra::Unexpected(err);
-    return {};
-}
-
 ForwardRenderer::Impl::~Impl() {
     const VulkanFunctions& vk = ctx_.vk();
     const VkDevice dev = ctx_.device();

@@ -53,6 +53,7 @@ struct ForwardRenderer::Impl {
     struct InstanceState {
         Bounds object;               // its mesh's object-space bounds
         glm::dmat4 worldFromObject{1.0};
+        Bounds world;                // `object` through `worldFromObject`, kept with it
         bool dynamic = false, receiver = false, casts = false;  // casts: into the light pass
         int32_t draw = -1, caster = -1, dynamicCaster = -1;     // indices into draws_, casters_, dynamicCasters_
     };

@@ -59,6 +59,7 @@ void ForwardRenderer::Impl::recordInstances(const Scene& scene) {
         InstanceState& s = instances_[i];
         s.object = meshBounds[inst.mesh];
         s.worldFromObject = inst.worldFromObject;
+        s.world = worldBounds(s.object, s.worldFromObject);
         s.dynamic = inst.dynamic;
         s.receiver = inst.receiver;
     }
@@ -69,11 +70,10 @@ void ForwardRenderer::Impl::recomputeShadowBounds() {
     shadowScene_ = {};
     dynamicShadowScene_ = {};
     for (const InstanceState& s : instances_) {
-        const Bounds b = worldBounds(s.object, s.worldFromObject);
-        shadowScene_.receivers.add(b);
+        shadowScene_.receivers.add(s.world);
         if (!s.casts) continue;
-        shadowScene_.casters.add(b);
-        if (s.dynamic) dynamicShadowScene_.casters.add(b);
+        shadowScene_.casters.add(s.world);
+        if (s.dynamic) dynamicShadowScene_.casters.add(s.world);
     }
     dynamicShadowScene_.receivers = shadowScene_.receivers;
     bounds_ = shadowScene_.receivers;
@@ -94,6 +94,7 @@ Result<void> ForwardRenderer::Impl::moveInstances(std::span<const ForwardRendere
     for (const ForwardRenderer::InstanceMove& m : moves) {
         InstanceState& s = instances_[m.instance];
         s.worldFromObject = m.worldFromObject;
+        s.world = worldBounds(s.object, s.worldFromObject);
         if (s.draw >= 0) {
             DrawItem& d = draws_[size_t(s.draw)];
             d.worldFromObject = m.worldFromObject;
@@ -113,7 +114,7 @@ uint64_t ForwardRenderer::Impl::castersVersionFor(const Light& light, bool dynam
     for (size_t i = 0; i < instances_.size(); ++i) {
         const InstanceState& s = instances_[i];
         if (!s.dynamic || !s.casts) continue;
-        if (!reaches(light, worldBounds(s.object, s.worldFromObject))) continue;
+        if (!reaches(light, s.world)) continue;
         h.add(i);
         h.add(s.worldFromObject);
     }

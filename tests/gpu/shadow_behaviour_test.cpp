@@ -29,6 +29,33 @@ struct Frame {
     std::vector<std::string> passes;
 };
 
+// A unit box's positions and indices in device buffers, for the tests that hand ShadowPass their
+// own casters; freed with it.
+struct BoxBuffers {
+    Mesh box = makeBox({0.5f, 0.5f, 0.5f});
+    Buffer positions{}, indices{}, staging[2]{};
+    bool ok = false;
+    BoxBuffers() {
+        const Context& ctx = test::device().context();
+        Result<Buffer> p, i;
+        const bool submitted = bool(test::device().submitAndWait([&](VkCommandBuffer cmd) {
+            p = createBufferWithData(ctx, cmd, std::as_bytes(std::span(box.positions)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                     VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT,
+                                     "test.positions", staging[0]);
+            i = createBufferWithData(ctx, cmd, std::as_bytes(std::span(box.indices)), VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
+                                     VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT, "test.indices", staging[1]);
+        }));
+        if (p) positions = *p;
+        if (i) indices = *i;
+        ok = submitted && p && i;
+    }
+    ~BoxBuffers() {
+        for (Buffer* b : {&positions, &indices, &staging[0], &staging[1]}) destroyBuffer(test::device().context(), *b);
+    }
+    BoxBuffers(const BoxBuffers&) = delete;
+    BoxBuffers& operator=(const BoxBuffers&) = delete;
+};
+
 class Harness {
 public:
     explicit Harness(const Scene& scene) : scene_(scene) {
@@ -231,19 +258,10 @@ TEST_F(ShadowBehaviour, TwoHundredMovingFramesAllocateNothingAfterTheFirst) {
     const Context& ctx = test::device().context();
     auto pass = ShadowPass::create(ctx, 2);
     ASSERT_TRUE(pass) << pass.error().describe();
-    const Mesh box = makeBox({0.5f, 0.5f, 0.5f});
-    Buffer positions{}, indices{}, staging[2]{};
-    Result<Buffer> p, i;
-    ASSERT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) {
-        p = createBufferWithData(ctx, cmd, std::as_bytes(std::span(box.positions)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
-                                 VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT,
-                                 "test.positions", staging[0]);
-        i = createBufferWithData(ctx, cmd, std::as_bytes(std::span(box.indices)), VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
-                                 VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT, "test.indices", staging[1]);
-    }));
-    ASSERT_TRUE(p && i);
-    positions = *p;
-    indices = *i;
+    const BoxBuffers buffers;
+    ASSERT_TRUE(buffers.ok);
+    const Mesh& box = buffers.box;
+    const Buffer &positions = buffers.positions, &indices = buffers.indices;
     ShadowSettings settings;
     settings.resolution = 1024;
     const uint32_t frames = 200, settle = 10;
@@ -297,7 +315,6 @@ TEST_F(ShadowBehaviour, TwoHundredMovingFramesAllocateNothingAfterTheFirst) {
     std::printf("200 moving frames: %llu map allocation(s), %zu shadow bytes, constant after frame %u\n",
                 static_cast<unsigned long long>((*pass)->mapAllocations()), (*pass)->mapBytes(), settle);
     pass->reset();
-    for (Buffer* b : {&positions, &indices, &staging[0], &staging[1]}) destroyBuffer(ctx, *b);
 }
 
 // A budget of 6 MiB for three lights that want 1024^2 maps each (a sun: 1 cascade, 4 MiB; a spot:
@@ -386,19 +403,10 @@ TEST_F(ShadowBehaviour, SeveralLightsInOneFrameEachKeepTheirCachedMap) {
     const Context& ctx = test::device().context();
     auto pass = ShadowPass::create(ctx, 2);
     ASSERT_TRUE(pass) << pass.error().describe();
-    const Mesh box = makeBox({0.5f, 0.5f, 0.5f});
-    Buffer positions{}, indices{}, staging[2]{};
-    Result<Buffer> p, i;
-    ASSERT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) {
-        p = createBufferWithData(ctx, cmd, std::as_bytes(std::span(box.positions)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
-                                 VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT,
-                                 "test.positions", staging[0]);
-        i = createBufferWithData(ctx, cmd, std::as_bytes(std::span(box.indices)), VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
-                                 VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT, "test.indices", staging[1]);
-    }));
-    ASSERT_TRUE(p && i);
-    positions = *p;
-    indices = *i;
+    const BoxBuffers buffers;
+    ASSERT_TRUE(buffers.ok);
+    const Mesh& box = buffers.box;
+    const Buffer &positions = buffers.positions, &indices = buffers.indices;
     ShadowCaster caster;
     caster.positions = positions.buffer;
     caster.indices = indices.buffer;
@@ -463,5 +471,4 @@ TEST_F(ShadowBehaviour, SeveralLightsInOneFrameEachKeepTheirCachedMap) {
     EXPECT_GE(firstBytes, size_t(8) * 512 * 512 * 4);
     std::printf("three lights, one frame each: %zu cached bytes, kept over 4 frames\n", firstBytes);
     pass->reset();
-    for (Buffer* b : {&positions, &indices, &staging[0], &staging[1]}) destroyBuffer(ctx, *b);
 }
