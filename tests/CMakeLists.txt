@@ -336,7 +336,7 @@ penumbra_run_then_check(view.gltf.outputs "gpu;scene"
   OUTPUTS ${view_duck}.png ${view_duck}.exr ${view_duck}.json
   CHECK $<TARGET_FILE:penumbra_check_outputs> view ${view_duck}.png ${view_duck}.exr ${view_duck}.json 320 180 --ground)
 
-# Every light up to four shaded with its own shadows, as the stats report it.
+# Every light shaded with its own shadows, as the stats report it.
 add_test(NAME view.lights.stats
          COMMAND ${CMAKE_COMMAND} -DVIEW=$<TARGET_FILE:penumbra-view> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/out/view_lights
                  -DASSETS=${PENUMBRA_ASSETS_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/view_lights.cmake)

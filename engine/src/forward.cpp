@@ -11,14 +11,13 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace penumbra {
 
 using namespace forward;
 
 namespace {
-
-static_assert(kMaxLights == kMaxForwardLights);
 
 int shaderLightType(LightType t) {
     return t == LightType::Directional ? PENUMBRA_LIGHT_DIRECTIONAL : t == LightType::Point ? PENUMBRA_LIGHT_POINT : PENUMBRA_LIGHT_SPOT;
@@ -51,6 +50,32 @@ void setViewport(const VulkanFunctions& vk, VkCommandBuffer cmd, VkExtent2D area
     const VkRect2D scissor{{0, 0}, area};
     vk.vkCmdSetViewport(cmd, 0, 1, &viewport);
     vk.vkCmdSetScissor(cmd, 0, 1, &scissor);
+}
+
+// The pixels an added light can light: the screen rectangle of the box around its range
+// (conservative: the box's corners projected, all in front of the eye), or the whole view for a
+// sun, an infinite range, or a box that reaches behind the eye. Empty (0 x 0) when the box
+// is off screen.
+VkRect2D lightScissor(const Light& light, const glm::dmat4& clipFromWorld, uint32_t width, uint32_t height) {
+    const VkRect2D whole{{0, 0}, {width, height}};
+    if (light.type == LightType::Directional || !(light.range > 0.0f)) return whole;
+    const double r = double(light.range);
+    glm::dvec2 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+    for (int i = 0; i < 8; ++i) {
+        const glm::dvec3 c = light.position + glm::dvec3((i & 1) ? r : -r, (i & 2) ? r : -r, (i & 4) ? r : -r);
+        const glm::dvec4 p = clipFromWorld * glm::dvec4(c, 1.0);
+        if (!(p.w > 1e-9)) return whole;
+        const glm::dvec2 ndc = glm::dvec2(p) / p.w;
+        lo = glm::min(lo, ndc);
+        hi = glm::max(hi, ndc);
+    }
+    // NDC to pixels (the viewport is the whole target, y down), one pixel of margin.
+    const double x0 = std::floor((lo.x * 0.5 + 0.5) * width) - 1, x1 = std::ceil((hi.x * 0.5 + 0.5) * width) + 1;
+    const double y0 = std::floor((lo.y * 0.5 + 0.5) * height) - 1, y1 = std::ceil((hi.y * 0.5 + 0.5) * height) + 1;
+    const double cx0 = std::clamp(x0, 0.0, double(width)), cx1 = std::clamp(x1, 0.0, double(width));
+    const double cy0 = std::clamp(y0, 0.0, double(height)), cy1 = std::clamp(y1, 0.0, double(height));
+    if (cx1 <= cx0 || cy1 <= cy0) return VkRect2D{{0, 0}, {0, 0}};
+    return VkRect2D{{int32_t(cx0), int32_t(cy0)}, {uint32_t(cx1 - cx0), uint32_t(cy1 - cy0)}};
 }
 
 // sRGB <-> linear, for mip generation in linear light.
@@ -136,15 +161,36 @@ Result<void> ForwardRenderer::Impl::init(const ForwardRendererInfo& info) {
     if (!err.message.empty()) return penumbra::Unexpected(err);
 
     const auto align = static_cast<uint32_t>(ctx_.caps().limits.minUniformBufferOffsetAlignment);
-    uniformStride_ = (static_cast<uint32_t>(sizeof(FrameUniforms)) + align - 1) / align * align;
-    auto ubo = createBuffer(ctx_, VkDeviceSize(uniformStride_) * info.framesInFlight * kMaxDrawSets, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
-                            MemoryUsage::Upload, "penumbra.forward.uniforms");
-    if (!ubo) return penumbra::Unexpected(ubo.error());
-    uniforms_ = *ubo;
+    uniforms_.stride = (static_cast<uint32_t>(sizeof(FrameUniforms)) + align - 1) / align * align;
+    if (auto ok = reserve(uniforms_, 2, "penumbra.forward.uniforms"); !ok) return ok;  // one light, and light maps
     auto shadowPass = ShadowPass::create(ctx_, info.framesInFlight);
     if (!shadowPass) return penumbra::Unexpected(shadowPass.error());
     shadowPass_ = std::move(*shadowPass);
     return {};
+}
+
+Result<void> ForwardRenderer::Impl::reserve(UniformRing& ring, size_t perSlot, const char* name) {
+    if (ring.buffer.buffer && ring.perSlot >= perSlot) return {};
+    // Grows by doubling, so a frame with one light more does not make a buffer each time.
+    const size_t slots = std::max(perSlot, ring.perSlot * 2);
+    auto ubo = createBuffer(ctx_, VkDeviceSize(ring.stride) * info_.framesInFlight * slots, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                            MemoryUsage::Upload, name);
+    if (!ubo) return penumbra::Unexpected(ubo.error());
+    if (ring.buffer.buffer) retired_.push_back({frame_, ring.buffer});
+    ring.buffer = *ubo;
+    ring.perSlot = slots;
+    return {};
+}
+
+void ForwardRenderer::Impl::freeRetired() {
+    // A buffer retired while frame F was recorded (or after it, by prepare()) was last read by
+    // frame F at the latest; the host has finished frame G - framesInFlight by the time it
+    // records frame G.
+    std::erase_if(retired_, [&](Retired& r) {
+        if (frame_ < r.frame + info_.framesInFlight + 1) return false;
+        destroyBuffer(ctx_, r.buffer);
+        return true;
+    });
 }
 
 VkFormat ForwardRenderer::Impl::mainColorFormat() const {
@@ -155,14 +201,15 @@ ForwardRenderer::Impl::~Impl() {
     const VulkanFunctions& vk = ctx_.vk();
     const VkDevice dev = ctx_.device();
     releaseUploads();
-    for (Buffer* b : {&positions_, &attributes_, &indices_, &uniforms_, &mergedCasters_}) destroyBuffer(ctx_, *b);
+    for (Buffer* b : {&positions_, &attributes_, &indices_, &uniforms_.buffer, &mergedCasters_}) destroyBuffer(ctx_, *b);
+    for (Retired& r : retired_) destroyBuffer(ctx_, r.buffer);
     for (Image& t : textures_) destroyImage(ctx_, t);
     destroyImage(ctx_, white_);
     shadowPass_.reset();
     for (MaskPipelines& p : maskPipes_) destroyMaskPipelines(p);
     for (VkPipelineLayout l : {layoutPlanar_, layoutMaskDepth_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
     if (setLayoutPlanar_) vk.vkDestroyDescriptorSetLayout(dev, setLayoutPlanar_, nullptr);
-    destroyBuffer(ctx_, planarUniforms_);
+    destroyBuffer(ctx_, planarUniforms_.buffer);
     for (auto& [key, p] : main_) vk.vkDestroyPipeline(dev, p, nullptr);
     for (VkPipelineLayout l : {layoutLit_, layoutShadowed_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
     for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_})
@@ -407,6 +454,7 @@ void ForwardRenderer::Impl::drawMain(VkCommandBuffer cmd, Variant shadowed, cons
         const DrawItem& d = draws_[k];
         const VkPipeline pipe = (*how.pipelines)[k];
         if (!pipe || (d.alphaMode == AlphaMode::Blend) != how.blendPhase) continue;
+        if (how.reach && !reaches(*how.reach, instances_[d.instance].world)) continue;  // it would add exactly 0
         if (pipe != bound) {
             vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
             bound = pipe;
@@ -457,9 +505,9 @@ Result<void> ForwardRenderer::Impl::uploadLightMap(VkCommandBuffer cmd, uint32_t
 size_t ForwardRenderer::Impl::cachedShadowBytes() const { return shadowPass_->mapBytes(); }
 
 Result<void> ForwardRenderer::Impl::prepare(const ForwardPrepareInfo& info) {
-    PENUMBRA_CHECK(info.lights >= 1 && info.lights <= kMaxForwardLights,
-                   "ForwardRenderer::prepare: lights must be 1.." + std::to_string(kMaxForwardLights));
+    PENUMBRA_CHECK(info.lights >= 1, "ForwardRenderer::prepare: lights must be at least 1");
     const bool additive = info.lights > 1;
+    if (auto ok = reserve(uniforms_, info.lights + 1, "penumbra.forward.uniforms"); !ok) return ok;
     if (auto ok = ensureMainPipelines(Unshadowed, -1, additive); !ok) return penumbra::Unexpected(ok.error());
     for (const ShadowSettings& s : info.shadows) {
         const int code = shaderFilterCode(s.filter, s.shaderBilinear, true);
@@ -512,9 +560,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
     PENUMBRA_CHECK(frame.color.valid(), "ForwardRenderer::addPasses: no colour target");
     PENUMBRA_CHECK(!info_.aov || (frame.aov.position.valid() && frame.aov.normalVisibility.valid()),
                    "ForwardRenderer::addPasses: give AOV targets exactly when ForwardRendererInfo::aov");
-    PENUMBRA_CHECK(!frame.lights.empty() && frame.lights.size() <= kMaxForwardLights,
-                   "ForwardRenderer::addPasses: 1.." + std::to_string(kMaxForwardLights) + " lights, not " +
-                       std::to_string(frame.lights.size()));
+    PENUMBRA_CHECK(!frame.lights.empty(), "ForwardRenderer::addPasses: no lights");
     PENUMBRA_CHECK(frame.aovLight < frame.lights.size(), "ForwardRenderer::addPasses: aovLight is out of range");
     PENUMBRA_CHECK(frame.lightIds.empty() || frame.lightIds.size() == frame.lights.size(),
                    "ForwardRenderer::addPasses: lightIds must be empty or one per light");
@@ -524,6 +570,8 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         PENUMBRA_CHECK(finite, "ForwardRenderer::addPasses: a light has a non-finite or zero position, direction or intensity");
     }
     ++frame_;
+    freeRetired();
+    if (auto ok = reserve(uniforms_, frame.lights.size() + 1, "penumbra.forward.uniforms"); !ok) return penumbra::Unexpected(ok.error());
     ForwardOutputs out;
     const ViewSetup setup = viewSetup(view);
     out.origin = setup.origin;
@@ -539,9 +587,13 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
     auto lightId = [&](size_t k) { return frame.lightIds.empty() ? uint64_t(order[k]) : frame.lightIds[order[k]]; };
     out.lights.resize(frame.lights.size());
     const bool masks = planar.enabled && !receivers_.empty();
-    if (masks && !maskPipes_[maskFormatIndex(lights.size())].depth)
-        return makeError(Errc::InvalidArgument, "ForwardRenderer::addPasses: planar masks for " + std::to_string(lights.size()) +
-                                                    " light(s) were not prepared (prepare() with planar and lights)");
+    for (size_t g = 0; masks && g < maskGroups(lights.size()); ++g)
+        if (!maskPipes_[maskFormatIndex(maskGroupLights(lights.size(), g))].depth)
+            return makeError(Errc::InvalidArgument, "ForwardRenderer::addPasses: planar masks for " + std::to_string(lights.size()) +
+                                                        " light(s) were not prepared (prepare() with planar and lights)");
+    if (masks)
+        if (auto ok = reserve(planarUniforms_, lights.size() * kMaxReceivers, "penumbra.planar.uniforms"); !ok)
+            return penumbra::Unexpected(ok.error());
 
     // Per light: its shadow map (each light plans its own: no pass and no memory where it cannot
     // shadow the view; kept while unchanged), its pipelines and its uniforms: one draw set each.
@@ -558,6 +610,8 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         VkImageView mapView = VK_NULL_HANDLE;
         VkDescriptorBufferInfo ubo{};
         size_t light = 0;  // index into `lights`
+        Light lightValue;  // an added light culls the draws it cannot reach
+        VkRect2D scissor{};  // and the pixels outside its range
     };
     std::vector<DrawSet> sets;
     const int filterCode = shaderFilterCode(settings.filter, settings.shaderBilinear, true);
@@ -613,12 +667,14 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         u.ambient = glm::vec4(view.ambient, 1.0f);
         u.lightMapParams = glm::vec4(view.exposure, lightMap.enabled ? 1.0f : 0.0f, float(int(lightMap.view)), 0.0f);
         u.planarShade = glm::vec4(glm::mix(glm::vec3(1.0f), planar.color, planar.opacity), masks ? 1.0f : 0.0f);
-        u.passParams = glm::vec4(float(i), planar.opacity, i > 0 ? 1.0f : 0.0f, 0.0f);
+        u.passParams = glm::vec4(float(i % kMaskChannels), planar.opacity, i > 0 ? 1.0f : 0.0f, 0.0f);
         u.shadow = shadow.uniforms;
-        const VkDeviceSize offset = (VkDeviceSize(slot) * kMaxDrawSets + sets.size()) * uniformStride_;
-        std::memcpy(static_cast<char*>(uniforms_.mapped) + offset, &u, sizeof u);
-        ds.ubo = {uniforms_.buffer, offset, sizeof(FrameUniforms)};
+        const VkDeviceSize offset = uniforms_.offset(slot, sets.size());
+        std::memcpy(static_cast<char*>(uniforms_.buffer.mapped) + offset, &u, sizeof u);
+        ds.ubo = {uniforms_.buffer.buffer, offset, sizeof(FrameUniforms)};
         ds.light = i;
+        ds.lightValue = l;
+        ds.scissor = lightScissor(l, out.proj * out.view, view.width, view.height);
         reported[i] = true;
         sets.push_back(ds);
     };
@@ -642,34 +698,38 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         out.lights[order[i]].plan = none;
     }
 
-    // Planar shadows: a mask pass before the main pass marks, per light (one channel each), where
-    // flattened casters cover a receiver the camera sees; the receivers read it in the main pass.
-    ImageHandle planarMask;
-    if (masks) {
+    // Planar shadows: mask passes before the main pass mark, per light (one channel each, four a
+    // mask), where flattened casters cover a receiver the camera sees; the receivers read them in
+    // the main pass.
+    std::vector<ImageHandle> planarMasks;
+    for (size_t g = 0; masks && g < maskGroups(lights.size()); ++g) {
+        const size_t first = g * kMaskChannels, count = maskGroupLights(lights.size(), g);
+        const std::string suffix = g == 0 ? "" : std::to_string(g);
         struct MaskData { ImageHandle mask, depth; };
         const auto& maskPass = graph.addPass<MaskData>(
-            "planar.mask",
+            "planar.mask" + suffix,
             [&](PassBuilder& b, MaskData& d) {
                 AttachmentOptions zero;
                 zero.clear.color = {{0.0f, 0.0f, 0.0f, 0.0f}};
                 // One channel per light: R8 for one, RG8 for two, RGBA8 for three or four.
-                d.mask = b.writeColor(b.createImage("planar.mask", {planarMaskFormat(lights.size()), view.width, view.height}), zero);
+                d.mask = b.writeColor(b.createImage("planar.mask" + suffix, {planarMaskFormat(count), view.width, view.height}), zero);
                 AttachmentOptions depthAtt;
                 depthAtt.clear.depthStencil = {info_.reversedDepth ? 0.0f : 1.0f, 0};
                 depthAtt.store = false;
-                d.depth = b.writeDepth(b.createImage("planar.mask.depth", {info_.depthFormat, view.width, view.height}), depthAtt);
+                d.depth = b.writeDepth(b.createImage("planar.mask.depth" + suffix, {info_.depthFormat, view.width, view.height}), depthAtt);
             },
-            [this, lights, planar, slot, origin = out.origin,
+            [this, lights, first, count, planar, slot, origin = out.origin,
              clipRel = out.proj * out.view * toWorld](PassContext& ctx, const MaskData&) {
                 setViewport(ctx.context().vk(), ctx.cmd(), ctx.renderArea());
-                drawPlanarMasks(ctx.cmd(), origin, clipRel, lights, planar, slot);
+                drawPlanarMasks(ctx.cmd(), origin, clipRel, lights, first, count, planar, slot);
             });
-        planarMask = maskPass.mask;
+        planarMasks.push_back(maskPass.mask);
     }
 
     struct MainData {
-        ImageHandle color, depth, position, normalV, mask;
-        std::array<ImageHandle, kMaxDrawSets> shadow;
+        ImageHandle color, depth, position, normalV;
+        std::vector<ImageHandle> masks;   // per four lights
+        std::vector<ImageHandle> shadow;  // per draw set
     };
     const auto& main = graph.addPass<MainData>(
         "main",
@@ -691,9 +751,10 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
             depthAtt.clear.depthStencil = {info_.reversedDepth ? 0.0f : 1.0f, 0};  // the far end
             depthAtt.store = false;
             d.depth = b.writeDepth(d.depth, depthAtt);
+            d.shadow.resize(sets.size());
             for (size_t i = 0; i < sets.size(); ++i)
                 if (sets[i].map.valid()) d.shadow[i] = b.read(sets[i].map, ImageRead::CompareSampled, kStageFragment);
-            if (planarMask.valid()) d.mask = b.read(planarMask, ImageRead::Sampled, kStageFragment);
+            for (ImageHandle m : planarMasks) d.masks.push_back(b.read(m, ImageRead::Sampled, kStageFragment));
         },
         [this, sets, compare = shadowPass_->compareSampler(settings), origin = out.origin,
          lightMapLinear = lightMap.linear](PassContext& ctx, const MainData& d) {
@@ -706,6 +767,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                 const bool blendPhase = k >= sets.size();
                 const size_t i = k % sets.size();
                 const DrawSet& ld = sets[i];
+                if (!ld.first && (ld.scissor.extent.width == 0 || ld.scissor.extent.height == 0)) continue;  // off screen
                 const VkPipelineLayout layout = ld.variant != Unshadowed ? layoutShadowed_ : layoutLit_;
                 std::array<VkWriteDescriptorSet, 5> writes{};
                 uint32_t count = 0;
@@ -733,16 +795,23 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                                                          lightMap_.image ? lightMap_.view : white_.view,
                                                          VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
                 add(PENUMBRA_BINDING_LIGHT_MAP, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &lightMapInfo;
+                const size_t group = ld.light / kMaskChannels;
+                const bool masked = group < d.masks.size();
                 const VkDescriptorImageInfo maskInfo =
-                    d.mask.valid() ? VkDescriptorImageInfo{textureSampler_, ctx.view(d.mask), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL}
-                                   : VkDescriptorImageInfo{textureSampler_, white_.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+                    masked ? VkDescriptorImageInfo{textureSampler_, ctx.view(d.masks[group]), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL}
+                           : VkDescriptorImageInfo{textureSampler_, white_.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
                 add(PENUMBRA_BINDING_PLANAR_MASK, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &maskInfo;
                 vk.vkCmdPushDescriptorSetKHR(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, count, writes.data());
                 MainDraw how;
                 how.pipelines = &ld.pipelines;
                 how.blendPhase = blendPhase;
-                how.planarMask = d.mask.valid();
+                how.planarMask = masked;
+                if (!ld.first) {
+                    how.reach = &ld.lightValue;
+                    vk.vkCmdSetScissor(ctx.cmd(), 0, 1, &ld.scissor);
+                }
                 drawMain(ctx.cmd(), ld.variant, how, origin);
+                if (!ld.first) setViewport(vk, ctx.cmd(), ctx.renderArea());
             }
         });
     out.color = main.color;

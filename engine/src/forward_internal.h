@@ -6,6 +6,7 @@
 
 #include <penumbra/forward.h>
 
+#include <algorithm>
 #include <compare>
 #include <map>
 #include <memory>
@@ -27,14 +28,20 @@ inline Result<VkShaderModule> createModule(const Context& ctx, Shader id, const 
 }
 
 
-// Lights per frame (one main-pass draw and one planar mask channel each) and the planar mask's
-// format for a count.
-constexpr size_t kMaxLights = 4;
-// Main-pass draw sets a frame: one per light, and with light maps one more for the static draws.
-constexpr size_t kMaxDrawSets = kMaxLights + 1;
+// Planar masks: one channel per light, four lights a mask image; a frame with more lights has a
+// mask image per four (the last one R8, RG8 or RGBA8 for what is left).
+constexpr size_t kMaskChannels = 4;
+constexpr size_t kMaxReceivers = 8;  // planar receivers a scene's masks take (the first eight found)
+inline size_t maskGroups(size_t lights) { return (lights + kMaskChannels - 1) / kMaskChannels; }
+inline size_t maskGroupLights(size_t lights, size_t group) { return std::min(kMaskChannels, lights - group * kMaskChannels); }
 VkFormat planarMaskFormat(size_t lights);
-// Which of the three mask formats (R8, RG8, RGBA8) a number of lights takes.
+// Which of the three mask formats (R8, RG8, RGBA8) a mask of that many lights takes.
 inline size_t maskFormatIndex(size_t lights) { return lights <= 1 ? 0 : lights == 2 ? 1 : 2; }
+
+// Whether `light` can reach anything in `b` (conservatively): a sun always; a point or spot light
+// within its range; a spot within its cone, widened by the bounds' angular radius and a margin.
+// Beyond its range and outside its cone a light's term is exactly 0 (penumbra_lights.glsl).
+bool reaches(const Light& light, const Bounds& b);
 
 }  // namespace penumbra::forward
 
@@ -81,6 +88,7 @@ struct ForwardRenderer::Impl {
         const std::vector<VkPipeline>* pipelines = nullptr;  // one per draws_ entry
         bool blendPhase = false;
         bool planarMask = false;
+        const Light* reach = nullptr;  // an added light: only the draws it reaches
     };
     void drawMain(VkCommandBuffer cmd, Variant variant, const MainDraw& how, const glm::dvec3& origin) const;
     // A main-pass pipeline: the light's shadow variant and filter code, what the draw uses
@@ -124,19 +132,40 @@ struct ForwardRenderer::Impl {
         glm::dvec3 centre{0.0};           // the outline's vertex mean, world
     };
     void buildReceivers(const Scene& scene);
-    // The mask pass's pipelines for a mask of `lights` channels (R8, RG8 or RGBA8), made once.
+    // The mask pass's pipelines for `lights` lights (masks of four channels, the last R8, RG8 or
+    // RGBA8), made once.
     struct MaskPipelines {
         VkPipeline depth = VK_NULL_HANDLE;  // the receivers' depth
         VkPipeline shadow[2][4]{};          // [PlanarOffset][light channel]
     };
     Result<void> ensurePlanarPipelines(size_t lights);
     void destroyMaskPipelines(MaskPipelines& p) const;
-    // The planar mask pass: receivers' depth, then each light's flattened casters into its channel.
+    Result<void> ensureMaskPipelines(size_t formatIndex);
+    // One planar mask pass: receivers' depth, then lights [first, first + count) flattened, each
+    // into its channel (light first + k into channel k).
     void drawPlanarMasks(VkCommandBuffer cmd, const glm::dvec3& origin, const glm::dmat4& clipFromWorld,
-                         const std::vector<Light>& lights, const PlanarSettings& planar, VkDeviceSize slot) const;
+                         const std::vector<Light>& lights, size_t first, size_t count, const PlanarSettings& planar,
+                         uint32_t slot) const;
     const Context& ctx_;
     ForwardRendererInfo info_{};
-    Buffer positions_{}, attributes_{}, indices_{}, uniforms_{};
+    Buffer positions_{}, attributes_{}, indices_{};
+    // A ring of uniform blocks, framesInFlight slots of `perSlot` blocks, that grows when a frame
+    // needs more (more lights, more receivers): the buffer it outgrew is kept until no frame in
+    // flight can read it.
+    struct UniformRing {
+        Buffer buffer{};
+        size_t perSlot = 0;
+        uint32_t stride = 256;
+        VkDeviceSize offset(uint32_t slot, size_t block) const { return (VkDeviceSize(slot) * perSlot + block) * stride; }
+    };
+    Result<void> reserve(UniformRing& ring, size_t perSlot, const char* name);
+    struct Retired {
+        uint64_t frame = 0;  // retired when this frame was being recorded
+        Buffer buffer{};
+    };
+    std::vector<Retired> retired_;
+    void freeRetired();  // the buffers no frame in flight can still read
+    UniformRing uniforms_{};  // the main pass's draw sets: one per light, one more with light maps
     std::vector<Buffer> staging_;
     std::vector<Image> textures_;
     Image white_{};
@@ -158,8 +187,7 @@ struct ForwardRenderer::Impl {
     VkPipelineLayout layoutPlanar_ = VK_NULL_HANDLE;
     VkPipelineLayout layoutMaskDepth_ = VK_NULL_HANDLE;
     MaskPipelines maskPipes_[3]{};  // by mask format: R8, RG8, RGBA8
-    Buffer planarUniforms_{};
-    uint32_t planarStride_ = 0;
+    UniformRing planarUniforms_{};  // per light, kMaxReceivers blocks
     std::vector<ShadowCaster> casters_, dynamicCasters_;
     // The static opaque casters merged for the light pass: world positions relative to
     // mergedOrigin_, then position-only indices at mergedIndexOffset_ (buildMergedCasters).
@@ -174,7 +202,6 @@ struct ForwardRenderer::Impl {
     VkSampler lightMapSamplers_[2]{};  // nearest, linear
     uint64_t uploadGeneration_ = 0;
     VkSampler textureSampler_ = VK_NULL_HANDLE;
-    uint32_t uniformStride_ = 256;
     // The tone mapper (ForwardRendererInfo::toneMapper): its pipeline over the HDR main pass.
     Result<void> createToneMapPipeline();
     VkDescriptorSetLayout setLayoutToneMap_ = VK_NULL_HANDLE;

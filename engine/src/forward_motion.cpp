@@ -31,10 +31,9 @@ Bounds worldBounds(const Bounds& object, const glm::dmat4& worldFromObject) {
     return b;
 }
 
-// Whether `light` can reach anything in `b` (conservatively): a sun always; a point or spot light
-// within its range; a spot within its cone, widened by the bounds' angular radius and a margin
-// beyond the map's own (its cone plus a texel).
-bool reaches(const Light& light, const Bounds& b) {
+}  // namespace
+
+bool forward::reaches(const Light& light, const Bounds& b) {
     if (b.empty()) return false;
     if (light.type == LightType::Directional) return true;
     const glm::dvec3 nearest = glm::clamp(light.position, b.min, b.max);
@@ -46,8 +45,6 @@ bool reaches(const Light& light, const Bounds& b) {
     const double angle = std::acos(std::clamp(glm::dot(glm::normalize(light.direction), d / dist), -1.0, 1.0));
     return angle - std::asin(std::min(radius / dist, 1.0)) <= double(light.outerConeAngle) * 1.01 + 0.01;
 }
-
-}  // namespace
 
 void ForwardRenderer::Impl::recordInstances(const Scene& scene) {
     std::vector<Bounds> meshBounds(scene.meshes.size());  // once per mesh: instances share them
@@ -114,7 +111,7 @@ uint64_t ForwardRenderer::Impl::castersVersionFor(const Light& light, bool dynam
     for (size_t i = 0; i < instances_.size(); ++i) {
         const InstanceState& s = instances_[i];
         if (!s.dynamic || !s.casts) continue;
-        if (!reaches(light, s.world)) continue;
+        if (!forward::reaches(light, s.world)) continue;
         h.add(i);
         h.add(s.worldFromObject);
     }

@@ -17,7 +17,6 @@ using namespace forward;
 
 namespace {
 
-constexpr uint32_t kMaxReceivers = 8;
 constexpr uint32_t kMaxEdges = 8;
 
 // std140 mirror of PlanarUniforms in shaders/include/penumbra_planar.glsl.
@@ -112,8 +111,15 @@ size_t maskChannels(size_t lights) { return lights <= 2 ? std::max<size_t>(light
 }  // namespace
 
 Result<void> ForwardRenderer::Impl::ensurePlanarPipelines(size_t lights) {
-    MaskPipelines& pipes = maskPipes_[maskFormatIndex(lights)];
+    for (size_t g = 0; g < maskGroups(lights); ++g)
+        if (auto ok = ensureMaskPipelines(maskFormatIndex(maskGroupLights(lights, g))); !ok) return ok;
+    return {};
+}
+
+Result<void> ForwardRenderer::Impl::ensureMaskPipelines(size_t formatIndex) {
+    MaskPipelines& pipes = maskPipes_[formatIndex];
     if (pipes.depth) return {};
+    const size_t lights = formatIndex + 1 == 3 ? kMaskChannels : formatIndex + 1;  // R8: 1, RG8: 2, RGBA8: 4
     if (!ctx_.caps().shaderClipDistance)
         return makeError(Errc::MissingFeature, "planar shadows need the shaderClipDistance feature (enabled by the host)");
     Error err;
@@ -130,11 +136,9 @@ Result<void> ForwardRenderer::Impl::ensurePlanarPipelines(size_t lights) {
         layoutPlanar_ = take(createLayout(ctx_, setLayoutPlanar_, 128, VK_SHADER_STAGE_VERTEX_BIT, "penumbra.planar.layout"), err);
         layoutMaskDepth_ = take(createLayout(ctx_, VK_NULL_HANDLE, 80, VK_SHADER_STAGE_VERTEX_BIT, "penumbra.planar.depth.layout"), err);
         const auto align = uint32_t(ctx_.caps().limits.minUniformBufferOffsetAlignment);
-        planarStride_ = (uint32_t(sizeof(PlanarUniforms)) + align - 1) / align * align;
-        auto ubo = createBuffer(ctx_, VkDeviceSize(planarStride_) * kMaxReceivers * kMaxLights * info_.framesInFlight,
-                                VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUsage::Upload, "penumbra.planar.uniforms");
-        if (ubo) planarUniforms_ = *ubo;
-        else if (err.message.empty()) err = ubo.error();
+        planarUniforms_.stride = (uint32_t(sizeof(PlanarUniforms)) + align - 1) / align * align;
+        if (err.message.empty())
+            if (auto ok = reserve(planarUniforms_, kMaskChannels * kMaxReceivers, "penumbra.planar.uniforms"); !ok) err = ok.error();
         if (!err.message.empty()) return penumbra::Unexpected(err);
     }
     VkShaderModule vert = take(forward::createModule(ctx_, forward::Shader::PlanarVert, "planar.vert"), err);
@@ -146,7 +150,7 @@ Result<void> ForwardRenderer::Impl::ensurePlanarPipelines(size_t lights) {
         d.layout = layoutMaskDepth_;
         d.vert = depthVert;
         d.colorCount = 1;
-        d.color = planarMaskFormat(lights);
+        d.color = planarMaskFormat(lights);  // R8, RG8 or RGBA8
         d.depth = info_.depthFormat;  // the main pass's format: the bias is measured for it
         d.reversedDepth = info_.reversedDepth;
         d.attributes = false;
@@ -198,10 +202,9 @@ float planarLiftFactor(bool lift, bool reversed) {
 }  // namespace
 
 void ForwardRenderer::Impl::drawPlanarMasks(VkCommandBuffer cmd, const glm::dvec3& origin,
-                                      const glm::dmat4& clipFromWorldRel, const std::vector<Light>& lights,
-                                      const PlanarSettings& s, VkDeviceSize slot) const {
-    const VkDeviceSize base = slot * planarStride_ * kMaxReceivers * kMaxLights;
-    const MaskPipelines& pipes = maskPipes_[maskFormatIndex(lights.size())];
+                                      const glm::dmat4& clipFromWorldRel, const std::vector<Light>& lights, size_t first,
+                                      size_t count, const PlanarSettings& s, uint32_t slot) const {
+    const MaskPipelines& pipes = maskPipes_[maskFormatIndex(count)];
     const VulkanFunctions& vk = ctx_.vk();
     const VkDeviceSize zero = 0;
     vk.vkCmdBindVertexBuffers(cmd, 0, 1, &positions_.buffer, &zero);
@@ -217,11 +220,12 @@ void ForwardRenderer::Impl::drawPlanarMasks(VkCommandBuffer cmd, const glm::dvec
         vk.vkCmdPushConstants(cmd, layoutMaskDepth_, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof push, &push);
         vk.vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
     }
-    for (size_t li = 0; li < lights.size() && li < kMaxLights; ++li) {
+    for (size_t channel = 0; channel < count; ++channel) {
+        const size_t li = first + channel;
         const Light& light = lights[li];
         const glm::dvec4 lightH = light.type == LightType::Directional ? glm::dvec4(-glm::normalize(light.direction), 0.0)
                                                                         : glm::dvec4(light.position - origin, 1.0);
-        vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shadow[int(s.offset)][li]);
+        vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.shadow[int(s.offset)][channel]);
         // The bias pulls toward the camera: toward smaller depths, or greater ones when reversed.
         const float biasSign = info_.reversedDepth ? -1.0f : 1.0f;
         if (s.offset == PlanarOffset::DepthBias) vk.vkCmdSetDepthBias(cmd, biasSign * s.biasConstant, 0.0f, biasSign * s.biasSlope);
@@ -250,9 +254,9 @@ void ForwardRenderer::Impl::drawPlanarMasks(VkCommandBuffer cmd, const glm::dvec
             }
             // DepthBias path: on top of the raster bias (D32F constant bias is nearly a no-op), the lift.
             u.counts = glm::vec4(float(n), planarLiftFactor(s.offset == PlanarOffset::DepthBias && s.lift, info_.reversedDepth), 0, 0);
-            const VkDeviceSize offset = base + VkDeviceSize(planarStride_) * (li * kMaxReceivers + ri);
-            std::memcpy(static_cast<char*>(planarUniforms_.mapped) + offset, &u, sizeof u);
-            const VkDescriptorBufferInfo info{planarUniforms_.buffer, offset, sizeof(PlanarUniforms)};
+            const VkDeviceSize offset = planarUniforms_.offset(slot, li * kMaxReceivers + ri);
+            std::memcpy(static_cast<char*>(planarUniforms_.buffer.mapped) + offset, &u, sizeof u);
+            const VkDescriptorBufferInfo info{planarUniforms_.buffer.buffer, offset, sizeof(PlanarUniforms)};
             VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
             w.dstBinding = PENUMBRA_BINDING_PLANAR_UBO;
             w.descriptorCount = 1;

@@ -1,7 +1,8 @@
-# penumbra-view shades every light up to four, each with its own shadows, and its stats say so:
+# penumbra-view shades every light, each with its own shadows, and its stats say so:
 # planar_lights (three lights) gets three rendered maps with the default technique, three planar
 # mask channels with --technique planar, and one map with --single-light; a scene with five
-# lights names the fifth as left out. Validation is on throughout.
+# lights gets five maps, and with --technique planar a second mask for its fifth light.
+# Validation is on throughout.
 function(run_view out)
   execute_process(COMMAND ${VIEW} ${ARGN} --validate --width 160 --height 90 --stats ${OUT}/${out}.json
                   RESULT_VARIABLE rc OUTPUT_VARIABLE o ERROR_VARIABLE e)
@@ -44,11 +45,13 @@ if(NOT why MATCHES "single-light")
   message(FATAL_ERROR "an unshaded light's reason: '${why}'")
 endif()
 run_view(lights_planar planar_lights --technique planar)
-expect_maps("${json}" 3 0 "mask channel")
+expect_maps("${json}" 3 0 "mask 0 channel")
 run_view(lights_five ${ASSETS}/LightsPunctualLamp/LightsPunctualLamp.gltf --ground)
-expect_maps("${json}" 5 4 "")
+expect_maps("${json}" 5 5 "")
+run_view(lights_five_planar ${ASSETS}/LightsPunctualLamp/LightsPunctualLamp.gltf --ground --technique planar)
+expect_maps("${json}" 5 0 "planar shadows")
 string(JSON why GET "${json}" shadow_maps 4 reason)
-if(NOT why MATCHES "beyond the first four")
+if(NOT why MATCHES "mask 1 channel 0")
   message(FATAL_ERROR "the fifth light's reason: '${why}'")
 endif()
-message(STATUS "lights: three maps, one with --single-light, three mask channels, four of five")
+message(STATUS "lights: three maps, one with --single-light, three mask channels, five of five, a second mask")

@@ -84,8 +84,8 @@ TEST_F(Exposure, EveryScenesShadowsShowAndLittleIsClipped) {
         auto everything = reference::RayCaster::create(s, false);
         ASSERT_TRUE(occluders && everything) << n.name;
         const Camera& cam = s.cameras[0];
-        const size_t shaded = std::min<size_t>(s.lights.size(), kMaxForwardLights);
-        const std::vector<Light> lights(s.lights.begin(), s.lights.begin() + long(shaded));
+        const size_t shaded = s.lights.size();  // every light
+        const std::vector<Light> lights = s.lights;
         const reference::MeterResult metered =
             reference::meterExposure(**occluders, **everything, lights, viewMatrix(cam), projectionMatrix(cam, double(W) / H), W, H);
         // Clipping, with every shaded light on.

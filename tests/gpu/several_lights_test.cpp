@@ -35,17 +35,76 @@ Scene threeLights() {
     return s;
 }
 
+// More lights than one planar mask holds: a sun, four point lights and three spots, the local
+// ones with finite ranges that reach parts of the floor only, over one receiver (instance 0).
+Scene eightLights() {
+    Scene s;
+    s.name = "eight_lights";
+    test::addBox(s, {0, -0.05, 0}, {8, 0.1, 8}, {0.8f, 0.7f, 0.6f}, true);
+    test::addBox(s, {-1.2, 0.6, -0.8}, {0.4, 1.2, 0.4}, {0.7f, 0.3f, 0.2f});
+    test::addBox(s, {1.1, 0.5, 0.9}, {0.5, 1.0, 0.3}, {0.2f, 0.5f, 0.7f});
+    test::addBox(s, {0.2, 0.4, -0.2}, {0.3, 0.8, 0.3}, {0.3f, 0.6f, 0.3f});
+    test::addBox(s, {1.1, 0.5, -0.6}, {0.3, 1.0, 0.3}, {0.6f, 0.6f, 0.2f});
+    test::addBox(s, {-1.0, 0.4, 1.0}, {0.3, 0.8, 0.3}, {0.5f, 0.3f, 0.6f});
+    s.lights.push_back(test::sunFromElevation(40.0, 30.0));
+    s.lights.back().intensity *= 0.4f;
+    const glm::dvec3 points[4] = {{-1.6, 1.6, -1.4}, {1.7, 1.4, -1.2}, {1.5, 1.5, 1.8}, {-1.8, 1.2, 1.5}};
+    const glm::vec3 colors[4] = {{1.0f, 0.6f, 0.4f}, {0.5f, 0.8f, 1.0f}, {0.9f, 1.0f, 0.5f}, {1.0f, 0.5f, 0.9f}};
+    for (int i = 0; i < 4; ++i) {
+        Light p;
+        p.type = LightType::Point;
+        p.position = points[i];
+        p.color = colors[i];
+        p.intensity = 3.0f;
+        p.range = 2.6f;
+        s.lights.push_back(p);
+    }
+    const glm::dvec3 spots[3] = {{0.0, 2.6, 2.4}, {2.6, 2.4, 0.2}, {-0.4, 2.8, -2.6}};
+    for (const glm::dvec3& at : spots) {
+        Light l;
+        l.type = LightType::Spot;
+        l.position = at;
+        l.direction = glm::normalize(glm::dvec3(0.0, 0.3, 0.0) - at);
+        l.intensity = 8.0f;
+        l.range = 4.5f;
+        l.outerConeAngle = float(glm::radians(32.0));
+        l.innerConeAngle = float(glm::radians(22.0));
+        s.lights.push_back(l);
+    }
+    s.cameras.push_back(test::lookAt({0.4, 7.5, 5.5}, {0.0, 0.0, 0.0}, 0.1, 30.0));
+    return s;
+}
+
+// A light's direct illuminance factor at `p` (penumbra_lights.glsl, in double): inverse square
+// with the range window, the spot's squared ramp; 1 for a sun.
+double attenuation(const Light& L, const glm::dvec3& p) {
+    if (L.type == LightType::Directional) return 1.0;
+    const glm::dvec3 d = L.position - p;
+    const double dist2 = glm::dot(d, d);
+    double att = 1.0 / dist2;
+    if (L.range > 0) att *= std::clamp(1.0 - dist2 * dist2 / std::pow(double(L.range), 4.0), 0.0, 1.0);
+    if (L.type == LightType::Spot) {
+        const double cd = glm::dot(glm::normalize(L.direction), -glm::normalize(d));
+        const double co = std::cos(double(L.outerConeAngle)), ci = std::cos(double(L.innerConeAngle));
+        const double t = std::clamp((cd - co) / std::max(ci - co, 1e-4), 0.0, 1.0);
+        att *= t * t;
+    }
+    return att;
+}
+
 enum class Technique { ShadowMaps, Planar };
 
-void checkSeveralLights(Technique technique) {
+// Each count of the scene's first lights, with each of `selected` (all when empty) as the AOV's.
+// `texelsPerPixel` > 0 sizes each map by its light's screen coverage (ShadowSettings).
+void checkSeveralLights(Technique technique, const Scene& full, std::vector<size_t> counts, std::vector<uint32_t> selectedOnly = {},
+                        float texelsPerPixel = 0.0f) {
     const bool planar = technique == Technique::Planar;
-    const std::string tag = planar ? "planar" : "maps";
+    const std::string tag = std::string(planar ? "planar" : "maps") + "_" + full.name;
     // Pixels judged for colour: all neighbours within this radius in the same shadows (the 2x2
     // PCF of a map blurs its edge by about a texel; planar edges are exact).
     const int radius = planar ? 1 : 2;
-    // Three lights (planar: an RGBA8 mask), then the first two alone (RG8).
-    for (size_t count : {size_t(3), size_t(2)}) {
-        Scene s = threeLights();
+    for (size_t count : counts) {
+        Scene s = full;
         s.lights.resize(count);
         constexpr uint32_t kW = 320, kH = 180;
         auto everything = reference::RayCaster::create(s, false);
@@ -53,7 +112,11 @@ void checkSeveralLights(Technique technique) {
         ASSERT_TRUE(everything && casters);
         const glm::vec3 color{0.2f, 0.3f, 0.6f};
         const float opacity = 0.8f, exposure = 0.3f;
-        for (uint32_t selected = 0; selected < count; ++selected) {
+        std::vector<uint32_t> selections = selectedOnly;
+        if (selections.empty())
+            for (uint32_t l = 0; l < count; ++l) selections.push_back(l);
+        for (uint32_t selected : selections) {
+            if (selected >= count) continue;
             tools::RenderRequest req;
             req.width = kW;
             req.height = kH;
@@ -61,6 +124,7 @@ void checkSeveralLights(Technique technique) {
             req.light = selected;
             req.exposure = exposure;
             req.shadows.enabled = !planar;
+            req.shadows.texelsPerPixel = texelsPerPixel;
             req.shadows.color = color;
             req.shadows.strength = opacity;
             req.planar.enabled = planar;
@@ -79,7 +143,7 @@ void checkSeveralLights(Technique technique) {
             for (size_t i = 0; i < picked.size(); ++i) receiver[i] = picked[i] == 0;
             // The AOV's V is the selected light's: judged against that light's ray cast. Every
             // light's exact visibility per pixel, for the colour check below.
-            std::vector<float> exact[3];
+            std::vector<std::vector<float>> exact(count);
             for (uint32_t l = 0; l < count; ++l) {
                 const reference::ShadowMetrics m = reference::compareVisibility(frame->aov, **casters, s.lights[l], 1, 2, &exact[l], &receiver);
                 if (l != selected) continue;
@@ -109,8 +173,9 @@ void checkSeveralLights(Technique technique) {
                         for (int dx = -radius; dx <= radius && interior; ++dx) {
                             const size_t j = size_t(y + dy) * kW + size_t(x + dx);
                             interior = picked[j] == 0;
+                            // Out of a light's reach (V not judged, -1) its term is 0: the same as blocked.
                             for (uint32_t l = 0; l < count && interior; ++l)
-                                interior = exact[l][j] >= 0 && (exact[l][j] > 0.5f) == (exact[l][i] > 0.5f);
+                                interior = (exact[l][j] > 0.5f) == (exact[l][i] > 0.5f);
                         }
                     if (!interior) continue;
                     const glm::dvec3 p{frame->aov.position[i * 4], frame->aov.position[i * 4 + 1], frame->aov.position[i * 4 + 2]};
@@ -119,15 +184,11 @@ void checkSeveralLights(Technique technique) {
                     int blocked = 0;
                     for (uint32_t l = 0; l < count; ++l) {
                         const Light& L = s.lights[l];
-                        glm::dvec3 e = glm::dvec3(L.color) * double(L.intensity) * double(exposure);
-                        glm::dvec3 toLight = -L.direction;
-                        if (L.type == LightType::Point) {
-                            const glm::dvec3 d = L.position - p;
-                            e /= glm::dot(d, d);
-                            toLight = glm::normalize(d);
-                        }
+                        const glm::dvec3 e = glm::dvec3(L.color) * double(L.intensity) * double(exposure) * attenuation(L, p);
+                        const glm::dvec3 toLight = L.type == LightType::Directional ? -glm::normalize(L.direction)
+                                                                                     : glm::normalize(L.position - p);
                         const bool lit = exact[l][i] > 0.5f;
-                        blocked += !lit;
+                        blocked += exact[l][i] >= 0 && !lit;
                         direct += e * std::max(glm::dot(n, toLight), 0.0) * (lit ? glm::dvec3(1.0) : shade);
                     }
                     both += blocked >= 2;
@@ -152,9 +213,24 @@ void checkSeveralLights(Technique technique) {
 
 class SeveralLights : public penumbra::test::GpuTest {};
 
-TEST_F(SeveralLights, ShadowMapsEachLightItsOwnMapAndOverlapsLoseBothLights) { checkSeveralLights(Technique::ShadowMaps); }
+// Three lights (planar: an RGBA8 mask), then the first two alone (RG8).
+TEST_F(SeveralLights, ShadowMapsEachLightItsOwnMapAndOverlapsLoseBothLights) {
+    checkSeveralLights(Technique::ShadowMaps, threeLights(), {3, 2});
+}
 
-TEST_F(SeveralLights, PlanarEachLightItsOwnChannelAndOverlapsLoseBothLights) { checkSeveralLights(Technique::Planar); }
+TEST_F(SeveralLights, PlanarEachLightItsOwnChannelAndOverlapsLoseBothLights) {
+    checkSeveralLights(Technique::Planar, threeLights(), {3, 2});
+}
+
+// Eight lights, more than one planar mask holds (planar: RGBA8 and RGBA8), each added local
+// light drawn only over the instances and pixels its range reaches; the AOV's V judged for the
+// sun, a point light and the last spot (drawn first, the sun then added over it). Each map is
+// sized by what its light covers on screen (three texels a pixel): at the 2048^2 default four cube
+// maps alone would be 384 MiB, over the 128 MiB budget.
+TEST_F(SeveralLights, EightLightsWithFiniteRangesEachShadeAndShadowWhereTheyReach) {
+    checkSeveralLights(Technique::ShadowMaps, eightLights(), {8}, {0, 2, 7}, 3.0f);
+    checkSeveralLights(Technique::Planar, eightLights(), {8, 5}, {0, 7});
+}
 
 TEST_F(SeveralLights, BlendedSurfacesTakeEveryLightOverAFullyLitBackground) {
     // A floor and, above it, a half-transparent sheet; two suns, no shadows: wherever the camera

@@ -4,6 +4,8 @@
 // headless and reads the last one back.
 #pragma once
 
+#include <cstdint>
+
 #include "image_io.h"
 
 #include <penumbra/forward.h>
@@ -26,7 +28,7 @@ struct RenderRequest {
     uint32_t camera = 0;
     ShadowSettings shadows{};
     PlanarSettings planar{};  // planar projected shadows (shadows.enabled is then usually false)
-    std::vector<Light> moreLights;  // up to 3 shaded beside `light`, each with its own shadows
+    std::vector<Light> moreLights;  // shaded beside `light`, any number, each with its own shadows
     LightMapSettings lightMap{};
     // The light map to upload with the scene (RGBA floats: irradiance, baked visibility), if any.
     uint32_t lightMapWidth = 0, lightMapHeight = 0;
@@ -98,8 +100,8 @@ FrameShadowLog shadowLogOf(const ForwardOutputs& out, const RenderGraph& graph);
 float autoExposure(const Scene& scene, const Light& light, const std::vector<Light>& more = {});
 
 // The scene's lights other than `selected`, in order, at most `max` (RenderRequest::moreLights:
-// every light of the scene, up to four, shaded with its own shadows).
-std::vector<Light> lightsBeside(const Scene& scene, uint32_t selected, size_t max = 3);
+// every light of the scene, each shaded with its own shadows).
+std::vector<Light> lightsBeside(const Scene& scene, uint32_t selected, size_t max = SIZE_MAX);
 
 // One scene on one device at one size: renderer, targets, readbacks and graph.
 class FrameRenderer {

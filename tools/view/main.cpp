@@ -61,7 +61,7 @@ constexpr const char* kUsageHead =
     "  --shadow-format F     d32 | d16 (default d32)\n";
 constexpr const char* kUsageTail =
     "  --light I --camera I  which light and camera (default 0); the selected light is the AOV's V.\n"
-    "                        Every light up to four is shaded, each with its own shadows\n"
+    "                        Every light is shaded, each with its own shadows\n"
     "  --single-light        shade the selected light alone\n"
     "  --light-radius R      radius of the selected point or spot light, metres\n"
     "  --sun-angle A         angular radius of the selected directional light, radians\n"
@@ -354,14 +354,9 @@ int run(int argc, char** argv) {
         req.frameSeconds = 1.0 / *fps;
     }
 
-    // Every light up to four is shaded, each with its own shadows: the selected one first (its
-    // visibility is the AOV's V). --single-light shades the selected one alone.
-    if (!args->flag("single-light")) {
-        req.moreLights = tools::lightsBeside(*scene, req.light);
-        if (scene->lights.size() > 4)
-            std::fprintf(stderr, "penumbra-view: warning: %s has %zu lights; the selected one and the next 3 are shaded\n",
-                         sceneName.c_str(), scene->lights.size());
-    }
+    // Every light is shaded, each with its own shadows: the selected one first (its visibility is
+    // the AOV's V). --single-light shades the selected one alone.
+    if (!args->flag("single-light")) req.moreLights = tools::lightsBeside(*scene, req.light);
 
     const std::string toneMap = args->string("tone-map", "neutral");
     if (toneMap != "neutral" && toneMap != "none") return fail(2, "--tone-map '" + toneMap + "' is not one of neutral, none");
@@ -504,10 +499,12 @@ int run(int argc, char** argv) {
         for (const PlanarReceiverCandidate& c : receiverSearch.planar)
             stats.planarCandidates.push_back({c.instance, c.chosen, c.coverage, c.reason});
         // Each light's map as planned, in the order they were shaded (the selected one first).
-        const std::string planarReason = "planar shadows (no map), mask channel ";
-        auto entry = [&](uint32_t index, const ShadowPlan& p, size_t channel) {
+        // Planar masks hold four lights each (mask 0 channel 0 is the selected light).
+        auto entry = [&](uint32_t index, const ShadowPlan& p, size_t shaded) {
+            const std::string planarReason = "planar shadows (no map), mask " + std::to_string(shaded / 4) + " channel " +
+                                             std::to_string(shaded % 4);
             stats.shadowMaps.push_back({index, p.rendered, p.rendered ? p.resolution : 0, p.rendered ? shadowFormat : "",
-                                        req.planar.enabled ? planarReason + std::to_string(channel) : p.reason});
+                                        req.planar.enabled ? planarReason : p.reason});
         };
         entry(req.light, frame->shadow, 0);
         for (uint32_t i = 0, shaded = 0; i < scene->lights.size(); ++i) {
@@ -516,8 +513,7 @@ int run(int argc, char** argv) {
                 entry(i, frame->moreShadows[shaded], shaded + 1);
                 ++shaded;
             } else {
-                stats.shadowMaps.push_back({i, false, 0, "", args->flag("single-light") ? "not shaded (--single-light)"
-                                                                                        : "not shaded: beyond the first four lights"});
+                stats.shadowMaps.push_back({i, false, 0, "", "not shaded (--single-light)"});
             }
         }
         if (metrics) {

@@ -20,7 +20,7 @@ struct WindowOptions {
     uint32_t light = 0, camera = 0;
     ShadowSettings shadows{};
     PlanarSettings planar{};
-    bool singleLight = false;  // shade the selected light alone (else every light up to four)
+    bool singleLight = false;  // shade the selected light alone (else every light)
     float exposure = 0.0f;
     ToneMapper toneMapper = ToneMapper::PbrNeutral;
     uint32_t frames = 0;     // 0: until closed; else exit after N frames (tests)

@@ -90,16 +90,18 @@ struct ForwardFrame {
     ImageHandle color;                      // view.width x view.height, ForwardRendererInfo::colorFormat
     AovTargets aov;                         // given exactly when ForwardRendererInfo::aov
     FrameView view;
-    std::span<const Light> lights;          // 1..kMaxForwardLights, in the order outputs come back
+    std::span<const Light> lights;          // at least one, any number, in the order outputs come back
     std::span<const uint64_t> lightIds;     // stable ids for the lights' maps (empty: their indices)
     uint32_t aovLight = 0;                  // index into lights
     ShadowSettings shadows;
     PlanarSettings planar;
     LightMapSettings lightMap;
 };
-// The most lights one frame shades today (one blended main-pass draw and one planar mask channel
-// each).
-inline constexpr size_t kMaxForwardLights = 4;
+// Lights: any number a frame. The first (ForwardFrame::aovLight) draws the scene with the ambient
+// term; each further light is one more blended draw of only the instances it can reach (its range
+// and cone), scissored to the screen rectangle of its range, with its own map under the
+// ShadowPass's memory budget, and with planar shadows its own mask channel (four a mask image).
+// The uniform ring grows to the most lights a frame has asked for (prepare() sizes it ahead).
 
 // What one light got this frame.
 struct LightOutputs {
@@ -122,7 +124,7 @@ struct ForwardOutputs {
 struct ForwardPrepareInfo {
     std::vector<LightType> lightTypes{LightType::Directional, LightType::Spot, LightType::Point};
     std::vector<ShadowSettings> shadows{ShadowSettings{}};
-    size_t lights = 1;     // how many lights a frame shades (added-light pipelines, planar channels)
+    size_t lights = 1;     // the most lights a frame shades (added-light pipelines, planar masks, uniforms)
     bool planar = false;   // planar shadow masks for that many lights
 };
 
