@@ -103,16 +103,47 @@ std::vector<HalfSpace> frustumHalfSpaces(const ViewFrustum& f, double d0, double
 
 // Cube faces whose pyramid, widened to the slope `t` (1 + the filter's reach in tangent units),
 // meets the region: the receivers in view, within the light's reach.
+// The region's vertices (where three of its planes meet inside all of them), found once a light:
+// they settle most faces without the full search below, which costs the cube of the planes.
+std::vector<glm::dvec3> vertices(const std::vector<HalfSpace>& h, double eps) {
+    std::vector<glm::dvec3> out;
+    const size_t n = h.size();
+    for (size_t i = 0; i < n; ++i)
+        for (size_t j = i + 1; j < n; ++j)
+            for (size_t k = j + 1; k < n; ++k) {
+                const glm::dvec3 jk = glm::cross(h[j].n, h[k].n), ki = glm::cross(h[k].n, h[i].n), ij = glm::cross(h[i].n, h[j].n);
+                const double det = glm::dot(h[i].n, jk);
+                if (std::abs(det) < 1e-12) continue;
+                const glm::dvec3 x = -(h[i].d * jk + h[j].d * ki + h[k].d * ij) / det;
+                bool inside = true;
+                for (const HalfSpace& q : h) inside = inside && glm::dot(q.n, x) + q.d <= eps;
+                if (inside) out.push_back(x);
+            }
+    return out;
+}
+
 uint32_t cubeFacesMeeting(const glm::dvec3& light, const std::vector<HalfSpace>& region, double t, double eps) {
     static const glm::dvec3 axes[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    const std::vector<glm::dvec3> corners = vertices(region, eps);
+    if (corners.empty()) return 0;  // the region is empty (a bounded one has vertices)
     uint32_t mask = 0;
     for (uint32_t face = 0; face < 6; ++face) {
         const glm::dvec3 a = axes[face / 2] * ((face & 1) ? -1.0 : 1.0);
         const glm::dvec3 u = axes[(face / 2 + 1) % 3], v = axes[(face / 2 + 2) % 3];
+        std::vector<HalfSpace> pyramid{halfSpace(-a, light)};  // in front of the light along the face's axis
+        for (const glm::dvec3& side : {u, -u, v, -v}) pyramid.push_back(halfSpace(side - t * a, light));
+        // Exact shortcuts: every region vertex outside one of the pyramid's planes separates
+        // them; a region vertex inside the pyramid is a common point.
+        auto outside = [&](const HalfSpace& q) {
+            return std::all_of(corners.begin(), corners.end(), [&](const glm::dvec3& x) { return glm::dot(q.n, x) + q.d > eps; });
+        };
+        if (std::any_of(pyramid.begin(), pyramid.end(), outside)) continue;
+        const bool cornerInside = std::any_of(corners.begin(), corners.end(), [&](const glm::dvec3& x) {
+            return std::all_of(pyramid.begin(), pyramid.end(), [&](const HalfSpace& q) { return glm::dot(q.n, x) + q.d <= eps; });
+        });
         std::vector<HalfSpace> h = region;
-        h.push_back(halfSpace(-a, light));  // in front of the light along the face's axis
-        for (const glm::dvec3& side : {u, -u, v, -v}) h.push_back(halfSpace(side - t * a, light));
-        if (intersects(h, eps)) mask |= 1u << face;
+        h.insert(h.end(), pyramid.begin(), pyramid.end());
+        if (cornerInside || intersects(h, eps)) mask |= 1u << face;
     }
     return mask;
 }
