@@ -39,6 +39,7 @@ penumbra_library(penumbra penumbra
   src/planar_receivers.cpp
   src/shadow_plan.cpp
   src/shadow_pass.cpp
+  src/shadow_pass_atlas.cpp
   src/shadow_atlas.cpp
 )
 target_include_directories(penumbra
@@ -52,7 +53,7 @@ add_dependencies(penumbra penumbra_core_shaders)
 set_target_properties(penumbra PROPERTIES
   PENUMBRA_GLSL_INCLUDE_DIRS "${PROJECT_SOURCE_DIR}/shaders/include;${CMAKE_CURRENT_SOURCE_DIR}/include")
 
-penumbra_library(penumbra_forward forward src/forward.cpp src/forward_motion.cpp src/forward_pipelines.cpp src/forward_planar.cpp src/forward_shaders.cpp
+penumbra_library(penumbra_forward forward src/forward.cpp src/forward_lights.cpp src/forward_motion.cpp src/forward_pipelines.cpp src/forward_planar.cpp src/forward_shaders.cpp
                  src/scene_builtin.cpp)
 # meshoptimizer (Debian's libmeshoptimizer-dev) orders the merged casters' indices for the light pass.
 find_package(meshoptimizer REQUIRED CONFIG)
@@ -91,6 +92,7 @@ include(CMakePackageConfigHelpers)
 install(DIRECTORY include/penumbra DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_common.glsl ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow.glsl
               ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow_types.glsl ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_lights.glsl
+              ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_atlas.glsl
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/penumbra/glsl)
 set(penumbra_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/penumbra)
 install(TARGETS penumbra EXPORT penumbraCoreTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -4,8 +4,8 @@
 set(penumbra_glsl_includes
   ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_common.glsl ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_shadow.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_shadow_types.glsl ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_planar.glsl
-  ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_lights.glsl
-  ${CMAKE_CURRENT_SOURCE_DIR}/lit.frag.glsl ${CMAKE_CURRENT_SOURCE_DIR}/lit.vert.glsl ${PROJECT_SOURCE_DIR}/engine/include/penumbra/shader_interface.h)
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_lights.glsl ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_atlas.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/lit.frag.glsl ${CMAKE_CURRENT_SOURCE_DIR}/lit.vert.glsl ${CMAKE_CURRENT_SOURCE_DIR}/lit_clustered.frag.glsl ${PROJECT_SOURCE_DIR}/engine/include/penumbra/shader_interface.h)
 set(penumbra_glsl_dirs ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/engine/include)
 
 penumbra_compile_shaders(
@@ -31,5 +31,6 @@ penumbra_compile_shaders(
           ${CMAKE_CURRENT_SOURCE_DIR}/lit_aov.frag ${CMAKE_CURRENT_SOURCE_DIR}/lit_shadow2d_aov.frag
           ${CMAKE_CURRENT_SOURCE_DIR}/lit_shadowcube_aov.frag ${CMAKE_CURRENT_SOURCE_DIR}/planar.vert
           ${CMAKE_CURRENT_SOURCE_DIR}/planar_mask.frag ${CMAKE_CURRENT_SOURCE_DIR}/fullscreen.vert
-          ${CMAKE_CURRENT_SOURCE_DIR}/tonemap.frag)
+          ${CMAKE_CURRENT_SOURCE_DIR}/tonemap.frag ${CMAKE_CURRENT_SOURCE_DIR}/lit_clustered.frag
+          ${CMAKE_CURRENT_SOURCE_DIR}/lit_clustered_aov.frag)
 add_custom_target(penumbra_forward_shaders DEPENDS ${forward_spv})

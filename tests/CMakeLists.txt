@@ -84,6 +84,10 @@ target_sources(penumbra_gpu_tests PRIVATE gpu/edge_accuracy_test.cpp gpu/timing_
 target_sources(penumbra_gpu_tests PRIVATE gpu/shadow_update_test.cpp)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/shadow_update_test.cpp TEST_LIST gpu_update_tests)
 set_tests_properties(${gpu_update_tests} PROPERTIES LABELS "gpu;shadow" ENVIRONMENT "${gpu_env}")
+# The shadow atlas: tiles placed within it, drawn on the device, redrawn only where a move reaches.
+target_sources(penumbra_gpu_tests PRIVATE gpu/shadow_atlas_gpu_test.cpp)
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/shadow_atlas_gpu_test.cpp TEST_LIST gpu_atlas_tests)
+set_tests_properties(${gpu_atlas_tests} PROPERTIES LABELS "gpu;shadow" ENVIRONMENT "${gpu_env}")
 # Posed glTF (instancing, morphs, skins) against the reference of the test's own placement.
 target_sources(penumbra_gpu_tests PRIVATE gpu/posed_gltf_test.cpp)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/posed_gltf_test.cpp TEST_LIST gpu_posed_tests)

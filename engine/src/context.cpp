@@ -158,6 +158,12 @@ Result<std::unique_ptr<Context>> Context::create(const ContextCreateInfo& info) 
     caps.apiVersion = props.apiVersion;
     caps.effectiveApiVersion = effectiveApiVersion(info.apiVersion, props.apiVersion);
     caps.limits = props.limits;
+    VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
+    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+    props2.pNext = &subgroup;
+    vk.vkGetPhysicalDeviceProperties2(info.physicalDevice, &props2);
+    caps.subgroupFragmentArithmetic = (subgroup.supportedStages & VK_SHADER_STAGE_FRAGMENT_BIT) &&
+                                      (subgroup.supportedOperations & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT);
 
     uint32_t familyCount = 0;
     vk.vkGetPhysicalDeviceQueueFamilyProperties(info.physicalDevice, &familyCount, nullptr);

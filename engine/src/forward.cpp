@@ -52,32 +52,6 @@ void setViewport(const VulkanFunctions& vk, VkCommandBuffer cmd, VkExtent2D area
     vk.vkCmdSetScissor(cmd, 0, 1, &scissor);
 }
 
-// The pixels an added light can light: the screen rectangle of the box around its range
-// (conservative: the box's corners projected, all in front of the eye), or the whole view for a
-// sun, an infinite range, or a box that reaches behind the eye. Empty (0 x 0) when the box
-// is off screen.
-VkRect2D lightScissor(const Light& light, const glm::dmat4& clipFromWorld, uint32_t width, uint32_t height) {
-    const VkRect2D whole{{0, 0}, {width, height}};
-    if (light.type == LightType::Directional || !(light.range > 0.0f)) return whole;
-    const double r = double(light.range);
-    glm::dvec2 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
-    for (int i = 0; i < 8; ++i) {
-        const glm::dvec3 c = light.position + glm::dvec3((i & 1) ? r : -r, (i & 2) ? r : -r, (i & 4) ? r : -r);
-        const glm::dvec4 p = clipFromWorld * glm::dvec4(c, 1.0);
-        if (!(p.w > 1e-9)) return whole;
-        const glm::dvec2 ndc = glm::dvec2(p) / p.w;
-        lo = glm::min(lo, ndc);
-        hi = glm::max(hi, ndc);
-    }
-    // NDC to pixels (the viewport is the whole target, y down), one pixel of margin.
-    const double x0 = std::floor((lo.x * 0.5 + 0.5) * width) - 1, x1 = std::ceil((hi.x * 0.5 + 0.5) * width) + 1;
-    const double y0 = std::floor((lo.y * 0.5 + 0.5) * height) - 1, y1 = std::ceil((hi.y * 0.5 + 0.5) * height) + 1;
-    const double cx0 = std::clamp(x0, 0.0, double(width)), cx1 = std::clamp(x1, 0.0, double(width));
-    const double cy0 = std::clamp(y0, 0.0, double(height)), cy1 = std::clamp(y1, 0.0, double(height));
-    if (cx1 <= cx0 || cy1 <= cy0) return VkRect2D{{0, 0}, {0, 0}};
-    return VkRect2D{{int32_t(cx0), int32_t(cy0)}, {uint32_t(cx1 - cx0), uint32_t(cy1 - cy0)}};
-}
-
 // sRGB <-> linear, for mip generation in linear light.
 float srgbToLinear(uint8_t c) {
     const float s = c / 255.0f;
@@ -155,6 +129,24 @@ Result<void> ForwardRenderer::Impl::init(const ForwardRendererInfo& info) {
     const VkShaderStageFlags both = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
     layoutLit_ = take(createLayout(ctx_, setLayoutLit_, sizeof(DrawPush), both, "penumbra.forward.layout"), err);
     layoutShadowed_ = take(createLayout(ctx_, setLayoutShadowed_, sizeof(DrawPush), both, "penumbra.forward.layout.shadowed"), err);
+    if (err.message.empty()) {  // the light list pass: frame block, texture, atlas, and its three buffers
+        const VkShaderStageFlags frag = VK_SHADER_STAGE_FRAGMENT_BIT;
+        const VkDescriptorSetLayoutBinding bindings[] = {
+            {PENUMBRA_BINDING_FRAME_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, both, nullptr},
+            {PENUMBRA_BINDING_BASE_COLOR, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
+            {PENUMBRA_BINDING_SHADOW_ATLAS, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
+            {PENUMBRA_BINDING_ATLAS_TILES, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, frag, nullptr},
+            {PENUMBRA_BINDING_LIGHT_LIST, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, frag, nullptr},
+            {PENUMBRA_BINDING_LIGHT_TILES, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, frag, nullptr}};
+        VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+        li.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
+        li.bindingCount = uint32_t(std::size(bindings));
+        li.pBindings = bindings;
+        if (VkResult r = ctx_.vk().vkCreateDescriptorSetLayout(ctx_.device(), &li, nullptr, &setLayoutClustered_); r != VK_SUCCESS)
+            err = vulkanError(r, "vkCreateDescriptorSetLayout(penumbra.forward.set.clustered)").error();
+        else
+            layoutClustered_ = take(createLayout(ctx_, setLayoutClustered_, sizeof(DrawPush), both, "penumbra.forward.layout.clustered"), err);
+    }
     textureSampler_ = take(createTextureSampler(ctx_, "penumbra.texture.sampler"), err);
     if (info.toneMapper != ToneMapper::None && err.message.empty())
         if (auto ok = createToneMapPipeline(); !ok) err = ok.error();
@@ -169,12 +161,11 @@ Result<void> ForwardRenderer::Impl::init(const ForwardRendererInfo& info) {
     return {};
 }
 
-Result<void> ForwardRenderer::Impl::reserve(UniformRing& ring, size_t perSlot, const char* name) {
+Result<void> ForwardRenderer::Impl::reserve(UniformRing& ring, size_t perSlot, const char* name, VkBufferUsageFlags usage) {
     if (ring.buffer.buffer && ring.perSlot >= perSlot) return {};
     // Grows by doubling, so a frame with one light more does not make a buffer each time.
     const size_t slots = std::max(perSlot, ring.perSlot * 2);
-    auto ubo = createBuffer(ctx_, VkDeviceSize(ring.stride) * info_.framesInFlight * slots, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
-                            MemoryUsage::Upload, name);
+    auto ubo = createBuffer(ctx_, VkDeviceSize(ring.stride) * info_.framesInFlight * slots, usage, MemoryUsage::Upload, name);
     if (!ubo) return penumbra::Unexpected(ubo.error());
     if (ring.buffer.buffer) retired_.push_back({frame_, ring.buffer});
     ring.buffer = *ubo;
@@ -201,7 +192,7 @@ ForwardRenderer::Impl::~Impl() {
     const VulkanFunctions& vk = ctx_.vk();
     const VkDevice dev = ctx_.device();
     releaseUploads();
-    for (Buffer* b : {&positions_, &attributes_, &indices_, &uniforms_.buffer, &mergedCasters_}) destroyBuffer(ctx_, *b);
+    for (Buffer* b : {&positions_, &attributes_, &indices_, &uniforms_.buffer, &lightList_.buffer, &mergedCasters_}) destroyBuffer(ctx_, *b);
     for (Retired& r : retired_) destroyBuffer(ctx_, r.buffer);
     for (Image& t : textures_) destroyImage(ctx_, t);
     destroyImage(ctx_, white_);
@@ -211,8 +202,8 @@ ForwardRenderer::Impl::~Impl() {
     if (setLayoutPlanar_) vk.vkDestroyDescriptorSetLayout(dev, setLayoutPlanar_, nullptr);
     destroyBuffer(ctx_, planarUniforms_.buffer);
     for (auto& [key, p] : main_) vk.vkDestroyPipeline(dev, p, nullptr);
-    for (VkPipelineLayout l : {layoutLit_, layoutShadowed_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
-    for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_})
+    for (VkPipelineLayout l : {layoutLit_, layoutShadowed_, layoutClustered_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
+    for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_, setLayoutClustered_})
         if (l) vk.vkDestroyDescriptorSetLayout(dev, l, nullptr);
     if (textureSampler_) vk.vkDestroySampler(dev, textureSampler_, nullptr);
     if (toneMap_) vk.vkDestroyPipeline(dev, toneMap_, nullptr);
@@ -333,6 +324,7 @@ Result<void> ForwardRenderer::Impl::upload(VkCommandBuffer cmd, const Scene& sce
     // cache; docs/shadow-maps.md measures both. Alpha-masked and dynamic casters stay per draw.
     casters_.clear();
     dynamicCasters_.clear();
+    everyCaster_.clear();
     if (auto ok = buildMergedCasters(cmd, scene, positions); !ok) return ok;
     mergedSource_.clear();
     recordInstances(scene);
@@ -357,6 +349,7 @@ Result<void> ForwardRenderer::Impl::upload(VkCommandBuffer cmd, const Scene& sce
         }
         InstanceState& state = instances_[d.instance];
         state.casts = true;
+        everyCaster_.push_back({d.instance, c});
         if (!merged) {
             state.caster = int32_t(casters_.size());
             casters_.push_back(c);
@@ -442,7 +435,7 @@ glm::vec4 materialParams(float cutoff, AlphaMode mode, int32_t texture, uint32_t
 
 void ForwardRenderer::Impl::drawMain(VkCommandBuffer cmd, Variant shadowed, const MainDraw& how, const glm::dvec3& origin) const {
     const VulkanFunctions& vk = ctx_.vk();
-    const VkPipelineLayout layout = shadowed != Unshadowed ? layoutShadowed_ : layoutLit_;
+    const VkPipelineLayout layout = shadowed == Clustered ? layoutClustered_ : shadowed != Unshadowed ? layoutShadowed_ : layoutLit_;
     const VkBuffer buffers[2] = {positions_.buffer, attributes_.buffer};
     const VkDeviceSize offsets[2] = {0, 0};
     vk.vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
@@ -455,6 +448,7 @@ void ForwardRenderer::Impl::drawMain(VkCommandBuffer cmd, Variant shadowed, cons
         const VkPipeline pipe = (*how.pipelines)[k];
         if (!pipe || (d.alphaMode == AlphaMode::Blend) != how.blendPhase) continue;
         if (how.reach && !reaches(*how.reach, instances_[d.instance].world)) continue;  // it would add exactly 0
+        if (how.only && !(*how.only)[k]) continue;
         if (pipe != bound) {
             vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
             bound = pipe;
@@ -473,8 +467,9 @@ void ForwardRenderer::Impl::drawMain(VkCommandBuffer cmd, Variant shadowed, cons
         vk.vkCmdSetCullMode(cmd, d.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT);
         // A mirroring transform (det < 0) turns counter-clockwise triangles clockwise on screen.
         vk.vkCmdSetFrontFace(cmd, d.mirrored ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE);
-        const DrawPush push{glm::mat4(relative * d.worldFromObject), d.baseColor,
-                            materialParams(d.alphaCutoff, d.alphaMode, d.texture, d.texCoord, d.lightmapped, how.planarMask && d.receiver)};
+        DrawPush push{glm::mat4(relative * d.worldFromObject), d.baseColor,
+                      materialParams(d.alphaCutoff, d.alphaMode, d.texture, d.texCoord, d.lightmapped, how.planarMask && d.receiver)};
+        if (shadowed == Clustered) push.material.w = float(k);  // the light list's per-draw words
         vk.vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
         vk.vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
     }
@@ -502,13 +497,15 @@ Result<void> ForwardRenderer::Impl::uploadLightMap(VkCommandBuffer cmd, uint32_t
     return {};
 }
 
-size_t ForwardRenderer::Impl::cachedShadowBytes() const { return shadowPass_->mapBytes(); }
+size_t ForwardRenderer::Impl::cachedShadowBytes() const { return shadowPass_->mapBytes() + shadowPass_->atlasBytes(); }
 
 Result<void> ForwardRenderer::Impl::prepare(const ForwardPrepareInfo& info) {
     PENUMBRA_CHECK(info.lights >= 1, "ForwardRenderer::prepare: lights must be at least 1");
     const bool additive = info.lights > 1;
     if (auto ok = reserve(uniforms_, info.lights + 1, "penumbra.forward.uniforms"); !ok) return ok;
     if (auto ok = ensureMainPipelines(Unshadowed, -1, additive); !ok) return penumbra::Unexpected(ok.error());
+    if (additive && ctx_.caps().subgroupFragmentArithmetic)
+        if (auto ok = ensureMainPipelines(Clustered, -1, true); !ok) return penumbra::Unexpected(ok.error());
     for (const ShadowSettings& s : info.shadows) {
         const int code = shaderFilterCode(s.filter, s.shaderBilinear, true);
         for (LightType type : info.lightTypes)
@@ -617,6 +614,8 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
     const int filterCode = shaderFilterCode(settings.filter, settings.shaderBilinear, true);
     shadowPass_->beginFrame(frame_);
     std::vector<bool> reported(lights.size(), false);
+    std::vector<ListEntry> listEntries;
+    std::vector<size_t> listIndices;  // into `lights`
     Error failure;
     auto addSet = [&](size_t i, bool dynamicCastersOnly, Subset subset) {
         if (!failure.message.empty()) return;
@@ -627,9 +626,24 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         request.settings = settings;
         request.scene = dynamicCastersOnly ? dynamicShadowScene_ : shadowScene_;
         request.casters = dynamicCastersOnly ? dynamicCasters_ : casters_;
+        // A light with a finite range draws only the casters within its reach, one draw each
+        // (the merged static draw would put every caster in every tile).
+        std::vector<ShadowCaster> reached;
+        if (!dynamicCastersOnly && l.type != LightType::Directional && l.range > 0) {
+            for (const auto& [instance, c] : everyCaster_)
+                if (reaches(l, instances_[instance].world)) {
+                    reached.push_back(c);
+                    reached.back().worldFromObject = instances_[instance].worldFromObject;
+                }
+            request.casters = reached;
+        }
         request.castersVersion = castersVersionFor(l, dynamicCastersOnly);
         request.name = i == 0 ? std::string("shadow") : "shadow" + std::to_string(i);
         if (dynamicCastersOnly) request.name += ".dynamic";
+        // An added spot or point light joins the light list: its shadow in the atlas, no draw set.
+        const bool listed = frame.lightList && ctx_.caps().subgroupFragmentArithmetic && !masks && !lightMap.enabled && i > 0 &&
+                            l.type != LightType::Directional;
+        request.atlas = listed;
         auto planned = shadowPass_->plan(setup.shadowView, request);
         if (!planned) {
             failure = planned.error();
@@ -639,6 +653,12 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         if (!reported[i]) {  // a light's first draw set reports its map
             out.lights[order[i]].plan = shadow.plan;
             out.lights[order[i]].cached = shadow.cached;
+        }
+        if (listed) {
+            listEntries.push_back({&lights[i], &shadow});
+            listIndices.push_back(i);
+            reported[i] = true;
+            return;
         }
         DrawSet ds;
         ds.first = i == 0;
@@ -686,7 +706,34 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
             for (size_t i = 0; i < lights.size(); ++i) addSet(i, false, Subset::Unmapped);
     }
     if (!failure.message.empty()) return penumbra::Unexpected(failure);
+    if (!listEntries.empty())
+        if (auto ok = shadowPass_->reserveAtlas(); !ok) return penumbra::Unexpected(ok.error());
     shadowPass_->addPasses(graph);
+    // The light list, once the atlas tiles are placed (a light may have lost its shadow there).
+    ListedLights listed;
+    std::vector<VkPipeline> listPipes;
+    if (!listEntries.empty()) {
+        for (size_t k = 0; k < listEntries.size(); ++k) {
+            LightOutputs& lo = out.lights[order[listIndices[k]]];
+            const ShadowLightOutputs& so = *listEntries[k].shadow;
+            lo.plan = so.plan;
+            lo.cached = so.cached;
+            lo.inAtlas = true;
+            if (lo.plan.rendered) lo.map = so.map;
+            for (const AtlasRect& t : so.tiles) lo.atlasTiles += t.size ? 1 : 0;
+        }
+        auto built = buildLightList(listEntries, settings, out.proj * out.view, out.origin, view.exposure, view.width, view.height, slot);
+        if (!built) return penumbra::Unexpected(built.error());
+        listed = std::move(*built);
+        listed.atlas = shadowPass_->atlasMap();
+        if (listed.any) {
+            auto pipes = mainPipelinesFor(Clustered, -1, true, Subset::All, false, false);
+            if (!pipes)
+                return makeError(Errc::InvalidArgument, "ForwardRenderer::addPasses: " + pipes.error().message +
+                                                            " were not prepared: call prepare() with lights of 2 or more first");
+            listPipes = std::move(*pipes);
+        }
+    }
     for (DrawSet& ds : sets) {
         if (ds.shadow->plan.rendered) ds.map = ds.shadow->map;
         if (ds.first || !out.lights[order[ds.light]].map.valid()) out.lights[order[ds.light]].map = ds.map;
@@ -730,6 +777,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         ImageHandle color, depth, position, normalV;
         std::vector<ImageHandle> masks;   // per four lights
         std::vector<ImageHandle> shadow;  // per draw set
+        ImageHandle atlas;                // the listed lights' shadows
     };
     const auto& main = graph.addPass<MainData>(
         "main",
@@ -755,17 +803,23 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
             for (size_t i = 0; i < sets.size(); ++i)
                 if (sets[i].map.valid()) d.shadow[i] = b.read(sets[i].map, ImageRead::CompareSampled, kStageFragment);
             for (ImageHandle m : planarMasks) d.masks.push_back(b.read(m, ImageRead::Sampled, kStageFragment));
+            if (listed.any && listed.atlas.valid()) d.atlas = b.read(listed.atlas, ImageRead::CompareSampled, kStageFragment);
         },
-        [this, sets, compare = shadowPass_->compareSampler(settings), origin = out.origin,
-         lightMapLinear = lightMap.linear](PassContext& ctx, const MainData& d) {
+        [this, sets, compare = shadowPass_->compareSampler(settings), origin = out.origin, lightMapLinear = lightMap.linear,
+         listed = std::move(listed), listPipes = std::move(listPipes)](PassContext& ctx, const MainData& d) {
             const VulkanFunctions& vk = ctx.context().vk();
             setViewport(vk, ctx.cmd(), ctx.renderArea());
             // The first light draws the scene with the ambient term; each further light adds its
-            // own direct light over the same depth. Opaque surfaces take every light first, then
-            // blended ones do, so a blended surface's background already has all its light.
-            for (size_t k = 0; k < sets.size() * (hasBlend_ ? 2 : 1); ++k) {
-                const bool blendPhase = k >= sets.size();
-                const size_t i = k % sets.size();
+            // own direct light over the same depth, and the light list all the listed ones at
+            // once. Opaque surfaces take every light first, then blended ones do, so a blended
+            // surface's background already has all its light.
+            for (size_t k = 0; k < (sets.size() + 1) * (hasBlend_ ? 2 : 1); ++k) {
+                const bool blendPhase = k >= sets.size() + 1;
+                const size_t i = k % (sets.size() + 1);
+                if (i == sets.size()) {
+                    if (listed.any) drawLightList(ctx, listed, listPipes, sets.front().ubo, d.atlas, blendPhase, origin);
+                    continue;
+                }
                 const DrawSet& ld = sets[i];
                 if (!ld.first && (ld.scissor.extent.width == 0 || ld.scissor.extent.height == 0)) continue;  // off screen
                 const VkPipelineLayout layout = ld.variant != Unshadowed ? layoutShadowed_ : layoutLit_;

@@ -20,7 +20,7 @@ using namespace penumbra::detail;
 // The forward renderer's shaders (shaders/lit*, shaders/planar*), embedded in penumbra_forward.
 enum class Shader {
     LitVert, LitShadow2dVert, LitFrag, LitShadow2dFrag, LitShadowCubeFrag, LitAovFrag, LitShadow2dAovFrag, LitShadowCubeAovFrag,
-    PlanarVert, PlanarMaskFrag, FullscreenVert, ToneMapFrag
+    PlanarVert, PlanarMaskFrag, FullscreenVert, ToneMapFrag, LitClusteredFrag, LitClusteredAovFrag
 };
 std::span<const uint32_t> spirv(Shader id);
 inline Result<VkShaderModule> createModule(const Context& ctx, Shader id, const char* name) {
@@ -42,6 +42,10 @@ inline size_t maskFormatIndex(size_t lights) { return lights <= 1 ? 0 : lights =
 // within its range; a spot within its cone, widened by the bounds' angular radius and a margin.
 // Beyond its range and outside its cone a light's term is exactly 0 (penumbra_lights.glsl).
 bool reaches(const Light& light, const Bounds& b);
+
+// The pixels an added light can light (forward_lights.cpp): the screen rectangle of the box
+// around its range, the whole view for a sun or an infinite range, 0 x 0 when off screen.
+VkRect2D lightScissor(const Light& light, const glm::dmat4& clipFromWorld, uint32_t width, uint32_t height);
 
 }  // namespace penumbra::forward
 
@@ -77,7 +81,8 @@ struct ForwardRenderer::Impl {
     // The light's shadow: none, a 2D map of several layers (cascades, chosen per pixel), a 2D map
     // of one layer (spot, one cascade: no cascade code at all, which lavapipe would run anyway),
     // a cube map.
-    enum Variant { Unshadowed, Shadow2D, Shadow2DOneLayer, ShadowCube, VariantCount };
+    // Clustered: the light list pass, every listed light (added spots and points) in one draw.
+    enum Variant { Unshadowed, Shadow2D, Shadow2DOneLayer, ShadowCube, Clustered, VariantCount };
     static std::vector<Variant> shadowVariants(LightType type, const ShadowSettings& settings);
     Result<void> uploadTextures(VkCommandBuffer cmd, const Scene& scene);
     // One light's draw of the main pass: each draw's pipeline (null: not drawn by this light, as
@@ -89,6 +94,7 @@ struct ForwardRenderer::Impl {
         bool blendPhase = false;
         bool planarMask = false;
         const Light* reach = nullptr;  // an added light: only the draws it reaches
+        const std::vector<bool>* only = nullptr;  // the light list: only the draws some listed light reaches
     };
     void drawMain(VkCommandBuffer cmd, Variant variant, const MainDraw& how, const glm::dvec3& origin) const;
     // A main-pass pipeline: the light's shadow variant and filter code, what the draw uses
@@ -158,7 +164,8 @@ struct ForwardRenderer::Impl {
         uint32_t stride = 256;
         VkDeviceSize offset(uint32_t slot, size_t block) const { return (VkDeviceSize(slot) * perSlot + block) * stride; }
     };
-    Result<void> reserve(UniformRing& ring, size_t perSlot, const char* name);
+    Result<void> reserve(UniformRing& ring, size_t perSlot, const char* name,
+                         VkBufferUsageFlags usage = VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
     struct Retired {
         uint64_t frame = 0;  // retired when this frame was being recorded
         Buffer buffer{};
@@ -166,6 +173,29 @@ struct ForwardRenderer::Impl {
     std::vector<Retired> retired_;
     void freeRetired();  // the buffers no frame in flight can still read
     UniformRing uniforms_{};  // the main pass's draw sets: one per light, one more with light maps
+    // The light list pass's storage (forward_lights.cpp): listed lights, their atlas tiles and
+    // the screen tiles' light indices, in 16-byte blocks.
+    UniformRing lightList_{};
+    struct ListedLights {
+        bool any = false;
+        VkDescriptorBufferInfo lights{}, tiles{}, grid{};
+        VkRect2D scissor{};              // the union of the lights' screen rectangles
+        std::vector<bool> draws;         // per draws_ entry: some listed light reaches it
+        ImageHandle atlas;               // the shadow atlas, when a listed light has a shadow
+        bool hardCompare = false;        // ShadowFilter::Hard: nearest compares, else 2x2 PCF
+    };
+    // Writes this frame's light list for `lights` (ShadowPass outputs, placed) into the ring.
+    struct ListEntry {
+        const Light* light = nullptr;
+        const ShadowLightOutputs* shadow = nullptr;
+    };
+    // The light list pass's draws of one phase (opaque or blended), over the first light's.
+    void drawLightList(PassContext& ctx, const ListedLights& listed, const std::vector<VkPipeline>& pipelines,
+                       const VkDescriptorBufferInfo& frameUbo, ImageHandle atlas, bool blendPhase, const glm::dvec3& origin) const;
+    Result<ListedLights> buildLightList(const std::vector<ListEntry>& entries, const ShadowSettings& settings, const glm::dmat4& clipFromWorld,
+                                        const glm::dvec3& origin, float exposure, uint32_t width, uint32_t height, uint32_t slot);
+    VkDescriptorSetLayout setLayoutClustered_ = VK_NULL_HANDLE;
+    VkPipelineLayout layoutClustered_ = VK_NULL_HANDLE;
     std::vector<Buffer> staging_;
     std::vector<Image> textures_;
     Image white_{};
@@ -189,6 +219,9 @@ struct ForwardRenderer::Impl {
     MaskPipelines maskPipes_[3]{};  // by mask format: R8, RG8, RGBA8
     UniformRing planarUniforms_{};  // per light, kMaxReceivers blocks
     std::vector<ShadowCaster> casters_, dynamicCasters_;
+    // Every casting draw as a caster of its own, with its instance: a light with a finite range
+    // takes those within its reach (the transform is the instance's current one).
+    std::vector<std::pair<uint32_t, ShadowCaster>> everyCaster_;
     // The static opaque casters merged for the light pass: world positions relative to
     // mergedOrigin_, then position-only indices at mergedIndexOffset_ (buildMergedCasters).
     Result<void> buildMergedCasters(VkCommandBuffer cmd, const Scene& scene, const std::vector<glm::vec3>& positions);

@@ -33,10 +33,11 @@ std::vector<ForwardRenderer::Impl::Variant> ForwardRenderer::Impl::shadowVariant
 }
 
 Result<void> ForwardRenderer::Impl::ensureMainPipelines(Variant variant, int filterCode, bool additive) {
-    if (variant == Unshadowed) filterCode = -1;
+    if (variant == Unshadowed || variant == Clustered) filterCode = -1;
     using Id = forward::Shader;
-    const Id fragIds[2][VariantCount] = {{Id::LitFrag, Id::LitShadow2dFrag, Id::LitShadow2dFrag, Id::LitShadowCubeFrag},
-                                         {Id::LitAovFrag, Id::LitShadow2dAovFrag, Id::LitShadow2dAovFrag, Id::LitShadowCubeAovFrag}};
+    const Id fragIds[2][VariantCount] = {
+        {Id::LitFrag, Id::LitShadow2dFrag, Id::LitShadow2dFrag, Id::LitShadowCubeFrag, Id::LitClusteredFrag},
+        {Id::LitAovFrag, Id::LitShadow2dAovFrag, Id::LitShadow2dAovFrag, Id::LitShadowCubeAovFrag, Id::LitClusteredAovFrag}};
     Error err;
     // A 2D map's light clip coordinates come from the vertices (lit.vert.glsl).
     VkShaderModule vert = variant == Shadow2D || variant == Shadow2DOneLayer ? take(forward::createModule(ctx_, Id::LitShadow2dVert, "lit_shadow2d.vert"), err)
@@ -46,6 +47,9 @@ Result<void> ForwardRenderer::Impl::ensureMainPipelines(Variant variant, int fil
         for (bool added : {false, true}) {
             const MainKey key{variant, filterCode, features, added};
             if ((added && !additive) || !err.message.empty() || main_.count(key)) continue;
+            // The light list pass only adds light, and never to planar receivers' masks or
+            // light-mapped draws (frames with those take a draw per light).
+            if (variant == Clustered && (!added || (features & (PENUMBRA_FEATURE_PLANAR | PENUMBRA_FEATURE_LIGHT_MAPPED)))) continue;
             if (VkPipeline p = take(createMainPipeline(key, vert, frag), err)) main_[key] = p;
         }
     for (VkShaderModule mod : {vert, frag})
@@ -55,10 +59,10 @@ Result<void> ForwardRenderer::Impl::ensureMainPipelines(Variant variant, int fil
 }
 
 Result<VkPipeline> ForwardRenderer::Impl::createMainPipeline(const MainKey& key, VkShaderModule vert, VkShaderModule frag) {
-    static const char* const variantNames[VariantCount] = {"", ".shadow2d", ".shadow2d1", ".shadowcube"};
+    static const char* const variantNames[VariantCount] = {"", ".shadow2d", ".shadow2d1", ".shadowcube", ".clustered"};
     const bool blend = (key.features >> PENUMBRA_FEATURE_ALPHA_SHIFT) == uint32_t(PENUMBRA_ALPHA_BLEND);
     PipelineDesc d;
-    d.layout = key.variant != Unshadowed ? layoutShadowed_ : layoutLit_;
+    d.layout = key.variant == Clustered ? layoutClustered_ : key.variant != Unshadowed ? layoutShadowed_ : layoutLit_;
     d.vert = vert;
     d.frag = frag;
     d.colorCount = info_.aov ? 3 : 1;
@@ -94,7 +98,7 @@ void ForwardRenderer::Impl::findFeatureSets() {
 
 Result<std::vector<VkPipeline>> ForwardRenderer::Impl::mainPipelinesFor(Variant variant, int filterCode, bool additive, Subset subset,
                                                                         bool planarMasks, bool lightMaps) const {
-    if (variant == Unshadowed) filterCode = -1;
+    if (variant == Unshadowed || variant == Clustered) filterCode = -1;
     std::vector<VkPipeline> pipes(draws_.size(), VK_NULL_HANDLE);
     for (size_t k = 0; k < draws_.size(); ++k) {
         const DrawItem& d = draws_[k];
@@ -102,7 +106,8 @@ Result<std::vector<VkPipeline>> ForwardRenderer::Impl::mainPipelinesFor(Variant 
         const uint32_t features = mainFeatures(d.texture >= 0, d.alphaMode, planarMasks && d.receiver, lightMaps && d.lightmapped);
         pipes[k] = findMainPipeline({variant, filterCode, features, additive});
         if (!pipes[k]) {
-            static const char* const names[VariantCount] = {"unshadowed", "2D shadow map", "one-layer 2D shadow map", "cube shadow map"};
+            static const char* const names[VariantCount] = {"unshadowed", "2D shadow map", "one-layer 2D shadow map", "cube shadow map",
+                                                            "light list"};
             return makeError(Errc::InvalidArgument, std::string("the ") + names[variant] + " pipelines" +
                                                         (additive ? " (added light)" : "") + " of features " + std::to_string(features));
         }

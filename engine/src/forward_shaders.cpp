@@ -2,6 +2,8 @@
 #include "forward_internal.h"
 
 #include "spv/lit_aov_frag.h"
+#include "spv/lit_clustered_aov_frag.h"
+#include "spv/lit_clustered_frag.h"
 #include "spv/lit_frag.h"
 #include "spv/lit_shadow2d_aov_frag.h"
 #include "spv/lit_shadow2d_frag.h"
@@ -30,6 +32,8 @@ std::span<const uint32_t> spirv(Shader id) {
         case Shader::PlanarMaskFrag: return planar_mask_frag_spv;
         case Shader::FullscreenVert: return fullscreen_vert_spv;
         case Shader::ToneMapFrag: return tonemap_frag_spv;
+        case Shader::LitClusteredFrag: return lit_clustered_frag_spv;
+        case Shader::LitClusteredAovFrag: return lit_clustered_aov_frag_spv;
     }
     return {};
 }

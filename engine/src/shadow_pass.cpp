@@ -30,10 +30,27 @@ struct KeyHash {
 
 }  // namespace
 
-Result<std::unique_ptr<ShadowPass>> ShadowPass::create(const Context& ctx, uint32_t framesInFlight, uint64_t budgetBytes) {
+uint64_t ShadowPass::contentKeyOf(const ShadowPlan& plan, const ShadowSettings& settings, uint64_t castersVersion) {
+    KeyHash key;
+    for (uint32_t i = 0; i < plan.layers; ++i) key.add(plan.clipFromWorld[i]);
+    key.add(plan.faceMask);  // a face that joins must be drawn
+    key.add(settings.format);
+    key.add(settings.biasConstant);
+    key.add(settings.biasSlope);
+    key.add(castersVersion);
+    return key.h | 1;  // never 0, the "nothing yet" key
+}
+
+Result<std::unique_ptr<ShadowPass>> ShadowPass::create(const Context& ctx, uint32_t framesInFlight, uint64_t budgetBytes,
+                                                      const ShadowAtlasInfo& atlas) {
     PENUMBRA_CHECK(budgetBytes > 0, "ShadowPass::create: the budget must be positive");
+    PENUMBRA_CHECK(atlas.size >= 64 && atlas.size <= 16384 && (atlas.size & (atlas.size - 1)) == 0,
+                   "ShadowAtlasInfo::size must be a power of two in 64..16384");
+    PENUMBRA_CHECK(atlas.minTile >= 16 && atlas.minTile <= atlas.size && (atlas.minTile & (atlas.minTile - 1)) == 0,
+                   "ShadowAtlasInfo::minTile must be a power of two in 16..size");
     std::unique_ptr<ShadowPass> p(new ShadowPass(ctx));
     p->budget_ = budgetBytes;
+    p->atlasInfo_ = atlas;
     if (auto ok = p->init(framesInFlight); !ok) return penumbra::Unexpected(ok.error());
     return p;
 }
@@ -92,6 +109,8 @@ ShadowPass::~ShadowPass() {
     recordGraph_.reset();
     for (auto& [id, m] : maps_) destroyMap(m);
     for (auto& [f, m] : retired_) destroyMap(m);
+    if (atlasView_) vk.vkDestroyImageView(dev, atlasView_, nullptr);
+    destroyImage(ctx_, atlas_);
     for (auto& [f, p] : pipes_)
         for (VkPipeline pipe : {p.first, p.second}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
     if (layout_) vk.vkDestroyPipelineLayout(dev, layout_, nullptr);
@@ -133,6 +152,10 @@ void ShadowPass::beginFrame(uint64_t frameIndex) {
     outputs_.clear();
     planned_.clear();
     plannedBytes_ = 0;
+    atlasPlanned_.clear();
+    atlasPlaced_ = false;
+    atlasTilesDrawn_ = 0;
+    std::erase_if(atlasLights_, [&](const auto& e) { return e.second.lastFrame + framesInFlight_ < frame_; });
     // A map no light has planned for more than the frames in flight is retired; retired maps are
     // destroyed once no frame that used them can still be running.
     for (auto it = maps_.begin(); it != maps_.end();) {
@@ -197,6 +220,7 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     ShadowLightOutputs& out = outputs_.emplace_back();
     out.id = r.id;
     out.plan = planShadow(r.light, r.scene, view, settings, ctx_.caps().depthClamp);
+    if (r.atlas && r.light.type != LightType::Directional) return planAtlas(view, r, out);
     // The budget: halve the resolution until this light's map fits beside the ones planned first.
     auto bytesOf = [&](const ShadowPlan& p) { return uint64_t(p.resolution) * p.resolution * p.layers * bytesPerTexel(settings.format); };
     if (out.plan.rendered && plannedBytes_ + bytesOf(out.plan) > budget_) {
@@ -224,14 +248,7 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     }
     const ImageDesc& held = (*map)->image.desc;  // spare cascades count too
     plannedBytes_ += uint64_t(held.width) * held.height * held.layers * bytesPerTexel(held.format);
-    KeyHash key;
-    for (uint32_t i = 0; i < out.plan.layers; ++i) key.add(out.plan.clipFromWorld[i]);
-    key.add(out.plan.faceMask);  // a face that joins must be drawn
-    key.add(settings.format);
-    key.add(settings.biasConstant);
-    key.add(settings.biasSlope);
-    key.add(r.castersVersion);
-    const uint64_t contentKey = key.h | 1;  // never 0, the "nothing yet" key
+    const uint64_t contentKey = contentKeyOf(out.plan, settings, r.castersVersion);
     LightMap& m = **map;
     out.cached = settings.cache && m.everRendered && m.contentKey == contentKey;
     // A changed map waits for its update interval (ShadowSettings::updateEveryFrames); meanwhile
@@ -354,6 +371,9 @@ void ShadowPass::addLightPasses(RenderGraph& graph, const Planned& p, ShadowLigh
 
 void ShadowPass::addPasses(RenderGraph& graph) {
     PENUMBRA_CHECK(frameBegun_, "ShadowPass::addPasses: call beginFrame() and plan() first");
+    placeAtlasTiles();
+    atlasHandle_ = {};
+    if (atlas_.image) addAtlasPass(graph, atlasEverDrawn_ ? kLeftState : ResourceState{}, false);
     for (const Planned& p : planned_) {
         ShadowLightOutputs& out = outputs_[p.output];
         const LightMap& m = maps_.at(out.id);
@@ -372,6 +392,13 @@ Result<void> ShadowPass::record(VkCommandBuffer cmd, std::span<const ShadowMapSt
     }
     RenderGraph& graph = *recordGraph_;
     graph.reset();
+    placeAtlasTiles();
+    if (atlas_.image) {
+        ResourceState initial = atlasEverDrawn_ ? kLeftState : ResourceState{};
+        for (const ShadowMapState& s : statesIn)
+            if (s.id == kAtlasStateId) initial = s.state;
+        addAtlasPass(graph, initial, true);
+    }
     for (const Planned& p : planned_) {
         ShadowLightOutputs& out = outputs_[p.output];
         const LightMap& m = maps_.at(out.id);

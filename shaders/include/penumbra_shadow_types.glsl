@@ -21,4 +21,11 @@ struct PenumbraShadow {
     vec4 viewForward;       // xyz: camera forward (view depth = dot(P, forward)); w: 1 ortho, 0 perspective
 };
 
+// One tile of the shadow atlas (penumbra::AtlasTileUniforms, std430): the layer's light clip
+// matrix, camera-relative, and its rectangle in atlas uv (x0, y0, width, height; width 0: none).
+struct PenumbraAtlasTile {
+    mat4 clipFromWorld;
+    vec4 rect;
+};
+
 #endif

@@ -4,6 +4,7 @@
 // of the shaders the build compiled (and of a host probe that moves every slot).
 // Arguments (from ctest): SPIRV_CROSS GLSLANG SPV_DIR DOCS_EMBEDDING PROBE_SOURCE GLSL_DIR... OUT_DIR
 #include <penumbra/shader_interface.h>
+#include <penumbra/shadow_pass.h>
 #include <penumbra/shadows.h>
 
 #include <gtest/gtest.h>
@@ -149,13 +150,25 @@ TEST_F(GlslContract, TheTablesBindingNumbersAreTheInterfaceDefaults) {
                                                      {"samplerCubeShadow", PENUMBRA_BINDING_SHADOW_MAP},
                                                      {"sampler2DArray", PENUMBRA_BINDING_SHADOW_DEPTH},
                                                      {"samplerCube", PENUMBRA_BINDING_SHADOW_DEPTH}};
+    // The light list pass: the atlas and its three buffers.
+    const std::map<std::string, int> lightList = {{"FrameUniforms", PENUMBRA_BINDING_FRAME_UBO},
+                                                  {"sampler2D", PENUMBRA_BINDING_BASE_COLOR},
+                                                  {"sampler2DArrayShadow", PENUMBRA_BINDING_SHADOW_ATLAS},
+                                                  {"AtlasTiles", PENUMBRA_BINDING_ATLAS_TILES},
+                                                  {"LightList", PENUMBRA_BINDING_LIGHT_LIST},
+                                                  {"LightTiles", PENUMBRA_BINDING_LIGHT_TILES}};
+    size_t listed = 0;
     for (const Row& row : bindingsTable()) {
         if (row.shader.rfind("lit", 0) != 0) continue;
         EXPECT_EQ(row.set, PENUMBRA_SET_FRAME) << row.shader;
-        if (auto it = penumbraMain.find(row.glslType); it != penumbraMain.end()) {
+        const bool clustered = row.shader == "lit_clustered.frag";
+        const auto& expected = clustered ? lightList : penumbraMain;
+        if (auto it = expected.find(row.glslType); it != expected.end()) {
             EXPECT_EQ(row.binding, it->second) << row.shader << " " << row.glslType;
+            listed += clustered;
         }
     }
+    EXPECT_EQ(listed, lightList.size()) << "every binding of the light list pass is in the table";
     const nlohmann::json masked = reflect(spvOf("depth_masked.frag"));
     EXPECT_EQ(descriptors(masked).count({PENUMBRA_SET_FRAME, PENUMBRA_BINDING_BASE_COLOR}), 1u);
 }
@@ -181,6 +194,22 @@ TEST_F(GlslContract, PenumbraShadowOffsetsAreShadowUniforms) {
             const std::string name = m["name"];
             ASSERT_TRUE(cpp.count(name)) << shader << ": PenumbraShadow." << name << " has no C++ mirror";
             EXPECT_EQ(m["offset"].get<size_t>(), cpp.at(name)) << shader << ": PenumbraShadow." << name;
+        }
+    }
+}
+
+TEST_F(GlslContract, PenumbraAtlasTileOffsetsAreAtlasTileUniforms) {
+    const std::map<std::string, size_t> cpp = {{"clipFromWorld", offsetof(penumbra::AtlasTileUniforms, clipFromWorld)},
+                                               {"rect", offsetof(penumbra::AtlasTileUniforms, rect)}};
+    for (const std::string shader : {"lit_clustered.frag", "override_probe.frag"}) {
+        const nlohmann::json r = reflect(spvOf(shader));
+        const nlohmann::json* t = typeNamed(r, "PenumbraAtlasTile");
+        ASSERT_NE(t, nullptr) << shader;
+        ASSERT_EQ((*t)["members"].size(), cpp.size()) << shader << ": a member was added on one side only";
+        for (const auto& m : (*t)["members"]) {
+            const std::string name = m["name"];
+            ASSERT_TRUE(cpp.count(name)) << shader << ": PenumbraAtlasTile." << name << " has no C++ mirror";
+            EXPECT_EQ(m["offset"].get<size_t>(), cpp.at(name)) << shader << ": PenumbraAtlasTile." << name;
         }
     }
 }

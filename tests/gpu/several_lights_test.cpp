@@ -75,6 +75,35 @@ Scene eightLights() {
     return s;
 }
 
+// Thirty-two shadowed local lights (sixteen spots, sixteen point lights, each reaching 2.4 m)
+// over a floor with sixteen half-metre posts, and a dim sun first: one light list pass, every shadow a tile
+// of the atlas (at the atlas's default two texels per covered pixel).
+Scene thirtyTwoLights() {
+    Scene s;
+    s.name = "thirty_two_lights";
+    test::addBox(s, {0, -0.05, 0}, {10, 0.1, 10}, {0.8f, 0.7f, 0.6f}, true);
+    for (int i = 0; i < 16; ++i)
+        test::addBox(s, {-3.0 + 2.0 * (i % 4), 0.5, -3.0 + 2.0 * (i / 4)}, {0.5, 1.0, 0.5}, {0.3f + 0.04f * float(i), 0.5f, 0.4f});
+    s.lights.push_back(test::sunFromElevation(50.0, 20.0));
+    s.lights.back().intensity *= 0.2f;
+    for (int k = 0; k < 32; ++k) {
+        Light l;
+        l.type = k % 2 == 0 ? LightType::Point : LightType::Spot;
+        const double x = -3.5 + 7.0 * (double(k % 6) + 0.5) / 6.0 + 0.3 * std::sin(1.7 * k);
+        const double z = -3.5 + 7.0 * (double(k / 6) + 0.5) / 6.0 + 0.3 * std::cos(2.3 * k);
+        l.position = {x, 1.2 + 0.1 * (k % 5), z};
+        l.direction = glm::normalize(glm::dvec3(0.2 * std::cos(k), -1.0, 0.2 * std::sin(k)));
+        l.outerConeAngle = float(glm::radians(50.0));
+        l.innerConeAngle = float(glm::radians(35.0));
+        l.range = 2.4f;
+        l.intensity = 1.5f;
+        l.color = glm::vec3(0.7f + 0.3f * float(k % 3 == 0), 0.7f + 0.3f * float(k % 3 == 1), 0.7f + 0.3f * float(k % 3 == 2));
+        s.lights.push_back(l);
+    }
+    s.cameras.push_back(test::lookAt({0.3, 9.5, 6.5}, {0.0, 0.0, 0.0}, 0.1, 40.0));
+    return s;
+}
+
 // A light's direct illuminance factor at `p` (penumbra_lights.glsl, in double): inverse square
 // with the range window, the spot's squared ramp; 1 for a sun.
 double attenuation(const Light& L, const glm::dvec3& p) {
@@ -95,9 +124,15 @@ double attenuation(const Light& L, const glm::dvec3& p) {
 enum class Technique { ShadowMaps, Planar };
 
 // Each count of the scene's first lights, with each of `selected` (all when empty) as the AOV's.
+// The least each check must see, so that it cannot pass on nothing: receiver pixels judged for
+// colour, of those in two or more shadows, and shadowed pixels of the selected light.
+struct Guards {
+    size_t judged = 10000, overlaps = 50, shadowed = 300;
+};
+
 // `texelsPerPixel` > 0 sizes each map by its light's screen coverage (ShadowSettings).
 void checkSeveralLights(Technique technique, const Scene& full, std::vector<size_t> counts, std::vector<uint32_t> selectedOnly = {},
-                        float texelsPerPixel = 0.0f) {
+                        float texelsPerPixel = 0.0f, Guards guards = {}) {
     const bool planar = technique == Technique::Planar;
     const std::string tag = std::string(planar ? "planar" : "maps") + "_" + full.name;
     // Pixels judged for colour: all neighbours within this radius in the same shadows (the 2x2
@@ -148,7 +183,7 @@ void checkSeveralLights(Technique technique, const Scene& full, std::vector<size
                 const reference::ShadowMetrics m = reference::compareVisibility(frame->aov, **casters, s.lights[l], 1, 2, &exact[l], &receiver);
                 if (l != selected) continue;
                 std::printf("%s, light %u selected: %s\n", tag.c_str(), l, m.describe().c_str());
-                EXPECT_GT(m.shadowed, 300u) << "light " << l;
+                EXPECT_GT(m.shadowed, guards.shadowed) << "light " << l;
                 // A planar shadow's V is 1 - opacity (0.2): on the reference's side of 0.5.
                 EXPECT_LE(m.mismatch, 0.002) << "light " << l << ": " << m.describe();
                 EXPECT_EQ(m.acne + m.leaks, 0u) << "light " << l << ": " << m.describe();
@@ -160,9 +195,18 @@ void checkSeveralLights(Technique technique, const Scene& full, std::vector<size
             // that light is blocked), in double from the lights' own definitions.
             const glm::dvec3 albedo{0.8, 0.7, 0.6}, ambient{FrameView{}.ambient};
             const glm::dvec3 shade = glm::mix(glm::dvec3(1.0), glm::dvec3(color), double(opacity));
-            // Each light's pass is rounded to the 8-bit target before the next is added: half a
-            // step per light, plus one step for the shading's own float error.
-            const double tolerance = (0.5 * double(count) + 1.0) / 255.0;
+            // Each pass is rounded to the 8-bit target before the next is added: half a step per
+            // pass, plus one step for the shading's own float error. The selected light's pass,
+            // then with shadow maps one pass per added sun and one light list pass for every
+            // added spot and point light (ForwardFrame::lightList); planar: a pass per light.
+            size_t passes = 1, listed = 0;
+            for (uint32_t l = 0; l < count; ++l) {
+                if (l == selected) continue;
+                if (!planar && s.lights[l].type != LightType::Directional) ++listed;
+                else ++passes;
+            }
+            passes += listed > 0 ? 1 : 0;
+            const double tolerance = (0.5 * double(passes) + 1.0) / 255.0;
             size_t judged = 0, wrong = 0, both = 0;
             double worst = 0;
             for (int y = radius; y + radius < int(kH); ++y)
@@ -202,8 +246,8 @@ void checkSeveralLights(Technique technique, const Scene& full, std::vector<size
             std::printf("%s, %zu lights, selected %u: %zu interior receiver pixels (%zu in two or more shadows), worst colour "
                         "error %.4f (tolerance %.4f)\n",
                         tag.c_str(), count, selected, judged, both, worst, tolerance);
-            EXPECT_GT(judged, 10000u);
-            EXPECT_GT(both, 50u) << "the test needs pixels where two lights' shadows overlap";
+            EXPECT_GT(judged, guards.judged);
+            EXPECT_GT(both, guards.overlaps) << "the test needs pixels where two lights' shadows overlap";
             EXPECT_EQ(wrong, 0u) << tag << ", selected light " << selected << ": worst " << worst;
         }
     }
@@ -230,6 +274,17 @@ TEST_F(SeveralLights, PlanarEachLightItsOwnChannelAndOverlapsLoseBothLights) {
 TEST_F(SeveralLights, EightLightsWithFiniteRangesEachShadeAndShadowWhereTheyReach) {
     checkSeveralLights(Technique::ShadowMaps, eightLights(), {8}, {0, 2, 7}, 3.0f);
     checkSeveralLights(Technique::Planar, eightLights(), {8, 5}, {0, 7});
+}
+
+// Thirty-two spots and points in one light list pass, each shadow read from its atlas tile,
+// against each light's ray-cast visibility: with the dim sun selected (every local light listed)
+// and with a point light selected (the sun then added in its own pass). Thirty-three lights'
+// shadow edges leave fewer interior pixels, and a point light reaching 2.4 m shadows fewer.
+TEST_F(SeveralLights, ThirtyTwoListedLightsEachShadowFromItsAtlasTile) {
+    Guards guards;
+    guards.judged = 8000;
+    guards.shadowed = 150;
+    checkSeveralLights(Technique::ShadowMaps, thirtyTwoLights(), {33}, {0, 5}, 0.0f, guards);
 }
 
 TEST_F(SeveralLights, BlendedSurfacesTakeEveryLightOverAFullyLitBackground) {

@@ -73,6 +73,7 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
     info.aov = aov;
     info.reversedDepth = reversedDepth;
     info.mergeStaticCasters = !request || request->mergeStaticCasters;
+    f->lightList_ = !request || request->lightList;
     info.toneMapper = request ? request->toneMapper : ToneMapper::None;
     auto renderer = ForwardRenderer::create(ctx, info);
     if (!renderer) return penumbra::Unexpected(renderer.error());
@@ -158,7 +159,12 @@ FrameShadowLog shadowLogOf(const ForwardOutputs& out, const RenderGraph& graph) 
         log.cached.push_back(out.lights[k].cached);
         const std::string prefix = k == 0 ? std::string("shadow.") : "shadow" + std::to_string(k) + ".";
         uint32_t passes = 0;
-        for (uint32_t p : graph.order()) passes += graph.passName(p).rfind(prefix, 0) == 0;
+        if (out.lights[k].inAtlas) {  // its tiles, drawn in the one atlas pass
+            passes = out.lights[k].cached || !out.lights[k].plan.rendered ? 0 : out.lights[k].atlasTiles;
+        } else {
+            for (uint32_t p : graph.order())
+                passes += graph.passName(p).rfind(prefix, 0) == 0 && graph.passName(p) != "shadow.atlas";
+        }
         log.lightPasses.push_back(passes);
     }
     return log;
@@ -226,6 +232,7 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
     frame.shadows = shadows;
     frame.planar = planar;
     frame.lightMap = lightMap;
+    frame.lightList = lightList_;
     auto added = renderer_->addPasses(graph, frame);
     if (!added) return penumbra::Unexpected(added.error());
     const ForwardOutputs& out = *added;
@@ -321,6 +328,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         result.moreShadows.clear();
         for (size_t l = 1; l < out->lights.size(); ++l) result.moreShadows.push_back(out->lights[l].plan);
         result.shadowCached = out->lights[0].cached;
+        result.shadowBytes = (*frames)->renderer().cachedShadowBytes();
         FrameShadowLog log = shadowLogOf(*out, (*frames)->graph());
         log.time = req.poseAt ? req.startTime + double(f) * req.frameSeconds : 0.0;
         log.uploaded = uploaded;

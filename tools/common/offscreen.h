@@ -41,6 +41,7 @@ struct RenderRequest {
     std::optional<ViewMatrices> matrices;
     bool reversedDepth = false;
     bool mergeStaticCasters = true;  // ForwardRendererInfo::mergeStaticCasters
+    bool lightList = true;           // ForwardFrame::lightList
     ToneMapper toneMapper = ToneMapper::None;  // tests check linear colour; penumbra-view tone-maps
     float exposure = 0.0f;  // 0: automatic (the selected light gives about 1 at the scene's centre)
     // An animated scene (penumbra::builtinSceneAt): frame f shows poseAt(startTime + f *
@@ -58,7 +59,7 @@ struct FrameShadowLog {
     bool uploaded = false;    // the scene was (re-)uploaded before this frame
     std::vector<bool> mapped;   // the light has a shadow map this frame
     std::vector<bool> cached;   // its map was kept: no light pass
-    std::vector<uint32_t> lightPasses;  // light passes in the frame's graph for it (faces, cascades)
+    std::vector<uint32_t> lightPasses;  // light passes in the frame's graph for it (faces, cascades; atlas tiles drawn)
 };
 
 // The per-pixel AOVs as the main pass wrote them, row 0 at the top, RGBA32F each.
@@ -75,6 +76,7 @@ struct RenderResult {
     std::map<std::string, double> medianMs;   // per pass, over the frames rendered
     double frameMs = 0;                       // median of the per-frame sum
     double cpuMs = 0;                         // median CPU time to declare, compile and record a frame
+    size_t shadowBytes = 0;                   // the renderer's maps and atlas after the last frame
     std::string graphDot, graphText;
     GraphStats stats{};
     AovImages aov;                            // filled when RenderRequest::aov
@@ -91,7 +93,8 @@ struct RenderResult {
 bool instancesMoved(const Scene& a, const Scene& b);
 
 // This frame's log entry from its outputs and its compiled graph (light passes are named
-// "shadow." for the first light, "shadowK." for the K-th, docs/shadow-maps.md).
+// "shadow." for the first light, "shadowK." for the K-th, docs/shadow-maps.md; a light in the
+// shadow atlas counts the tiles it drew in the one "shadow.atlas" pass).
 FrameShadowLog shadowLogOf(const ForwardOutputs& out, const RenderGraph& graph);
 
 // The exposure renderOffscreen() picks when none is asked for: 0.8 over the illuminance the light
@@ -144,6 +147,7 @@ private:
     uint32_t width_ = 0, height_ = 0;
     bool aov_ = false;
     std::tuple<int, bool, size_t> prepared_{-2, false, 0};  // (filter code, planar, lights) prepared
+    bool lightList_ = true;
     Scene uploaded_;  // the scene as the renderer holds it (for uploadScene's moves)
 };
 

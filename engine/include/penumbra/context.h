@@ -74,6 +74,9 @@ struct Capabilities {
     bool depthBiasClamp = false;
     bool samplerAnisotropy = false;
     bool pushDescriptors = false;       // VK_KHR_push_descriptor (required)
+    // Fragment shaders may use subgroup arithmetic (subgroupOr): the forward renderer's light
+    // list pass needs it, and without it gives every light a draw of its own.
+    bool subgroupFragmentArithmetic = false;
     FormatCaps d32{};                   // VK_FORMAT_D32_SFLOAT
     FormatCaps d16{};                   // VK_FORMAT_D16_UNORM
     FormatCaps rgba8{};                 // VK_FORMAT_R8G8B8A8_UNORM

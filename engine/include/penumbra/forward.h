@@ -96,6 +96,14 @@ struct ForwardFrame {
     ShadowSettings shadows;
     PlanarSettings planar;
     LightMapSettings lightMap;
+    // Added spot and point lights (every light but aovLight) share one draw per object, the
+    // light list pass: each 16 x 16 pixel tile lists the lights whose range box covers it, and
+    // each light's shadow is read from its tiles of the ShadowPass atlas with the comparison
+    // sampler (hard, or 2x2 PCF for every other filter). Off, or with planar masks or light
+    // maps on, or on a device whose fragment shaders lack subgroup arithmetic
+    // (Capabilities::subgroupFragmentArithmetic): one blended draw per light, with its own map and
+    // filter.
+    bool lightList = true;
 };
 // Lights: any number a frame. The first (ForwardFrame::aovLight) draws the scene with the ambient
 // term; each further light is one more blended draw of only the instances it can reach (its range
@@ -108,6 +116,11 @@ struct LightOutputs {
     ShadowPlan plan;    // its map's projections, size, and why it got one or not
     ImageHandle map;    // invalid when it got no shadow map
     bool cached = false;  // the map was kept from an earlier frame: no light pass ran
+    // A listed light (ForwardFrame::lightList) has its shadow in the ShadowPass atlas: `map` is
+    // the atlas, and its tiles (one, or one per cube face drawn) are redrawn together in the
+    // "shadow.atlas" pass when it is not cached.
+    bool inAtlas = false;
+    uint32_t atlasTiles = 0;
 };
 
 struct ForwardOutputs {
@@ -169,7 +182,7 @@ public:
     Result<void> uploadLightMap(VkCommandBuffer cmd, uint32_t width, uint32_t height, std::span<const float> rgba);
 
     size_t textureBytes() const;
-    // Bytes held by the lights' persistent shadow maps.
+    // Bytes held by the lights' persistent shadow maps and the shadow atlas (once made).
     size_t cachedShadowBytes() const;
 
     struct Impl;

@@ -36,6 +36,19 @@
 #ifndef PENUMBRA_BINDING_PLANAR_MASK
 #define PENUMBRA_BINDING_PLANAR_MASK 6    // sampler2D: per light (r g b a), 1 where a planar shadow lies
 #endif
+// The light list pass (lit_clustered.frag): every added spot and point light in one draw.
+#ifndef PENUMBRA_BINDING_SHADOW_ATLAS
+#define PENUMBRA_BINDING_SHADOW_ATLAS 7   // sampler2DArrayShadow: the shadow atlas, compare sampler
+#endif
+#ifndef PENUMBRA_BINDING_ATLAS_TILES
+#define PENUMBRA_BINDING_ATLAS_TILES 8    // std430 PenumbraAtlasTile[]: each tile's clip matrix and rectangle
+#endif
+#ifndef PENUMBRA_BINDING_LIGHT_LIST
+#define PENUMBRA_BINDING_LIGHT_LIST 9     // std430: the frame's listed lights
+#endif
+#ifndef PENUMBRA_BINDING_LIGHT_TILES
+#define PENUMBRA_BINDING_LIGHT_TILES 10   // std430: per screen tile, its lights' indices
+#endif
 
 // The specialization constant penumbra_shadow.glsl reads its filter from (-1 in the constant's
 // default means: read PenumbraShadow.params.z at run time). A host that uses constant 0 itself

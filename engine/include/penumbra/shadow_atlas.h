@@ -27,6 +27,7 @@ namespace penumbra {
 
 struct AtlasRect {
     uint32_t x = 0, y = 0, size = 0;  // texels; size 0: no tile
+    bool operator==(const AtlasRect&) const = default;
 };
 
 struct AtlasRequest {

@@ -25,12 +25,26 @@
 // PENUMBRA_BINDING_SHADOW_MAP and depthSampler() at PENUMBRA_BINDING_SHADOW_DEPTH (defaults;
 // penumbra_shadow.glsl lets a host choose others).
 //
-// Ownership: ShadowPass owns its pipelines, samplers and maps. The host owns the caster buffers,
+// The shadow atlas (ShadowLightRequest::atlas): spot and point lights may share one depth image
+// instead of a map each: a spot takes one tile, a point light one tile per cube face that sees a
+// receiver (ShadowSettings::cullCubeFaces). Tiles are power-of-two squares placed each frame by
+// ShadowAtlasLayout (hysteresis, the lights planned first served first), a light's size is its
+// plan's resolution (bound it with ShadowSettings::texelsPerPixel), halved while it does not
+// fit, and a light that still does not fit gets no shadow ("no room in the shadow atlas"); a
+// light whose settings leave texelsPerPixel 0 is sized by ShadowAtlasInfo::texelsPerPixel. Tiles
+// whose light, casters and place are unchanged are kept; the others are drawn again in one
+// depth pass over the atlas ("shadow.atlas"), each cleared and drawn through its own viewport.
+// The atlas is made at the first atlas request (ShadowAtlasInfo: 4096^2 D32, 64 MiB, by default)
+// and counts apart from the map budget. Its contract: a VK_IMAGE_VIEW_TYPE_2D_ARRAY view of one
+// layer, left in kLeftState like a map; a light's tiles are ShadowLightOutputs::tiles, and
+// atlasTileUniforms() gives the per-tile block penumbra_atlas.glsl reads.
+//
+// Ownership: ShadowPass owns its pipelines, samplers, maps and atlas. The host owns the caster buffers,
 // which must stay alive until the recorded work has executed. Destroy the ShadowPass only once
 // the GPU is done with its frames.
 // Threads: one thread at a time.
 // Failure: create() returns Errc::VulkanCall or Errc::MissingFeature; plan() returns
-// Errc::VulkanCall when a map cannot be allocated; record() returns the graph's errors. Caller
+// Errc::VulkanCall when a map (or the atlas) cannot be allocated; record() returns the graph's errors. Caller
 // mistakes are PENUMBRA_CHECKs: an unknown format, a caster without buffers, plan() before
 // beginFrame(), the same id twice in a frame.
 #pragma once
@@ -38,7 +52,10 @@
 #include <penumbra/context.h>
 #include <penumbra/graph.h>
 #include <penumbra/resources.h>
+#include <penumbra/shadow_atlas.h>
 #include <penumbra/shadows.h>
+
+#include <array>
 
 #include <deque>
 #include <map>
@@ -82,6 +99,7 @@ struct ShadowLightRequest {
     std::span<const ShadowCaster> casters;
     uint64_t castersVersion = 0;            // changes whenever the casters moved or changed
     bool refresh = false;                   // draw the map this frame if it changed (ShadowSettings::updateEveryFrames)
+    bool atlas = false;                     // spot and point lights: tiles of the shadow atlas, not a map of its own
     std::string name = "shadow";            // prefixes the passes and the map ("shadow.point.+X")
 };
 
@@ -94,7 +112,30 @@ struct ShadowLightOutputs {
     VkImage image = VK_NULL_HANDLE;     // the light's map (see the contract above)
     VkImageView view = VK_NULL_HANDLE;  // to bind; the same every frame while the map keeps its size
     ImageHandle map;           // after addPasses(): the map in that graph (read it as CompareSampled)
+    // Atlas lights (ShadowLightRequest::atlas): `image` and `view` are the atlas's, and each
+    // layer's tile in texels (size 0: a culled face), placed by addPasses() or record(), or
+    // earlier by placeAtlasTiles(). plan.resolution is then the side of every tile.
+    bool inAtlas = false;
+    std::array<AtlasRect, 6> tiles{};
 };
+
+// The atlas: its side in texels (a power of two) and format; the smallest tile it gives.
+struct ShadowAtlasInfo {
+    uint32_t size = 4096;
+    VkFormat format = VK_FORMAT_D32_SFLOAT;
+    uint32_t minTile = 64;
+    // An atlas light whose ShadowSettings::texelsPerPixel is 0 is sized at this many map texels
+    // per screen pixel of what it covers (ShadowSettings::texelsPerPixel), before the atlas's fit.
+    float texelsPerPixel = 2.0f;
+};
+
+// std430 mirror of `PenumbraAtlasTile` in penumbra_atlas.glsl: one tile's light clip matrix
+// (camera-relative, like ShadowUniforms) and its rectangle in atlas uv (x0, y0, width, height).
+struct AtlasTileUniforms {
+    glm::mat4 clipFromWorld;
+    glm::vec4 rect;
+};
+static_assert(sizeof(AtlasTileUniforms) == 80);
 
 // The state a host gives record() for one map: where its own work left it (default: where
 // Penumbra left it, or UNDEFINED for a new map).
@@ -116,7 +157,7 @@ public:
     // `budgetBytes` bounds the bytes of every map a frame plans together (ShadowPlan::reason says
     // when a light's map was made smaller or dropped to fit, see plan()).
     static Result<std::unique_ptr<ShadowPass>> create(const Context& ctx, uint32_t framesInFlight = 2,
-                                                      uint64_t budgetBytes = kDefaultBudgetBytes);
+                                                      uint64_t budgetBytes = kDefaultBudgetBytes, const ShadowAtlasInfo& atlas = {});
     ~ShadowPass();
     ShadowPass(const ShadowPass&) = delete;
     ShadowPass& operator=(const ShadowPass&) = delete;
@@ -140,6 +181,23 @@ public:
     //    with barriers from each map's state in `statesIn` (by id; maps not listed: where Penumbra
     //    left them) to the depth writes and on to kLeftState. No RenderGraph is needed.
     Result<void> record(VkCommandBuffer cmd, std::span<const ShadowMapState> statesIn = {});
+
+    // Places this frame's atlas lights' tiles (once a frame; addPasses() and record() call it).
+    // After it, an atlas light's plan and tiles are final, and a light left without room says so.
+    void placeAtlasTiles();
+    // record()'s statesIn entry for the atlas.
+    static constexpr uint64_t kAtlasStateId = ~uint64_t(0);
+    // The tile table entry of each of an atlas light's layers, for the view it was planned with.
+    std::array<AtlasTileUniforms, 6> atlasTileUniforms(const ShadowLightOutputs& light) const;
+    uint32_t atlasSize() const { return atlasInfo_.size; }
+    size_t atlasBytes() const;                 // 0 until an atlas light was planned
+    uint32_t atlasTilesDrawn() const { return atlasTilesDrawn_; }  // this frame's redrawn tiles
+    VkImageView atlasView() const { return atlasView_; }
+    // Makes the atlas now (a host binding it before any atlas light has a shadow), Errc::VulkanCall
+    // when it cannot be made. Once made, every addPasses() imports it.
+    Result<void> reserveAtlas() { return ensureAtlas(); }
+    // The atlas in the graph of the last addPasses() (invalid without an atlas).
+    ImageHandle atlasMap() const { return atlasHandle_; }
 
     const std::deque<ShadowLightOutputs>& lights() const { return outputs_; }  // this frame's, in plan() order
     const ShadowLightOutputs* find(uint64_t id) const;
@@ -180,6 +238,37 @@ private:
         std::string name;
     };
     void addLightPasses(RenderGraph& graph, const Planned& p, ShadowLightOutputs& out, const ResourceState& initial);
+    // The atlas (shadow_pass_atlas.cpp).
+    struct AtlasLight {
+        uint64_t contentKey = 0;
+        std::array<AtlasRect, 6> tiles{};
+        uint64_t lastFrame = 0;
+        ShadowPlan drawnPlan;
+        Light drawnLight;
+        uint64_t drawnFrame = 0;
+    };
+    struct AtlasPlanned {
+        size_t output = 0;
+        ShadowSettings settings;
+        ShadowLightRequest request;  // casters copied into `casters`
+        std::vector<ShadowCaster> casters;
+        uint64_t contentKey = 0;
+        ShadowView view;
+        bool render = false;
+    };
+    Result<void> ensureAtlas();
+    Result<const ShadowLightOutputs*> planAtlas(const ShadowView& view, const ShadowLightRequest& r, ShadowLightOutputs& out);
+    static uint64_t contentKeyOf(const ShadowPlan& plan, const ShadowSettings& settings, uint64_t castersVersion);
+    void addAtlasPass(RenderGraph& graph, const ResourceState& initial, bool record);
+    ShadowAtlasInfo atlasInfo_{};
+    Image atlas_{};
+    VkImageView atlasView_ = VK_NULL_HANDLE;
+    std::unique_ptr<ShadowAtlasLayout> atlasLayout_;
+    std::map<uint64_t, AtlasLight> atlasLights_;
+    std::vector<AtlasPlanned> atlasPlanned_;
+    bool atlasPlaced_ = false, atlasEverDrawn_ = false;
+    uint32_t atlasTilesDrawn_ = 0;
+    ImageHandle atlasHandle_;
 
     const Context& ctx_;
     uint32_t framesInFlight_ = 2;

@@ -82,6 +82,7 @@ namespace penumbra {
     X(vkCmdDispatch)                    \
     X(vkCmdSetViewport)                 \
     X(vkCmdSetScissor)                  \
+    X(vkCmdClearAttachments)            \
     X(vkCmdSetDepthBias)                \
     X(vkCmdPushConstants)               \
     X(vkCmdCopyBuffer)                  \

@@ -13,6 +13,13 @@ layout(set = 2, binding = 5, std140) uniform Lights {
 #include "penumbra_lights.glsl"
 layout(set = 2, binding = 6) uniform sampler2DArrayShadow sunMap;
 layout(set = 2, binding = 7) uniform sampler2DArray sunDepth;
+// The shadow atlas with the host's own tile table (penumbra_atlas.glsl).
+layout(set = 2, binding = 8, std430) readonly buffer Tiles {
+    PenumbraAtlasTile tile[];
+} tiles;
+#define PENUMBRA_ATLAS_TILES tiles.tile
+#include "penumbra_atlas.glsl"
+layout(set = 2, binding = 9) uniform sampler2DArrayShadow atlas;
 
 layout(location = 0) in vec3 wsPosition;
 layout(location = 1) in vec3 wsNormal;
@@ -22,5 +29,9 @@ void main() {
     const vec3 n = normalize(wsNormal);
     const float att = penumbraLightAttenuation(PENUMBRA_LIGHT_DIRECTIONAL, -lights.toLight.xyz, vec3(0.0), 0.0, 0.0, 1.0,
                                                wsPosition);
-    color = vec4(vec3(att * penumbraShadow2D(sunMap, sunDepth, wsPosition, n, gl_FragCoord.xy)), 1.0);
+    const vec3 v = wsPosition - lights.toLight.xyz;
+    const float lamps = penumbraAtlasSpot(atlas, 0, wsPosition, n * 0.01) *
+                        penumbraAtlasCube(atlas, tiles.tile[1 + penumbraCubeFace(v)].rect, v, 0.05, 10.0, 512.0) *
+                        penumbraAtlasPoint(atlas, 7, wsPosition, lights.toLight.xyz, n * 0.01, 512.0);
+    color = vec4(vec3(att * penumbraShadow2D(sunMap, sunDepth, wsPosition, n, gl_FragCoord.xy) * lamps), 1.0);
 }
