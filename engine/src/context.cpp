@@ -161,7 +161,7 @@ Result<std::unique_ptr<Context>> Context::create(const ContextCreateInfo& info) 
     VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
     VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
     props2.pNext = &subgroup;
-    vk.vkGetPhysicalDeviceProperties2(info.physicalDevice, &props2);
+    if (vk.vkGetPhysicalDeviceProperties2) vk.vkGetPhysicalDeviceProperties2(info.physicalDevice, &props2);  // absent: no subgroups
     caps.subgroupFragmentArithmetic = (subgroup.supportedStages & VK_SHADER_STAGE_FRAGMENT_BIT) &&
                                       (subgroup.supportedOperations & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT);
 

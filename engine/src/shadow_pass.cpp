@@ -30,6 +30,20 @@ struct KeyHash {
 
 }  // namespace
 
+const ShadowPlan& ShadowPass::planCached(uint64_t id, int slot, const Light& light, const ShadowScene& scene, const ShadowView& view,
+                                         const ShadowSettings& settings) {
+    PlanMemo& m = planMemo_[{id, slot}];
+    if (m.lastFrame == 0 || !(m.light == light && m.scene == scene && m.view == view && m.settings == settings)) {
+        m.light = light;
+        m.scene = scene;
+        m.view = view;
+        m.settings = settings;
+        m.plan = planShadow(light, scene, view, settings, ctx_.caps().depthClamp);
+    }
+    m.lastFrame = frame_ + 1;  // never 0 once used
+    return m.plan;
+}
+
 uint64_t ShadowPass::contentKeyOf(const ShadowPlan& plan, const ShadowSettings& settings, uint64_t castersVersion) {
     KeyHash key;
     for (uint32_t i = 0; i < plan.layers; ++i) key.add(plan.clipFromWorld[i]);
@@ -156,6 +170,7 @@ void ShadowPass::beginFrame(uint64_t frameIndex) {
     atlasPlaced_ = false;
     atlasTilesDrawn_ = 0;
     std::erase_if(atlasLights_, [&](const auto& e) { return e.second.lastFrame + framesInFlight_ < frame_; });
+    std::erase_if(planMemo_, [&](const auto& e) { return e.second.lastFrame + framesInFlight_ < frame_; });
     // A map no light has planned for more than the frames in flight is retired; retired maps are
     // destroyed once no frame that used them can still be running.
     for (auto it = maps_.begin(); it != maps_.end();) {
@@ -219,8 +234,8 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
                        "ShadowCaster: positions are required, and uvs and a sampler with an alpha texture");
     ShadowLightOutputs& out = outputs_.emplace_back();
     out.id = r.id;
-    out.plan = planShadow(r.light, r.scene, view, settings, ctx_.caps().depthClamp);
     if (r.atlas && r.light.type != LightType::Directional) return planAtlas(view, r, out);
+    out.plan = planCached(r.id, 0, r.light, r.scene, view, settings);
     // The budget: halve the resolution until this light's map fits beside the ones planned first.
     auto bytesOf = [&](const ShadowPlan& p) { return uint64_t(p.resolution) * p.resolution * p.layers * bytesPerTexel(settings.format); };
     if (out.plan.rendered && plannedBytes_ + bytesOf(out.plan) > budget_) {
@@ -228,7 +243,7 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
         const uint32_t wanted = out.plan.resolution;
         while (out.plan.rendered && plannedBytes_ + bytesOf(out.plan) > budget_ && smaller.resolution > 64) {
             smaller.resolution = std::max(64u, out.plan.resolution / 2);
-            out.plan = planShadow(r.light, r.scene, view, smaller, ctx_.caps().depthClamp);
+            out.plan = planCached(r.id, 1, r.light, r.scene, view, smaller);
         }
         if (out.plan.rendered && plannedBytes_ + bytesOf(out.plan) > budget_) {
             out.plan = ShadowPlan{};

@@ -52,10 +52,8 @@ Result<const ShadowLightOutputs*> ShadowPass::planAtlas(const ShadowView& view, 
     out.inAtlas = true;
     ShadowSettings settings = r.settings;
     settings.format = atlasInfo_.format;  // the atlas's, whatever the light asked for
-    if (settings.texelsPerPixel <= 0 && out.plan.rendered) {  // sized by what it covers on screen
-        settings.texelsPerPixel = atlasInfo_.texelsPerPixel;
-        out.plan = planShadow(r.light, r.scene, view, settings, ctx_.caps().depthClamp);
-    }
+    if (settings.texelsPerPixel <= 0) settings.texelsPerPixel = atlasInfo_.texelsPerPixel;  // sized by what it covers on screen
+    out.plan = planCached(r.id, 0, r.light, r.scene, view, settings);
     out.uniforms = makeShadowUniforms(out.plan, settings, r.light, view, /*hardwareBilinear=*/true);
     if (!out.plan.rendered) return &out;
     if (auto ok = ensureAtlas(); !ok) {
@@ -146,7 +144,7 @@ void ShadowPass::placeAtlasTiles() {
             smaller.resolution = side;
             const uint32_t faces = out.plan.faceMask;
             const uint32_t wanted = out.plan.resolution;
-            out.plan = planShadow(a.request.light, a.request.scene, a.view, smaller, ctx_.caps().depthClamp);
+            out.plan = planCached(out.id, 1, a.request.light, a.request.scene, a.view, smaller);
             out.plan.faceMask = faces;  // the faces that have tiles
             if (side < wanted) out.plan.reason += "; " + std::to_string(side) + "^2 atlas tiles instead of " + std::to_string(wanted) + "^2 to fit the atlas";
         }

@@ -122,6 +122,18 @@ VKAPI_ATTR void VKAPI_CALL fakeProperties(VkPhysicalDevice, VkPhysicalDeviceProp
     p->apiVersion = g_fake.deviceVersion;
     std::snprintf(p->deviceName, sizeof p->deviceName, "fake device");
 }
+// Properties2: only the subgroup properties are asked for; the fake device has no subgroups in
+// fragment shaders.
+VKAPI_ATTR void VKAPI_CALL fakeProperties2(VkPhysicalDevice d, VkPhysicalDeviceProperties2* p) {
+    fakeProperties(d, &p->properties);
+    for (auto* next = static_cast<VkBaseOutStructure*>(p->pNext); next; next = next->pNext)
+        if (next->sType == VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES) {
+            auto* sg = reinterpret_cast<VkPhysicalDeviceSubgroupProperties*>(next);
+            sg->subgroupSize = 1;
+            sg->supportedStages = VK_SHADER_STAGE_COMPUTE_BIT;
+            sg->supportedOperations = VK_SUBGROUP_FEATURE_BASIC_BIT;
+        }
+}
 VKAPI_ATTR void VKAPI_CALL fakeMemory(VkPhysicalDevice, VkPhysicalDeviceMemoryProperties* m) { *m = {}; }
 VKAPI_ATTR void VKAPI_CALL fakeFamilies(VkPhysicalDevice, uint32_t* count, VkQueueFamilyProperties* families) {
     if (families && *count > 0) {
@@ -152,6 +164,7 @@ VKAPI_ATTR PFN_vkVoidFunction VKAPI_CALL fakeDeviceProcAddr(VkDevice, const char
 VKAPI_ATTR PFN_vkVoidFunction VKAPI_CALL fakeInstanceProcAddr(VkInstance, const char* name) {
     const std::string n = name;
     if (n == "vkGetPhysicalDeviceProperties") return voidFunction(&fakeProperties);
+    if (n == "vkGetPhysicalDeviceProperties2") return voidFunction(&fakeProperties2);
     if (n == "vkGetPhysicalDeviceMemoryProperties") return voidFunction(&fakeMemory);
     if (n == "vkGetPhysicalDeviceQueueFamilyProperties") return voidFunction(&fakeFamilies);
     if (n == "vkGetPhysicalDeviceFormatProperties") return voidFunction(&fakeFormat);

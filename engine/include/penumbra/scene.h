@@ -83,6 +83,7 @@ struct Light {
     float radius = 0.0f;                     // spherical source radius, metres (0: hard)
     float angularRadius = 0.0f;              // sun's angular radius, radians (0: hard)
     bool castsShadow = true;
+    friend bool operator==(const Light&, const Light&) = default;
 };
 
 enum class Projection { Perspective, Orthographic };
@@ -108,6 +109,7 @@ struct Bounds {
     glm::dvec3 center() const { return (min + max) * 0.5; }
     glm::dvec3 extent() const { return max - min; }
     double radius() const { return empty() ? 0.0 : glm::length(extent()) * 0.5; }
+    friend bool operator==(const Bounds&, const Bounds&) = default;
 };
 
 struct Scene {

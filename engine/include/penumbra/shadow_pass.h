@@ -259,6 +259,20 @@ private:
     Result<void> ensureAtlas();
     Result<const ShadowLightOutputs*> planAtlas(const ShadowView& view, const ShadowLightRequest& r, ShadowLightOutputs& out);
     static uint64_t contentKeyOf(const ShadowPlan& plan, const ShadowSettings& settings, uint64_t castersVersion);
+    // planShadow() again only when its inputs changed: a still light in a still view keeps its
+    // plan (a point light's face culling is most of a frame's planning). Slot 1: an atlas
+    // light's plan at its tiles' side.
+    struct PlanMemo {
+        Light light;
+        ShadowScene scene;
+        ShadowView view;
+        ShadowSettings settings;
+        ShadowPlan plan;
+        uint64_t lastFrame = 0;
+    };
+    std::map<std::pair<uint64_t, int>, PlanMemo> planMemo_;
+    const ShadowPlan& planCached(uint64_t id, int slot, const Light& light, const ShadowScene& scene, const ShadowView& view,
+                                 const ShadowSettings& settings);
     void addAtlasPass(RenderGraph& graph, const ResourceState& initial, bool record);
     ShadowAtlasInfo atlasInfo_{};
     Image atlas_{};

@@ -70,6 +70,7 @@ struct ShadowSettings {
     // The accuracy tests inject it to prove they see a half-texel error (docs/testing.md). It
     // changes only the main pass's ShadowUniforms::clipFromWorld; cube maps ignore it.
     glm::vec2 testLookupShiftTexels{0.0f};
+    friend bool operator==(const ShadowSettings&, const ShadowSettings&) = default;
 };
 
 // The view the shadows are planned for: the host's own camera matrices, exactly as it renders with
@@ -82,6 +83,7 @@ struct ShadowView {
     // Where shadows end when the projection's far plane is infinite (or farther): 0 takes the
     // farthest receiver. ShadowSettings::maxDistance bounds it further.
     double maxShadowDistance = 0.0;
+    friend bool operator==(const ShadowView&, const ShadowView&) = default;
 };
 
 // A Camera as a ShadowView (projectionMatrix() and viewMatrix()).
@@ -104,6 +106,7 @@ ViewFrustum viewFrustum(const ShadowView& view);
 struct ShadowScene {
     Bounds casters;
     Bounds receivers;
+    friend bool operator==(const ShadowScene&, const ShadowScene&) = default;
 };
 
 struct ShadowPlan {
