@@ -430,7 +430,7 @@ def plot_scaling(libs, kind, rows, out_path, machine):
         one = [r for r in pts if r["x"] == 1]
         if kind == "lights" and one:
             ax.axhline(2 * one[0]["frame_ms"], color=colours[i % len(colours)], lw=0.8, ls="-.", alpha=0.6,
-                       label=(f"{s}: " if s else "") + "2\u00d7 the 1-light frame (the target at 32 lights)")
+                       label=(f"{s}: " if s else "") + "2\u00d7 its 1-light frame (target, 32)")
             y_max = max(y_max, 2 * one[0]["frame_ms"])
     ax.set_ylim(0, y_max * 1.15 if y_max > 0 else 1)
     fig.legend(loc="upper left", bbox_to_anchor=(0.72, 0.89), fontsize=9.5, frameon=False)

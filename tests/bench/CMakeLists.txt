@@ -16,3 +16,11 @@ target_link_libraries(penumbra_bench_shadow PRIVATE penumbra_floors penumbra_ref
 penumbra_set_warnings(penumbra_bench_shadow)
 add_test(NAME bench.shadow.quick COMMAND penumbra_bench_shadow --quick)
 set_tests_properties(bench.shadow.quick PROPERTIES LABELS "gpu;shadow;bench")
+
+# Many shadowed lights: 1, 8, 32 and 128 lights over one scene, cached and uncached frames and
+# CPU time, measured in one run (docs/shadow-maps.md "Many lights").
+add_executable(penumbra_bench_lights lights_bench.cpp)
+target_link_libraries(penumbra_bench_lights PRIVATE penumbra_toolkit)
+penumbra_set_warnings(penumbra_bench_lights)
+add_test(NAME bench.lights.quick COMMAND penumbra_bench_lights --quick)
+set_tests_properties(bench.lights.quick PROPERTIES LABELS "gpu;shadow;bench")
