@@ -10,12 +10,14 @@
 layout(push_constant) uniform Draw {
     mat4 worldFromObject;
     vec4 baseColor;
-    vec4 material;  // x: alpha cutoff (y, z, w: see lit.vert; the pipeline's litFeatures decide)
+    vec4 material;  // x: alpha cutoff, z: the base colour texture's set (y, w: see lit.vert; the pipeline's litFeatures decide)
+    vec4 emission;  // rgb: emissive luminance (cd/m^2), w: the emissive texture's set
 } draw;
 
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_BASE_COLOR) uniform sampler2D baseColorMap;
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_LIGHT_MAP) uniform sampler2D lightMap;
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_PLANAR_MASK) uniform sampler2D planarMask;
+layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_EMISSIVE) uniform sampler2D emissiveMap;
 #if defined(PENUMBRA_SHADOW_2D)
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_MAP) uniform sampler2DArrayShadow shadowMap;
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_DEPTH) uniform sampler2DArray shadowDepth;
@@ -53,6 +55,8 @@ const bool litTextured = (litFeatures & PENUMBRA_FEATURE_TEXTURED) != 0;
 const bool litPlanar = (litFeatures & PENUMBRA_FEATURE_PLANAR) != 0;
 const bool litLightMapped = (litFeatures & PENUMBRA_FEATURE_LIGHT_MAPPED) != 0;
 const bool litOneLayer = (litFeatures & PENUMBRA_FEATURE_ONE_LAYER) != 0;
+const bool litEmissive = (litFeatures & PENUMBRA_FEATURE_EMISSIVE) != 0;
+const bool litEmissiveTextured = (litFeatures & PENUMBRA_FEATURE_EMISSIVE_TEXTURED) != 0;
 const int litAlphaMode = (litFeatures >> PENUMBRA_FEATURE_ALPHA_SHIFT) & 3;
 
 #if defined(PENUMBRA_SHADOW_2D)
@@ -65,7 +69,7 @@ void main() {
     // PENUMBRA_SKIPS: measurement only (penumbra_shadow.glsl); bits here: 1 the texture, 2 the
     // alpha modes, 4 the planar mask, 8 the light map, 16 the derivative normal.
     vec4 albedo = draw.baseColor;
-    if (!PENUMBRA_SKIPS(1) && litTextured) albedo *= texture(baseColorMap, texCoord);
+    if (!PENUMBRA_SKIPS(1) && litTextured) albedo *= texture(baseColorMap, draw.material.z > 0.5 ? lightMapCoord : texCoord);
 #if !PENUMBRA_SKIPS(2)
     if (litAlphaMode == PENUMBRA_ALPHA_MASK && albedo.a < draw.material.x) discard;
     if (litAlphaMode != PENUMBRA_ALPHA_BLEND) albedo.a = 1.0;
@@ -136,6 +140,14 @@ void main() {
     // The first light's pass adds the ambient term; each added light's pass only its own light.
     vec3 ambient = frame.passParams.z > 0.5 ? vec3(0.0) : frame.ambient.rgb;
     outColor = vec4(albedo.rgb * (ambient + direct), albedo.a);
+    // Emission, in the first light's pass only: luminance L (cd/m^2) shows as pi L x exposure,
+    // as a white Lambertian surface of that luminance would (it has illuminance pi L), so
+    // emission and lit surfaces share one exposure (docs/exposure.md, "Emission").
+    if (litEmissive && frame.passParams.z <= 0.5) {
+        vec3 e = draw.emission.rgb;
+        if (litEmissiveTextured) e *= texture(emissiveMap, draw.emission.w > 0.5 ? lightMapCoord : texCoord).rgb;
+        outColor.rgb += 3.14159265 * frame.lightMapParams.x * e;
+    }
 #ifdef PENUMBRA_AOV
     outPosition = vec4(wsPosition, 1.0);
     outNormalV = vec4(ng, aovVisibility);

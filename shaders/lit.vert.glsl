@@ -12,6 +12,7 @@ layout(push_constant) uniform Draw {
     mat4 worldFromObject;  // camera-relative
     vec4 baseColor;
     vec4 material;         // x: alpha cutoff, y: PENUMBRA_ALPHA_*, z: texture set (-1: none), w: 1 light-mapped
+    vec4 emission;         // rgb emissive (cd/m^2), w: the emissive texture's set
 } draw;
 
 // The same depth in every light's pass: added lights are drawn with an equal-depth test. The
@@ -21,7 +22,7 @@ layout(push_constant) uniform Draw {
 
 layout(location = 0) out vec3 wsPosition;
 layout(location = 1) out vec3 wsNormal;
-layout(location = 2) out vec2 texCoord;
+layout(location = 2) out vec2 texCoord;       // uv0
 layout(location = 3) out vec2 lightMapCoord;
 #ifdef PENUMBRA_SHADOW_2D
 // Per layer of the 2D map (a spot's one, a sun's cascades: at most 4, ShadowSettings::cascades):
@@ -40,7 +41,7 @@ void main() {
     wsPosition = ws.xyz;
     // Normals go through the inverse transpose, so non-uniform and negative scales stay right.
     wsNormal = transpose(inverse(mat3(draw.worldFromObject))) * osNormal;
-    texCoord = draw.material.z > 0.5 ? uv1 : uv0;
+    texCoord = uv0;  // the fragment shader picks each texture's set (uv1: lightMapCoord)
     lightMapCoord = uv1;
     precise vec4 csPosition = frame.clipFromWorld * ws;
     gl_Position = csPosition;

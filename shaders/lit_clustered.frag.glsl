@@ -12,7 +12,7 @@
 layout(push_constant) uniform Draw {
     mat4 worldFromObject;
     vec4 baseColor;
-    vec4 material;  // x: alpha cutoff, w: this draw's index (its lights' words)
+    vec4 material;  // x: alpha cutoff, z: the base colour texture's set, w: this draw's index (its lights' words)
 } draw;
 
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_BASE_COLOR) uniform sampler2D baseColorMap;
@@ -124,7 +124,7 @@ vec3 listedClass(uint c, bool point, bool shadowed, uint base, vec3 n, vec3 ng, 
 
 void main() {
     vec4 albedo = draw.baseColor;
-    if (litTextured) albedo *= texture(baseColorMap, texCoord);
+    if (litTextured) albedo *= texture(baseColorMap, draw.material.z > 0.5 ? lightMapCoord : texCoord);
     if (litAlphaMode == PENUMBRA_ALPHA_MASK && albedo.a < draw.material.x) discard;
     if (litAlphaMode != PENUMBRA_ALPHA_BLEND) albedo.a = 1.0;
     vec3 n = normalize(wsNormal);

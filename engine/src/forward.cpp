@@ -42,6 +42,7 @@ struct DrawPush {
     glm::mat4 worldFromObject;
     glm::vec4 baseColor;
     glm::vec4 material;
+    glm::vec4 emission;  // rgb emissive luminance, w: the emissive texture's set
 };
 static_assert(sizeof(DrawPush) == PENUMBRA_PUSH_CONSTANT_BYTES);
 
@@ -267,7 +268,7 @@ Result<void> ForwardRenderer::Impl::upload(VkCommandBuffer cmd, const Scene& sce
         DrawItem d{instance, meshStart[inst.mesh].first, static_cast<uint32_t>(m.indices.size()), meshStart[inst.mesh].second,
                    inst.worldFromObject, mat.baseColor, mat.baseColorTexture, mat.baseColorTexCoord, mat.alphaMode,
                    mat.alphaCutoff, mat.doubleSided, inst.castsShadow, glm::determinant(glm::dmat3(inst.worldFromObject)) < 0,
-                   inst.receiver, inst.lightmapped, inst.dynamic};
+                   inst.receiver, inst.lightmapped, inst.dynamic, mat.emissive, mat.emissiveTexture, mat.emissiveTexCoord};
         if (mat.alphaMode == AlphaMode::Blend && !mat.castsShadowWhenBlended) d.castsShadow = false;
         draws_.push_back(d);
     }
@@ -442,7 +443,7 @@ void ForwardRenderer::Impl::drawMain(VkCommandBuffer cmd, Variant shadowed, cons
     vk.vkCmdBindIndexBuffer(cmd, indices_.buffer, 0, VK_INDEX_TYPE_UINT32);
     const glm::dmat4 relative = glm::translate(glm::dmat4(1.0), -origin);
     VkPipeline bound = VK_NULL_HANDLE;
-    int32_t boundTexture = -2;
+    int32_t boundTexture = -2, boundEmissive = -2;
     for (size_t k = 0; k < draws_.size(); ++k) {
         const DrawItem& d = draws_[k];
         const VkPipeline pipe = (*how.pipelines)[k];
@@ -464,11 +465,23 @@ void ForwardRenderer::Impl::drawMain(VkCommandBuffer cmd, Variant shadowed, cons
             vk.vkCmdPushDescriptorSetKHR(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, 1, &write);
             boundTexture = d.texture;
         }
+        if (shadowed != Clustered && d.emissiveTexture != boundEmissive) {  // the light list adds no emission
+            const Image& tex = d.emissiveTexture >= 0 ? textures_[size_t(d.emissiveTexture)] : white_;
+            const VkDescriptorImageInfo image{textureSampler_, tex.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+            VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+            write.dstBinding = PENUMBRA_BINDING_EMISSIVE;
+            write.descriptorCount = 1;
+            write.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+            write.pImageInfo = &image;
+            vk.vkCmdPushDescriptorSetKHR(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, 1, &write);
+            boundEmissive = d.emissiveTexture;
+        }
         vk.vkCmdSetCullMode(cmd, d.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT);
         // A mirroring transform (det < 0) turns counter-clockwise triangles clockwise on screen.
         vk.vkCmdSetFrontFace(cmd, d.mirrored ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE);
         DrawPush push{glm::mat4(relative * d.worldFromObject), d.baseColor,
-                      materialParams(d.alphaCutoff, d.alphaMode, d.texture, d.texCoord, d.lightmapped, how.planarMask && d.receiver)};
+                      materialParams(d.alphaCutoff, d.alphaMode, d.texture, d.texCoord, d.lightmapped, how.planarMask && d.receiver),
+                      glm::vec4(d.emissive, float(d.emissiveTexCoord))};
         if (shadowed == Clustered) push.material.w = float(k);  // the light list's per-draw words
         vk.vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
         vk.vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);

@@ -128,6 +128,9 @@ struct ForwardRenderer::Impl {
         bool doubleSided, castsShadow, mirrored;
         bool receiver = false;
         bool lightmapped = false, dynamic = false;
+        glm::vec3 emissive{0.0f};      // Material::emissive (cd/m^2)
+        int32_t emissiveTexture = -1;  // -1: none
+        uint32_t emissiveTexCoord = 0;
     };
     // A planar-shadow receiver: its plane (the face of its mesh that looks most upward) and that
     // face's convex outline, in world space.

@@ -15,10 +15,12 @@ using namespace forward;
 namespace {
 
 // What a draw's main-pass pipeline is specialised for (PENUMBRA_FEATURE_*, the alpha mode).
-uint32_t mainFeatures(bool textured, AlphaMode mode, bool planar, bool lightMapped) {
+uint32_t mainFeatures(const ForwardRenderer::Impl::DrawItem& d, bool planar, bool lightMapped) {
     static_assert(int(AlphaMode::Blend) == PENUMBRA_ALPHA_BLEND && int(AlphaMode::Mask) == PENUMBRA_ALPHA_MASK);
-    return (textured ? PENUMBRA_FEATURE_TEXTURED : 0u) | (planar ? PENUMBRA_FEATURE_PLANAR : 0u) |
-           (lightMapped ? PENUMBRA_FEATURE_LIGHT_MAPPED : 0u) | (uint32_t(mode) << PENUMBRA_FEATURE_ALPHA_SHIFT);
+    const bool emissive = d.emissive != glm::vec3(0.0f);
+    return (d.texture >= 0 ? PENUMBRA_FEATURE_TEXTURED : 0u) | (planar ? PENUMBRA_FEATURE_PLANAR : 0u) |
+           (lightMapped ? PENUMBRA_FEATURE_LIGHT_MAPPED : 0u) | (uint32_t(d.alphaMode) << PENUMBRA_FEATURE_ALPHA_SHIFT) |
+           (emissive ? PENUMBRA_FEATURE_EMISSIVE : 0u) | (emissive && d.emissiveTexture >= 0 ? PENUMBRA_FEATURE_EMISSIVE_TEXTURED : 0u);
 }
 
 }  // namespace
@@ -91,7 +93,7 @@ void ForwardRenderer::Impl::findFeatureSets() {
     for (const DrawItem& d : draws_)
         for (bool planar : {false, d.receiver})
             for (bool mapped : {false, d.lightmapped})
-                featureSets_.push_back(mainFeatures(d.texture >= 0, d.alphaMode, planar, mapped));
+                featureSets_.push_back(mainFeatures(d, planar, mapped));
     std::sort(featureSets_.begin(), featureSets_.end());
     featureSets_.erase(std::unique(featureSets_.begin(), featureSets_.end()), featureSets_.end());
 }
@@ -103,7 +105,7 @@ Result<std::vector<VkPipeline>> ForwardRenderer::Impl::mainPipelinesFor(Variant 
     for (size_t k = 0; k < draws_.size(); ++k) {
         const DrawItem& d = draws_[k];
         if ((subset == Subset::LightMapped && !d.lightmapped) || (subset == Subset::Unmapped && d.lightmapped)) continue;
-        const uint32_t features = mainFeatures(d.texture >= 0, d.alphaMode, planarMasks && d.receiver, lightMaps && d.lightmapped);
+        const uint32_t features = mainFeatures(d, planarMasks && d.receiver, lightMaps && d.lightmapped);
         pipes[k] = findMainPipeline({variant, filterCode, features, additive});
         if (!pipes[k]) {
             static const char* const names[VariantCount] = {"unshadowed", "2D shadow map", "one-layer 2D shadow map", "cube shadow map",

@@ -12,6 +12,7 @@
 // The pictures go to the build tree (exposure_*.png).
 #include <penumbra/builtin_scenes.h>
 #include "gpu_fixture.h"
+#include "extreme_scenes.h"
 
 #include "metering.h"
 #include "offscreen.h"
@@ -255,4 +256,75 @@ TEST_F(Exposure, ToneMapperFollowsPbrNeutral) {
     EXPECT_GT(shoulder, 100u) << "the frame does not reach the curve's shoulder";
     EXPECT_GT(toe, 100u) << "the frame does not reach the curve's toe";
     EXPECT_LE(worst, 2.0 / 255.0);
+}
+
+// Emission against its definition: a surface of emissive luminance L (cd/m^2) shows pi L x
+// exposure over its lit colour (a white Lambertian surface of luminance L has illuminance pi L),
+// in the first light's pass only. Three boxes whose front faces no light reaches (a sun and a
+// lamp behind them): one emissive, one emissive times a 1x1 sRGB texture, one not; each front
+// face must be albedo x ambient + pi x exposure x L x texture, in double, within 2/255 (the
+// target's rounding and the shading's float error). A second light proves it is added once.
+TEST_F(Exposure, EmissionShowsOnceAsPiTimesExposureTimesItsLuminance) {
+    Scene s;
+    s.name = "emission";
+    test::addBox(s, {0, -0.05, 0}, {8, 0.1, 8}, {0.5f, 0.5f, 0.5f}, true);
+    const glm::vec3 albedo{0.1f, 0.1f, 0.1f};
+    const uint32_t plain = test::addBox(s, {-1.2, 0.6, 0.0}, {0.8, 0.8, 0.05}, albedo);
+    const uint32_t glowing = test::addBox(s, {0.0, 0.6, 0.0}, {0.8, 0.8, 0.05}, albedo);
+    const uint32_t textured = test::addBox(s, {1.2, 0.6, 0.0}, {0.8, 0.8, 0.05}, albedo);
+    const glm::vec3 luminance{0.05f, 0.02f, 0.01f}, luminanceTextured{0.04f, 0.04f, 0.04f};
+    s.materials[s.instances[glowing].material].emissive = luminance;
+    s.textures.push_back({"emissive", 1, 1, {200, 100, 50, 255}, true});
+    Material& t = s.materials[s.instances[textured].material];
+    t.emissive = luminanceTextured;
+    t.emissiveTexture = 0;
+    // The lamp first, so the sun is added in a draw of its own (an added spot or point would be
+    // in the light list, which adds no emission anyway).
+    Light lamp;
+    lamp.type = LightType::Point;
+    lamp.position = {0.0, 1.5, -2.0};
+    lamp.intensity = 3.0f;
+    s.lights.push_back(lamp);
+    s.lights.push_back(test::sunFromElevation(35.0, 270.0));  // from -z: the +z faces are unlit
+    s.cameras.push_back(test::lookAt({0.0, 0.8, 4.0}, {0.0, 0.6, 0.0}, 0.1, 30.0));
+    tools::RenderRequest req;
+    req.width = 320;
+    req.height = 180;
+    req.aov = true;
+    req.exposure = 2.0f;
+    req.moreLights = tools::lightsBeside(s, 0);
+    auto frame = tools::renderOffscreen(test::device(), s, req);
+    ASSERT_TRUE(frame) << frame.error().describe();
+    (void)tools::writePng(test::outDir() + "/emission.png", tools::encodeSrgb(frame->linear));
+    auto everything = reference::RayCaster::create(s, false);
+    ASSERT_TRUE(everything);
+    const std::vector<uint32_t> picked = reference::pickInstances(**everything, frame->view, frame->proj, req.width, req.height);
+    auto srgbToLinear = [](double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); };
+    const glm::dvec3 texel{srgbToLinear(200 / 255.0), srgbToLinear(100 / 255.0), srgbToLinear(50 / 255.0)};
+    const glm::dvec3 ambient{FrameView{}.ambient};
+    const double pi = 3.14159265358979;
+    struct Expect { uint32_t instance; glm::dvec3 colour; size_t judged = 0; double worst = 0; };
+    Expect boxes[3] = {{plain, glm::dvec3(albedo) * ambient},
+                       {glowing, glm::dvec3(albedo) * ambient + pi * double(req.exposure) * glm::dvec3(luminance)},
+                       {textured, glm::dvec3(albedo) * ambient + pi * double(req.exposure) * glm::dvec3(luminanceTextured) * texel}};
+    for (uint32_t y = 1; y + 1 < req.height; ++y)
+        for (uint32_t x = 1; x + 1 < req.width; ++x) {
+            const size_t i = size_t(y) * req.width + x;
+            if (frame->aov.normalVisibility[i * 4 + 2] < 0.99f) continue;  // the +z faces only
+            for (Expect& e : boxes) {
+                bool inside = true;  // away from the face's edge
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) inside &= picked[size_t(int(y) + dy) * req.width + size_t(int(x) + dx)] == e.instance;
+                if (!inside) continue;
+                for (int c = 0; c < 3; ++c)
+                    e.worst = std::max(e.worst, std::abs(frame->linear.pixels[i * 4 + size_t(c)] / 255.0 - std::min(e.colour[c], 1.0)));
+                ++e.judged;
+            }
+        }
+    for (const Expect& e : boxes) {
+        std::printf("box %u: %zu front-face pixels, expected (%.4f %.4f %.4f), worst |error| %.4f\n", e.instance, e.judged, e.colour.r,
+                    e.colour.g, e.colour.b, e.worst);
+        EXPECT_GT(e.judged, 500u) << "box " << e.instance;
+        EXPECT_LE(e.worst, 2.0 / 255.0) << "box " << e.instance;
+    }
 }

@@ -50,8 +50,9 @@ struct Material {
     float alphaCutoff = 0.5f;
     bool doubleSided = false;
     bool castsShadowWhenBlended = false;
-    // Emission (glTF emissiveFactor times KHR_materials_emissive_strength): linear RGB, >= 0, may
-    // exceed 1. The texture (sRGB) multiplies it; the renderer does not draw emission yet.
+    // Emission (glTF emissiveFactor times KHR_materials_emissive_strength): linear RGB luminance
+    // in cd/m^2, >= 0, may exceed 1. The texture (sRGB) multiplies it. The forward renderer adds
+    // pi x exposure x it to the first light's pass (docs/exposure.md, "Emission").
     glm::vec3 emissive{0.0f};
     int32_t emissiveTexture = -1;  // index into Scene::textures, -1: none
     uint32_t emissiveTexCoord = 0;  // 0: uv0, 1: uv1

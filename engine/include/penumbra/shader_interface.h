@@ -36,6 +36,9 @@
 #ifndef PENUMBRA_BINDING_PLANAR_MASK
 #define PENUMBRA_BINDING_PLANAR_MASK 6    // sampler2D: per light (r g b a), 1 where a planar shadow lies
 #endif
+#ifndef PENUMBRA_BINDING_EMISSIVE
+#define PENUMBRA_BINDING_EMISSIVE 11      // sampler2D, pushed per draw: the emissive texture (sRGB)
+#endif
 // The light list pass (lit_clustered.frag): every added spot and point light in one draw.
 #ifndef PENUMBRA_BINDING_SHADOW_ATLAS
 #define PENUMBRA_BINDING_SHADOW_ATLAS 7   // sampler2DArrayShadow: the shadow atlas, compare sampler
@@ -69,6 +72,8 @@
 #define PENUMBRA_FEATURE_LIGHT_MAPPED 4   // takes its light from the light map
 #define PENUMBRA_FEATURE_ONE_LAYER 8      // the light's 2D map has one layer: no cascade selection
 #define PENUMBRA_FEATURE_ALPHA_SHIFT 4
+#define PENUMBRA_FEATURE_EMISSIVE 64      // adds its emission (first light's pass only)
+#define PENUMBRA_FEATURE_EMISSIVE_TEXTURED 128  // the emission is multiplied by the emissive texture
 
 // Vertex streams of every Penumbra mesh pipeline: binding 0 holds positions only (all the light
 // pass reads), binding 1 the shading attributes.
@@ -77,9 +82,10 @@
 #define PENUMBRA_LOCATION_UV0 2           // vec2 (binding 1)
 #define PENUMBRA_LOCATION_UV1 3           // vec2 (binding 1)
 
-// Push constant block of main-pass draws: mat4 model + vec4 colour + vec4 material = 96 bytes;
+// Push constant block of main-pass draws: mat4 model + vec4 colour + vec4 material + vec4
+// emission = 112 bytes;
 // light-pass draws: mat4 + vec4 = 80 bytes (both under the 128 bytes Vulkan guarantees).
-#define PENUMBRA_PUSH_CONSTANT_BYTES 96
+#define PENUMBRA_PUSH_CONSTANT_BYTES 112
 #define PENUMBRA_DEPTH_PUSH_CONSTANT_BYTES 80
 
 // Light types (FrameUniforms.lightPosition.w, penumbra_lights.glsl).

@@ -1,9 +1,9 @@
 // penumbra/shadow_atlas.h: where every shadowed light's maps live: tiles of one square depth image
 // (after Godot's shadow atlas: power-of-two tiles, each light's size chosen each frame from what it
 // covers on screen, moved only when its size class changes). This is the CPU half: a buddy
-// allocator over the atlas with hysteresis and a priority order. ShadowPass does not draw into an
-// atlas yet: each light still has its own persistent image under ShadowPass's memory budget
-// (docs/frame-design.md says why and what is left).
+// allocator over the atlas with hysteresis and a priority order. ShadowPass places its atlas
+// lights' tiles with it (ShadowLightRequest::atlas, penumbra/shadow_pass.h), after choosing each
+// light's side so that the tiles' areas fit.
 //
 // Each frame the host asks for a tile per key (a light's face or cascade) with the
 // size it wants and a priority; update() keeps every tile whose size class holds, gives the rest
