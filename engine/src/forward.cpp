@@ -454,28 +454,21 @@ void ForwardRenderer::Impl::drawMain(VkCommandBuffer cmd, Variant shadowed, cons
             vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
             bound = pipe;
         }
-        if (d.texture != boundTexture) {
-            const Image& tex = d.texture >= 0 ? textures_[size_t(d.texture)] : white_;
+        // A texture pushed at `binding` when it is not the one there (-1: white).
+        auto pushTexture = [&](uint32_t binding, int32_t texture, int32_t& current) {
+            if (texture == current) return;
+            const Image& tex = texture >= 0 ? textures_[size_t(texture)] : white_;
             const VkDescriptorImageInfo image{textureSampler_, tex.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
             VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-            write.dstBinding = PENUMBRA_BINDING_BASE_COLOR;
+            write.dstBinding = binding;
             write.descriptorCount = 1;
             write.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
             write.pImageInfo = &image;
             vk.vkCmdPushDescriptorSetKHR(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, 1, &write);
-            boundTexture = d.texture;
-        }
-        if (shadowed != Clustered && d.emissiveTexture != boundEmissive) {  // the light list adds no emission
-            const Image& tex = d.emissiveTexture >= 0 ? textures_[size_t(d.emissiveTexture)] : white_;
-            const VkDescriptorImageInfo image{textureSampler_, tex.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-            VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-            write.dstBinding = PENUMBRA_BINDING_EMISSIVE;
-            write.descriptorCount = 1;
-            write.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-            write.pImageInfo = &image;
-            vk.vkCmdPushDescriptorSetKHR(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, 1, &write);
-            boundEmissive = d.emissiveTexture;
-        }
+            current = texture;
+        };
+        pushTexture(PENUMBRA_BINDING_BASE_COLOR, d.texture, boundTexture);
+        if (shadowed != Clustered) pushTexture(PENUMBRA_BINDING_EMISSIVE, d.emissiveTexture, boundEmissive);  // the light list adds no emission
         vk.vkCmdSetCullMode(cmd, d.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT);
         // A mirroring transform (det < 0) turns counter-clockwise triangles clockwise on screen.
         vk.vkCmdSetFrontFace(cmd, d.mirrored ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE);

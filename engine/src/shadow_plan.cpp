@@ -65,9 +65,10 @@ HalfSpace halfSpace(const glm::dvec3& normal, const glm::dvec3& point) {
     return {n, -glm::dot(n, point)};
 }
 
-// Whether bounded half-spaces meet (within `eps`, a distance): a non-empty bounded intersection
-// has a vertex, where three of the planes meet, inside all of them.
-bool intersects(const std::vector<HalfSpace>& h, double eps) {
+// Calls onVertex(x) for each point where three of the half-spaces' planes meet inside all of them
+// (within `eps`, a distance), until it returns true; whether it did.
+template <class F>
+bool forEachVertex(const std::vector<HalfSpace>& h, double eps, F&& onVertex) {
     const size_t n = h.size();
     for (size_t i = 0; i < n; ++i)
         for (size_t j = i + 1; j < n; ++j)
@@ -78,9 +79,15 @@ bool intersects(const std::vector<HalfSpace>& h, double eps) {
                 const glm::dvec3 x = -(h[i].d * jk + h[j].d * ki + h[k].d * ij) / det;
                 bool inside = true;
                 for (const HalfSpace& q : h) inside = inside && glm::dot(q.n, x) + q.d <= eps;
-                if (inside) return true;
+                if (inside && onVertex(x)) return true;
             }
     return false;
+}
+
+// Whether bounded half-spaces meet (within `eps`, a distance): a non-empty bounded intersection
+// has a vertex, where three of the planes meet, inside all of them.
+bool intersects(const std::vector<HalfSpace>& h, double eps) {
+    return forEachVertex(h, eps, [](const glm::dvec3&) { return true; });
 }
 
 // The view's frustum between view depths d0 and d1 as six half-spaces.
@@ -107,18 +114,10 @@ std::vector<HalfSpace> frustumHalfSpaces(const ViewFrustum& f, double d0, double
 // they settle most faces without the full search below, which costs the cube of the planes.
 std::vector<glm::dvec3> vertices(const std::vector<HalfSpace>& h, double eps) {
     std::vector<glm::dvec3> out;
-    const size_t n = h.size();
-    for (size_t i = 0; i < n; ++i)
-        for (size_t j = i + 1; j < n; ++j)
-            for (size_t k = j + 1; k < n; ++k) {
-                const glm::dvec3 jk = glm::cross(h[j].n, h[k].n), ki = glm::cross(h[k].n, h[i].n), ij = glm::cross(h[i].n, h[j].n);
-                const double det = glm::dot(h[i].n, jk);
-                if (std::abs(det) < 1e-12) continue;
-                const glm::dvec3 x = -(h[i].d * jk + h[j].d * ki + h[k].d * ij) / det;
-                bool inside = true;
-                for (const HalfSpace& q : h) inside = inside && glm::dot(q.n, x) + q.d <= eps;
-                if (inside) out.push_back(x);
-            }
+    forEachVertex(h, eps, [&](const glm::dvec3& x) {
+        out.push_back(x);
+        return false;
+    });
     return out;
 }
 

@@ -11,7 +11,7 @@
 // Run: build/bin/penumbra_bench_lights [--quick] [--frames N] [--csv FILE]
 // It asserts what it measures (exit 1, each failure on stderr): every time positive and finite,
 // every light with a map or a reason, and 128 lights costing more main-pass time than one.
-#include "offscreen.h"
+#include "bench_checks.h"
 #include "extreme_scenes.h"
 
 #include <penumbra/standalone.h>
@@ -30,20 +30,9 @@ using namespace penumbra;
 
 namespace {
 
-int g_failures = 0;
-void check(bool ok, const std::string& what) {
-    if (ok) return;
-    std::fprintf(stderr, "penumbra_bench_lights: %s\n", what.c_str());
-    ++g_failures;
-}
-bool positive(double ms) { return std::isfinite(ms) && ms > 0; }
-
-double lightPassMs(const tools::RenderResult& r) {
-    double t = 0;
-    for (const auto& [pass, ms] : r.medianMs)
-        if (pass.rfind("shadow", 0) == 0) t += ms;
-    return t;
-}
+using bench::lightPassMs;
+using bench::positive;
+void check(bool ok, const std::string& what) { bench::check("penumbra_bench_lights", ok, what); }
 
 // The caster field (about 50k triangles of spheres on a 24 m floor) lit by `count` local lights
 // on a jittered grid 2.2 m above it, alternately spots looking down and point lights, each
@@ -165,6 +154,6 @@ int main(int argc, char** argv) {
                                                 std::to_string(mode.lastMain) + " ms) is not costlier than with one (" +
                                                 std::to_string(mode.oneMain) + " ms)");
     if (!csvPath.empty()) std::ofstream(csvPath) << csv;
-    if (g_failures) std::fprintf(stderr, "penumbra_bench_lights: %d check(s) failed\n", g_failures);
-    return g_failures ? 1 : 0;
+    if (bench::failures()) std::fprintf(stderr, "penumbra_bench_lights: %d check(s) failed\n", bench::failures());
+    return bench::failures() ? 1 : 0;
 }

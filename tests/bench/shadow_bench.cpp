@@ -11,7 +11,7 @@
 // It also asserts what it measures (exit 1, each failure on stderr): every time positive and
 // finite, a 7x7 box filter costlier than a hard compare, Penumbra's defaults with no acne and at
 // most 0.05% leaks against the reference's own view, planar shadows within 0.2% mismatch.
-#include "offscreen.h"
+#include "bench_checks.h"
 #include "reference.h"
 #include "extreme_scenes.h"
 
@@ -38,20 +38,9 @@ struct Options {
     std::string csv;
 };
 
-int g_failures = 0;
-void check(bool ok, const std::string& what) {
-    if (ok) return;
-    std::fprintf(stderr, "penumbra_bench_shadow: %s\n", what.c_str());
-    ++g_failures;
-}
-bool positive(double ms) { return std::isfinite(ms) && ms > 0; }
-
-double lightPassMs(const tools::RenderResult& r) {
-    double t = 0;
-    for (const auto& [pass, ms] : r.medianMs)
-        if (pass.rfind("shadow.", 0) == 0) t += ms;
-    return t;
-}
+using bench::lightPassMs;
+using bench::positive;
+void check(bool ok, const std::string& what) { bench::check("penumbra_bench_shadow", ok, what); }
 
 }  // namespace
 
@@ -244,6 +233,6 @@ int main(int argc, char** argv) {
         csv += std::string("planar,") + c.name + "," + std::to_string(r->frameMs) + ",,," + "mismatch " + std::to_string(m.mismatch) + "\n";
     }
     if (!o.csv.empty()) std::ofstream(o.csv) << csv;
-    if (g_failures) std::fprintf(stderr, "penumbra_bench_shadow: %d check(s) failed\n", g_failures);
-    return g_failures ? 1 : 0;
+    if (bench::failures()) std::fprintf(stderr, "penumbra_bench_shadow: %d check(s) failed\n", bench::failures());
+    return bench::failures() ? 1 : 0;
 }

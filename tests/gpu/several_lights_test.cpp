@@ -8,6 +8,7 @@
 #include "extreme_scenes.h"
 
 #include "offscreen.h"
+#include "metering.h"
 #include "reference.h"
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -102,23 +103,6 @@ Scene thirtyTwoLights() {
     }
     s.cameras.push_back(test::lookAt({0.3, 9.5, 6.5}, {0.0, 0.0, 0.0}, 0.1, 40.0));
     return s;
-}
-
-// A light's direct illuminance factor at `p` (penumbra_lights.glsl, in double): inverse square
-// with the range window, the spot's squared ramp; 1 for a sun.
-double attenuation(const Light& L, const glm::dvec3& p) {
-    if (L.type == LightType::Directional) return 1.0;
-    const glm::dvec3 d = L.position - p;
-    const double dist2 = glm::dot(d, d);
-    double att = 1.0 / dist2;
-    if (L.range > 0) att *= std::clamp(1.0 - dist2 * dist2 / std::pow(double(L.range), 4.0), 0.0, 1.0);
-    if (L.type == LightType::Spot) {
-        const double cd = glm::dot(glm::normalize(L.direction), -glm::normalize(d));
-        const double co = std::cos(double(L.outerConeAngle)), ci = std::cos(double(L.innerConeAngle));
-        const double t = std::clamp((cd - co) / std::max(ci - co, 1e-4), 0.0, 1.0);
-        att *= t * t;
-    }
-    return att;
 }
 
 enum class Technique { ShadowMaps, Planar };
@@ -228,7 +212,7 @@ void checkSeveralLights(Technique technique, const Scene& full, std::vector<size
                     int blocked = 0;
                     for (uint32_t l = 0; l < count; ++l) {
                         const Light& L = s.lights[l];
-                        const glm::dvec3 e = glm::dvec3(L.color) * double(L.intensity) * double(exposure) * attenuation(L, p);
+                        const glm::dvec3 e = glm::dvec3(L.color) * double(L.intensity) * double(exposure) * reference::attenuation(L, p);
                         const glm::dvec3 toLight = L.type == LightType::Directional ? -glm::normalize(L.direction)
                                                                                      : glm::normalize(L.position - p);
                         const bool lit = exact[l][i] > 0.5f;

@@ -6,7 +6,6 @@
 
 namespace penumbra::reference {
 
-namespace {
 // KHR_lights_punctual attenuation (the renderer's penumbra_lights.glsl, here in double).
 double attenuation(const Light& l, const glm::dvec3& p) {
     if (l.type == LightType::Directional) return 1.0;
@@ -22,7 +21,6 @@ double attenuation(const Light& l, const glm::dvec3& p) {
     }
     return att;
 }
-}  // namespace
 
 double unoccludedIlluminance(const Light& l, const glm::dvec3& p, const glm::dvec3& n) {
     const glm::dvec3 toLight = l.type == LightType::Directional ? -glm::normalize(l.direction) : glm::normalize(l.position - p);

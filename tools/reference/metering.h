@@ -36,6 +36,10 @@ MeterResult meterExposure(const RayCaster& occluders, const RayCaster& everythin
                           const glm::dmat4& viewFromWorld, const glm::dmat4& clipFromView, uint32_t width, uint32_t height,
                           double percentile = 0.5, uint32_t grid = 96);
 
+// KHR_lights_punctual attenuation at `p` in double: inverse square with the range window, the
+// spot's squared ramp between its cones; 1 for a sun.
+double attenuation(const Light& light, const glm::dvec3& p);
+
 // The illuminance `light` alone gives a point with normal `n`, occluders ignored (intensity times
 // KHR_lights_punctual attenuation times N.L, luminance of the light's colour): 0 on the far side.
 double unoccludedIlluminance(const Light& light, const glm::dvec3& p, const glm::dvec3& n);

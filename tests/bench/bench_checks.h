@@ -1,0 +1,35 @@
+// What the shadow benchmarks share: checks of what they measure (each failure on stderr, counted
+// for the exit status) and a frame's light-pass time.
+#pragma once
+
+#include "offscreen.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace penumbra::bench {
+
+inline int& failures() {
+    static int count = 0;
+    return count;
+}
+
+// Counts and prints a failed check, prefixed by the program's name.
+inline void check(const char* program, bool ok, const std::string& what) {
+    if (ok) return;
+    std::fprintf(stderr, "%s: %s\n", program, what.c_str());
+    ++failures();
+}
+
+inline bool positive(double ms) { return std::isfinite(ms) && ms > 0; }
+
+// The median GPU ms of a frame's light passes: every pass named shadow* (each light's, the atlas).
+inline double lightPassMs(const tools::RenderResult& r) {
+    double t = 0;
+    for (const auto& [pass, ms] : r.medianMs)
+        if (pass.rfind("shadow", 0) == 0) t += ms;
+    return t;
+}
+
+}  // namespace penumbra::bench
