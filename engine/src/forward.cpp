@@ -156,7 +156,7 @@ Result<void> ForwardRenderer::Impl::init(const ForwardRendererInfo& info) {
     const auto align = static_cast<uint32_t>(ctx_.caps().limits.minUniformBufferOffsetAlignment);
     uniforms_.stride = (static_cast<uint32_t>(sizeof(FrameUniforms)) + align - 1) / align * align;
     if (auto ok = reserve(uniforms_, 2, "penumbra.forward.uniforms"); !ok) return ok;  // one light, and light maps
-    auto shadowPass = ShadowPass::create(ctx_, info.framesInFlight);
+    auto shadowPass = ShadowPass::create(ctx_, info.framesInFlight, ShadowPass::kDefaultBudgetBytes, info.shadowAtlas);
     if (!shadowPass) return penumbra::Unexpected(shadowPass.error());
     shadowPass_ = std::move(*shadowPass);
     return {};

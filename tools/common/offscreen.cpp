@@ -74,6 +74,7 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
     info.reversedDepth = reversedDepth;
     info.mergeStaticCasters = !request || request->mergeStaticCasters;
     f->lightList_ = !request || request->lightList;
+    if (request) info.shadowAtlas.format = request->shadows.format;  // the atlas in the maps' format
     info.toneMapper = request ? request->toneMapper : ToneMapper::None;
     auto renderer = ForwardRenderer::create(ctx, info);
     if (!renderer) return penumbra::Unexpected(renderer.error());

@@ -47,6 +47,7 @@ struct ForwardRendererInfo {
     bool mergeStaticCasters = true;
     ToneMapper toneMapper = ToneMapper::None;
     VkFormat hdrFormat = VK_FORMAT_R16G16B16A16_SFLOAT;  // the main pass's target when tone mapping
+    ShadowAtlasInfo shadowAtlas{};  // the light list's shadows: size, format, smallest tile (made at first use)
 };
 
 // Light maps at run time: light-mapped instances (MeshInstance::lightmapped, uv1 into the map
