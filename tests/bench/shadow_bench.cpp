@@ -6,8 +6,11 @@
 //   2. each filter's cost in the main pass at 1280x720 (main with the filter minus main without
 //      shadows), against a bare fullscreen pass doing the same number of compare lookups;
 //   3. Sascha Willems' shadowmapping defaults (2048^2 D16, 3x3 PCF, bias 1.25 constant and 1.75
-//      slope) beside Penumbra's defaults: cost and error against the ray-cast reference.
-// Run: build/bin/penumbra_bench_shadow [--quick] [--frames N] [--csv FILE]
+//      slope) beside Penumbra's defaults: cost and error against the ray-cast reference;
+//   4. planar shadows beside a shadow map;
+//   5. the whole frame (light + main pass) against the frame floor: a bare depth pass plus a bare
+//      main pass with a Lambert term, per-vertex light coordinates and the same compare lookups.
+// Run: build/bin/penumbra_bench_shadow [--quick] [--frames N] [--csv FILE] [--frame-only]
 // It also asserts what it measures (exit 1, each failure on stderr): every time positive and
 // finite, a 7x7 box filter costlier than a hard compare, Penumbra's defaults with no acne and at
 // most 0.05% leaks against the reference's own view, planar shadows within 0.2% mismatch.
@@ -34,6 +37,7 @@ namespace {
 
 struct Options {
     bool quick = false;
+    bool frameOnly = false;  // section 5 alone
     uint32_t frames = 7;
     std::string csv;
 };
@@ -51,8 +55,9 @@ int main(int argc, char** argv) {
         if (a == "--quick") o.quick = true;
         else if (a == "--frames" && i + 1 < argc) o.frames = uint32_t(std::max(3, std::atoi(argv[++i])));
         else if (a == "--csv" && i + 1 < argc) o.csv = argv[++i];
+        else if (a == "--frame-only") o.frameOnly = true;
         else {
-            std::fprintf(stderr, "usage: penumbra_bench_shadow [--quick] [--frames N] [--csv FILE]\n");
+            std::fprintf(stderr, "usage: penumbra_bench_shadow [--quick] [--frames N] [--csv FILE] [--frame-only]\n");
             return 2;
         }
     }
@@ -66,6 +71,7 @@ int main(int argc, char** argv) {
     std::string csv = "section,case,penumbra_ms,floor_ms,ratio,extra\n";
     std::printf("device: %s, median of %u frames\n\n", (*dev)->context().caps().deviceName.c_str(), o.frames);
 
+    if (!o.frameOnly) {  // sections 1 to 4
     // 1. Light pass vs the bare depth pass.
     std::printf("light pass                   penumbra ms   bare ms   ratio   per-draw ms   ratio\n");
     struct LightCase { LightType type; uint32_t res; size_t tris; };
@@ -231,6 +237,57 @@ int main(int argc, char** argv) {
         std::printf("%-26s %8.2f %8.2f %8.2f  %7.3f%%\n", c.name, r->frameMs, r->medianMs["main"], r->medianMs["planar.mask"],
                     m.mismatch * 100);
         csv += std::string("planar,") + c.name + "," + std::to_string(r->frameMs) + ",,," + "mismatch " + std::to_string(m.mismatch) + "\n";
+    }
+    }  // sections 1 to 4
+    // 5. The whole frame against the frame floor (light pass + main pass, cache off), on a scene
+    //    like the peer's own sample: the caster field of about 50k triangles (and 10k, 1M), one spot
+    //    light, a 2048^2 D16 map, 1280x720; hard, 2x2 and 3x3. The floor is the bare depth pass
+    //    plus a bare main pass drawing the same triangles with a Lambert term, the light clip
+    //    coordinates per vertex and the same compare lookups (tools/bench/floors.cpp).
+    std::printf("\nframe (%ux%u, spot, 2048^2 D16)      frame ms  floor ms   ratio  target\n", o.quick ? 320u : 1280u,
+                o.quick ? 180u : 720u);
+    struct FrameCase { const char* name; ShadowFilter filter; uint32_t taps; bool linear; double target; };
+    const FrameCase frameCases[] = {{"hard", ShadowFilter::Hard, 1, false, 1.3},
+                                    {"pcf 2x2 (sampler)", ShadowFilter::Bilinear, 1, true, 1.3},
+                                    {"box 3x3", ShadowFilter::Box, 9, false, 1.5}};
+    for (size_t tris : o.quick ? std::vector<size_t>{10000} : std::vector<size_t>{10000, 50000, 1000000}) {
+        const Scene field = test::casterField(tris, LightType::Spot);
+        for (const FrameCase& c : frameCases) {
+            tools::RenderRequest req;
+            req.width = o.quick ? 320 : 1280;
+            req.height = o.quick ? 180 : 720;
+            req.frames = o.frames;
+            req.timing = true;
+            req.shadows.resolution = 2048;
+            req.shadows.format = VK_FORMAT_D16_UNORM;
+            req.shadows.filter = c.filter;
+            req.shadows.pcfSize = 3;
+            req.shadows.cache = false;
+            // Rounds of Penumbra then the floor, each the median of its frames; the medians of the
+            // rounds: a shared machine's slow spell lands on both sides.
+            std::vector<double> frames, floorsMs;
+            for (int round = 0; round < (o.quick ? 1 : 3); ++round) {
+                auto r = tools::renderOffscreen(**dev, field, req);
+                if (!r) {
+                    std::fprintf(stderr, "%s\n", r.error().describe().c_str());
+                    return 1;
+                }
+                frames.push_back(lightPassMs(*r) + r->medianMs["main"]);
+                floorsMs.push_back(floors.framePass(field, r->shadow, VK_FORMAT_D16_UNORM, r->proj * r->view, field.lights[0].position,
+                                                    c.taps, c.linear, req.width, req.height, o.frames));
+            }
+            std::sort(frames.begin(), frames.end());
+            std::sort(floorsMs.begin(), floorsMs.end());
+            const double frame = frames[frames.size() / 2], floorMs = floorsMs[floorsMs.size() / 2];
+            char name[96];
+            std::snprintf(name, sizeof name, "%zu tris, %s", field.triangleCount(), c.name);
+            std::printf("%-36s %8.2f  %8.2f  %5.2fx  %4.1fx %s\n", name, frame, floorMs, frame / floorMs, c.target,
+                        frame / floorMs <= c.target ? "met" : "not met");
+            check(positive(frame) && positive(floorMs), std::string(name) + ": frame " + std::to_string(frame) + " ms, floor " +
+                                                            std::to_string(floorMs) + " ms");
+            csv += std::string("frame,") + name + "," + std::to_string(frame) + "," + std::to_string(floorMs) + "," +
+                   std::to_string(frame / floorMs) + ",target " + std::to_string(c.target) + "\n";
+        }
     }
     if (!o.csv.empty()) std::ofstream(o.csv) << csv;
     if (bench::failures()) std::fprintf(stderr, "penumbra_bench_shadow: %d check(s) failed\n", bench::failures());

@@ -6,6 +6,10 @@
 #include "spv/bare_compare_frag.h"
 #include "spv/bare_compare_vert.h"
 #include "spv/bare_depth_vert.h"
+#include "spv/bare_main_frag.h"
+#include "spv/bare_main_vert.h"
+
+#include <cstring>
 
 #include <algorithm>
 
@@ -29,19 +33,20 @@ VkShaderModule module(const Context& ctx, std::span<const uint32_t> code) {
     return m;
 }
 
+// `stride` 0: no vertex input (a fullscreen triangle); 12: positions; 24: positions and normals.
 VkPipeline pipeline(const Context& ctx, VkPipelineLayout layout, VkShaderModule vert, VkShaderModule frag, VkFormat color,
-                    VkFormat depth) {
+                    VkFormat depth, uint32_t stride) {
     VkPipelineShaderStageCreateInfo stages[2] = {
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main", nullptr},
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main", nullptr}};
-    const VkVertexInputBindingDescription binding{0, 12, VK_VERTEX_INPUT_RATE_VERTEX};
-    const VkVertexInputAttributeDescription attr{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0};
+    const VkVertexInputBindingDescription binding{0, stride, VK_VERTEX_INPUT_RATE_VERTEX};
+    const VkVertexInputAttributeDescription attrs[2] = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}, {1, 0, VK_FORMAT_R32G32B32_SFLOAT, 12}};
     VkPipelineVertexInputStateCreateInfo vin{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    if (!frag) {
+    if (stride) {
         vin.vertexBindingDescriptionCount = 1;
         vin.pVertexBindingDescriptions = &binding;
-        vin.vertexAttributeDescriptionCount = 1;
-        vin.pVertexAttributeDescriptions = &attr;
+        vin.vertexAttributeDescriptionCount = stride == 24 && frag ? 2 : 1;
+        vin.pVertexAttributeDescriptions = attrs;
     }
     VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
     ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
@@ -49,6 +54,9 @@ VkPipeline pipeline(const Context& ctx, VkPipelineLayout layout, VkShaderModule 
     vp.viewportCount = vp.scissorCount = 1;
     VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
     rs.lineWidth = 1;
+    // The frame floor's main pass culls back faces, as Penumbra's does for single-sided surfaces
+    // (counter-clockwise in front); every other floor pass draws both faces.
+    if (stride == 24 && frag) rs.cullMode = VK_CULL_MODE_BACK_BIT;
     VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
     ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
     VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
@@ -113,24 +121,44 @@ Floors::Floors(StandaloneDevice& d) : dev(d) {
     vk.vkCreatePipelineLayout(ctx.device(), &li, nullptr, &compareLayout);
     VkShaderModule dv = module(ctx, bare_depth_vert_spv), cv = module(ctx, bare_compare_vert_spv),
                    cf = module(ctx, bare_compare_frag_spv);
-    depth = pipeline(ctx, depthLayout, dv, VK_NULL_HANDLE, VK_FORMAT_UNDEFINED, VK_FORMAT_D32_SFLOAT);
-    compare = pipeline(ctx, compareLayout, cv, cf, VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_UNDEFINED);
-    for (VkShaderModule m : {dv, cv, cf}) vk.vkDestroyShaderModule(ctx.device(), m, nullptr);
+    depth = pipeline(ctx, depthLayout, dv, VK_NULL_HANDLE, VK_FORMAT_UNDEFINED, VK_FORMAT_D32_SFLOAT, 12);
+    compare = pipeline(ctx, compareLayout, cv, cf, VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_UNDEFINED, 0);
+    // The frame floor: its map's depth pass over interleaved vertices, and its main pass (set 0:
+    // the map at 0, the block at 1).
+    const VkDescriptorSetLayoutBinding mb[2] = {
+        {0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+        {1, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr}};
+    si.bindingCount = 2;
+    si.pBindings = mb;
+    vk.vkCreateDescriptorSetLayout(ctx.device(), &si, nullptr, &mainSet);
+    VkPipelineLayoutCreateInfo ml{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    ml.setLayoutCount = 1;
+    ml.pSetLayouts = &mainSet;
+    vk.vkCreatePipelineLayout(ctx.device(), &ml, nullptr, &mainLayout);
+    VkShaderModule mv = module(ctx, bare_main_vert_spv), mf = module(ctx, bare_main_frag_spv);
+    for (VkFormat f : {VK_FORMAT_D32_SFLOAT, VK_FORMAT_D16_UNORM})
+        framePipes[f] = {pipeline(ctx, depthLayout, dv, VK_NULL_HANDLE, VK_FORMAT_UNDEFINED, f, 24),
+                         pipeline(ctx, mainLayout, mv, mf, VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_D32_SFLOAT, 24)};
+    for (VkShaderModule m : {dv, cv, cf, mv, mf}) vk.vkDestroyShaderModule(ctx.device(), m, nullptr);
     VkSamplerCreateInfo sa{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
     sa.magFilter = sa.minFilter = VK_FILTER_LINEAR;
     sa.compareEnable = VK_TRUE;
     sa.compareOp = VK_COMPARE_OP_LESS_OR_EQUAL;
     sa.addressModeU = sa.addressModeV = sa.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     vk.vkCreateSampler(ctx.device(), &sa, nullptr, &sampler);
+    sa.magFilter = sa.minFilter = VK_FILTER_NEAREST;
+    vk.vkCreateSampler(ctx.device(), &sa, nullptr, &nearestSampler);
 }
 
 Floors::~Floors() {
     const Context& ctx = dev.context();
     const VulkanFunctions& vk = ctx.vk();
     for (VkPipeline p : {depth, compare}) vk.vkDestroyPipeline(ctx.device(), p, nullptr);
-    for (VkPipelineLayout l : {depthLayout, compareLayout}) vk.vkDestroyPipelineLayout(ctx.device(), l, nullptr);
-    vk.vkDestroyDescriptorSetLayout(ctx.device(), compareSet, nullptr);
-    vk.vkDestroySampler(ctx.device(), sampler, nullptr);
+    for (auto& [f, p] : framePipes)
+        for (VkPipeline q : {p.first, p.second}) vk.vkDestroyPipeline(ctx.device(), q, nullptr);
+    for (VkPipelineLayout l : {depthLayout, compareLayout, mainLayout}) vk.vkDestroyPipelineLayout(ctx.device(), l, nullptr);
+    for (VkDescriptorSetLayout l : {compareSet, mainSet}) vk.vkDestroyDescriptorSetLayout(ctx.device(), l, nullptr);
+    for (VkSampler s : {sampler, nearestSampler}) vk.vkDestroySampler(ctx.device(), s, nullptr);
 }
 
 double Floors::depthPass(const Scene& scene, const ShadowPlan& plan, uint32_t frames) {
@@ -232,5 +260,98 @@ double Floors::comparePass(uint32_t taps, uint32_t w, uint32_t h, uint32_t frame
 }
 
 
+
+double Floors::framePass(const Scene& scene, const ShadowPlan& plan, VkFormat format, const glm::dmat4& clipFromWorld,
+                         const glm::dvec3& lightPosition, uint32_t taps, bool linear, uint32_t w, uint32_t h, uint32_t frames) {
+    const Context& ctx = dev.context();
+    if (!framePipes.count(format) || plan.layers != 1) return -1;
+    // The triangles in world space, each vertex its position and normal.
+    std::vector<glm::vec3> world;
+    for (const MeshInstance& inst : scene.instances) {
+        const Mesh& m = scene.meshes[inst.mesh];
+        const glm::dmat3 normalFrom = glm::transpose(glm::inverse(glm::dmat3(inst.worldFromObject)));
+        for (uint32_t i : m.indices) {
+            world.push_back(glm::vec3(inst.worldFromObject * glm::dvec4(glm::dvec3(m.positions[i]), 1.0)));
+            world.push_back(glm::vec3(glm::normalize(normalFrom * glm::dvec3(m.normals[i]))));
+        }
+    }
+    struct Block {
+        glm::mat4 clip, light;
+        glm::vec4 lightPosition, params;
+    } block{glm::mat4(clipFromWorld), glm::mat4(plan.clipFromWorld[0]), glm::vec4(glm::vec3(lightPosition), 1.0f),
+            glm::vec4(float(taps), 1.0f / float(plan.resolution), 0.0f, 0.0f)};
+    Buffer stage{}, vb{};
+    (void)dev.submitAndWait([&](VkCommandBuffer cmd) {
+        vb = *createBufferWithData(ctx, cmd, std::as_bytes(std::span(world)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                   VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT,
+                                   "bench.bare.frame.vertices", stage);
+    });
+    destroyBuffer(ctx, stage);
+    auto ubo = createBuffer(ctx, sizeof block, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUsage::Upload, "bench.bare.frame.block");
+    if (!ubo) return -1;
+    std::memcpy(ubo->mapped, &block, sizeof block);
+    const uint32_t count = uint32_t(world.size() / 2);
+    const auto [depthPipe, mainPipe] = framePipes.at(format);
+    GraphOptions go;
+    go.timing = true;
+    RenderGraph g(&ctx, go);
+    std::vector<double> totals;
+    for (uint32_t f = 0; f < frames; ++f) {
+        g.reset();
+        struct M { ImageHandle m; };
+        const auto& d = g.addPass<M>("bare.frame.depth",
+            [&](PassBuilder& b, M& m) {
+                AttachmentOptions a;
+                a.clear.depthStencil = {1.0f, 0};
+                m.m = b.writeDepth(b.createImage("bare.frame.map", {format, plan.resolution, plan.resolution}), a);
+            },
+            [&, lightClip = block.light](PassContext& pc, const M&) {
+                const VulkanFunctions& vk = pc.context().vk();
+                viewport(pc);
+                vk.vkCmdBindPipeline(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, depthPipe);
+                const VkDeviceSize zero = 0;
+                vk.vkCmdBindVertexBuffers(pc.cmd(), 0, 1, &vb.buffer, &zero);
+                vk.vkCmdPushConstants(pc.cmd(), depthLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, 64, &lightClip);
+                vk.vkCmdDraw(pc.cmd(), count, 1, 0, 0);
+            });
+        g.addPass<M>("bare.frame.main",
+            [&](PassBuilder& b, M& m) {
+                m.m = b.read(d.m, ImageRead::CompareSampled, kStageFragment);
+                b.writeColor(b.createImage("bare.frame.out", {VK_FORMAT_R8G8B8A8_UNORM, w, h}));
+                AttachmentOptions a;
+                a.clear.depthStencil = {1.0f, 0};
+                a.store = false;
+                b.writeDepth(b.createImage("bare.frame.depth", {VK_FORMAT_D32_SFLOAT, w, h}), a);
+                b.sideEffect();
+            },
+            [&, linearCompare = linear](PassContext& pc, const M& m) {
+                const VulkanFunctions& vk = pc.context().vk();
+                viewport(pc);
+                vk.vkCmdBindPipeline(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, mainPipe);
+                const VkDescriptorImageInfo ii{linearCompare ? sampler : nearestSampler, pc.view(m.m), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
+                const VkDescriptorBufferInfo bi{ubo->buffer, 0, sizeof block};
+                VkWriteDescriptorSet wr[2]{{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
+                wr[0].descriptorCount = wr[1].descriptorCount = 1;
+                wr[0].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+                wr[0].pImageInfo = &ii;
+                wr[1].dstBinding = 1;
+                wr[1].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+                wr[1].pBufferInfo = &bi;
+                vk.vkCmdPushDescriptorSetKHR(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, mainLayout, 0, 2, wr);
+                const VkDeviceSize zero = 0;
+                vk.vkCmdBindVertexBuffers(pc.cmd(), 0, 1, &vb.buffer, &zero);
+                vk.vkCmdDraw(pc.cmd(), count, 1, 0, 0);
+            });
+        (void)g.compile();
+        (void)dev.submitAndWait([&](VkCommandBuffer cmd) { (void)g.execute(cmd); });
+        double t = 0;
+        for (const PassTiming& pt : g.readTimings())
+            if (pt.pass == "bare.frame.depth" || pt.pass == "bare.frame.main") t += pt.ms;
+        totals.push_back(t);
+    }
+    destroyBuffer(ctx, vb);
+    destroyBuffer(ctx, *ubo);
+    return median(totals);
+}
 
 }  // namespace penumbra::tools

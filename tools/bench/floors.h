@@ -6,6 +6,8 @@
 #include <penumbra/shadows.h>
 #include <penumbra/standalone.h>
 
+#include <map>
+
 namespace penumbra::tools {
 
 class Floors {
@@ -19,13 +21,22 @@ public:
     double depthPass(const Scene& scene, const ShadowPlan& plan, uint32_t frames);
     // Median GPU ms of `taps` comparison lookups per pixel of a width x height target.
     double comparePass(uint32_t taps, uint32_t width, uint32_t height, uint32_t frames);
+    // The frame floor for a spot light's one-layer `plan`: the bare depth pass into a map of
+    // `format`, then a main pass that draws the same triangles from `clipFromWorld` (depth-tested,
+    // back faces culled: the scene's surfaces are closed and single-sided)
+    // with a Lambert term toward `lightPosition`, the light clip coordinates per vertex and `taps`
+    // comparison lookups per pixel (1 with `linear`: the 2x2 filtered compare; else nearest, taps
+    // a square). Median GPU ms of both passes together.
+    double framePass(const Scene& scene, const ShadowPlan& plan, VkFormat format, const glm::dmat4& clipFromWorld,
+                     const glm::dvec3& lightPosition, uint32_t taps, bool linear, uint32_t width, uint32_t height, uint32_t frames);
 
 private:
     StandaloneDevice& dev;
-    VkPipelineLayout depthLayout = VK_NULL_HANDLE, compareLayout = VK_NULL_HANDLE;
-    VkDescriptorSetLayout compareSet = VK_NULL_HANDLE;
+    VkPipelineLayout depthLayout = VK_NULL_HANDLE, compareLayout = VK_NULL_HANDLE, mainLayout = VK_NULL_HANDLE;
+    VkDescriptorSetLayout compareSet = VK_NULL_HANDLE, mainSet = VK_NULL_HANDLE;
     VkPipeline depth = VK_NULL_HANDLE, compare = VK_NULL_HANDLE;
-    VkSampler sampler = VK_NULL_HANDLE;
+    VkSampler sampler = VK_NULL_HANDLE, nearestSampler = VK_NULL_HANDLE;
+    std::map<VkFormat, std::pair<VkPipeline, VkPipeline>> framePipes;  // depth (stride 24), main, per map format
 };
 
 }  // namespace penumbra::tools
