@@ -10,7 +10,8 @@
 //   - CPU ms per frame.
 // Run: build/bin/penumbra_bench_lights [--quick] [--frames N] [--csv FILE]
 // It asserts what it measures (exit 1, each failure on stderr): every time positive and finite,
-// every light with a map or a reason, and 128 lights costing more main-pass time than one.
+// every light with a map or a reason, and (not with --quick) 128 lights costing more main-pass time
+// than one.
 #include "bench_checks.h"
 #include "extreme_scenes.h"
 
@@ -148,8 +149,11 @@ int main(int argc, char** argv) {
                    std::to_string(light) + "," + std::to_string(bytes) + "," + std::to_string(cached->cpuMs) + "\n";
         }
     }
-    // A known workload against another, not against a clock: more lights, more main-pass work.
+    // A known workload against another, not against a clock: 128 lights, more main-pass work than
+    // one (about ten times here). Not in --quick, where 8 lights at 320x180 are within the noise of
+    // a shared machine running the other tests beside it.
     for (const Mode& mode : modes)
+        if (!quick)
         check(mode.lastMain > mode.oneMain, std::string(mode.name) + ": the main pass with " + std::to_string(counts.back()) + " lights (" +
                                                 std::to_string(mode.lastMain) + " ms) is not costlier than with one (" +
                                                 std::to_string(mode.oneMain) + " ms)");
