@@ -152,11 +152,12 @@ int main(int argc, char** argv) {
     // A known workload against another, not against a clock: 128 lights, more main-pass work than
     // one (about ten times here). Not in --quick, where 8 lights at 320x180 are within the noise of
     // a shared machine running the other tests beside it.
-    for (const Mode& mode : modes)
-        if (!quick)
+    for (const Mode& mode : modes) {
+        if (quick) continue;
         check(mode.lastMain > mode.oneMain, std::string(mode.name) + ": the main pass with " + std::to_string(counts.back()) + " lights (" +
                                                 std::to_string(mode.lastMain) + " ms) is not costlier than with one (" +
                                                 std::to_string(mode.oneMain) + " ms)");
+    }
     if (!csvPath.empty()) std::ofstream(csvPath) << csv;
     if (bench::failures()) std::fprintf(stderr, "penumbra_bench_lights: %d check(s) failed\n", bench::failures());
     return bench::failures() ? 1 : 0;
