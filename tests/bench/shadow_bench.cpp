@@ -10,7 +10,7 @@
 //   4. planar shadows beside a shadow map;
 //   5. the whole frame (light + main pass) against the frame floor: a bare depth pass plus a bare
 //      main pass with a Lambert term, per-vertex light coordinates and the same compare lookups.
-// Run: build/bin/penumbra_bench_shadow [--quick] [--frames N] [--csv FILE] [--frame-only]
+// Run: build/bin/penumbra_bench_shadow [--quick] [--frames N] [--csv FILE] [--frame-only] [--scaling-csv FILE]
 // It also asserts what it measures (exit 1, each failure on stderr): every time positive and
 // finite, a 7x7 box filter costlier than a hard compare, Penumbra's defaults with no acne and at
 // most 0.05% leaks against the reference's own view, planar shadows within 0.2% mismatch.
@@ -38,6 +38,7 @@ namespace {
 struct Options {
     bool quick = false;
     bool frameOnly = false;  // section 5 alone
+    std::string scalingCsv;  // section 5 as triangles,series,frame_ms rows (docs/plot_tradeoffs.py)
     uint32_t frames = 7;
     std::string csv;
 };
@@ -56,8 +57,9 @@ int main(int argc, char** argv) {
         else if (a == "--frames" && i + 1 < argc) o.frames = uint32_t(std::max(3, std::atoi(argv[++i])));
         else if (a == "--csv" && i + 1 < argc) o.csv = argv[++i];
         else if (a == "--frame-only") o.frameOnly = true;
+        else if (a == "--scaling-csv" && i + 1 < argc) o.scalingCsv = argv[++i];
         else {
-            std::fprintf(stderr, "usage: penumbra_bench_shadow [--quick] [--frames N] [--csv FILE] [--frame-only]\n");
+            std::fprintf(stderr, "usage: penumbra_bench_shadow [--quick] [--frames N] [--csv FILE] [--frame-only] [--scaling-csv FILE]\n");
             return 2;
         }
     }
@@ -246,6 +248,7 @@ int main(int argc, char** argv) {
     //    coordinates per vertex and the same compare lookups (tools/bench/floors.cpp).
     std::printf("\nframe (%ux%u, spot, 2048^2 D16)      frame ms  floor ms   ratio  target\n", o.quick ? 320u : 1280u,
                 o.quick ? 180u : 720u);
+    std::string scaling = "triangles,series,frame_ms\n";
     struct FrameCase { const char* name; ShadowFilter filter; uint32_t taps; bool linear; double target; };
     const FrameCase frameCases[] = {{"hard", ShadowFilter::Hard, 1, false, 1.3},
                                     {"pcf 2x2 (sampler)", ShadowFilter::Bilinear, 1, true, 1.3},
@@ -287,9 +290,14 @@ int main(int argc, char** argv) {
                                                             std::to_string(floorMs) + " ms");
             csv += std::string("frame,") + name + "," + std::to_string(frame) + "," + std::to_string(floorMs) + "," +
                    std::to_string(frame / floorMs) + ",target " + std::to_string(c.target) + "\n";
+            std::string series = c.name;  // short enough for the plot's legend
+            if (const size_t cut = series.find(" ("); cut != std::string::npos) series.resize(cut);
+            scaling += std::to_string(field.triangleCount()) + ",Penumbra " + series + "," + std::to_string(frame) + "\n";
+            scaling += std::to_string(field.triangleCount()) + ",floor " + series + "," + std::to_string(floorMs) + "\n";
         }
     }
     if (!o.csv.empty()) std::ofstream(o.csv) << csv;
+    if (!o.scalingCsv.empty()) std::ofstream(o.scalingCsv) << scaling;
     if (bench::failures()) std::fprintf(stderr, "penumbra_bench_shadow: %d check(s) failed\n", bench::failures());
     return bench::failures() ? 1 : 0;
 }
