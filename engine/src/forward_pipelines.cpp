@@ -120,12 +120,9 @@ Result<std::vector<VkPipeline>> ForwardRenderer::Impl::mainPipelinesFor(Variant 
 // The tone mapper: a full-screen pass from the HDR main target into the host's colour format.
 Result<void> ForwardRenderer::Impl::createToneMapPipeline() {
     const VkDescriptorSetLayoutBinding binding{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-    VkDescriptorSetLayoutCreateInfo set{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    set.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
-    set.bindingCount = 1;
-    set.pBindings = &binding;
-    if (VkResult r = ctx_.vk().vkCreateDescriptorSetLayout(ctx_.device(), &set, nullptr, &setLayoutToneMap_); r != VK_SUCCESS)
-        return vulkanError(r, "vkCreateDescriptorSetLayout(penumbra.tonemap.set)");
+    auto set = createPushSetLayout(ctx_, std::span(&binding, 1), "penumbra.tonemap.set");
+    if (!set) return penumbra::Unexpected(set.error());
+    setLayoutToneMap_ = *set;
     VkPipelineLayoutCreateInfo layout{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     layout.setLayoutCount = 1;
     layout.pSetLayouts = &setLayoutToneMap_;

@@ -126,13 +126,9 @@ Result<void> ForwardRenderer::Impl::ensureMaskPipelines(size_t formatIndex) {
     if (!setLayoutPlanar_) {  // shared by every mask format: layouts and the receivers' uniforms
         const VkDescriptorSetLayoutBinding binding{PENUMBRA_BINDING_PLANAR_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                                                    VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
-        VkDescriptorSetLayoutCreateInfo li{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-        li.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
-        li.bindingCount = 1;
-        li.pBindings = &binding;
-        if (VkResult r = ctx_.vk().vkCreateDescriptorSetLayout(ctx_.device(), &li, nullptr, &setLayoutPlanar_); r != VK_SUCCESS)
-            return vulkanError(r, "vkCreateDescriptorSetLayout(penumbra.planar.set)");
-        ctx_.setName(setLayoutPlanar_, VK_OBJECT_TYPE_DESCRIPTOR_SET_LAYOUT, "penumbra.planar.set");
+        auto set = createPushSetLayout(ctx_, std::span(&binding, 1), "penumbra.planar.set");
+        if (!set) return penumbra::Unexpected(set.error());
+        setLayoutPlanar_ = *set;
         layoutPlanar_ = take(createLayout(ctx_, setLayoutPlanar_, 128, VK_SHADER_STAGE_VERTEX_BIT, "penumbra.planar.layout"), err);
         layoutMaskDepth_ = take(createLayout(ctx_, VK_NULL_HANDLE, 80, VK_SHADER_STAGE_VERTEX_BIT, "penumbra.planar.depth.layout"), err);
         const auto align = uint32_t(ctx_.caps().limits.minUniformBufferOffsetAlignment);

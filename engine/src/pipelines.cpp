@@ -126,6 +126,11 @@ Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool
         bindings.push_back({PENUMBRA_BINDING_EMISSIVE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
                             VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
     }
+    return createPushSetLayout(ctx, bindings, name);
+}
+
+Result<VkDescriptorSetLayout> createPushSetLayout(const Context& ctx, std::span<const VkDescriptorSetLayoutBinding> bindings,
+                                                  const char* name) {
     VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     info.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
     info.bindingCount = uint32_t(bindings.size());

@@ -40,6 +40,9 @@ Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, con
 // Set 0 with the frame UBO (when `ubo`), the shadow map (when `shadowMap`) and the base colour
 // texture, all pushed (VK_KHR_push_descriptor).
 Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool shadowMap, const char* name);
+// A push-descriptor set layout of `bindings`, named.
+Result<VkDescriptorSetLayout> createPushSetLayout(const Context& ctx, std::span<const VkDescriptorSetLayoutBinding> bindings,
+                                                  const char* name);
 Result<VkPipelineLayout> createLayout(const Context& ctx, VkDescriptorSetLayout set, uint32_t pushBytes,
                                       VkShaderStageFlags pushStages, const char* name);
 Result<VkSampler> createShadowSampler(const Context& ctx, bool linear, const char* name);

@@ -92,12 +92,36 @@ VkPipeline pipeline(const Context& ctx, VkPipelineLayout layout, VkShaderModule 
     return p;
 }
 
+// The floors' depth pass body: `count` vertices of `vb` through `clip`, nothing else.
+void drawDepth(const PassContext& pc, VkPipeline pipe, VkPipelineLayout layout, VkBuffer vb, uint32_t count, const glm::mat4& clip);
+
+// `vertices` in a device-local vertex buffer, uploaded and waited for.
+Buffer uploadVertices(StandaloneDevice& dev, std::span<const glm::vec3> vertices, const char* name) {
+    Buffer stage{}, vb{};
+    (void)dev.submitAndWait([&](VkCommandBuffer cmd) {
+        vb = *createBufferWithData(dev.context(), cmd, std::as_bytes(vertices), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                   VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT, name, stage);
+    });
+    destroyBuffer(dev.context(), stage);
+    return vb;
+}
+
 void viewport(const PassContext& pc) {
     const VkExtent2D a = pc.renderArea();
     const VkViewport v{0, 0, float(a.width), float(a.height), 0, 1};
     const VkRect2D s{{0, 0}, a};
     pc.context().vk().vkCmdSetViewport(pc.cmd(), 0, 1, &v);
     pc.context().vk().vkCmdSetScissor(pc.cmd(), 0, 1, &s);
+}
+
+void drawDepth(const PassContext& pc, VkPipeline pipe, VkPipelineLayout layout, VkBuffer vb, uint32_t count, const glm::mat4& clip) {
+    const VulkanFunctions& vk = pc.context().vk();
+    viewport(pc);
+    vk.vkCmdBindPipeline(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+    const VkDeviceSize zero = 0;
+    vk.vkCmdBindVertexBuffers(pc.cmd(), 0, 1, &vb, &zero);
+    vk.vkCmdPushConstants(pc.cmd(), layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, 64, &clip);
+    vk.vkCmdDraw(pc.cmd(), count, 1, 0, 0);
 }
 
 }  // namespace
@@ -167,14 +191,7 @@ double Floors::depthPass(const Scene& scene, const ShadowPlan& plan, uint32_t fr
     for (const MeshInstance& inst : scene.instances)
         for (uint32_t i : scene.meshes[inst.mesh].indices)
             world.push_back(glm::vec3(inst.worldFromObject * glm::dvec4(glm::dvec3(scene.meshes[inst.mesh].positions[i]), 1.0)));
-    Buffer stage{};
-    Buffer vb{};
-    (void)dev.submitAndWait([&](VkCommandBuffer cmd) {
-        vb = *createBufferWithData(ctx, cmd, std::as_bytes(std::span(world)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
-                                   VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT,
-                                   "bench.bare.vertices", stage);
-    });
-    destroyBuffer(ctx, stage);
+    Buffer vb = uploadVertices(dev, world, "bench.bare.vertices");
     GraphOptions go;
     go.timing = true;
     RenderGraph g(&ctx, go);
@@ -193,13 +210,7 @@ double Floors::depthPass(const Scene& scene, const ShadowPlan& plan, uint32_t fr
                     d.m = b.writeDepth(map, a);
                 },
                 [this, &vb, count = uint32_t(world.size()), clip = glm::mat4(plan.clipFromWorld[layer])](PassContext& pc, const D&) {
-                    const VulkanFunctions& vk = pc.context().vk();
-                    viewport(pc);
-                    vk.vkCmdBindPipeline(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, depth);
-                    const VkDeviceSize zero = 0;
-                    vk.vkCmdBindVertexBuffers(pc.cmd(), 0, 1, &vb.buffer, &zero);
-                    vk.vkCmdPushConstants(pc.cmd(), depthLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, 64, &clip);
-                    vk.vkCmdDraw(pc.cmd(), count, 1, 0, 0);
+                    drawDepth(pc, depth, depthLayout, vb.buffer, count, clip);
                 });
             map = p.m;
         }
@@ -280,13 +291,7 @@ double Floors::framePass(const Scene& scene, const ShadowPlan& plan, VkFormat fo
         glm::vec4 lightPosition, params;
     } block{glm::mat4(clipFromWorld), glm::mat4(plan.clipFromWorld[0]), glm::vec4(glm::vec3(lightPosition), 1.0f),
             glm::vec4(float(taps), 1.0f / float(plan.resolution), 0.0f, 0.0f)};
-    Buffer stage{}, vb{};
-    (void)dev.submitAndWait([&](VkCommandBuffer cmd) {
-        vb = *createBufferWithData(ctx, cmd, std::as_bytes(std::span(world)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
-                                   VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT,
-                                   "bench.bare.frame.vertices", stage);
-    });
-    destroyBuffer(ctx, stage);
+    Buffer vb = uploadVertices(dev, world, "bench.bare.frame.vertices");
     auto ubo = createBuffer(ctx, sizeof block, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUsage::Upload, "bench.bare.frame.block");
     if (!ubo) return -1;
     std::memcpy(ubo->mapped, &block, sizeof block);
@@ -305,15 +310,7 @@ double Floors::framePass(const Scene& scene, const ShadowPlan& plan, VkFormat fo
                 a.clear.depthStencil = {1.0f, 0};
                 m.m = b.writeDepth(b.createImage("bare.frame.map", {format, plan.resolution, plan.resolution}), a);
             },
-            [&, lightClip = block.light](PassContext& pc, const M&) {
-                const VulkanFunctions& vk = pc.context().vk();
-                viewport(pc);
-                vk.vkCmdBindPipeline(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, depthPipe);
-                const VkDeviceSize zero = 0;
-                vk.vkCmdBindVertexBuffers(pc.cmd(), 0, 1, &vb.buffer, &zero);
-                vk.vkCmdPushConstants(pc.cmd(), depthLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, 64, &lightClip);
-                vk.vkCmdDraw(pc.cmd(), count, 1, 0, 0);
-            });
+            [&, lightClip = block.light](PassContext& pc, const M&) { drawDepth(pc, depthPipe, depthLayout, vb.buffer, count, lightClip); });
         g.addPass<M>("bare.frame.main",
             [&](PassBuilder& b, M& m) {
                 m.m = b.read(d.m, ImageRead::CompareSampled, kStageFragment);

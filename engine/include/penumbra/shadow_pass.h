@@ -56,7 +56,6 @@
 #include <penumbra/shadows.h>
 
 #include <array>
-
 #include <deque>
 #include <map>
 #include <memory>
@@ -252,7 +251,6 @@ private:
         ShadowSettings settings;
         ShadowLightRequest request;  // casters copied into `casters`
         std::vector<ShadowCaster> casters;
-        uint64_t contentKey = 0;
         ShadowView view;
         bool render = false;
     };
