@@ -231,6 +231,9 @@ Result<void> RenderGraph::execute(VkCommandBuffer cmd) {
             const ResourceNode& node = g.resources[u.resource];
             VkRenderingAttachmentInfo a{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
             a.imageView = g.attachmentView(u.resource, u.att);
+            // A null view would silently render to no attachment at all.
+            PENUMBRA_CHECK(a.imageView != VK_NULL_HANDLE, "RenderGraph: '" + node.name + "' is an attachment of pass '" + pass.name +
+                                                              "' but has no image view (import it with one)");
             a.imageLayout = useState(u, node.format()).layout;
             a.loadOp = loadOp(u.att.load);
             a.storeOp = !u.write ? VK_ATTACHMENT_STORE_OP_NONE
