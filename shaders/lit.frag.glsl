@@ -120,6 +120,9 @@ void main() {
     // docs/shadow-maps.md, "The AOV at edge-on surfaces"). The shading is not changed: its N.L
     // is as small there.
     float aovVisibility = dot(ng, l) > PENUMBRA_AOV_EDGE_ON ? visibility : 0.0;
+    // A listed AOV light (ForwardFrame::listAovLight): this ambient-only pass writes V = 0 and the
+    // light list pass adds the light's V from its atlas tile.
+    if (frame.passParams.w > 0.5) aovVisibility = 0.0;
     // Planar shadows: the mask pass marked, in this light's channel, where a flattened caster
     // covers this receiver; writing 1 twice is still 1, so overlaps never darken twice.
     if (!PENUMBRA_SKIPS(4) && litPlanar) {

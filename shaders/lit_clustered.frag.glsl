@@ -40,7 +40,8 @@ layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_LIGHT_LIST, std430) 
 // points, unshadowed points. grid: x tiles across, y tile size in pixels, z 32-bit words a class
 // takes per tile; first: each class's first light in `light`. Then per tile (row-major) the four
 // classes' words, bit i of word w set when light first[c] + 32 w + i may reach the tile; then
-// from draws.x, per draw (Draw.material.w) the same words for the lights that reach its bounds.
+// from draws.x, per draw (Draw.material.w) the same words for the lights that reach its bounds;
+// draws.y is the AOV light's index in `light` plus one (0: the AOV light is not listed).
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_LIGHT_TILES, std430) readonly buffer LightTiles {
     uvec4 grid;
     uvec4 first;
@@ -55,7 +56,10 @@ layout(location = 3) in vec2 lightMapCoord;
 layout(location = 0) out vec4 outColor;
 #ifdef PENUMBRA_AOV
 layout(location = 1) out vec4 outPosition;  // masked off: the AOVs are the first light's
-layout(location = 2) out vec4 outNormalV;
+layout(location = 2) out vec4 outNormalV;   // alpha only, added (ForwardFrame::listAovLight: the listed AOV light's V)
+#endif
+#ifndef PENUMBRA_AOV_EDGE_ON
+#define PENUMBRA_AOV_EDGE_ON 0.002  // as lit.frag.glsl: V = 0 where N.L is at most this
 #endif
 
 layout(constant_id = PENUMBRA_SPEC_ID_FEATURES) const int litFeatures = 0;
@@ -64,7 +68,7 @@ const int litAlphaMode = (litFeatures >> PENUMBRA_FEATURE_ALPHA_SHIFT) & 3;
 
 // One listed light's direct term at this pixel, KHR_lights_punctual, with its shadow when
 // `shadowed` (a constant at every call: each class compiles only its own code).
-vec3 listedLight(uint li, bool point, bool shadowed, vec3 n, vec3 ng, vec3 nOffset) {
+vec3 listedLight(uint li, bool point, bool shadowed, vec3 n, vec3 ng, vec3 nOffset, inout float aovV) {
     vec4 pt = lightList.light[li].positionType;
     vec4 dr = lightList.light[li].directionRange;
     vec4 cc = lightList.light[li].colorCosOuter;
@@ -99,14 +103,20 @@ vec3 listedLight(uint li, bool point, bool shadowed, vec3 n, vec3 ng, vec3 nOffs
             visibility = penumbraAtlasSpot(shadowAtlas, int(sc.w), wsPosition, nOffset * (sh.z * sqrt(dist2)));
         }
         shade = mix(vec3(1.0), mix(sc.rgb, vec3(1.0), visibility), sh.y);
+#ifdef PENUMBRA_AOV
+        if (li + 1u == lightTiles.draws.y) aovV = dot(ng, l) > PENUMBRA_AOV_EDGE_ON ? visibility : 0.0;
+#endif
     }
+#ifdef PENUMBRA_AOV
+    if (!shadowed && li + 1u == lightTiles.draws.y) aovV = dot(ng, l) > PENUMBRA_AOV_EDGE_ON ? 1.0 : 0.0;
+#endif
     return cc.rgb * (att * ndotl) * shade;
 }
 
 // Every light of class `c` whose bit some pixel of this subgroup's tiles has and that reaches
 // this draw's bounds: the union is uniform across the subgroup, so each light's data is read with
 // a uniform index.
-vec3 listedClass(uint c, bool point, bool shadowed, uint base, vec3 n, vec3 ng, vec3 nOffset) {
+vec3 listedClass(uint c, bool point, bool shadowed, uint base, vec3 n, vec3 ng, vec3 nOffset, inout float aovV) {
     vec3 sum = vec3(0.0);
     uint words = lightTiles.grid.z;
     uint drawBase = lightTiles.draws.x + uint(draw.material.w) * 4u * words;
@@ -116,7 +126,7 @@ vec3 listedClass(uint c, bool point, bool shadowed, uint base, vec3 n, vec3 ng, 
         while (bits != 0u) {
             uint li = lightTiles.first[c] + w * 32u + uint(findLSB(bits));
             bits &= bits - 1u;
-            sum += listedLight(li, point, shadowed, n, ng, nOffset);
+            sum += listedLight(li, point, shadowed, n, ng, nOffset, aovV);
         }
     }
     return sum;
@@ -135,11 +145,12 @@ void main() {
 
     uvec2 t = uvec2(gl_FragCoord.xy) / lightTiles.grid.y;
     uint base = (t.y * lightTiles.grid.x + t.x) * 4u * lightTiles.grid.z;
-    vec3 direct = listedClass(0u, false, true, base, n, ng, nOffset) + listedClass(1u, false, false, base, n, ng, nOffset) +
-                  listedClass(2u, true, true, base, n, ng, nOffset) + listedClass(3u, true, false, base, n, ng, nOffset);
+    float aovV = 0.0;
+    vec3 direct = listedClass(0u, false, true, base, n, ng, nOffset, aovV) + listedClass(1u, false, false, base, n, ng, nOffset, aovV) +
+                  listedClass(2u, true, true, base, n, ng, nOffset, aovV) + listedClass(3u, true, false, base, n, ng, nOffset, aovV);
     outColor = vec4(albedo.rgb * direct, albedo.a);
 #ifdef PENUMBRA_AOV
     outPosition = vec4(0.0);
-    outNormalV = vec4(0.0);
+    outNormalV = vec4(0.0, 0.0, 0.0, aovV);
 #endif
 }

@@ -81,6 +81,11 @@ Result<void> ForwardRenderer::Impl::init(const ForwardRendererInfo& info) {
     PENUMBRA_CHECK(info.framesInFlight >= 1, "ForwardRendererInfo::framesInFlight must be at least 1");
     if (info.aov && !ctx_.caps().independentBlend)
         return makeError(Errc::MissingFeature, "ForwardRendererInfo::aov needs the independentBlend feature (enabled by the host)");
+    if (info.aov) {  // ForwardFrame::listAovLight adds the listed AOV light's V into the AOV target
+        VkFormatProperties props{};
+        ctx_.vk().vkGetPhysicalDeviceFormatProperties(ctx_.physicalDevice(), VK_FORMAT_R32G32B32A32_SFLOAT, &props);
+        aovBlend_ = (props.optimalTilingFeatures & VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BLEND_BIT) != 0;
+    }
     Error err;
     setLayoutLit_ = take(createSetLayout(ctx_, true, false, "penumbra.forward.set"), err);
     setLayoutShadowed_ = take(createSetLayout(ctx_, true, true, "penumbra.forward.set.shadowed"), err);
@@ -227,6 +232,7 @@ Result<void> ForwardRenderer::Impl::upload(VkCommandBuffer cmd, const Scene& sce
     // cache; docs/shadow-maps.md measures both. Alpha-masked and dynamic casters stay per draw.
     casters_.clear();
     dynamicCasters_.clear();
+    staticCasters_.clear();
     everyCaster_.clear();
     if (auto ok = buildMergedCasters(cmd, scene, positions); !ok) return ok;
     mergedSource_.clear();
@@ -256,6 +262,7 @@ Result<void> ForwardRenderer::Impl::upload(VkCommandBuffer cmd, const Scene& sce
         if (!merged) {
             state.caster = int32_t(casters_.size());
             casters_.push_back(c);
+            if (!d.dynamic) staticCasters_.push_back(c);
         }
         if (d.dynamic) {
             state.dynamicCaster = int32_t(dynamicCasters_.size());
@@ -270,6 +277,7 @@ Result<void> ForwardRenderer::Impl::upload(VkCommandBuffer cmd, const Scene& sce
         m.count = mergedIndexCount_;
         m.worldFromObject = glm::translate(glm::dmat4(1.0), mergedOrigin_);
         casters_.push_back(m);
+        staticCasters_.push_back(m);
     }
     dynamicShadowScene_.receivers = shadowScene_.receivers;
     return {};
@@ -383,7 +391,9 @@ void ForwardRenderer::Impl::drawMain(VkCommandBuffer cmd, Variant shadowed, cons
     }
 }
 
-size_t ForwardRenderer::Impl::cachedShadowBytes() const { return shadowPass_->mapBytes() + shadowPass_->atlasBytes(); }
+size_t ForwardRenderer::Impl::cachedShadowBytes() const {
+    return shadowPass_->mapBytes() + shadowPass_->atlasBytes() + shadowPass_->staticAtlasBytes();
+}
 
 Result<void> ForwardRenderer::Impl::prepare(const ForwardPrepareInfo& info) {
     PENUMBRA_CHECK(info.lights >= 1, "ForwardRenderer::prepare: lights must be at least 1");
@@ -445,6 +455,8 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                    "ForwardRenderer::addPasses: give AOV targets exactly when ForwardRendererInfo::aov");
     PENUMBRA_CHECK(!frame.lights.empty(), "ForwardRenderer::addPasses: no lights");
     PENUMBRA_CHECK(frame.aovLight < frame.lights.size(), "ForwardRenderer::addPasses: aovLight is out of range");
+    PENUMBRA_CHECK(!frame.listAovLight || !info_.aov || aovBlend_,
+                   "ForwardRenderer::addPasses: listAovLight with AOVs needs blending on R32G32B32A32_SFLOAT, which this device lacks");
     PENUMBRA_CHECK(frame.lightIds.empty() || frame.lightIds.size() == frame.lights.size(),
                    "ForwardRenderer::addPasses: lightIds must be empty or one per light");
     for (const Light& x : frame.lights) {
@@ -511,25 +523,33 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         request.light = l;
         request.settings = settings;
         request.scene = dynamicCastersOnly ? dynamicShadowScene_ : shadowScene_;
+        // An added spot or point light joins the light list: its shadow in the atlas, no draw set.
+        const bool listed = frame.lightList && ctx_.caps().subgroupFragmentArithmetic && !masks && !lightMap.enabled &&
+                            (i > 0 || frame.listAovLight) && l.type != LightType::Directional;
+        request.atlas = listed;
         request.casters = dynamicCastersOnly ? dynamicCasters_ : casters_;
-        // A light with a finite range draws only the casters within its reach, one draw each
-        // (the merged static draw would put every caster in every tile).
-        std::vector<ShadowCaster> reached;
-        if (!dynamicCastersOnly && l.type != LightType::Directional && l.range > 0) {
+        request.castersVersion = castersVersionFor(l, dynamicCastersOnly);
+        // A listed light keeps its static casters apart from its dynamic ones (the atlas's
+        // static cache); a light with a finite range draws only the casters within its reach,
+        // one draw each (the merged static draw would put every caster in every tile).
+        std::vector<ShadowCaster> reached, reachedDynamic;
+        const bool reach = !dynamicCastersOnly && l.type != LightType::Directional && l.range > 0;
+        if (reach)
             for (const auto& [instance, c] : everyCaster_)
                 if (reaches(l, instances_[instance].world)) {
-                    reached.push_back(c);
-                    reached.back().worldFromObject = instances_[instance].worldFromObject;
+                    auto& to = listed && instances_[instance].dynamic ? reachedDynamic : reached;
+                    to.push_back(c);
+                    to.back().worldFromObject = instances_[instance].worldFromObject;
                 }
-            request.casters = reached;
+        if (reach) request.casters = reached;
+        if (listed) {
+            if (!reach) request.casters = staticCasters_;
+            request.dynamicCasters = reach ? std::span<const ShadowCaster>(reachedDynamic) : std::span<const ShadowCaster>(dynamicCasters_);
+            request.dynamicCastersVersion = request.castersVersion;  // only dynamic instances enter it
+            request.castersVersion = uploadGeneration_;              // the static casters change only with the scene
         }
-        request.castersVersion = castersVersionFor(l, dynamicCastersOnly);
         request.name = i == 0 ? std::string("shadow") : "shadow" + std::to_string(i);
         if (dynamicCastersOnly) request.name += ".dynamic";
-        // An added spot or point light joins the light list: its shadow in the atlas, no draw set.
-        const bool listed = frame.lightList && ctx_.caps().subgroupFragmentArithmetic && !masks && !lightMap.enabled && i > 0 &&
-                            l.type != LightType::Directional;
-        request.atlas = listed;
         auto planned = shadowPass_->plan(setup.shadowView, request);
         if (!planned) {
             failure = planned.error();
@@ -541,18 +561,21 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
             out.lights[order[i]].cached = shadow.cached;
         }
         if (listed) {
-            listEntries.push_back({&lights[i], &shadow});
+            listEntries.push_back({&lights[i], &shadow, i == 0});
             listIndices.push_back(i);
             reported[i] = true;
-            return;
+            if (i > 0) return;
         }
+        // A listed AOV light's first pass: the ambient term, depth and AOVs, no light (its V
+        // comes from the light list pass).
+        const bool ambientOnly = listed;
         DrawSet ds;
         ds.first = i == 0;
-        ds.variant = !shadow.plan.rendered                  ? Unshadowed
+        ds.variant = ambientOnly || !shadow.plan.rendered   ? Unshadowed
                      : shadow.plan.type == LightType::Point ? ShadowCube
                      : shadow.plan.layers == 1              ? Shadow2DOneLayer
                                                             : Shadow2D;
-        ds.shadow = &shadow;
+        ds.shadow = ambientOnly ? &noShadow_ : &shadow;
         ds.mapView = shadow.view;
         // Every pipeline was made before the frame (upload(), prepare()).
         if (auto pipes = mainPipelinesFor(ds.variant, filterCode, !ds.first, subset, masks, lightMap.enabled); pipes) {
@@ -568,13 +591,13 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         u.clipFromWorld = glm::mat4(out.proj * out.view * toWorld);
         u.lightDirection = glm::vec4(glm::vec3(glm::normalize(l.direction)), 0.0f);
         u.lightPosition = glm::vec4(glm::vec3(l.position - out.origin), float(shaderLightType(l.type)));
-        u.lightColor = glm::vec4(l.color * l.intensity * view.exposure, l.range);
+        u.lightColor = glm::vec4(ambientOnly ? glm::vec3(0.0f) : l.color * l.intensity * view.exposure, l.range);
         u.spotCones = glm::vec4(std::cos(l.outerConeAngle), std::cos(l.innerConeAngle), 0.0f, 0.0f);
         u.ambient = glm::vec4(view.ambient, 1.0f);
         u.lightMapParams = glm::vec4(view.exposure, lightMap.enabled ? 1.0f : 0.0f, float(int(lightMap.view)), 0.0f);
         u.planarShade = glm::vec4(glm::mix(glm::vec3(1.0f), planar.color, planar.opacity), masks ? 1.0f : 0.0f);
-        u.passParams = glm::vec4(float(i % kMaskChannels), planar.opacity, i > 0 ? 1.0f : 0.0f, 0.0f);
-        u.shadow = shadow.uniforms;
+        u.passParams = glm::vec4(float(i % kMaskChannels), planar.opacity, i > 0 ? 1.0f : 0.0f, ambientOnly ? 1.0f : 0.0f);
+        u.shadow = ambientOnly ? noShadow_.uniforms : shadow.uniforms;
         const VkDeviceSize offset = uniforms_.offset(slot, sets.size());
         std::memcpy(static_cast<char*>(uniforms_.buffer.mapped) + offset, &u, sizeof u);
         ds.ubo = {uniforms_.buffer.buffer, offset, sizeof(FrameUniforms)};
@@ -595,6 +618,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
     if (!listEntries.empty())
         if (auto ok = shadowPass_->reserveAtlas(); !ok) return penumbra::Unexpected(ok.error());
     shadowPass_->addPasses(graph);
+    out.atlas = {shadowPass_->atlasTilesDrawn(), shadowPass_->atlasStaticTilesDrawn(), shadowPass_->atlasTilesCopied()};
     // The light list, once the atlas tiles are placed (a light may have lost its shadow there).
     ListedLights listed;
     std::vector<VkPipeline> listPipes;
@@ -622,7 +646,8 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
     }
     for (DrawSet& ds : sets) {
         if (ds.shadow->plan.rendered) ds.map = ds.shadow->map;
-        if (ds.first || !out.lights[order[ds.light]].map.valid()) out.lights[order[ds.light]].map = ds.map;
+        LightOutputs& lo = out.lights[order[ds.light]];
+        if (!lo.inAtlas && (ds.first || !lo.map.valid())) lo.map = ds.map;
     }
     for (size_t i = 0; i < lights.size(); ++i) {  // light-mapped surfaces only: baked
         if (reported[i]) continue;

@@ -191,6 +191,7 @@ struct ForwardRenderer::Impl {
     struct ListEntry {
         const Light* light = nullptr;
         const ShadowLightOutputs* shadow = nullptr;
+        bool aov = false;  // the AOV light (ForwardFrame::listAovLight): the clustered pass writes its V
     };
     // The light list pass's draws of one phase (opaque or blended), over the first light's.
     void drawLightList(PassContext& ctx, const ListedLights& listed, const std::vector<VkPipeline>& pipelines,
@@ -221,7 +222,9 @@ struct ForwardRenderer::Impl {
     VkPipelineLayout layoutMaskDepth_ = VK_NULL_HANDLE;
     MaskPipelines maskPipes_[3]{};  // by mask format: R8, RG8, RGBA8
     UniformRing planarUniforms_{};  // per light, kMaxReceivers blocks
-    std::vector<ShadowCaster> casters_, dynamicCasters_;
+    bool aovBlend_ = false;          // the AOV format blends (ForwardFrame::listAovLight)
+    ShadowLightOutputs noShadow_{};  // the ambient-only first pass of a listed AOV light
+    std::vector<ShadowCaster> casters_, dynamicCasters_, staticCasters_;  // every caster; the dynamic ones; the others
     // Every casting draw as a caster of its own, with its instance: a light with a finite range
     // takes those within its reach (the transform is the instance's current one).
     std::vector<std::pair<uint32_t, ShadowCaster>> everyCaster_;

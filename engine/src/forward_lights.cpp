@@ -74,6 +74,8 @@ Result<ForwardRenderer::Impl::ListedLights> ForwardRenderer::Impl::buildLightLis
     std::vector<std::vector<bool>> drawsReached[4];  // per light: which draws it reaches
     std::vector<AtlasTileUniforms> tiles;
     int32_t x0 = int32_t(width), y0 = int32_t(height), x1 = 0, y1 = 0;
+    int aovClass = -1;
+    size_t aovIndex = 0;  // in its class
     for (const ListEntry& e : entries) {
         const Light& l = *e.light;
         const VkRect2D r = lightScissor(l, clipFromWorld, width, height);
@@ -106,6 +108,10 @@ Result<ForwardRenderer::Impl::ListedLights> ForwardRenderer::Impl::buildLightLis
             out.atlas = e.shadow->map;
         }
         const size_t c = (point ? 2 : 0) + (shadowed ? 0 : 1);
+        if (e.aov) {
+            aovClass = int(c);
+            aovIndex = byClass[c].size();
+        }
         byClass[c].push_back(g);
         rectsByClass[c].push_back(r);
         sphereCentre[c].push_back(l.position);
@@ -183,7 +189,7 @@ Result<ForwardRenderer::Impl::ListedLights> ForwardRenderer::Impl::buildLightLis
     std::memcpy(mapped, lights.data(), lightBytes);
     std::memcpy(mapped + up(lightBytes), tiles.data(), tileBytes);
     const uint32_t grid[12] = {tilesX, kTilePixels, uint32_t(words), uint32_t(lights.size()), first[0], first[1], first[2], first[3],
-                               uint32_t(drawBase), 0, 0, 0};
+                               uint32_t(drawBase), aovClass >= 0 ? first[aovClass] + uint32_t(aovIndex) + 1 : 0u, 0, 0};
     std::memcpy(mapped + up(lightBytes) + up(tileBytes), grid, sizeof grid);
     std::memcpy(mapped + up(lightBytes) + up(tileBytes) + sizeof grid, data.data(), data.size() * sizeof(uint32_t));
     out.lights = {lightList_.buffer.buffer, base, lightBytes};

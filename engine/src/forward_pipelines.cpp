@@ -75,6 +75,7 @@ Result<VkPipeline> ForwardRenderer::Impl::createMainPipeline(const MainKey& key,
     d.featuresSpec = int(key.features | (key.variant == Shadow2DOneLayer ? PENUMBRA_FEATURE_ONE_LAYER : 0u));
     d.blend = blend;
     d.additive = key.additive;
+    d.addsAovVisibility = key.variant == Clustered && key.additive && !blend && aovBlend_;
     const std::string name = std::string("penumbra.forward") + variantNames[key.variant] + (info_.aov ? ".aov" : "") +
                              (key.filter >= 0 ? ".f" + std::to_string(key.filter) : std::string()) + ".m" +
                              std::to_string(key.features) + (key.additive ? ".added" : "") + (blend ? ".blend" : "");

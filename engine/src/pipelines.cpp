@@ -70,6 +70,14 @@ Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, con
         a.dstAlphaBlendFactor = d.additive ? VK_BLEND_FACTOR_ONE : VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
         a.alphaBlendOp = VK_BLEND_OP_ADD;
     }
+    if (d.addsAovVisibility && d.colorCount == 3) {  // the AOV's V: 0 from the first pass, + the listed AOV light's
+        VkPipelineColorBlendAttachmentState& a = blendAttachments[2];
+        a.blendEnable = VK_TRUE;
+        a.colorWriteMask = VK_COLOR_COMPONENT_A_BIT;
+        a.srcColorBlendFactor = a.srcAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+        a.dstColorBlendFactor = a.dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE;
+        a.colorBlendOp = a.alphaBlendOp = VK_BLEND_OP_ADD;
+    }
     VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
     blend.attachmentCount = d.colorCount;
     blend.pAttachments = blendAttachments;

@@ -27,6 +27,7 @@ struct PipelineDesc {
     VkColorComponentFlags writeMask = 0xf;  // colour attachment 0 (planar masks write one channel)
     bool blend = false;        // alpha blending on attachment 0, no depth writes, AOVs masked off
     bool additive = false;     // an added light: + src (with blend: + src·a), no depth writes, AOVs masked off
+    bool addsAovVisibility = false;  // additive, opaque: attachment 2's alpha (the AOV's V) takes + src.a too
 };
 
 // Vertex stream 1: the shading attributes.

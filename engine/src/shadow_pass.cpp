@@ -125,6 +125,7 @@ ShadowPass::~ShadowPass() {
     for (auto& [f, m] : retired_) destroyMap(m);
     if (atlasView_) vk.vkDestroyImageView(dev, atlasView_, nullptr);
     destroyImage(ctx_, atlas_);
+    destroyImage(ctx_, staticAtlas_);
     for (auto& [f, p] : pipes_)
         for (VkPipeline pipe : {p.first, p.second}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
     if (layout_) vk.vkDestroyPipelineLayout(dev, layout_, nullptr);
@@ -168,7 +169,7 @@ void ShadowPass::beginFrame(uint64_t frameIndex) {
     plannedBytes_ = 0;
     atlasPlanned_.clear();
     atlasPlaced_ = false;
-    atlasTilesDrawn_ = 0;
+    atlasTilesDrawn_ = atlasStaticDrawn_ = atlasCopied_ = 0;
     std::erase_if(atlasLights_, [&](const auto& e) { return e.second.lastFrame + framesInFlight_ < frame_; });
     std::erase_if(planMemo_, [&](const auto& e) { return e.second.lastFrame + framesInFlight_ < frame_; });
     // A map no light has planned for more than the frames in flight is retired; retired maps are
@@ -229,9 +230,10 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     const ShadowSettings& settings = r.settings;
     PENUMBRA_CHECK(!settings.enabled || pipes_.count(settings.format),
                    std::string("ShadowSettings::format ") + formatName(settings.format) + " is not a depth format this device can render");
-    for (const ShadowCaster& c : r.casters)
-        PENUMBRA_CHECK(c.positions != VK_NULL_HANDLE && (!c.alphaTexture || (c.uvs && c.alphaSampler)),
-                       "ShadowCaster: positions are required, and uvs and a sampler with an alpha texture");
+    for (const std::span<const ShadowCaster> list : {r.casters, r.dynamicCasters})
+        for (const ShadowCaster& c : list)
+            PENUMBRA_CHECK(c.positions != VK_NULL_HANDLE && (!c.alphaTexture || (c.uvs && c.alphaSampler)),
+                           "ShadowCaster: positions are required, and uvs and a sampler with an alpha texture");
     ShadowLightOutputs& out = outputs_.emplace_back();
     out.id = r.id;
     if (r.atlas && r.light.type != LightType::Directional) return planAtlas(view, r, out);
@@ -263,7 +265,7 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     }
     const ImageDesc& held = (*map)->image.desc;  // spare cascades count too
     plannedBytes_ += uint64_t(held.width) * held.height * held.layers * bytesPerTexel(held.format);
-    const uint64_t contentKey = contentKeyOf(out.plan, settings, r.castersVersion);
+    const uint64_t contentKey = contentKeyOf(out.plan, settings, everyCasterVersion(r));
     LightMap& m = **map;
     out.cached = settings.cache && m.everRendered && m.contentKey == contentKey;
     // A changed map waits for its update interval (ShadowSettings::updateEveryFrames); meanwhile
@@ -291,7 +293,10 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     p.settings = settings;
     p.render = !out.cached;
     p.name = r.name;
-    if (p.render) p.casters.assign(r.casters.begin(), r.casters.end());
+    if (p.render) {
+        p.casters.assign(r.casters.begin(), r.casters.end());
+        p.casters.insert(p.casters.end(), r.dynamicCasters.begin(), r.dynamicCasters.end());
+    }
     planned_.push_back(std::move(p));
     return &out;
 }

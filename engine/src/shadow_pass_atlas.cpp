@@ -1,6 +1,8 @@
 // The shadow atlas of ShadowPass (penumbra/shadow_pass.h): spot maps and point-light faces as
 // tiles of one depth image, placed each frame by ShadowAtlasLayout, kept while unchanged, and
-// drawn again in one depth pass, each tile through its own viewport.
+// drawn again in one depth pass, each tile through its own viewport. With static and dynamic
+// casters apart, a second image of the same layout keeps each light's static casters: when only
+// its dynamic casters changed, the static tile is copied in and only they are drawn on it.
 #include <penumbra/shadow_pass.h>
 
 #include "pipelines.h"
@@ -28,7 +30,8 @@ Result<void> ShadowPass::ensureAtlas() {
     PENUMBRA_CHECK(pipes_.count(atlasInfo_.format), std::string("ShadowAtlasInfo::format ") + formatName(atlasInfo_.format) +
                                                         " is not a depth format this device can render");
     ImageDesc desc{atlasInfo_.format, atlasInfo_.size, atlasInfo_.size, 1, 1, false,
-                   VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT};
+                   VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+                       VK_IMAGE_USAGE_TRANSFER_DST_BIT};
     auto image = createImage(ctx_, desc, "penumbra.shadow.atlas");
     if (!image) return penumbra::Unexpected(image.error());
     // Sampled as a sampler2DArrayShadow of one layer, like a spot's own map.
@@ -44,8 +47,27 @@ Result<void> ShadowPass::ensureAtlas() {
     return {};
 }
 
+Result<void> ShadowPass::ensureStaticAtlas() {
+    if (staticAtlas_.image) return {};
+    ImageDesc desc{atlasInfo_.format, atlasInfo_.size, atlasInfo_.size, 1, 1, false,
+                   VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT};
+    auto image = createImage(ctx_, desc, "penumbra.shadow.atlas.static");
+    if (!image) return penumbra::Unexpected(image.error());
+    staticAtlas_ = *image;
+    ++allocations_;
+    return {};
+}
+
+bool ShadowPass::splitsCasters(const AtlasPlanned& a) const {
+    return atlasInfo_.staticCache && !a.casters.empty() && !a.dynamicCasters.empty();
+}
+
 size_t ShadowPass::atlasBytes() const {
     return atlas_.image ? size_t(atlasInfo_.size) * atlasInfo_.size * bytesPerTexel(atlasInfo_.format) : 0;
+}
+
+size_t ShadowPass::staticAtlasBytes() const {
+    return staticAtlas_.image ? size_t(atlasInfo_.size) * atlasInfo_.size * bytesPerTexel(atlasInfo_.format) : 0;
 }
 
 Result<const ShadowLightOutputs*> ShadowPass::planAtlas(const ShadowView& view, const ShadowLightRequest& r, ShadowLightOutputs& out) {
@@ -67,8 +89,15 @@ Result<const ShadowLightOutputs*> ShadowPass::planAtlas(const ShadowView& view, 
     a.settings = settings;
     a.request = r;
     a.request.casters = {};
+    a.request.dynamicCasters = {};
     a.casters.assign(r.casters.begin(), r.casters.end());
+    a.dynamicCasters.assign(r.dynamicCasters.begin(), r.dynamicCasters.end());
     a.view = view;
+    if (splitsCasters(a))
+        if (auto ok = ensureStaticAtlas(); !ok) {
+            outputs_.pop_back();
+            return penumbra::Unexpected(ok.error());
+        }
     atlasPlanned_.push_back(std::move(a));
     atlasPlaced_ = false;
     return &out;
@@ -152,7 +181,7 @@ void ShadowPass::placeAtlasTiles() {
             if (t.size) t.size = side;
         out.tiles = tiles;
         out.uniforms = makeShadowUniforms(out.plan, a.settings, a.request.light, a.view, true);
-        KeyHashTiles key{contentKeyOf(out.plan, a.settings, a.request.castersVersion)};
+        KeyHashTiles key{contentKeyOf(out.plan, a.settings, everyCasterVersion(a.request))};
         for (const AtlasRect& t : tiles) key.add(t);
         key.h |= 1;
         AtlasLight& e = atlasLights_[out.id];
@@ -176,6 +205,21 @@ void ShadowPass::placeAtlasTiles() {
             e.tiles = tiles;
         }
         a.render = !out.cached;
+        // A light whose static casters and tiles are what its static tile holds draws only its
+        // dynamic casters, on a copy of that tile. The static tile is of use only while the light
+        // has held the same rectangles since it was drawn (no other tile overlapped them since).
+        if (a.render) {
+            if (splitsCasters(a)) {
+                KeyHashTiles staticKey{contentKeyOf(out.plan, a.settings, a.request.castersVersion)};
+                for (const AtlasRect& t : tiles) staticKey.add(t);
+                staticKey.h |= 1;
+                a.how = e.staticKey == staticKey.h && !moved ? AtlasPlanned::Draw::Overlay : AtlasPlanned::Draw::Static;
+                e.staticKey = staticKey.h;
+            } else {
+                a.how = AtlasPlanned::Draw::Full;
+                e.staticKey = 0;
+            }
+        }
     }
 }
 
@@ -200,27 +244,108 @@ void ShadowPass::addAtlasPass(RenderGraph& graph, const ResourceState& initial, 
     d.initial = initial;
     d.final = kLeftState;
     ImageHandle atlas = graph.importImage("shadow.atlas.map", d);
-    // What to draw: each changed light's tiles, with its casters and bias.
+    // What to draw: each changed light's tiles, with its casters and bias; with static and
+    // dynamic casters apart, its static tiles (when they changed) and the copies under its
+    // dynamic casters.
     struct TileDraw {
         AtlasRect rect;
         glm::dmat4 lightClip;
         ShadowSettings settings;
         std::shared_ptr<std::vector<ShadowCaster>> casters;
+        bool clear = true;  // else drawn over the static tile copied in
     };
-    std::vector<TileDraw> draws;
+    std::vector<TileDraw> draws, statics;
+    std::vector<VkImageCopy> copies;
+    // An atlas that holds nothing yet is cleared once even with no tile to draw, so that a main
+    // pass may bind it (its lights then read no tile); that frame draws every caster (a copy
+    // would come before the clear).
+    const bool first = !atlasEverDrawn_ && initial.layout == VK_IMAGE_LAYOUT_UNDEFINED;
     for (const AtlasPlanned& a : atlasPlanned_) {
         const ShadowLightOutputs& out = outputs_[a.output];
         if (!a.render || !out.plan.rendered) continue;
-        auto casters = std::make_shared<std::vector<ShadowCaster>>(a.casters);
-        for (uint32_t layer = 0; layer < out.plan.layers; ++layer)
-            if (out.tiles[layer].size) draws.push_back({out.tiles[layer], out.plan.clipFromWorld[layer], a.settings, casters});
+        const bool overlay = a.how != AtlasPlanned::Draw::Full && !first;
+        auto every = std::make_shared<std::vector<ShadowCaster>>(a.casters);
+        auto dynamic = std::make_shared<std::vector<ShadowCaster>>(a.dynamicCasters);
+        if (!overlay) every->insert(every->end(), a.dynamicCasters.begin(), a.dynamicCasters.end());
+        for (uint32_t layer = 0; layer < out.plan.layers; ++layer) {
+            const AtlasRect& r = out.tiles[layer];
+            if (!r.size) continue;
+            const glm::dmat4& clip = out.plan.clipFromWorld[layer];
+            if (a.how == AtlasPlanned::Draw::Static) statics.push_back({r, clip, a.settings, std::make_shared<std::vector<ShadowCaster>>(a.casters)});
+            if (!overlay) {
+                draws.push_back({r, clip, a.settings, every});
+                continue;
+            }
+            VkImageCopy c{};
+            c.srcSubresource = c.dstSubresource = {VK_IMAGE_ASPECT_DEPTH_BIT, 0, 0, 1};
+            c.srcOffset = c.dstOffset = {int32_t(r.x), int32_t(r.y), 0};
+            c.extent = {r.size, r.size, 1};
+            copies.push_back(c);
+            draws.push_back({r, clip, a.settings, dynamic, false});
+        }
     }
     atlasTilesDrawn_ = uint32_t(draws.size());
-    // An atlas that holds nothing yet is cleared once even with no tile to draw, so that a main
-    // pass may bind it (its lights then read no tile).
-    const bool first = !atlasEverDrawn_ && initial.layout == VK_IMAGE_LAYOUT_UNDEFINED;
+    atlasStaticDrawn_ = uint32_t(statics.size());
+    atlasCopied_ = uint32_t(copies.size());
+    // Each tile cleared (unless it was copied in) and drawn through its own viewport.
+    auto drawTiles = [this](PassContext& ctx, const std::vector<TileDraw>& tiles) {
+        const VulkanFunctions& vk = ctx.context().vk();
+        for (const TileDraw& t : tiles) {
+            const VkRect2D rect{{int32_t(t.rect.x), int32_t(t.rect.y)}, {t.rect.size, t.rect.size}};
+            if (t.clear) {
+                VkClearAttachment clear{VK_IMAGE_ASPECT_DEPTH_BIT, 0, {}};
+                clear.clearValue.depthStencil = {1.0f, 0};
+                const VkClearRect clearRect{rect, 0, 1};
+                vk.vkCmdClearAttachments(ctx.cmd(), 1, &clear, 1, &clearRect);
+            }
+            const VkViewport viewport{float(t.rect.x), float(t.rect.y), float(t.rect.size), float(t.rect.size), 0.0f, 1.0f};
+            vk.vkCmdSetViewport(ctx.cmd(), 0, 1, &viewport);
+            vk.vkCmdSetScissor(ctx.cmd(), 0, 1, &rect);
+            vk.vkCmdSetDepthBias(ctx.cmd(), t.settings.biasConstant, 0.0f, t.settings.biasSlope);
+            draw(ctx.cmd(), t.lightClip, atlasInfo_.format, *t.casters);
+        }
+    };
+    struct AtlasData { ImageHandle map; };
+    if (!statics.empty() || !copies.empty()) {
+        // The static atlas lives between frames as a copy source.
+        const ResourceState copySource{VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT};
+        ImportedImageDesc sd = d;
+        sd.image = staticAtlas_.image;
+        sd.view = staticAtlas_.view;  // its static tiles are drawn through it
+        sd.usage = staticAtlas_.desc.usage;
+        sd.initial = staticAtlasEverDrawn_ ? copySource : ResourceState{};
+        sd.final = copySource;
+        ImageHandle staticAtlas = graph.importImage("shadow.atlas.static", sd);
+        if (!statics.empty()) {
+            const bool clearAll = !staticAtlasEverDrawn_;
+            staticAtlas = graph.addPass<AtlasData>(
+                "shadow.atlas.static",
+                [&](PassBuilder& b, AtlasData& data) {
+                    AttachmentOptions att;
+                    att.load = clearAll ? LoadOp::Clear : LoadOp::Load;  // other lights' static tiles are kept
+                    att.clear.depthStencil = {1.0f, 0};
+                    data.map = b.writeDepth(staticAtlas, att);
+                },
+                [drawTiles, statics = std::move(statics)](PassContext& ctx, const AtlasData&) { drawTiles(ctx, statics); }).map;
+            staticAtlasEverDrawn_ = true;
+        }
+        if (!copies.empty()) {
+            struct CopyData { ImageHandle from, to; };
+            const auto& copy = graph.addPass<CopyData>(
+                "shadow.atlas.copy",
+                [&](PassBuilder& b, CopyData& data) {
+                    data.from = b.read(staticAtlas, ImageRead::TransferSrc);
+                    data.to = b.write(atlas, ImageWrite::TransferDst);
+                },
+                [copies = std::move(copies)](PassContext& ctx, const CopyData& data) {
+                    ctx.context().vk().vkCmdCopyImage(ctx.cmd(), ctx.image(data.from), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                                      ctx.image(data.to), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, uint32_t(copies.size()),
+                                                      copies.data());
+                });
+            atlas = copy.to;
+        }
+    }
     if (!draws.empty() || first) {
-        struct AtlasData { ImageHandle map; };
         const auto& pass = graph.addPass<AtlasData>(
             "shadow.atlas",
             [&](PassBuilder& b, AtlasData& data) {
@@ -229,21 +354,7 @@ void ShadowPass::addAtlasPass(RenderGraph& graph, const ResourceState& initial, 
                 att.clear.depthStencil = {1.0f, 0};
                 data.map = b.writeDepth(atlas, att);
             },
-            [this, draws = std::move(draws)](PassContext& ctx, const AtlasData&) {
-                const VulkanFunctions& vk = ctx.context().vk();
-                for (const TileDraw& t : draws) {
-                    const VkRect2D rect{{int32_t(t.rect.x), int32_t(t.rect.y)}, {t.rect.size, t.rect.size}};
-                    VkClearAttachment clear{VK_IMAGE_ASPECT_DEPTH_BIT, 0, {}};
-                    clear.clearValue.depthStencil = {1.0f, 0};
-                    const VkClearRect clearRect{rect, 0, 1};
-                    vk.vkCmdClearAttachments(ctx.cmd(), 1, &clear, 1, &clearRect);
-                    const VkViewport viewport{float(t.rect.x), float(t.rect.y), float(t.rect.size), float(t.rect.size), 0.0f, 1.0f};
-                    vk.vkCmdSetViewport(ctx.cmd(), 0, 1, &viewport);
-                    vk.vkCmdSetScissor(ctx.cmd(), 0, 1, &rect);
-                    vk.vkCmdSetDepthBias(ctx.cmd(), t.settings.biasConstant, 0.0f, t.settings.biasSlope);
-                    draw(ctx.cmd(), t.lightClip, atlasInfo_.format, *t.casters);
-                }
-            });
+            [drawTiles, draws = std::move(draws)](PassContext& ctx, const AtlasData&) { drawTiles(ctx, draws); });
         atlas = pass.map;
         atlasEverDrawn_ = true;
     }

@@ -10,6 +10,7 @@
 #include "offscreen.h"
 #include "metering.h"
 #include "reference.h"
+#include "shadow_accuracy.h"
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -269,6 +270,42 @@ TEST_F(SeveralLights, ThirtyTwoListedLightsEachShadowFromItsAtlasTile) {
     guards.judged = 8000;
     guards.shadowed = 150;
     checkSeveralLights(Technique::ShadowMaps, thirtyTwoLights(), {33}, {0, 5}, 0.0f, guards);
+}
+
+// Each of the thirty-two listed lights selected in turn, its V in the AOV read from its own atlas
+// tile (ForwardFrame::listAovLight) exactly as the light list pass reads it beside the other 31
+// (and the dim sun): judged against the ray cast at the reference's own camera rays. Targets
+// (issue 16): acne 0, leaks at most 0.1% of the judged pixels.
+TEST_F(SeveralLights, EachOfThirtyTwoListedLightsShadowsFromItsTileWithoutAcneOrLeaks) {
+    const Scene s = thirtyTwoLights();
+    test::JudgeOptions o;
+    o.width = 640;
+    o.height = 360;
+    size_t worstLeaks = 0, judgedLeast = SIZE_MAX, shadowedTotal = 0;
+    double worstLeakFraction = 0;
+    for (uint32_t l = 1; l < s.lights.size(); ++l) {
+        tools::RenderRequest req;
+        req.light = l;
+        req.moreLights = tools::lightsBeside(s, l);
+        req.listSelectedLight = true;
+        const test::Judged j = test::judge(s, "listed_light_" + std::to_string(l), req, o);
+        ASSERT_TRUE(j.ok);
+        EXPECT_TRUE(j.frame.shadow.rendered) << "light " << l << ": " << j.frame.shadow.reason;
+        ASSERT_FALSE(j.frame.frameLog.empty());
+        EXPECT_TRUE(j.frame.frameLog.back().inAtlas[0]) << "light " << l << " should be a listed light with an atlas tile";
+        const reference::ShadowMetrics& m = j.cmp.metrics;
+        EXPECT_EQ(m.acne, 0u) << "light " << l << ": " << m.describe() << test::whereWrong(j);
+        EXPECT_LE(m.leakFraction, 0.001) << "light " << l << ": " << m.describe() << test::whereWrong(j);
+        EXPECT_GT(m.judged, 2000u) << "light " << l << " judges too little to prove anything";
+        EXPECT_LT(double(j.cmp.aov.mismatches()), 1e-4 * double(j.cmp.aov.referenceCovered)) << j.cmp.aov.describe();
+        worstLeaks = std::max(worstLeaks, m.leaks);
+        worstLeakFraction = std::max(worstLeakFraction, m.leakFraction);
+        judgedLeast = std::min(judgedLeast, m.judged);
+        shadowedTotal += m.shadowed;
+    }
+    std::printf("32 listed lights, each selected: least judged %zu pixels, %zu shadowed in all, worst leaks %zu (%.4f%%), acne 0 expected\n",
+                judgedLeast, shadowedTotal, worstLeaks, worstLeakFraction * 100);
+    EXPECT_GT(shadowedTotal, 32u * 100u) << "the lights' shadows must be in view";
 }
 
 TEST_F(SeveralLights, BlendedSurfacesTakeEveryLightOverAFullyLitBackground) {

@@ -1,11 +1,13 @@
 // The shadow atlas (ShadowLightRequest::atlas) on the device: tiles that never overlap and stay
 // inside the atlas whatever the lights ask for, lights that do not fit saying so, culled cube
 // faces without tiles; and in the forward renderer, a moved caster redrawing the tiles of only the
-// lights whose reach it enters or leaves, judged by the test's own sphere-box geometry.
+// lights whose reach it enters or leaves, judged by the test's own sphere-box geometry, and with
+// the static cache, copying their static tiles under it and still casting the ray cast's shadows.
 #include "gpu_fixture.h"
 #include "extreme_scenes.h"
 
 #include "offscreen.h"
+#include "shadow_accuracy.h"
 
 #include <penumbra/shadow_pass.h>
 
@@ -185,4 +187,102 @@ TEST_F(ShadowAtlasGpu, AMovedCasterRedrawsOnlyTheTilesOfTheLightsItReaches) {
     EXPECT_GT(reached, 0u);
     EXPECT_LT(reached, 6u) << "the test needs most lights out of the box's reach";
     EXPECT_EQ(redrawn, reached);
+}
+
+// The static cache (ShadowAtlasInfo::staticCache): posts on a floor (static) and a dynamic box
+// that moves 0.2 m every frame beside the middle post, under six spot and point lights reaching
+// 3 m. Frame 0 draws each light's static tile and its atlas tile; every later frame copies the
+// static tile of each light whose reach meets the box (the test's own sphere-box distance) and
+// draws only the box on it: no static tile again. The selected spot sees both the post and the
+// box: its V at the last frame, read from the copied tile, is judged against the ray cast of the
+// last pose (acne 0, leaks at most 0.1%). Without the cache the same lights draw every caster
+// again, with the same accuracy.
+TEST_F(ShadowAtlasGpu, AStaticTileCopiedUnderAMovingCasterCastsEveryShadow) {
+    Scene s;
+    s.name = "atlas_static_cache";
+    test::addBox(s, {0, -0.05, 0}, {12, 0.1, 12}, {0.8f, 0.8f, 0.8f}, true);
+    for (int i = 0; i < 9; ++i) test::addBox(s, {-4.0 + 4.0 * (i % 3), 0.5, -4.0 + 4.0 * (i / 3)}, {0.4, 1.0, 0.4}, {0.5f, 0.5f, 0.6f});
+    const uint32_t mover = test::addBox(s, {0.6, 0.3, 0.4}, {0.3, 0.6, 0.3}, {0.9f, 0.3f, 0.2f});
+    s.instances[mover].dynamic = true;
+    s.lights.push_back(test::sunFromElevation(60.0, 10.0));
+    s.lights.back().castsShadow = false;
+    s.lights.back().intensity *= 0.1f;
+    const glm::dvec3 spots[6] = {{0.7, 2.2, 0.2}, {-2.5, 2.0, 0.5}, {2.8, 2.0, -3.0}, {-3.5, 2.0, -3.5}, {3.5, 2.0, 3.5}, {-0.5, 2.0, -2.6}};
+    for (int k = 0; k < 6; ++k) {
+        Light l;
+        l.type = k % 2 ? LightType::Point : LightType::Spot;
+        l.position = spots[k];
+        l.direction = {0.0, -1.0, 0.0};
+        l.outerConeAngle = 0.8f;
+        l.innerConeAngle = 0.6f;
+        l.range = 3.0f;
+        l.intensity = 3.0f;
+        s.lights.push_back(l);
+    }
+    s.cameras.push_back(test::lookAt({0.5, 7.0, 5.0}, {0.3, 0.0, 0.0}, 0.1, 50.0));
+    const glm::dvec3 half{0.15, 0.3, 0.15};
+    auto boxAt = [&](int f) { return glm::dvec3(0.6 + 0.2 * f, 0.3, 0.4); };
+    constexpr int kFrames = 4;
+    auto poseAt = [&](double t) -> Result<Scene> {
+        Scene p = s;
+        p.instances[mover].worldFromObject = glm::translate(glm::dmat4(1.0), boxAt(int(std::lround(t)))) * glm::scale(glm::dmat4(1.0), 2.0 * half);
+        return p;
+    };
+    const Scene first = *poseAt(0.0), last = *poseAt(kFrames - 1);
+    // The lights the box reaches in any of its poses, by the test's own geometry; their tiles.
+    size_t reachedTiles = 0, reachedLights = 0, lightsWithTiles = 0;
+    for (size_t l = 1; l < s.lights.size(); ++l) {
+        double d = 1e9;
+        for (int f = 0; f < kFrames; ++f) d = std::min(d, distanceToBox(s.lights[l].position, boxAt(f) - half, boxAt(f) + half));
+        if (d <= double(s.lights[l].range)) ++reachedLights;
+    }
+    for (bool cache : {true, false}) {
+        tools::RenderRequest req;
+        req.light = 1;  // the spot beside the middle post and the box
+        req.moreLights = tools::lightsBeside(first, 1);
+        req.listSelectedLight = true;
+        req.staticShadowCache = cache;
+        req.frames = kFrames;
+        req.poseAt = poseAt;
+        req.frameSeconds = 1.0;
+        test::JudgeOptions o;
+        o.width = 640;
+        o.height = 360;
+        o.truth = &last;
+        const test::Judged j = test::judge(first, std::string("static_cache_") + (cache ? "on" : "off"), req, o);
+        ASSERT_TRUE(j.ok);
+        ASSERT_EQ(j.frame.frameLog.size(), size_t(kFrames));
+        const tools::FrameShadowLog& f0 = j.frame.frameLog[0];
+        lightsWithTiles = reachedTiles = 0;
+        EXPECT_TRUE(f0.inAtlas[0]) << "the selected light is listed";
+        for (size_t k = 0; k < f0.lightPasses.size(); ++k) lightsWithTiles += f0.inAtlas[k] && f0.lightPasses[k] > 0;
+        // Frame 0: every light's tiles drawn whole; with the cache, the lights with both kinds of
+        // caster in reach (those the box reaches, its first pose included) their static tiles too.
+        uint32_t tiles0 = 0;
+        for (uint32_t t : f0.lightPasses) tiles0 += t;
+        EXPECT_EQ(f0.atlas.tilesDrawn, tiles0);
+        EXPECT_EQ(f0.atlas.tilesCopied, 0u);
+        EXPECT_EQ(f0.atlas.staticTilesDrawn > 0, cache);
+        for (int f = 1; f < kFrames; ++f) {
+            const tools::FrameShadowLog& log = j.frame.frameLog[size_t(f)];
+            uint32_t redrawn = 0, redrawnLights = 0;
+            for (size_t k = 0; k < log.lightPasses.size(); ++k) {
+                redrawn += log.lightPasses[k];
+                redrawnLights += log.lightPasses[k] > 0;
+            }
+            EXPECT_LE(redrawnLights, reachedLights) << "frame " << f << ": only lights the box reaches redraw";
+            EXPECT_GT(redrawnLights, 0u) << "frame " << f;
+            EXPECT_EQ(log.atlas.tilesDrawn, redrawn) << "frame " << f;
+            EXPECT_EQ(log.atlas.staticTilesDrawn, 0u) << "frame " << f << ": the static casters did not change";
+            EXPECT_EQ(log.atlas.tilesCopied, cache ? redrawn : 0u) << "frame " << f;
+            if (f == kFrames - 1) reachedTiles = redrawn;
+        }
+        const reference::ShadowMetrics& m = j.cmp.metrics;
+        std::printf("static cache %s: %zu lights with tiles, %zu the box reaches, last frame %zu tiles %s; %s\n", cache ? "on" : "off",
+                    lightsWithTiles, reachedLights, reachedTiles, cache ? "copied and overdrawn" : "drawn whole", m.describe().c_str());
+        EXPECT_EQ(m.acne, 0u) << m.describe() << test::whereWrong(j);
+        EXPECT_LE(m.leakFraction, 0.001) << m.describe() << test::whereWrong(j);
+        EXPECT_GT(m.shadowed, 500u) << "the post's and the box's shadows must be in view";
+        EXPECT_LT(reachedLights, 6u) << "the test needs lights the box does not reach";
+    }
 }

@@ -74,7 +74,9 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
     info.reversedDepth = reversedDepth;
     info.mergeStaticCasters = !request || request->mergeStaticCasters;
     f->lightList_ = !request || request->lightList;
+    f->listAovLight_ = request && request->listSelectedLight;
     if (request) info.shadowAtlas.format = request->shadows.format;  // the atlas in the maps' format
+    info.shadowAtlas.staticCache = !request || request->staticShadowCache;
     info.toneMapper = request ? request->toneMapper : ToneMapper::None;
     auto renderer = ForwardRenderer::create(ctx, info);
     if (!renderer) return penumbra::Unexpected(renderer.error());
@@ -155,16 +157,18 @@ bool instancesMoved(const Scene& a, const Scene& b) {
 
 FrameShadowLog shadowLogOf(const ForwardOutputs& out, const RenderGraph& graph) {
     FrameShadowLog log;
+    log.atlas = out.atlas;
     for (size_t k = 0; k < out.lights.size(); ++k) {
         log.mapped.push_back(out.lights[k].plan.rendered);
         log.cached.push_back(out.lights[k].cached);
+        log.inAtlas.push_back(out.lights[k].inAtlas);
         const std::string prefix = k == 0 ? std::string("shadow.") : "shadow" + std::to_string(k) + ".";
         uint32_t passes = 0;
         if (out.lights[k].inAtlas) {  // its tiles, drawn in the one atlas pass
             passes = out.lights[k].cached || !out.lights[k].plan.rendered ? 0 : out.lights[k].atlasTiles;
         } else {
             for (uint32_t p : graph.order())
-                passes += graph.passName(p).rfind(prefix, 0) == 0 && graph.passName(p) != "shadow.atlas";
+                passes += graph.passName(p).rfind(prefix, 0) == 0 && graph.passName(p).rfind("shadow.atlas", 0) != 0;
         }
         log.lightPasses.push_back(passes);
     }
@@ -220,7 +224,7 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
     if (wanted != prepared_) {
         ForwardPrepareInfo prepare;
         prepare.shadows = {shadows};
-        prepare.lights = lights.size();
+        prepare.lights = std::max<size_t>(lights.size(), listAovLight_ ? 2 : 1);  // a listed AOV light needs the list's pipelines
         prepare.planar = planar.enabled;
         if (auto ok = renderer_->prepare(prepare); !ok) return penumbra::Unexpected(ok.error());
         prepared_ = wanted;
@@ -234,6 +238,7 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
     frame.planar = planar;
     frame.lightMap = lightMap;
     frame.lightList = lightList_;
+    frame.listAovLight = listAovLight_;
     auto added = renderer_->addPasses(graph, frame);
     if (!added) return penumbra::Unexpected(added.error());
     const ForwardOutputs& out = *added;
@@ -338,6 +343,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         for (const PassTiming& t : (*frames)->timings()) {
             samples[t.pass].push_back(t.ms);
             total += t.ms;
+            if (t.pass.rfind("shadow", 0) == 0) result.frameLog.back().lightMs += t.ms;
         }
         frameTotals.push_back(total);
     }

@@ -42,6 +42,8 @@ struct RenderRequest {
     bool reversedDepth = false;
     bool mergeStaticCasters = true;  // ForwardRendererInfo::mergeStaticCasters
     bool lightList = true;           // ForwardFrame::lightList
+    bool listSelectedLight = false;  // ForwardFrame::listAovLight: the selected light's V from its atlas tile
+    bool staticShadowCache = true;   // ShadowAtlasInfo::staticCache
     ToneMapper toneMapper = ToneMapper::None;  // tests check linear colour; penumbra-view tone-maps
     float exposure = 0.0f;  // 0: automatic (the selected light gives about 1 at the scene's centre)
     // An animated scene (penumbra::builtinSceneAt): frame f shows poseAt(startTime + f *
@@ -59,6 +61,9 @@ struct FrameShadowLog {
     bool uploaded = false;    // the scene was (re-)uploaded before this frame
     std::vector<bool> mapped;   // the light has a shadow map this frame
     std::vector<bool> cached;   // its map was kept: no light pass
+    std::vector<bool> inAtlas;  // its shadow is in the shadow atlas (a listed light)
+    ForwardOutputs::AtlasWork atlas;  // the frame's atlas tiles drawn, static tiles drawn and copied
+    double lightMs = 0;         // GPU ms of the frame's light passes (every pass named shadow*), with timing
     std::vector<uint32_t> lightPasses;  // light passes in the frame's graph for it (faces, cascades; atlas tiles drawn)
 };
 
@@ -147,7 +152,7 @@ private:
     uint32_t width_ = 0, height_ = 0;
     bool aov_ = false;
     std::tuple<int, bool, size_t> prepared_{-2, false, 0};  // (filter code, planar, lights) prepared
-    bool lightList_ = true;
+    bool lightList_ = true, listAovLight_ = false;
     Scene uploaded_;  // the scene as the renderer holds it (for uploadScene's moves)
 };
 

@@ -105,6 +105,11 @@ struct ForwardFrame {
     // (Capabilities::subgroupFragmentArithmetic): one blended draw per light, with its own map and
     // filter.
     bool lightList = true;
+    // The AOV light too is a listed light when it is a spot or point light the light list would
+    // take: the first pass then draws the ambient term, depth and AOVs only, and the AOV's V is
+    // that light's visibility from its atlas tile, as any listed light sees it (for checking each
+    // listed light's shadow; the tests select each in turn). Off: the AOV light has a map of its own.
+    bool listAovLight = false;
 };
 // Lights: any number a frame. The first (ForwardFrame::aovLight) draws the scene with the ambient
 // term; each further light is one more blended draw of only the instances it can reach (its range
@@ -131,6 +136,12 @@ struct ForwardOutputs {
     glm::dvec3 origin{0.0}; // world position of camera-relative space (the camera)
     glm::dmat4 view{1.0}, proj{1.0};  // the view's matrices, world space
     std::vector<LightOutputs> lights;  // one per ForwardFrame::lights, in order
+    // This frame's shadow atlas work: tiles drawn in "shadow.atlas" (every caster on a cleared
+    // tile, or the dynamic casters on a copy of the static tile), static tiles drawn
+    // ("shadow.atlas.static") and static tiles copied in ("shadow.atlas.copy").
+    struct AtlasWork {
+        uint32_t tilesDrawn = 0, staticTilesDrawn = 0, tilesCopied = 0;
+    } atlas;
 };
 
 // What prepare() makes pipelines for: every light type and shadow setting a scene will be drawn

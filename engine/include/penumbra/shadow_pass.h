@@ -97,6 +97,13 @@ struct ShadowLightRequest {
     ShadowScene scene;                      // the casters' and receivers' bounds
     std::span<const ShadowCaster> casters;
     uint64_t castersVersion = 0;            // changes whenever the casters moved or changed
+    // Casters that move (an engine's dynamic objects), drawn after `casters`. For a map of its own
+    // they are simply more casters. For an atlas light with both kinds and ShadowAtlasInfo::
+    // staticCache on, `casters` are drawn once into the light's tile of the static atlas and kept
+    // there while the light, its tiles and castersVersion stay; when only dynamicCastersVersion
+    // changes, the static tile is copied into the light's atlas tile and only these are drawn on it.
+    std::span<const ShadowCaster> dynamicCasters;
+    uint64_t dynamicCastersVersion = 0;     // changes whenever the dynamic casters moved or changed
     bool refresh = false;                   // draw the map this frame if it changed (ShadowSettings::updateEveryFrames)
     bool atlas = false;                     // spot and point lights: tiles of the shadow atlas, not a map of its own
     std::string name = "shadow";            // prefixes the passes and the map ("shadow.point.+X")
@@ -126,6 +133,10 @@ struct ShadowAtlasInfo {
     // An atlas light whose ShadowSettings::texelsPerPixel is 0 is sized at this many map texels
     // per screen pixel of what it covers (ShadowSettings::texelsPerPixel), before the atlas's fit.
     float texelsPerPixel = 2.0f;
+    // Static and dynamic casters apart (ShadowLightRequest::dynamicCasters): a second image of the
+    // atlas's size and format holds the static casters' depth, made at the first light that has
+    // both kinds of caster. Off: a light whose dynamic casters move draws every caster again.
+    bool staticCache = true;
 };
 
 // std430 mirror of `PenumbraAtlasTile` in penumbra_atlas.glsl: one tile's light clip matrix
@@ -190,7 +201,10 @@ public:
     std::array<AtlasTileUniforms, 6> atlasTileUniforms(const ShadowLightOutputs& light) const;
     uint32_t atlasSize() const { return atlasInfo_.size; }
     size_t atlasBytes() const;                 // 0 until an atlas light was planned
-    uint32_t atlasTilesDrawn() const { return atlasTilesDrawn_; }  // this frame's redrawn tiles
+    uint32_t atlasTilesDrawn() const { return atlasTilesDrawn_; }  // this frame's drawn tiles (all casters, or the dynamic ones on a copy)
+    uint32_t atlasStaticTilesDrawn() const { return atlasStaticDrawn_; }  // this frame's static tiles drawn (static atlas)
+    uint32_t atlasTilesCopied() const { return atlasCopied_; }  // this frame's static tiles copied under dynamic casters
+    size_t staticAtlasBytes() const;           // 0 until a light had both static and dynamic casters
     VkImageView atlasView() const { return atlasView_; }
     // Makes the atlas now (a host binding it before any atlas light has a shadow), Errc::VulkanCall
     // when it cannot be made. Once made, every addPasses() imports it.
@@ -240,6 +254,7 @@ private:
     // The atlas (shadow_pass_atlas.cpp).
     struct AtlasLight {
         uint64_t contentKey = 0;
+        uint64_t staticKey = 0;      // what its static tile holds (0: nothing of use)
         std::array<AtlasRect, 6> tiles{};
         uint64_t lastFrame = 0;
         ShadowPlan drawnPlan;
@@ -249,14 +264,23 @@ private:
     struct AtlasPlanned {
         size_t output = 0;
         ShadowSettings settings;
-        ShadowLightRequest request;  // casters copied into `casters`
-        std::vector<ShadowCaster> casters;
+        ShadowLightRequest request;  // casters copied into `casters` and `dynamicCasters`
+        std::vector<ShadowCaster> casters, dynamicCasters;
         ShadowView view;
         bool render = false;
+        // How its tiles are drawn: every caster on a cleared tile; or the static tile (drawn
+        // again first when `Static`) copied in and the dynamic casters drawn on it.
+        enum class Draw { Full, Static, Overlay } how = Draw::Full;
     };
     Result<void> ensureAtlas();
+    Result<void> ensureStaticAtlas();
+    bool splitsCasters(const AtlasPlanned& a) const;
     Result<const ShadowLightOutputs*> planAtlas(const ShadowView& view, const ShadowLightRequest& r, ShadowLightOutputs& out);
     static uint64_t contentKeyOf(const ShadowPlan& plan, const ShadowSettings& settings, uint64_t castersVersion);
+    // One version for both kinds of caster, for a light that draws them together.
+    static uint64_t everyCasterVersion(const ShadowLightRequest& r) {
+        return r.castersVersion ^ ((r.dynamicCastersVersion + uint64_t(r.dynamicCasters.size())) * 0x9E3779B97F4A7C15ull);
+    }
     // planShadow() again only when its inputs changed: a still light in a still view keeps its
     // plan (a point light's face culling is most of a frame's planning). Slot 1: an atlas
     // light's plan at its tiles' side.
@@ -279,7 +303,9 @@ private:
     std::map<uint64_t, AtlasLight> atlasLights_;
     std::vector<AtlasPlanned> atlasPlanned_;
     bool atlasPlaced_ = false, atlasEverDrawn_ = false;
-    uint32_t atlasTilesDrawn_ = 0;
+    uint32_t atlasTilesDrawn_ = 0, atlasStaticDrawn_ = 0, atlasCopied_ = 0;
+    Image staticAtlas_{};
+    bool staticAtlasEverDrawn_ = false;
     ImageHandle atlasHandle_;
 
     const Context& ctx_;
