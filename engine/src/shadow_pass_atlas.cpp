@@ -208,12 +208,15 @@ void ShadowPass::placeAtlasTiles() {
         // A light whose static casters and tiles are what its static tile holds draws only its
         // dynamic casters, on a copy of that tile. The static tile is of use only while the light
         // has held the same rectangles since it was drawn (no other tile overlapped them since).
+        // A light whose dynamic casters all left its reach still takes the copy (with nothing
+        // drawn on it) while its static tile holds.
         if (a.render) {
-            if (splitsCasters(a)) {
-                KeyHashTiles staticKey{contentKeyOf(out.plan, a.settings, a.request.castersVersion)};
-                for (const AtlasRect& t : tiles) staticKey.add(t);
-                staticKey.h |= 1;
-                a.how = e.staticKey == staticKey.h && !moved ? AtlasPlanned::Draw::Overlay : AtlasPlanned::Draw::Static;
+            KeyHashTiles staticKey{contentKeyOf(out.plan, a.settings, a.request.castersVersion)};
+            for (const AtlasRect& t : tiles) staticKey.add(t);
+            staticKey.h |= 1;
+            const bool holds = e.staticKey == staticKey.h && !moved;
+            if (splitsCasters(a) || (atlasInfo_.staticCache && !a.casters.empty() && holds)) {
+                a.how = holds ? AtlasPlanned::Draw::Overlay : AtlasPlanned::Draw::Static;
                 e.staticKey = staticKey.h;
             } else {
                 a.how = AtlasPlanned::Draw::Full;
