@@ -230,9 +230,12 @@ Result<void> placeMesh(Loader& L, int index, const glm::dmat4& world) {
     if (size_t(node.mesh) >= m.meshes.size())
         return L.fail("nodes[" + std::to_string(index) + "] refers to mesh " + std::to_string(node.mesh) +
                       ", out of range (" + std::to_string(m.meshes.size()) + " meshes)");
-    bool receiver = false;
+    bool receiver = false, dynamic = false;
     if (node.extras.IsObject() && node.extras.Has("penumbra_receiver"))
         receiver = node.extras.Get("penumbra_receiver").IsBool() && node.extras.Get("penumbra_receiver").Get<bool>();
+    // A caster that moves: its shadows kept apart from the static casters' (the atlas's static cache).
+    if (node.extras.IsObject() && node.extras.Has("penumbra_dynamic"))
+        dynamic = node.extras.Get("penumbra_dynamic").IsBool() && node.extras.Get("penumbra_dynamic").Get<bool>();
     const SkinPose* skin = nullptr;
     if (node.skin >= 0) {
         auto r = skinPose(L, node.skin);
@@ -262,6 +265,7 @@ Result<void> placeMesh(Loader& L, int index, const glm::dmat4& world) {
             inst.worldFromObject = skinned || !skin ? placement : world;
             inst.material = mat >= 0 ? uint32_t(mat) : L.defaultMaterial;
             inst.receiver = receiver;
+            inst.dynamic = dynamic && !receiver;  // a planar receiver stays where it was loaded
             const Material& material = s.materials[inst.material];
             inst.castsShadow = material.alphaMode != AlphaMode::Blend || material.castsShadowWhenBlended;
             s.instances.push_back(inst);

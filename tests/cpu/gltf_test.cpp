@@ -352,6 +352,24 @@ TEST(GltfUntrusted, DeepChainsLoadWithTheirComposedTransform) {
     EXPECT_NEAR(g->scene.instances[0].worldFromObject[3].x, depth * 0.001, 1e-12);
 }
 
+TEST(GltfConventions, ThePenumbraDynamicExtraMarksANodesInstancesDynamic) {
+    // Two nodes of one quad: the second says it moves ({"penumbra_dynamic": true}), a third says
+    // so with a string, which is not a bool and marks nothing.
+    GltfBuilder b;
+    b.quad();
+    nlohmann::json& d = b.doc();
+    d["nodes"] = nlohmann::json::array();
+    d["nodes"].push_back({{"mesh", 0}});
+    d["nodes"].push_back({{"mesh", 0}, {"translation", {2.0, 0.0, 0.0}}, {"extras", {{"penumbra_dynamic", true}}}});
+    d["nodes"].push_back({{"mesh", 0}, {"translation", {4.0, 0.0, 0.0}}, {"extras", {{"penumbra_dynamic", "yes"}}}});
+    d["scenes"][0]["nodes"] = {0, 1, 2};
+    auto g = load(b);
+    ASSERT_TRUE(g) << g.error().message;
+    ASSERT_EQ(g->scene.instances.size(), 3u);
+    for (const MeshInstance& i : g->scene.instances)
+        EXPECT_EQ(i.dynamic, i.worldFromObject[3].x == 2.0) << "the instance at x = " << i.worldFromObject[3].x;
+}
+
 TEST(GltfUntrusted, SharedChildrenArePlacedOncePerPath) {
     auto g = load(sharedChildren(8, 2));  // 2^8 paths reach the quad
     ASSERT_TRUE(g) << g.error().message;
