@@ -20,7 +20,7 @@ set_tests_properties(bench.shadow.quick PROPERTIES LABELS "gpu;shadow;bench")
 # Many shadowed lights: 1, 8, 32 and 128 lights over one scene, cached and uncached frames and
 # CPU time, measured in one run (docs/shadow-maps.md "Many lights").
 add_executable(penumbra_bench_lights lights_bench.cpp)
-target_link_libraries(penumbra_bench_lights PRIVATE penumbra_toolkit)
+target_link_libraries(penumbra_bench_lights PRIVATE penumbra_toolkit penumbra_reference penumbra_floors)
 penumbra_set_warnings(penumbra_bench_lights)
 add_test(NAME bench.lights.quick COMMAND penumbra_bench_lights --quick)
 set_tests_properties(bench.lights.quick PROPERTIES LABELS "gpu;shadow;bench")
