@@ -87,8 +87,14 @@ std::string encodeStatsJson(const StatsInput& in) {
     j["frames"] = in.frames;
     json maps = json::array();
     for (const auto& m : in.shadowMaps)
-        maps.push_back({{"light", m.light}, {"rendered", m.rendered}, {"size", m.size}, {"format", m.format}, {"reason", m.reason}});
+        maps.push_back({{"light", m.light}, {"rendered", m.rendered}, {"size", m.size}, {"format", m.format}, {"reason", m.reason},
+                        {"atlas", m.atlas}});
     j["shadow_maps"] = maps;
+    // The last frame's shadow atlas work (ForwardOutputs::AtlasWork).
+    if (!f.frameLog.empty()) {
+        const auto& a = f.frameLog.back().atlas;
+        j["shadow_atlas"] = {{"tiles_drawn", a.tilesDrawn}, {"static_tiles_drawn", a.staticTilesDrawn}, {"tiles_copied", a.tilesCopied}};
+    }
     if (!in.planarReceiversFrom.empty()) {
         json candidates = json::array();
         for (const auto& c : in.planarCandidates)

@@ -25,7 +25,8 @@ struct StatsInput {
     uint32_t width = 0, height = 0, frames = 0;
     std::string technique;
     std::map<std::string, StatsParam> params;  // every knob that shaped the frame
-    struct ShadowMap { uint32_t light; bool rendered; uint32_t size; std::string format, reason; };
+    // size: the map's side, or an atlas light's tile side (atlas: its shadow is tiles of the shadow atlas).
+    struct ShadowMap { uint32_t light; bool rendered; uint32_t size; std::string format, reason; bool atlas = false; };
     std::vector<ShadowMap> shadowMaps;
     // Planar shadows' receivers: where they came from ("scene": marked by the scene or --ground;
     // "found": penumbra::findPlanarReceivers; "none"), and every planar mesh the search judged.

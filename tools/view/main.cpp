@@ -503,8 +503,10 @@ int run(int argc, char** argv) {
         auto entry = [&](uint32_t index, const ShadowPlan& p, size_t shaded) {
             const std::string planarReason = "planar shadows (no map), mask " + std::to_string(shaded / 4) + " channel " +
                                              std::to_string(shaded % 4);
+            const bool inAtlas = !frame->frameLog.empty() && shaded < frame->frameLog.back().inAtlas.size() &&
+                                 frame->frameLog.back().inAtlas[shaded];
             stats.shadowMaps.push_back({index, p.rendered, p.rendered ? p.resolution : 0, p.rendered ? shadowFormat : "",
-                                        req.planar.enabled ? planarReason : p.reason});
+                                        req.planar.enabled ? planarReason : p.reason, inAtlas});
         };
         entry(req.light, frame->shadow, 0);
         for (uint32_t i = 0, shaded = 0; i < scene->lights.size(); ++i) {
@@ -513,7 +515,7 @@ int run(int argc, char** argv) {
                 entry(i, frame->moreShadows[shaded], shaded + 1);
                 ++shaded;
             } else {
-                stats.shadowMaps.push_back({i, false, 0, "", "not shaded (--single-light)"});
+                stats.shadowMaps.push_back({i, false, 0, "", "not shaded (--single-light)", false});
             }
         }
         if (metrics) {
