@@ -223,7 +223,8 @@ Result<std::vector<glm::dmat4>> meshPlacements(Loader& L, int index, const glm::
 }
 
 // The mesh of one placement of node `index`: each triangle primitive at each of its placements.
-Result<void> placeMesh(Loader& L, int index, const glm::dmat4& world) {
+// `animated`: the posed animation moves the node or one of its ancestors (its instances are dynamic).
+Result<void> placeMesh(Loader& L, int index, const glm::dmat4& world, bool animated) {
     const tg::Model& m = L.model;
     const tg::Node& node = m.nodes[size_t(index)];
     Scene& s = L.out.scene;
@@ -265,7 +266,7 @@ Result<void> placeMesh(Loader& L, int index, const glm::dmat4& world) {
             inst.worldFromObject = skinned || !skin ? placement : world;
             inst.material = mat >= 0 ? uint32_t(mat) : L.defaultMaterial;
             inst.receiver = receiver;
-            inst.dynamic = dynamic && !receiver;  // a planar receiver stays where it was loaded
+            inst.dynamic = (dynamic || animated) && !receiver;  // a planar receiver stays where it was loaded
             const Material& material = s.materials[inst.material];
             inst.castsShadow = material.alphaMode != AlphaMode::Blend || material.castsShadowWhenBlended;
             s.instances.push_back(inst);
@@ -276,7 +277,7 @@ Result<void> placeMesh(Loader& L, int index, const glm::dmat4& world) {
 
 // One placement of a node at `world` (its mesh primitives, camera and light); the walk below
 // places its children. Indices were range-checked by the guard; they are checked again here, cheaply.
-Result<void> placeNode(Loader& L, int index, const glm::dmat4& world) {
+Result<void> placeNode(Loader& L, int index, const glm::dmat4& world, bool animated) {
     const tg::Model& m = L.model;
     const tg::Node& node = m.nodes[size_t(index)];
     const std::string label = "nodes[" + std::to_string(index) + "]";
@@ -284,7 +285,7 @@ Result<void> placeNode(Loader& L, int index, const glm::dmat4& world) {
         return L.fail(label + ": its world transform is out of range (overflows once composed with its parents)");
     Scene& s = L.out.scene;
     if (node.mesh >= 0)
-        if (auto r = placeMesh(L, index, world); !r) return r;
+        if (auto r = placeMesh(L, index, world, animated); !r) return r;
     if (node.camera >= 0) {
         if (size_t(node.camera) >= m.cameras.size())
             return L.fail(label + " refers to camera " + std::to_string(node.camera) + ", out of range");
@@ -362,17 +363,23 @@ Result<void> placeNode(Loader& L, int index, const glm::dmat4& world) {
 // stack: a deep chain needs no deep recursion, and the guard has bounded the placements and ruled
 // out cycles, so the walk takes time linear in its output.
 Result<void> walkNodes(Loader& L, const std::vector<int>& roots) {
-    std::vector<std::pair<int, glm::dmat4>> stack;
-    for (auto r = roots.rbegin(); r != roots.rend(); ++r) stack.push_back({*r, glm::dmat4(1.0)});
+    struct Visit {
+        int index;
+        glm::dmat4 parent;
+        bool animated;  // an ancestor moves with the animation
+    };
+    std::vector<Visit> stack;
+    for (auto r = roots.rbegin(); r != roots.rend(); ++r) stack.push_back({*r, glm::dmat4(1.0), false});
     while (!stack.empty()) {
-        const auto [index, parent] = stack.back();
+        const Visit v = stack.back();
         stack.pop_back();
-        if (index < 0 || size_t(index) >= L.model.nodes.size())
-            return L.fail("node " + std::to_string(index) + " is out of range (" + std::to_string(L.model.nodes.size()) + " nodes)");
-        const tg::Node& node = L.model.nodes[size_t(index)];
-        const glm::dmat4 world = parent * localMatrix(L.pose[size_t(index)]);
-        if (auto ok = placeNode(L, index, world); !ok) return ok;
-        for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world});
+        if (v.index < 0 || size_t(v.index) >= L.model.nodes.size())
+            return L.fail("node " + std::to_string(v.index) + " is out of range (" + std::to_string(L.model.nodes.size()) + " nodes)");
+        const tg::Node& node = L.model.nodes[size_t(v.index)];
+        const glm::dmat4 world = v.parent * localMatrix(L.pose[size_t(v.index)]);
+        const bool animated = v.animated || L.animated[size_t(v.index)];
+        if (auto ok = placeNode(L, v.index, world, animated); !ok) return ok;
+        for (auto c = node.children.rbegin(); c != node.children.rend(); ++c) stack.push_back({*c, world, animated});
     }
     return {};
 }
@@ -662,8 +669,13 @@ bool loadImage(tg::Image* image, const int index, std::string* err, std::string*
     return true;
 }
 
-Result<GltfScene> load(std::span<const uint8_t> bytes, const std::string& name, const std::string& baseDir,
-                       const GltfLimits& limits, const GltfLoadOptions& options) {
+// The file parsed by tinygltf behind the guard, with tinygltf's warnings on one line.
+struct Parsed {
+    tg::Model model;
+    std::string warnings;
+};
+
+Result<Parsed> parse(std::span<const uint8_t> bytes, const std::string& name, const std::string& baseDir, const GltfLimits& limits) {
     auto guarded = gltf_detail::guardGltf(bytes, name, baseDir, limits);
     if (!guarded) return penumbra::Unexpected(guarded.error());
     tg::TinyGLTF loader;
@@ -671,7 +683,8 @@ Result<GltfScene> load(std::span<const uint8_t> bytes, const std::string& name, 
     loader.SetFsCallbacks({&guardedExists, &guardedExpand, &guardedRead, &refuseWrite, &files});
     ImageLimits imageLimits{limits.maxImagePixels};
     loader.SetImageLoader(&loadImage, &imageLimits);
-    tg::Model model;
+    Parsed parsed;
+    tg::Model& model = parsed.model;
     std::string err, warn;
     const std::vector<uint8_t>& b = guarded->bytes;
     const bool ok = guarded->binary
@@ -685,7 +698,15 @@ Result<GltfScene> load(std::span<const uint8_t> bytes, const std::string& name, 
     }
     while (!warn.empty() && warn.back() == '\n') warn.pop_back();
     for (char& c : warn) if (c == '\n') c = ';';
-    return convert(name, model, warn, limits, options);
+    parsed.warnings = std::move(warn);
+    return parsed;
+}
+
+Result<GltfScene> load(std::span<const uint8_t> bytes, const std::string& name, const std::string& baseDir,
+                       const GltfLimits& limits, const GltfLoadOptions& options) {
+    auto parsed = parse(bytes, name, baseDir, limits);
+    if (!parsed) return penumbra::Unexpected(parsed.error());
+    return convert(name, parsed->model, parsed->warnings, limits, options);
 }
 
 // Every failure, running out of memory included, becomes a result naming the input.
@@ -715,6 +736,47 @@ Result<GltfScene> loadGltf(const std::string& path, const GltfLimits& limits, co
         if (dir.empty()) dir = ".";
         return load(*bytes, path, dir, limits, options);
     });
+}
+
+struct GltfPlayer::Impl {
+    std::string name;
+    GltfLimits limits;
+    tg::Model model;
+    std::string warnings;
+    std::vector<GltfAnimation> animations;
+};
+
+GltfPlayer::GltfPlayer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+GltfPlayer::~GltfPlayer() = default;
+
+Result<std::unique_ptr<GltfPlayer>> GltfPlayer::open(const std::string& path, const GltfLimits& limits) {
+    auto impl = std::make_unique<Impl>();
+    impl->name = path;
+    impl->limits = limits;
+    // The static pose once: every check of the file, and its animations' names and ranges.
+    auto first = guarded(path, [&]() -> Result<GltfScene> {
+        auto bytes = gltf_detail::readRegularFile(path, limits.maxFileBytes, path);
+        if (!bytes) return penumbra::Unexpected(bytes.error());
+        std::string dir = std::filesystem::path(path).parent_path().string();
+        if (dir.empty()) dir = ".";
+        auto parsed = parse(*bytes, path, dir, limits);
+        if (!parsed) return penumbra::Unexpected(parsed.error());
+        impl->model = std::move(parsed->model);
+        impl->warnings = std::move(parsed->warnings);
+        return convert(path, impl->model, impl->warnings, limits, {});
+    });
+    if (!first) return penumbra::Unexpected(first.error());
+    impl->animations = first->animations;
+    return std::unique_ptr<GltfPlayer>(new GltfPlayer(std::move(impl)));
+}
+
+const std::vector<GltfAnimation>& GltfPlayer::animations() const { return impl_->animations; }
+
+Result<GltfScene> GltfPlayer::at(double time, int32_t animation) const {
+    GltfLoadOptions options;
+    options.time = time;
+    options.animation = animation;
+    return guarded(impl_->name, [&] { return convert(impl_->name, impl_->model, impl_->warnings, impl_->limits, options); });
 }
 
 }  // namespace penumbra

@@ -181,6 +181,7 @@ Result<void> applyAnimation(Loader& L, int a, double t) {
         if (!s) return penumbra::Unexpected(s.error());
         const std::vector<double> v = sampleAt(*s, t, rotation);
         NodePose& p = L.pose[size_t(c.target_node)];
+        if (what != "weights") L.animated[size_t(c.target_node)] = true;
         if (what == "translation") p.translation = {v[0], v[1], v[2]};
         else if (what == "scale") p.scale = {v[0], v[1], v[2]};
         else if (rotation) p.rotation = glm::dquat(v[3], v[0], v[1], v[2]);
@@ -417,6 +418,7 @@ Result<void> poseNodes(Loader& L) {
     const tg::Model& m = L.model;
     L.pose.clear();
     for (const tg::Node& n : m.nodes) L.pose.push_back(staticPose(m, n));
+    L.animated.assign(m.nodes.size(), false);
     if (auto r = describeAnimations(L); !r) return r;
     const GltfLoadOptions& o = L.options;
     if (!o.time) return {};

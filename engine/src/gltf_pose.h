@@ -86,6 +86,7 @@ struct Loader {
     std::map<MeshKey, uint32_t> meshOf;
     std::map<std::pair<int, int>, PrimitiveData> posable;  // decoded primitives kept for more poses
     std::vector<NodePose> pose;                            // per node
+    std::vector<bool> animated;                            // per node: a channel of the posed animation moves it (TRS)
     std::vector<glm::dmat4> jointWorld;                    // per node, made on first use by a skin
     std::map<int, SkinPose> skins;
     std::map<int, std::vector<glm::dmat4>> instancesOf;  // per node: EXT_mesh_gpu_instancing T * R * S

@@ -16,6 +16,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include <cmath>
+#include <fstream>
 #include <functional>
 #include <numbers>
 
@@ -173,5 +174,79 @@ TEST_F(PosedGltf, InstancedMorphedAndSkinnedCubesMatchTheReferenceOfTheirOwnForm
     const auto missed = test::violations(j);
     EXPECT_TRUE(missed.empty()) << "posed glTF misses:" << test::joined(missed) << test::whereWrong(j);
     // Each posed cube is in view and judged: the AOV agrees with the reference on most pixels.
+    EXPECT_GT(j.cmp.aov.agreeing, 200000u) << j.cmp.aov.describe();
+}
+
+// Playback (GltfPlayer, penumbra-view --window and --frames): a cube node whose translation is
+// animated (LINEAR keyframes at 0 and 2 s) over a floor, read once and posed at each frame's time.
+// Frames step 0.5 s: the cube moves by moveInstances (no upload after the first frame, as it is
+// the only dynamic instance), and the last frame (t = 1.5 s) is judged against the cube placed by
+// the test's own interpolation, x = -1.5 + 3 t / 2.
+TEST_F(PosedGltf, AnAnimatedNodePlaysFrameByFrameWhereItsKeyframesPutIt) {
+    test::GltfBuilder b;
+    b.quad();
+    b.node({{"mesh", 0}, {"rotation", {-std::sin(kPi / 4), 0, 0, std::cos(kPi / 4)}}, {"scale", {8, 8, 8}}, {"translation", {-4, 0, 4}}});
+    const int cube = b.box();
+    b.node({{"mesh", cube}, {"translation", {-1.5, 0.5, 0.0}}});
+    const int times = b.floats({0.0f, 2.0f}, "SCALAR", 1);
+    const int values = b.floats({-1.5f, 0.5f, 0.0f, 1.5f, 0.5f, 0.0f}, "VEC3", 3);
+    b.animation({{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}}},
+                {{{"input", times}, {"output", values}, {"interpolation", "LINEAR"}}}, "slide");
+    const std::string path = test::outDir() + "/animated_node.glb";
+    {
+        const std::vector<uint8_t> glb = b.glb();
+        std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(glb.data()), std::streamsize(glb.size()));
+    }
+    auto player = GltfPlayer::open(path);
+    ASSERT_TRUE(player) << player.error().describe();
+    ASSERT_EQ((*player)->animations().size(), 1u);
+    EXPECT_EQ((*player)->animations()[0].end, 2.0);
+    Light sun = defaultSun();
+    sun.direction = glm::normalize(glm::dvec3(0.45, -0.7, 0.35));  // the shadow falls toward the camera
+    const Camera cam = test::lookAt({3.5, 4.5, 6.0}, {0.0, 0.3, 0.0}, 0.1, 40.0);
+    auto poseAt = [&](double t) -> Result<Scene> {
+        auto g = (*player)->at(t, 0);
+        if (!g) return penumbra::Unexpected(g.error());
+        g->scene.lights = {sun};
+        g->scene.cameras = {cam};
+        return std::move(g->scene);
+    };
+    auto first = poseAt(0.0);
+    ASSERT_TRUE(first) << first.error().describe();
+    ASSERT_EQ(first->instances.size(), 2u);
+    EXPECT_FALSE(first->instances[0].dynamic) << "the floor does not move";
+    EXPECT_TRUE(first->instances[1].dynamic) << "the animation moves the cube's node";
+    // The truth at the last frame's time.
+    constexpr int kFrames = 4;
+    const double last = 0.5 * (kFrames - 1);
+    Scene truth;
+    truth.materials.push_back(Material{});
+    {
+        Mesh quad;
+        quad.positions = {{-4, 0, 4}, {4, 0, 4}, {4, 0, -4}, {-4, 0, -4}};
+        quad.normals.assign(4, glm::vec3(0, 1, 0));
+        quad.indices = {0, 1, 2, 0, 2, 3};
+        truth.meshes.push_back(quad);
+        truth.instances.push_back({});
+    }
+    const glm::dvec3 at(-1.5 + 3.0 * last / 2.0, 0.5, 0.0);
+    addCube(truth, [&](const glm::dvec3& p) { return p + at; });
+    truth.lights = {sun};
+    truth.cameras = {cam};
+    tools::RenderRequest req;
+    req.frames = kFrames;
+    req.poseAt = poseAt;
+    req.frameSeconds = 0.5;
+    test::JudgeOptions o;
+    o.truth = &truth;
+    const test::Judged j = test::judge(*first, "animated_gltf", req, o);
+    ASSERT_TRUE(j.ok);
+    ASSERT_EQ(j.frame.frameLog.size(), size_t(kFrames));
+    for (int f = 1; f < kFrames; ++f) {
+        EXPECT_TRUE(j.frame.frameLog[size_t(f)].moved) << "frame " << f << " should move the cube";
+        EXPECT_FALSE(j.frame.frameLog[size_t(f)].uploaded) << "frame " << f << " should move the cube without an upload";
+    }
+    const auto missed = test::violations(j);
+    EXPECT_TRUE(missed.empty()) << "the played glTF misses:" << test::joined(missed) << test::whereWrong(j);
     EXPECT_GT(j.cmp.aov.agreeing, 200000u) << j.cmp.aov.describe();
 }

@@ -50,6 +50,7 @@
 #include <penumbra/scene.h>
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -114,5 +115,32 @@ Result<GltfScene> loadGltf(const std::string& path, const GltfLimits& limits = {
 Result<GltfScene> loadGltfFromMemory(std::span<const uint8_t> bytes, const std::string& name,
                                      const std::string& baseDir = {}, const GltfLimits& limits = {},
                                      const GltfLoadOptions& options = {});
+
+// A glTF file read, guarded and parsed once, then posed at any time of its animations without
+// reading it again (penumbra-view plays one in --window and over --frames). at(t, a) is what
+// loadGltf(path, limits, {t, a}) returns, the scene posed on the CPU in double; the instances that
+// animation a moves (a translation, rotation or scale channel on their node or an ancestor) are
+// MeshInstance::dynamic, so a renderer can move them (ForwardRenderer::moveInstances) rather than
+// upload the scene again. Skinned and morphed meshes change their vertices with the pose.
+// Ownership: the player owns the parsed file, its decoded images included.
+// Threads: one thread at a time.
+// Failure: open() returns what loadGltf() would for the static pose; at() returns
+// Errc::InvalidArgument for a bad time or animation, as loadGltf() does.
+class GltfPlayer {
+public:
+    static Result<std::unique_ptr<GltfPlayer>> open(const std::string& path, const GltfLimits& limits = {});
+    ~GltfPlayer();
+    GltfPlayer(const GltfPlayer&) = delete;
+    GltfPlayer& operator=(const GltfPlayer&) = delete;
+
+    const std::vector<GltfAnimation>& animations() const;
+    Result<GltfScene> at(double time, int32_t animation) const;
+
+    struct Impl;
+
+private:
+    explicit GltfPlayer(std::unique_ptr<Impl> impl);
+    std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace penumbra
