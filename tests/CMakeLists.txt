@@ -466,11 +466,23 @@ penumbra_run_then_check(view.animated.frames "gpu;scene;stability"
   RUN $<TARGET_FILE:penumbra-view> animated --frames 120 --width 320 --height 180 --validate --out ${view_animated}.png
   OUTPUTS ${view_animated}.png
   CHECK $<TARGET_FILE:penumbra_check_outputs> png ${view_animated}.png 320 180
-  STDOUT_HAS "frame 90 t=1.5000 s (uploaded):  light 0 rendered  light 1 cached  light 2 rendered"
+  STDOUT_HAS "frame 90 t=1.5000 s (moved):  light 0 rendered  light 1 cached  light 2 rendered"
              "frame 91 t=1.5167 s:  light 0 cached  light 1 cached  light 2 rendered"
              "light 0 'orbit spot': rendered 91 times (91 light passes), cached 29 times"
              "light 1 'still spot': rendered 1 times (1 light passes), cached 119 times"
              "light 2 'turning sun': rendered 120 times")
+# A glTF file's animation played over --frames (GltfPlayer): animated_box.glb's box slides 2 m in
+# 2 s; at 1 frame a second each later frame moves it (no upload), and the last pose is checked
+# against the ray cast (no acne, no leak). The picture is six flat colours (untextured, one sun),
+# so it is not read back as a picture.
+set(view_gltf_plays ${CMAKE_CURRENT_BINARY_DIR}/out/view_gltf_plays)
+penumbra_run_then_check(view.gltf.plays "gpu;scene"
+  RUN $<TARGET_FILE:penumbra-view> ${bad_dir}/animated_box.glb --frames 3 --fps 1 --width 320 --height 180 --check --validate
+      --out ${view_gltf_plays}.png
+  OUTPUTS ${view_gltf_plays}.png
+  STDOUT_HAS "frame 0 t=0.0000 s (uploaded):" "frame 1 t=1.0000 s (moved):  light 0 rendered" "frame 2 t=2.0000 s (moved):  light 0 rendered"
+             "acne 0.0000% (0) leaks 0.0000% (0)")
+set_tests_properties(view.gltf.plays PROPERTIES FIXTURES_REQUIRED bad_inputs)
 # One pose by --time, checked against the ray cast (--check) with its stats.
 penumbra_run_then_check(view.animated.time "gpu;scene"
   RUN $<TARGET_FILE:penumbra-view> animated --time 0.6 --width 320 --height 180 --check --validate

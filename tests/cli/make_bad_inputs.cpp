@@ -79,6 +79,22 @@ int main(int argc, char** argv) {
         ok &= write(dir + "/own_floor.glb", b.glb());
     }
     {
+        // own_floor.glb with its box sliding: a translation animation (LINEAR, 0 to 2 s) from
+        // (-1, 1, 0) to (1, 1, 0); penumbra-view plays it over --frames (docs/scenes-and-viewer.md).
+        GltfBuilder b = quadScene();
+        auto& floor = b.doc()["nodes"][0];
+        floor["rotation"] = {-0.7071067811865476, 0, 0, 0.7071067811865476};
+        floor["scale"] = {6, 6, 6};
+        floor["translation"] = {-3, 0, 3};
+        b.box();
+        b.node({{"mesh", 1}, {"translation", {-1.0, 1.0, 0}}});
+        const int times = b.floats({0.0f, 2.0f}, "SCALAR", 1);
+        const int values = b.floats({-1.0f, 1.0f, 0.0f, 1.0f, 1.0f, 0.0f}, "VEC3", 3);
+        b.animation({{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}}},
+                    {{{"input", times}, {"output", values}, {"interpolation", "LINEAR"}}}, "slide");
+        ok &= write(dir + "/animated_box.glb", b.glb());
+    }
+    {
         GltfBuilder b = quadScene();
         const int l = b.light({{"type", "directional"}});
         b.node({{"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}, {"extras", {{"penumbra_casts_shadow", false}}}});

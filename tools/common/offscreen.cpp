@@ -130,9 +130,11 @@ std::optional<std::vector<ForwardRenderer::InstanceMove>> dynamicMoves(const Sce
 }  // namespace
 
 Result<void> FrameRenderer::uploadScene(const Scene& scene, const RenderRequest* request) {
+    lastMoved_ = false;
     if (auto moves = dynamicMoves(uploaded_, scene); moves && !(request && request->lightMapTexels)) {
         if (auto moved = renderer_->moveInstances(*moves); !moved) return moved;
         uploaded_ = scene;
+        lastMoved_ = true;
         return {};
     }
     Result<void> uploaded;
@@ -304,13 +306,14 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
     const Scene* current = &scene;
     std::vector<Light> moreLights = req.moreLights;
     for (uint32_t f = 0; f < count; ++f) {
-        bool uploaded = f == 0;
+        bool uploaded = f == 0, moved = false;
         if (req.poseAt && f > 0) {
             auto next = req.poseAt(req.startTime + double(f) * req.frameSeconds);
             if (!next) return penumbra::Unexpected(next.error());
             if (instancesMoved(*current, *next)) {
                 if (auto up = (*frames)->uploadScene(*next, &req); !up) return penumbra::Unexpected(up.error());
-                uploaded = true;
+                moved = (*frames)->lastUploadMoved();
+                uploaded = !moved;
             }
             posed = std::move(*next);
             current = &posed;
@@ -338,6 +341,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         FrameShadowLog log = shadowLogOf(*out, (*frames)->graph());
         log.time = req.poseAt ? req.startTime + double(f) * req.frameSeconds : 0.0;
         log.uploaded = uploaded;
+        log.moved = moved;
         result.frameLog.push_back(std::move(log));
         double total = 0;
         for (const PassTiming& t : (*frames)->timings()) {

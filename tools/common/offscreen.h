@@ -58,7 +58,8 @@ struct RenderRequest {
 // What one frame did with each light's map, lights in shading order (the selected one first).
 struct FrameShadowLog {
     double time = 0.0;        // the pose's time (animated scenes), else 0
-    bool uploaded = false;    // the scene was (re-)uploaded before this frame
+    bool uploaded = false;    // the scene was (re-)uploaded before this frame (frame 0 always)
+    bool moved = false;       // its dynamic instances were moved instead (ForwardRenderer::moveInstances)
     std::vector<bool> mapped;   // the light has a shadow map this frame
     std::vector<bool> cached;   // its map was kept: no light pass
     std::vector<bool> inAtlas;  // its shadow is in the shadow atlas (a listed light)
@@ -137,6 +138,7 @@ public:
     // again); else it is uploaded, waiting for the device, so call it between frames, with no frame
     // of this renderer in flight. The maps stay; the renderer's cache rules decide which are kept.
     Result<void> uploadScene(const Scene& scene, const RenderRequest* request = nullptr);
+    bool lastUploadMoved() const { return lastMoved_; }  // the last uploadScene() only moved dynamic instances
 
     const Image& target() const { return target_; }
     RenderGraph& graph() { return *graph_; }
@@ -154,6 +156,7 @@ private:
     std::tuple<int, bool, size_t> prepared_{-2, false, 0};  // (filter code, planar, lights) prepared
     bool lightList_ = true, listAovLight_ = false;
     Scene uploaded_;  // the scene as the renderer holds it (for uploadScene's moves)
+    bool lastMoved_ = false;
 };
 
 class Offscreen {

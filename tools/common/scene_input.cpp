@@ -22,6 +22,27 @@ Result<Scene> completeScene(Scene scene, const SceneInput& input) {
     return scene;
 }
 
+Result<Scene> completePose(Scene pose, const Scene& first, const SceneInput& input) {
+    if (pose.cameras.empty()) pose.cameras = first.cameras;
+    if (pose.lights.empty()) pose.lights = first.lights;
+    if (input.ground && !first.instances.empty()) {  // addGroundPlane() appended it last
+        const MeshInstance& g = first.instances.back();
+        pose.materials.push_back(first.materials[g.material]);
+        pose.meshes.push_back(first.meshes[g.mesh]);
+        MeshInstance inst = g;
+        inst.material = uint32_t(pose.materials.size() - 1);
+        inst.mesh = uint32_t(pose.meshes.size() - 1);
+        pose.instances.push_back(inst);
+        pose.extraTriangles = first.extraTriangles;
+    }
+    for (size_t c = 0; c < pose.cameras.size() && c < first.cameras.size(); ++c) {  // the first pose's far planes
+        pose.cameras[c].znear = first.cameras[c].znear;
+        pose.cameras[c].zfar = first.cameras[c].zfar;
+    }
+    if (auto ok = validateScene(pose); !ok) return penumbra::Unexpected(ok.error());
+    return pose;
+}
+
 Result<Scene> loadBuiltinSceneAt(const std::string& name, const SceneInput& input, double t) {
     auto scene = builtinSceneAt(name, t);
     if (!scene) return scene;

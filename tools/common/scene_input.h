@@ -27,6 +27,12 @@ Result<Scene> loadBuiltinSceneAt(const std::string& name, const SceneInput& inpu
 // plane when asked, far planes covering everything, then validateScene().
 Result<Scene> completeScene(Scene scene, const SceneInput& input);
 
+// A later pose of an animated scene whose first pose `first` completeScene() made: what the
+// completion added stays as it was (the default camera and sun when the pose has none, the same
+// ground plane: one that followed the bounds would move every frame), so only the file's own
+// content changes between frames.
+Result<Scene> completePose(Scene pose, const Scene& first, const SceneInput& input);
+
 // True when the argument names a file rather than a built-in scene.
 bool isScenePath(const std::string& nameOrPath);
 

@@ -22,6 +22,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <optional>
 
 using namespace penumbra;
@@ -69,8 +70,10 @@ constexpr const char* kUsageTail =
     "  --time T              a glTF file posed at T seconds of its animation (default: the static\n"
     "                        pose); --animation I picks the animation (default 0; alone: T = 0);\n"
     "                        the animated built-in scene posed at T (default 0)\n"
-    "  --fps F               animated built-in scene: --frames and --window --frames step its time\n"
-    "                        by 1/F s a frame (default 60) and print each light's map per frame\n"
+    "  --fps F               an animated scene (the animated built-in scene, or a glTF file with\n"
+    "                        animations, which then plays --animation from --time): --frames and\n"
+    "                        --window step its time by 1/F s a frame (default 60) and print each\n"
+    "                        light's map per frame\n"
     "  --exposure E          light intensity scale (default: metered, the median direct\n"
     "                        illuminance of the lit surfaces the camera sees at 1)\n"
     "  --tone-map T          neutral (Khronos PBR Neutral, default) | none (linear, clamped at 1)\n"
@@ -127,7 +130,7 @@ void printShadowLog(const Scene& scene, const tools::RenderRequest& req, const s
         if (i != req.light) order.push_back(i);
     std::vector<uint32_t> renders(order.size(), 0), passes(order.size(), 0);
     for (size_t f = 0; f < log.size(); ++f) {
-        std::printf("frame %zu t=%.4f s%s:", f, log[f].time, log[f].uploaded ? " (uploaded)" : "");
+        std::printf("frame %zu t=%.4f s%s:", f, log[f].time, log[f].uploaded ? " (uploaded)" : log[f].moved ? " (moved)" : "");
         for (size_t k = 0; k < order.size() && k < log[f].mapped.size(); ++k) {
             const bool rendered = log[f].mapped[k] && !log[f].cached[k];
             renders[k] += rendered;
@@ -290,15 +293,43 @@ int run(int argc, char** argv) {
     GltfLoadOptions pose;
     pose.time = *poseTime;
     pose.animation = int32_t(*poseAnimation);
-    const bool animated = !tools::isScenePath(sceneName) && builtinSceneAnimated(sceneName);
+    bool animated = !tools::isScenePath(sceneName) && builtinSceneAnimated(sceneName);
+    // A glTF file with animations plays one (--animation, from --time) over --frames and in
+    // --window: read once (GltfPlayer), posed each frame.
+    std::shared_ptr<GltfPlayer> player;
+    const bool plays = args->flag("window") || req.frames > 1 || args->has("fps");
+    if (tools::isScenePath(sceneName) && plays) {
+        auto opened = GltfPlayer::open(sceneName);
+        if (!opened) return fail(opened.error());
+        if (!(*opened)->animations().empty()) {
+            player = std::move(*opened);
+            animated = true;
+            if (size_t(*poseAnimation) >= player->animations().size())
+                return fail(2, "--animation " + std::to_string(*poseAnimation) + " is out of range: " + sceneName + " has " +
+                                   std::to_string(player->animations().size()) + " animation(s)");
+        }
+    }
     auto fps = args->number("fps", 60, 1e-3, 1e6);
     if (!fps) return fail(2, fps.error().message);
     if (args->has("fps") && !animated)
-        return fail(2, "--fps steps the time of the animated built-in scene; '" + sceneName + "' does not move");
+        return fail(2, "--fps steps the time of an animated scene (the animated built-in scene, a glTF file with animations); '" +
+                           sceneName + "' does not move");
     if (animated && req.lightMap.enabled && req.frames > 1)
         return fail(2, "--technique lightmap bakes one pose; '" + sceneName + "' moves (render it with --frames 1)");
-    auto scene = args->has("time") || args->has("animation") ? loadPosedScene(sceneName, input, pose, args->has("animation"), warnings)
-                                                             : tools::loadSceneInput(sceneName, input, warnings);
+    Result<Scene> scene = makeError(Errc::InvalidArgument, "no scene");
+    if (player) {
+        auto posed = player->at(*poseTime, int32_t(*poseAnimation));
+        if (posed) {
+            warnings.insert(warnings.end(), posed->warnings.begin(), posed->warnings.end());
+            unsupported = posed->unsupported;
+            scene = tools::completeScene(std::move(posed->scene), input);
+        } else {
+            scene = penumbra::Unexpected(posed.error());
+        }
+    } else {
+        scene = args->has("time") || args->has("animation") ? loadPosedScene(sceneName, input, pose, args->has("animation"), warnings)
+                                                            : tools::loadSceneInput(sceneName, input, warnings);
+    }
 
     for (const std::string& w : warnings) std::fprintf(stderr, "penumbra-view: warning: %s\n", w.c_str());
     if (!scene) return fail(scene.error());
@@ -342,9 +373,19 @@ int run(int argc, char** argv) {
     // each pose with the selected light's size as given.
     if (animated) {
         const Light sized = selected;
-        req.poseAt = [sceneName, input, sized, index = req.light](double t) -> Result<Scene> {
-            auto posed = tools::loadBuiltinSceneAt(sceneName, input, t);
-            if (posed) {
+        req.poseAt = [sceneName, input, sized, index = req.light, player, first = *scene,
+                      animation = int32_t(*poseAnimation)](double t) -> Result<Scene> {
+            Result<Scene> posed = makeError(Errc::InvalidArgument, "no pose");
+            if (player) {
+                auto g = player->at(t, animation);
+                posed = g ? tools::completePose(std::move(g->scene), first, input) : Result<Scene>(penumbra::Unexpected(g.error()));
+                // The planar receivers found in the first pose stay the receivers.
+                if (posed && posed->instances.size() == first.instances.size())
+                    for (size_t i = 0; i < first.instances.size(); ++i) posed->instances[i].receiver = first.instances[i].receiver;
+            } else {
+                posed = tools::loadBuiltinSceneAt(sceneName, input, t);
+            }
+            if (posed && index < posed->lights.size()) {
                 posed->lights[index].radius = sized.radius;
                 posed->lights[index].angularRadius = sized.angularRadius;
             }
