@@ -317,6 +317,72 @@ TEST_F(ShadowBehaviour, TwoHundredMovingFramesAllocateNothingAfterTheFirst) {
     pass->reset();
 }
 
+// The atlas's static cache through record() (a host's own command buffer and barriers, with the
+// GPU tests' synchronization validation on): a spot over a static box and a dynamic one. Frame 0
+// draws the tile whole and the static tile; a frame where only the dynamic box moved copies the
+// static tile and draws the box on it; a still frame draws nothing; moving the light draws the
+// static tile again. No validation message on the way.
+TEST_F(ShadowBehaviour, TheAtlasStaticCacheThroughRecordCopiesTheStaticTileUnderTheMover) {
+    const Context& ctx = test::device().context();
+    ShadowAtlasInfo info;
+    info.size = 1024;
+    auto pass = ShadowPass::create(ctx, 2, ShadowPass::kDefaultBudgetBytes, info);
+    ASSERT_TRUE(pass) << pass.error().describe();
+    const BoxBuffers buffers;
+    ASSERT_TRUE(buffers.ok);
+    auto caster = [&](const glm::dvec3& at) {
+        ShadowCaster c;
+        c.positions = buffers.positions.buffer;
+        c.indices = buffers.indices.buffer;
+        c.count = uint32_t(buffers.box.indices.size());
+        c.worldFromObject = glm::translate(glm::dmat4(1.0), at);
+        return c;
+    };
+    Camera camera;
+    camera.position = {3.0, 4.0, 5.0};
+    camera.target = {0.0, 0.0, 0.0};
+    camera.znear = 0.1;
+    camera.zfar = 40.0;
+    struct Expect { uint32_t drawn, statics, copied; };
+    // Per frame: where the dynamic box is, and what the atlas must do.
+    const double moverX[5] = {1.0, 1.2, 1.2, 1.6, 1.6};
+    const Expect expected[5] = {{1, 1, 0}, {1, 0, 1}, {0, 0, 0}, {1, 0, 1}, {1, 1, 1}};
+    for (uint64_t frame = 0; frame < 5; ++frame) {
+        const ShadowCaster still = caster({0.0, 0.5, 0.0});
+        const glm::dvec3 moverAt{moverX[frame], 0.5, 0.0};
+        const ShadowCaster mover = caster(moverAt);
+        ShadowLightRequest r;
+        r.id = 3;
+        r.atlas = true;
+        r.light.type = LightType::Spot;
+        r.light.position = {0.5, 4.0 + (frame == 4 ? 0.5 : 0.0), 0.0};  // frame 4: the light moves
+        r.light.direction = {0.0, -1.0, 0.0};
+        r.light.outerConeAngle = 0.9f;
+        r.settings.resolution = 512;
+        r.scene.casters.add({-0.5, 0.0, -0.5});
+        r.scene.casters.add({2.5, 1.0, 0.5});
+        r.scene.receivers.add({-4.0, 0.0, -4.0});
+        r.scene.receivers.add({4.0, 1.0, 4.0});
+        r.casters = std::span(&still, 1);
+        r.castersVersion = 1;
+        r.dynamicCasters = std::span(&mover, 1);
+        r.dynamicCastersVersion = std::hash<double>{}(moverAt.x);
+        (*pass)->beginFrame(frame + 1);
+        auto planned = (*pass)->plan(shadowView(camera, 320, 180), r);
+        ASSERT_TRUE(planned) << planned.error().describe();
+        ASSERT_TRUE((*planned)->plan.rendered) << (*planned)->plan.reason;
+        Result<void> recorded;
+        ASSERT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) { recorded = (*pass)->record(cmd); }));
+        ASSERT_TRUE(recorded) << recorded.error().describe();
+        EXPECT_EQ((*pass)->atlasTilesDrawn(), expected[frame].drawn) << "frame " << frame;
+        EXPECT_EQ((*pass)->atlasStaticTilesDrawn(), expected[frame].statics) << "frame " << frame;
+        EXPECT_EQ((*pass)->atlasTilesCopied(), expected[frame].copied) << "frame " << frame;
+    }
+    EXPECT_EQ((*pass)->staticAtlasBytes(), size_t(1024) * 1024 * 4);
+    EXPECT_EQ(test::device().validationMessageCount(), 0u);
+    pass->reset();
+}
+
 // A budget of 6 MiB for three lights that want 1024^2 maps each (a sun: 1 cascade, 4 MiB; a spot:
 // 4 MiB; a point light: six faces, 24 MiB): served in plan order, the sun gets its full map,
 // the spot half its resolution (1 MiB), the point light the largest halving that fits in what is
