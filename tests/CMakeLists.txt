@@ -394,7 +394,7 @@ set_tests_properties(dump.bad.full_disk PROPERTIES LABELS "gpu;dump")
 add_test(NAME bench.tradeoffs.quick
          COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:penumbra-bench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/out/bench-quick
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_quick.cmake)
-set_tests_properties(bench.tradeoffs.quick PROPERTIES LABELS "gpu;bench")
+set_tests_properties(bench.tradeoffs.quick PROPERTIES LABELS "gpu;bench" ENVIRONMENT PENUMBRA_VALIDATE=1)
 # docs/plot_tradeoffs.py (docs/tradeoffs.md, "Pareto fronts") over the checked-in matrix: every
 # scene of docs/tradeoffs-results.csv gets its PNG (removed before, required after), and the
 # first and last read back as 1200x750 images. Debian's matplotlib is for Debian's python3, so

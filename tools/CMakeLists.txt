@@ -60,7 +60,8 @@ penumbra_compile_shaders(
   OUT_HEADERS floor_spv
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_depth.vert ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_compare.vert
           ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_compare.frag ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_main.vert
-          ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_main.frag)
+          ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_main.frag ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_instanced.vert
+          ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_skinned.vert)
 add_custom_target(floor_shaders DEPENDS ${floor_spv})
 add_library(penumbra_floors STATIC bench/floors.cpp)
 add_dependencies(penumbra_floors floor_shaders)

@@ -4,6 +4,8 @@
 
 #include "offscreen.h"
 
+#include <penumbra/standalone.h>
+
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -23,6 +25,14 @@ inline void check(const char* program, bool ok, const std::string& what) {
 }
 
 inline bool positive(double ms) { return std::isfinite(ms) && ms > 0; }
+
+// With validation on (PENUMBRA_VALIDATE=1: ctest's quick runs), any message of warning severity
+// or above, of any type, is a failure.
+inline void checkValidation(const char* program, const StandaloneDevice& dev) {
+    check(program, dev.validationMessageCount() == 0,
+          std::to_string(dev.validationMessageCount()) + " validation message(s) (the first: " +
+              (dev.validationMessages().empty() ? std::string() : dev.validationMessages().front()) + ")");
+}
 
 // The median GPU ms of a frame's light passes: every pass named shadow* (each light's, the atlas).
 inline double lightPassMs(const tools::RenderResult& r) {

@@ -357,6 +357,7 @@ int main(int argc, char** argv) {
         }
     }
     if (!accuracyCsvPath.empty()) std::ofstream(accuracyCsvPath) << accuracyCsv;
+    bench::checkValidation("penumbra_bench_lights", **dev);
     if (bench::failures()) std::fprintf(stderr, "penumbra_bench_lights: %d check(s) failed\n", bench::failures());
     return bench::failures() ? 1 : 0;
 }

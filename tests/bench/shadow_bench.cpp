@@ -298,6 +298,7 @@ int main(int argc, char** argv) {
     }
     if (!o.csv.empty()) std::ofstream(o.csv) << csv;
     if (!o.scalingCsv.empty()) std::ofstream(o.scalingCsv) << scaling;
+    bench::checkValidation("penumbra_bench_shadow", **dev);
     if (bench::failures()) std::fprintf(stderr, "penumbra_bench_shadow: %d check(s) failed\n", bench::failures());
     return bench::failures() ? 1 : 0;
 }

@@ -6,12 +6,16 @@
 #include "spv/bare_compare_frag.h"
 #include "spv/bare_compare_vert.h"
 #include "spv/bare_depth_vert.h"
+#include "spv/bare_instanced_vert.h"
+#include "spv/bare_skinned_vert.h"
 #include "spv/bare_main_frag.h"
 #include "spv/bare_main_vert.h"
 
 #include <cstring>
 
 #include <algorithm>
+#include <cstddef>
+#include <functional>
 
 namespace penumbra::tools {
 
@@ -33,9 +37,10 @@ VkShaderModule module(const Context& ctx, std::span<const uint32_t> code) {
     return m;
 }
 
-// `stride` 0: no vertex input (a fullscreen triangle); 12: positions; 24: positions and normals.
+// `stride` 0: no vertex input (a fullscreen triangle); 12: positions; 24: positions and normals;
+// or `input`, the vertex input state as given.
 VkPipeline pipeline(const Context& ctx, VkPipelineLayout layout, VkShaderModule vert, VkShaderModule frag, VkFormat color,
-                    VkFormat depth, uint32_t stride) {
+                    VkFormat depth, uint32_t stride, const VkPipelineVertexInputStateCreateInfo* input = nullptr) {
     VkPipelineShaderStageCreateInfo stages[2] = {
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vert, "main", nullptr},
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, frag, "main", nullptr}};
@@ -78,7 +83,7 @@ VkPipeline pipeline(const Context& ctx, VkPipelineLayout layout, VkShaderModule 
     VkGraphicsPipelineCreateInfo info{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &ri};
     info.stageCount = frag ? 2 : 1;
     info.pStages = stages;
-    info.pVertexInputState = &vin;
+    info.pVertexInputState = input ? input : &vin;
     info.pInputAssemblyState = &ia;
     info.pViewportState = &vp;
     info.pRasterizationState = &rs;
@@ -163,7 +168,41 @@ Floors::Floors(StandaloneDevice& d) : dev(d) {
     for (VkFormat f : {VK_FORMAT_D32_SFLOAT, VK_FORMAT_D16_UNORM})
         framePipes[f] = {pipeline(ctx, depthLayout, dv, VK_NULL_HANDLE, VK_FORMAT_UNDEFINED, f, 24),
                          pipeline(ctx, mainLayout, mv, mf, VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_D32_SFLOAT, 24)};
-    for (VkShaderModule m : {dv, cv, cf, mv, mf}) vk.vkDestroyShaderModule(ctx.device(), m, nullptr);
+    // The draw floor's instanced pipeline: positions per vertex, a clip-from-object matrix per instance.
+    VkShaderModule iv = module(ctx, bare_instanced_vert_spv), sv = module(ctx, bare_skinned_vert_spv);
+    {
+        const VkVertexInputBindingDescription bindings[2] = {{0, 12, VK_VERTEX_INPUT_RATE_VERTEX}, {1, 64, VK_VERTEX_INPUT_RATE_INSTANCE}};
+        VkVertexInputAttributeDescription attrs[5] = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}};
+        for (uint32_t c = 0; c < 4; ++c) attrs[1 + c] = {1 + c, 1, VK_FORMAT_R32G32B32A32_SFLOAT, 16 * c};
+        VkPipelineVertexInputStateCreateInfo in{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+        in.vertexBindingDescriptionCount = 2;
+        in.pVertexBindingDescriptions = bindings;
+        in.vertexAttributeDescriptionCount = 5;
+        in.pVertexAttributeDescriptions = attrs;
+        instancedPipe = pipeline(ctx, depthLayout, iv, VK_NULL_HANDLE, VK_FORMAT_UNDEFINED, VK_FORMAT_D32_SFLOAT, 0, &in);
+    }
+    // The skinning floor: position, weights, joints (SkinnedVertex); two matrices pushed.
+    {
+        VkPushConstantRange two{VK_SHADER_STAGE_VERTEX_BIT, 0, 128};
+        VkPipelineLayoutCreateInfo sl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+        sl.pushConstantRangeCount = 1;
+        sl.pPushConstantRanges = &two;
+        vk.vkCreatePipelineLayout(ctx.device(), &sl, nullptr, &skinLayout);
+        const VkVertexInputBindingDescription binding{0, sizeof(SkinnedVertex), VK_VERTEX_INPUT_RATE_VERTEX};
+        const VkVertexInputAttributeDescription attrs[3] = {
+            {0, 0, VK_FORMAT_R32G32B32_SFLOAT, offsetof(SkinnedVertex, position)},
+            {1, 0, VK_FORMAT_R32G32B32A32_SFLOAT, offsetof(SkinnedVertex, weights)},
+            {2, 0, VK_FORMAT_R8G8B8A8_UINT, offsetof(SkinnedVertex, joints)}};
+        VkPipelineVertexInputStateCreateInfo in{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+        in.vertexBindingDescriptionCount = 1;
+        in.pVertexBindingDescriptions = &binding;
+        in.vertexAttributeDescriptionCount = 3;
+        in.pVertexAttributeDescriptions = attrs;
+        skinnedPipe = pipeline(ctx, skinLayout, sv, VK_NULL_HANDLE, VK_FORMAT_UNDEFINED, VK_FORMAT_D32_SFLOAT, 0, &in);
+        in.vertexAttributeDescriptionCount = 1;  // the same vertices, positions only, one matrix
+        skinPlainPipe = pipeline(ctx, depthLayout, dv, VK_NULL_HANDLE, VK_FORMAT_UNDEFINED, VK_FORMAT_D32_SFLOAT, 0, &in);
+    }
+    for (VkShaderModule m : {dv, cv, cf, mv, mf, iv, sv}) vk.vkDestroyShaderModule(ctx.device(), m, nullptr);
     VkSamplerCreateInfo sa{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
     sa.magFilter = sa.minFilter = VK_FILTER_LINEAR;
     sa.compareEnable = VK_TRUE;
@@ -177,10 +216,10 @@ Floors::Floors(StandaloneDevice& d) : dev(d) {
 Floors::~Floors() {
     const Context& ctx = dev.context();
     const VulkanFunctions& vk = ctx.vk();
-    for (VkPipeline p : {depth, compare}) vk.vkDestroyPipeline(ctx.device(), p, nullptr);
+    for (VkPipeline p : {depth, compare, instancedPipe, skinnedPipe, skinPlainPipe}) vk.vkDestroyPipeline(ctx.device(), p, nullptr);
     for (auto& [f, p] : framePipes)
         for (VkPipeline q : {p.first, p.second}) vk.vkDestroyPipeline(ctx.device(), q, nullptr);
-    for (VkPipelineLayout l : {depthLayout, compareLayout, mainLayout}) vk.vkDestroyPipelineLayout(ctx.device(), l, nullptr);
+    for (VkPipelineLayout l : {depthLayout, compareLayout, mainLayout, skinLayout}) vk.vkDestroyPipelineLayout(ctx.device(), l, nullptr);
     for (VkDescriptorSetLayout l : {compareSet, mainSet}) vk.vkDestroyDescriptorSetLayout(ctx.device(), l, nullptr);
     for (VkSampler s : {sampler, nearestSampler}) vk.vkDestroySampler(ctx.device(), s, nullptr);
 }
@@ -349,6 +388,107 @@ double Floors::framePass(const Scene& scene, const ShadowPlan& plan, VkFormat fo
     destroyBuffer(ctx, vb);
     destroyBuffer(ctx, *ubo);
     return median(totals);
+}
+
+namespace {
+// Median of the GPU ms of `pass` over `frames` frames of one depth pass into a w x h D32 target,
+// `draw` recording its commands.
+double timedDepthPass(StandaloneDevice& dev, const char* pass, uint32_t w, uint32_t h, uint32_t frames,
+                      const std::function<void(PassContext&)>& draw) {
+    GraphOptions go;
+    go.timing = true;
+    RenderGraph g(&dev.context(), go);
+    std::vector<double> t;
+    for (uint32_t f = 0; f < frames; ++f) {
+        g.reset();
+        g.addPass(pass,
+                  [&](PassBuilder& b) {
+                      AttachmentOptions a;
+                      a.clear.depthStencil = {1.0f, 0};
+                      b.writeDepth(b.createImage("bare.target", {VK_FORMAT_D32_SFLOAT, w, h}), a);
+                      b.sideEffect();
+                  },
+                  [&](PassContext& pc) {
+                      viewport(pc);
+                      draw(pc);
+                  });
+        (void)g.compile();
+        (void)dev.submitAndWait([&](VkCommandBuffer cmd) { (void)g.execute(cmd); });
+        for (const PassTiming& pt : g.readTimings())
+            if (pt.pass == pass) t.push_back(pt.ms);
+    }
+    return median(t);
+}
+}  // namespace
+
+double Floors::drawsPass(const Mesh& mesh, std::span<const glm::dmat4> worldFromObject, const glm::dmat4& clipFromWorld, bool instanced,
+                         uint32_t w, uint32_t h, uint32_t frames) {
+    const Context& ctx = dev.context();
+    Buffer vb = uploadVertices(dev, mesh.positions, "bench.bare.draws.vertices");
+    Buffer ib{}, stage{}, instances{};
+    std::vector<glm::mat4> clips;
+    for (const glm::dmat4& m : worldFromObject) clips.push_back(glm::mat4(clipFromWorld * m));
+    (void)dev.submitAndWait([&](VkCommandBuffer cmd) {
+        ib = *createBufferWithData(ctx, cmd, std::as_bytes(std::span(mesh.indices)), VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
+                                   VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT, "bench.bare.draws.indices", stage);
+    });
+    destroyBuffer(ctx, stage);
+    (void)dev.submitAndWait([&](VkCommandBuffer cmd) {
+        instances = *createBufferWithData(ctx, cmd, std::as_bytes(std::span(clips)), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                          VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT,
+                                          "bench.bare.draws.instances", stage);
+    });
+    destroyBuffer(ctx, stage);
+    const uint32_t count = uint32_t(mesh.indices.size());
+    const double ms = timedDepthPass(dev, instanced ? "bare.instanced" : "bare.draws", w, h, frames, [&](PassContext& pc) {
+        const VulkanFunctions& vk = pc.context().vk();
+        const VkDeviceSize zero = 0;
+        vk.vkCmdBindIndexBuffer(pc.cmd(), ib.buffer, 0, VK_INDEX_TYPE_UINT32);
+        if (instanced) {
+            vk.vkCmdBindPipeline(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, instancedPipe);
+            const VkBuffer both[2] = {vb.buffer, instances.buffer};
+            const VkDeviceSize offsets[2] = {0, 0};
+            vk.vkCmdBindVertexBuffers(pc.cmd(), 0, 2, both, offsets);
+            vk.vkCmdDrawIndexed(pc.cmd(), count, uint32_t(clips.size()), 0, 0, 0);
+            return;
+        }
+        vk.vkCmdBindPipeline(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, depth);
+        vk.vkCmdBindVertexBuffers(pc.cmd(), 0, 1, &vb.buffer, &zero);
+        for (const glm::mat4& c : clips) {
+            vk.vkCmdPushConstants(pc.cmd(), depthLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, 64, &c);
+            vk.vkCmdDrawIndexed(pc.cmd(), count, 1, 0, 0, 0);
+        }
+    });
+    for (Buffer* b : {&vb, &ib, &instances}) destroyBuffer(ctx, *b);
+    return ms;
+}
+
+double Floors::skinnedPass(std::span<const SkinnedVertex> vertices, const glm::dmat4 (&clipFromBind)[2], bool skinned, uint32_t size,
+                           uint32_t frames) {
+    const Context& ctx = dev.context();
+    Buffer vb{}, stage{};
+    (void)dev.submitAndWait([&](VkCommandBuffer cmd) {
+        vb = *createBufferWithData(ctx, cmd, std::as_bytes(vertices), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                                   VK_PIPELINE_STAGE_2_VERTEX_ATTRIBUTE_INPUT_BIT, VK_ACCESS_2_VERTEX_ATTRIBUTE_READ_BIT,
+                                   "bench.bare.skinned.vertices", stage);
+    });
+    destroyBuffer(ctx, stage);
+    const glm::mat4 joints[2] = {glm::mat4(clipFromBind[0]), glm::mat4(clipFromBind[1])};
+    const double ms = timedDepthPass(dev, skinned ? "bare.skinned" : "bare.posed", size, size, frames, [&](PassContext& pc) {
+        const VulkanFunctions& vk = pc.context().vk();
+        const VkDeviceSize zero = 0;
+        vk.vkCmdBindVertexBuffers(pc.cmd(), 0, 1, &vb.buffer, &zero);
+        if (skinned) {
+            vk.vkCmdBindPipeline(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, skinnedPipe);
+            vk.vkCmdPushConstants(pc.cmd(), skinLayout, VK_SHADER_STAGE_VERTEX_BIT, 0, sizeof joints, joints);
+        } else {
+            vk.vkCmdBindPipeline(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, skinPlainPipe);
+            vk.vkCmdPushConstants(pc.cmd(), depthLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, 64, &joints[0]);
+        }
+        vk.vkCmdDraw(pc.cmd(), uint32_t(vertices.size()), 1, 0, 0);
+    });
+    destroyBuffer(ctx, vb);
+    return ms;
 }
 
 }  // namespace penumbra::tools

@@ -30,8 +30,30 @@ public:
     double framePass(const Scene& scene, const ShadowPlan& plan, VkFormat format, const glm::dmat4& clipFromWorld,
                      const glm::dvec3& lightPosition, uint32_t taps, bool linear, uint32_t width, uint32_t height, uint32_t frames);
 
+    // The draw floor (how copies of one mesh reach the GPU): a depth-only pass into a width x
+    // height D32 target drawing `mesh` once per matrix of `worldFromObject` through
+    // `clipFromWorld`: `instanced` one vkCmdDrawIndexed of them all, the matrices from an
+    // instance-rate vertex buffer; else one vkCmdDrawIndexed per copy with its matrix pushed.
+    // Median GPU ms.
+    double drawsPass(const Mesh& mesh, std::span<const glm::dmat4> worldFromObject, const glm::dmat4& clipFromWorld, bool instanced,
+                     uint32_t width, uint32_t height, uint32_t frames);
+    // The skinning floor: a depth-only pass into a size x size D32 map over `vertices` (a
+    // triangle list in bind pose, each with four joint weights and indices into two joints),
+    // `skinned`: blended on the GPU from the two joints' clip-from-bind matrices (four
+    // influences a vertex, as glTF skins); else the same vertices taken as already posed, one
+    // matrix (what CPU skinning leaves the GPU to do). Median GPU ms.
+    struct SkinnedVertex {
+        glm::vec3 position;
+        glm::vec4 weights;
+        uint8_t joints[4];
+    };
+    double skinnedPass(std::span<const SkinnedVertex> vertices, const glm::dmat4 (&clipFromBind)[2], bool skinned, uint32_t size,
+                       uint32_t frames);
+
 private:
     StandaloneDevice& dev;
+    VkPipeline instancedPipe = VK_NULL_HANDLE, skinnedPipe = VK_NULL_HANDLE, skinPlainPipe = VK_NULL_HANDLE;
+    VkPipelineLayout skinLayout = VK_NULL_HANDLE;
     VkPipelineLayout depthLayout = VK_NULL_HANDLE, compareLayout = VK_NULL_HANDLE, mainLayout = VK_NULL_HANDLE;
     VkDescriptorSetLayout compareSet = VK_NULL_HANDLE, mainSet = VK_NULL_HANDLE;
     VkPipeline depth = VK_NULL_HANDLE, compare = VK_NULL_HANDLE;

@@ -510,6 +510,12 @@ int run(int argc, char** argv) {
     files.push_back({dir + "/summary.md", summaryTable(rows)});
     if (auto ok = tools::writeFilesAtomic(files); !ok) return tools::fail(kTool, ok.error());
     std::printf("%zu cells in %s/results.csv\n%s", rows.size(), dir.c_str(), presets.c_str());
+    // With validation on (PENUMBRA_VALIDATE=1: ctest's quick run), any message fails the run.
+    if (const size_t messages = (*device)->validationMessageCount(); messages > 0) {
+        std::fprintf(stderr, "%s: %zu validation message(s), the first: %s\n", kTool, messages,
+                     (*device)->validationMessages().front().c_str());
+        return 1;
+    }
     return 0;
 }
 
