@@ -8,9 +8,8 @@
 #include "penumbra_common.glsl"
 
 layout(push_constant) uniform Draw {
-    mat4 worldFromObject;
     vec4 baseColor;
-    vec4 material;  // x: alpha cutoff, z: the base colour texture's set (y, w: see lit.vert; the pipeline's litFeatures decide)
+    vec4 material;  // x: alpha cutoff, y: PENUMBRA_ALPHA_*, z: the base colour texture's set, w: 1 light-mapped (litFeatures decide)
     vec4 emission;  // rgb: emissive luminance (cd/m^2), w: the emissive texture's set
 } draw;
 

@@ -8,12 +8,9 @@ layout(location = PENUMBRA_LOCATION_NORMAL) in vec3 osNormal;
 layout(location = PENUMBRA_LOCATION_UV0) in vec2 uv0;
 layout(location = PENUMBRA_LOCATION_UV1) in vec2 uv1;
 
-layout(push_constant) uniform Draw {
-    mat4 worldFromObject;  // camera-relative
-    vec4 baseColor;
-    vec4 material;         // x: alpha cutoff, y: PENUMBRA_ALPHA_*, z: texture set (-1: none), w: 1 light-mapped
-    vec4 emission;         // rgb emissive (cd/m^2), w: the emissive texture's set
-} draw;
+// Camera-relative, per instance (an instanced draw of copies of one mesh and material); the
+// draw's material is the fragment shader's push constant block.
+layout(location = PENUMBRA_LOCATION_INSTANCE) in mat4 worldFromObject;
 
 // The same depth in every light's pass: added lights are drawn with an equal-depth test. The
 // position math is `precise` (no fused or reordered operations, SPIR-V NoContraction), so every
@@ -37,10 +34,10 @@ layout(location = 8) out vec4 lsClipOffset[4];
 #endif
 
 void main() {
-    precise vec4 ws = draw.worldFromObject * vec4(osPosition, 1.0);
+    precise vec4 ws = worldFromObject * vec4(osPosition, 1.0);
     wsPosition = ws.xyz;
     // Normals go through the inverse transpose, so non-uniform and negative scales stay right.
-    wsNormal = transpose(inverse(mat3(draw.worldFromObject))) * osNormal;
+    wsNormal = transpose(inverse(mat3(worldFromObject))) * osNormal;
     texCoord = uv0;  // the fragment shader picks each texture's set (uv1: lightMapCoord)
     lightMapCoord = uv1;
     precise vec4 csPosition = frame.clipFromWorld * ws;

@@ -10,7 +10,6 @@
 #include "penumbra_common.glsl"
 
 layout(push_constant) uniform Draw {
-    mat4 worldFromObject;
     vec4 baseColor;
     vec4 material;  // x: alpha cutoff, z: the base colour texture's set, w: this draw's index (its lights' words)
 } draw;

@@ -39,7 +39,6 @@ struct FrameUniforms {
 
 
 struct DrawPush {
-    glm::mat4 worldFromObject;
     glm::vec4 baseColor;
     glm::vec4 material;
     glm::vec4 emission;  // rgb emissive luminance, w: the emissive texture's set
@@ -75,6 +74,7 @@ Result<void> ForwardRenderer::uploadLightMap(VkCommandBuffer cmd, uint32_t width
 }
 size_t ForwardRenderer::textureBytes() const { return impl_->textureBytes_; }
 size_t ForwardRenderer::cachedShadowBytes() const { return impl_->cachedShadowBytes(); }
+uint32_t ForwardRenderer::mainPassDrawCalls() const { return impl_->mainDrawCalls_.load(std::memory_order_relaxed); }
 
 Result<void> ForwardRenderer::Impl::init(const ForwardRendererInfo& info) {
     info_ = info;
@@ -127,7 +127,8 @@ ForwardRenderer::Impl::~Impl() {
     const VulkanFunctions& vk = ctx_.vk();
     const VkDevice dev = ctx_.device();
     releaseUploads();
-    for (Buffer* b : {&positions_, &attributes_, &indices_, &uniforms_.buffer, &lightList_.buffer, &mergedCasters_}) destroyBuffer(ctx_, *b);
+    for (Buffer* b : {&positions_, &attributes_, &indices_, &uniforms_.buffer, &lightList_.buffer, &instanceRing_.buffer, &mergedCasters_})
+        destroyBuffer(ctx_, *b);
     for (Retired& r : retired_) destroyBuffer(ctx_, r.buffer);
     for (Image& t : textures_) destroyImage(ctx_, t);
     destroyImage(ctx_, white_);
@@ -344,50 +345,76 @@ glm::vec4 materialParams(float cutoff, AlphaMode mode, int32_t texture, uint32_t
 }
 }  // namespace
 
-void ForwardRenderer::Impl::drawMain(VkCommandBuffer cmd, Variant shadowed, const MainDraw& how, const glm::dvec3& origin) const {
+void ForwardRenderer::Impl::drawMain(VkCommandBuffer cmd, Variant shadowed, const MainDraw& how) const {
     const VulkanFunctions& vk = ctx_.vk();
     const VkPipelineLayout layout = shadowed == Clustered ? layoutClustered_ : shadowed != Unshadowed ? layoutShadowed_ : layoutLit_;
-    const VkBuffer buffers[2] = {positions_.buffer, attributes_.buffer};
-    const VkDeviceSize offsets[2] = {0, 0};
-    vk.vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
+    // Binding 2: this frame's camera-relative transform of draw k at instance k.
+    const VkBuffer buffers[3] = {positions_.buffer, attributes_.buffer, how.instances};
+    const VkDeviceSize offsets[3] = {0, 0, how.instanceOffset};
+    vk.vkCmdBindVertexBuffers(cmd, 0, 3, buffers, offsets);
     vk.vkCmdBindIndexBuffer(cmd, indices_.buffer, 0, VK_INDEX_TYPE_UINT32);
-    const glm::dmat4 relative = glm::translate(glm::dmat4(1.0), -origin);
     VkPipeline bound = VK_NULL_HANDLE;
     int32_t boundTexture = -2, boundEmissive = -2;
-    for (size_t k = 0; k < draws_.size(); ++k) {
+    // A texture pushed at `binding` when it is not the one there (-1: white).
+    auto pushTexture = [&](uint32_t binding, int32_t texture, int32_t& current) {
+        if (texture == current) return;
+        const Image& tex = texture >= 0 ? textures_[size_t(texture)] : white_;
+        const VkDescriptorImageInfo image{textureSampler_, tex.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+        VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        write.dstBinding = binding;
+        write.descriptorCount = 1;
+        write.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+        write.pImageInfo = &image;
+        vk.vkCmdPushDescriptorSetKHR(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, 1, &write);
+        current = texture;
+    };
+    auto pushOf = [&](size_t k) {
+        const DrawItem& d = draws_[k];
+        DrawPush push{d.baseColor, materialParams(d.alphaCutoff, d.alphaMode, d.texture, d.texCoord, d.lightmapped, how.planarMask && d.receiver),
+                      glm::vec4(d.emissive, float(d.emissiveTexCoord))};
+        if (shadowed == Clustered) push.material.w = float(k);  // the light list's per-draw words
+        return push;
+    };
+    auto drawable = [&](size_t k) {
+        const DrawItem& d = draws_[k];
+        if (!(*how.pipelines)[k] || (d.alphaMode == AlphaMode::Blend) != how.blendPhase) return false;
+        if (how.reach && !reaches(*how.reach, instances_[d.instance].world)) return false;  // it would add exactly 0
+        return !how.only || (*how.only)[k];
+    };
+    // Draw k continues the run that ends at draw k - 1 when everything but the transform is the
+    // same: one instanced draw then covers both (the light list also needs the same lights' words).
+    auto continues = [&](size_t k) {
+        const DrawItem &a = draws_[k - 1], &b = draws_[k];
+        return (*how.pipelines)[k] == (*how.pipelines)[k - 1] && a.firstIndex == b.firstIndex && a.indexCount == b.indexCount &&
+               a.vertexOffset == b.vertexOffset && a.texture == b.texture && a.texCoord == b.texCoord && a.baseColor == b.baseColor &&
+               a.alphaMode == b.alphaMode && a.alphaCutoff == b.alphaCutoff && a.doubleSided == b.doubleSided && a.mirrored == b.mirrored &&
+               a.lightmapped == b.lightmapped && (!how.planarMask || a.receiver == b.receiver) && a.emissive == b.emissive &&
+               a.emissiveTexture == b.emissiveTexture && a.emissiveTexCoord == b.emissiveTexCoord &&
+               (shadowed != Clustered || (how.sameWords && (*how.sameWords)[k]));
+    };
+    for (size_t k = 0; k < draws_.size();) {
+        if (!drawable(k)) {
+            ++k;
+            continue;
+        }
+        size_t end = k + 1;
+        while (end < draws_.size() && drawable(end) && continues(end)) ++end;
         const DrawItem& d = draws_[k];
         const VkPipeline pipe = (*how.pipelines)[k];
-        if (!pipe || (d.alphaMode == AlphaMode::Blend) != how.blendPhase) continue;
-        if (how.reach && !reaches(*how.reach, instances_[d.instance].world)) continue;  // it would add exactly 0
-        if (how.only && !(*how.only)[k]) continue;
         if (pipe != bound) {
             vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
             bound = pipe;
         }
-        // A texture pushed at `binding` when it is not the one there (-1: white).
-        auto pushTexture = [&](uint32_t binding, int32_t texture, int32_t& current) {
-            if (texture == current) return;
-            const Image& tex = texture >= 0 ? textures_[size_t(texture)] : white_;
-            const VkDescriptorImageInfo image{textureSampler_, tex.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-            VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-            write.dstBinding = binding;
-            write.descriptorCount = 1;
-            write.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-            write.pImageInfo = &image;
-            vk.vkCmdPushDescriptorSetKHR(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, 1, &write);
-            current = texture;
-        };
         pushTexture(PENUMBRA_BINDING_BASE_COLOR, d.texture, boundTexture);
         if (shadowed != Clustered) pushTexture(PENUMBRA_BINDING_EMISSIVE, d.emissiveTexture, boundEmissive);  // the light list adds no emission
         vk.vkCmdSetCullMode(cmd, d.doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT);
         // A mirroring transform (det < 0) turns counter-clockwise triangles clockwise on screen.
         vk.vkCmdSetFrontFace(cmd, d.mirrored ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE);
-        DrawPush push{glm::mat4(relative * d.worldFromObject), d.baseColor,
-                      materialParams(d.alphaCutoff, d.alphaMode, d.texture, d.texCoord, d.lightmapped, how.planarMask && d.receiver),
-                      glm::vec4(d.emissive, float(d.emissiveTexCoord))};
-        if (shadowed == Clustered) push.material.w = float(k);  // the light list's per-draw words
+        const DrawPush push = pushOf(k);
         vk.vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
-        vk.vkCmdDrawIndexed(cmd, d.indexCount, 1, d.firstIndex, d.vertexOffset, 0);
+        vk.vkCmdDrawIndexed(cmd, d.indexCount, uint32_t(end - k), d.firstIndex, d.vertexOffset, uint32_t(k));
+        mainDrawCalls_.fetch_add(1, std::memory_order_relaxed);
+        k = end;
     }
 }
 
@@ -496,6 +523,19 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
     // dynamic casters' shadows from a map of the dynamic casters (static shadows are baked);
     // the other draws (dynamic objects) take every light with every caster's shadow.
     const uint32_t slot = static_cast<uint32_t>(frame_ % info_.framesInFlight);
+    // Each draw's transform, camera-relative, at instance k of the frame's slot (drawMain).
+    instanceRing_.stride = sizeof(glm::mat4);
+    if (auto ok = reserve(instanceRing_, std::max<size_t>(draws_.size(), 1), "penumbra.forward.instances", VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+        !ok)
+        return penumbra::Unexpected(ok.error());
+    const VkBuffer instanceBuffer = instanceRing_.buffer.buffer;
+    const VkDeviceSize instanceOffset = instanceRing_.offset(slot, 0);
+    {
+        const glm::dmat4 relative = glm::translate(glm::dmat4(1.0), -out.origin);
+        auto* transforms = reinterpret_cast<glm::mat4*>(static_cast<char*>(instanceRing_.buffer.mapped) + instanceOffset);
+        for (size_t k = 0; k < draws_.size(); ++k) transforms[k] = glm::mat4(relative * draws_[k].worldFromObject);
+    }
+    mainDrawCalls_.store(0, std::memory_order_relaxed);
     struct DrawSet {
         bool first = true;  // the first light: ambient, depth and AOVs; else blended on
         Variant variant = Unshadowed;
@@ -636,6 +676,8 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         if (!built) return penumbra::Unexpected(built.error());
         listed = std::move(*built);
         listed.atlas = shadowPass_->atlasMap();
+        listed.instances = instanceBuffer;
+        listed.instanceOffset = instanceOffset;
         if (listed.any) {
             auto pipes = mainPipelinesFor(Clustered, -1, true, Subset::All, false, false);
             if (!pipes)
@@ -716,7 +758,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
             for (ImageHandle m : planarMasks) d.masks.push_back(b.read(m, ImageRead::Sampled, kStageFragment));
             if (listed.any && listed.atlas.valid()) d.atlas = b.read(listed.atlas, ImageRead::CompareSampled, kStageFragment);
         },
-        [this, sets, compare = shadowPass_->compareSampler(settings), origin = out.origin, lightMapLinear = lightMap.linear,
+        [this, sets, compare = shadowPass_->compareSampler(settings), instanceBuffer, instanceOffset, lightMapLinear = lightMap.linear,
          listed = std::move(listed), listPipes = std::move(listPipes)](PassContext& ctx, const MainData& d) {
             const VulkanFunctions& vk = ctx.context().vk();
             setViewport(vk, ctx.cmd(), ctx.renderArea());
@@ -728,7 +770,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                 const bool blendPhase = k >= sets.size() + 1;
                 const size_t i = k % (sets.size() + 1);
                 if (i == sets.size()) {
-                    if (listed.any) drawLightList(ctx, listed, listPipes, sets.front().ubo, d.atlas, blendPhase, origin);
+                    if (listed.any) drawLightList(ctx, listed, listPipes, sets.front().ubo, d.atlas, blendPhase);
                     continue;
                 }
                 const DrawSet& ld = sets[i];
@@ -771,11 +813,13 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                 how.pipelines = &ld.pipelines;
                 how.blendPhase = blendPhase;
                 how.planarMask = masked;
+                how.instances = instanceBuffer;
+                how.instanceOffset = instanceOffset;
                 if (!ld.first) {
                     how.reach = &ld.lightValue;
                     vk.vkCmdSetScissor(ctx.cmd(), 0, 1, &ld.scissor);
                 }
-                drawMain(ctx.cmd(), ld.variant, how, origin);
+                drawMain(ctx.cmd(), ld.variant, how);
                 if (!ld.first) setViewport(vk, ctx.cmd(), ctx.renderArea());
             }
         });

@@ -7,6 +7,7 @@
 #include <penumbra/forward.h>
 
 #include <algorithm>
+#include <atomic>
 #include <compare>
 #include <map>
 #include <memory>
@@ -95,8 +96,14 @@ struct ForwardRenderer::Impl {
         bool planarMask = false;
         const Light* reach = nullptr;  // an added light: only the draws it reaches
         const std::vector<bool>* only = nullptr;  // the light list: only the draws some listed light reaches
+        const std::vector<bool>* sameWords = nullptr;  // the light list: draw k has draw k - 1's lights
+        VkBuffer instances = VK_NULL_HANDLE;       // this frame's transforms (instanceRing_), draw k at instance k
+        VkDeviceSize instanceOffset = 0;
     };
-    void drawMain(VkCommandBuffer cmd, Variant variant, const MainDraw& how, const glm::dvec3& origin) const;
+    // The draws of one light's pass: runs of consecutive draws that differ only in their
+    // transform (copies of one mesh and material) are one instanced draw each.
+    void drawMain(VkCommandBuffer cmd, Variant variant, const MainDraw& how) const;
+    mutable std::atomic<uint32_t> mainDrawCalls_{0};  // the main pass's draw calls since the last addPasses()
     // A main-pass pipeline: the light's shadow variant and filter code, what the draw uses
     // (PENUMBRA_FEATURE_* and the alpha mode: the fragment shader's specialization constant) and
     // whether it adds a further light. Every one is made before the frame (upload(), prepare()).
@@ -179,11 +186,16 @@ struct ForwardRenderer::Impl {
     // The light list pass's storage (forward_lights.cpp): listed lights, their atlas tiles and
     // the screen tiles' light indices, in 16-byte blocks.
     UniformRing lightList_{};
+    // Per frame, each draw's camera-relative world-from-object (mat4), read as instance data.
+    UniformRing instanceRing_{};
     struct ListedLights {
         bool any = false;
         VkDescriptorBufferInfo lights{}, tiles{}, grid{};
         VkRect2D scissor{};              // the union of the lights' screen rectangles
         std::vector<bool> draws;         // per draws_ entry: some listed light reaches it
+        std::vector<bool> sameWords;     // per draws_ entry: the same lights' words as the draw before
+        VkBuffer instances = VK_NULL_HANDLE;  // the frame's transforms (MainDraw::instances)
+        VkDeviceSize instanceOffset = 0;
         ImageHandle atlas;               // the shadow atlas, when a listed light has a shadow
         bool hardCompare = false;        // ShadowFilter::Hard: nearest compares, else 2x2 PCF
     };
@@ -195,7 +207,7 @@ struct ForwardRenderer::Impl {
     };
     // The light list pass's draws of one phase (opaque or blended), over the first light's.
     void drawLightList(PassContext& ctx, const ListedLights& listed, const std::vector<VkPipeline>& pipelines,
-                       const VkDescriptorBufferInfo& frameUbo, ImageHandle atlas, bool blendPhase, const glm::dvec3& origin) const;
+                       const VkDescriptorBufferInfo& frameUbo, ImageHandle atlas, bool blendPhase) const;
     Result<ListedLights> buildLightList(const std::vector<ListEntry>& entries, const ShadowSettings& settings, const glm::dmat4& clipFromWorld,
                                         const glm::dvec3& origin, float exposure, uint32_t width, uint32_t height, uint32_t slot);
     VkDescriptorSetLayout setLayoutClustered_ = VK_NULL_HANDLE;

@@ -142,6 +142,12 @@ Result<ForwardRenderer::Impl::ListedLights> ForwardRenderer::Impl::buildLightLis
         for (size_t li = 0; li < drawsReached[c].size(); ++li)
             for (size_t k = 0; k < draws_.size(); ++k)
                 if (drawsReached[c][li][k]) data[drawBase + (k * 4 + c) * words + li / 32] |= 1u << (li % 32);
+    // Consecutive draws with the same words may share an instanced draw (drawMain).
+    out.sameWords.assign(draws_.size(), false);
+    for (size_t k = 1; k < draws_.size(); ++k)
+        out.sameWords[k] = std::equal(data.begin() + std::ptrdiff_t(drawBase + k * 4 * words),
+                                      data.begin() + std::ptrdiff_t(drawBase + (k + 1) * 4 * words),
+                                      data.begin() + std::ptrdiff_t(drawBase + (k - 1) * 4 * words));
     // A tile takes a light when the light's range sphere meets each of the tile's four side
     // planes' inner half-spaces (the planes through the eye and the tile's edges, from the
     // clip-space rows: x / w = ndc is the plane (row0 - ndc row3) . p = 0). Where the sphere
@@ -199,8 +205,7 @@ Result<ForwardRenderer::Impl::ListedLights> ForwardRenderer::Impl::buildLightLis
 }
 
 void ForwardRenderer::Impl::drawLightList(PassContext& ctx, const ListedLights& listed, const std::vector<VkPipeline>& pipelines,
-                                          const VkDescriptorBufferInfo& frameUbo, ImageHandle atlas, bool blendPhase,
-                                          const glm::dvec3& origin) const {
+                                          const VkDescriptorBufferInfo& frameUbo, ImageHandle atlas, bool blendPhase) const {
     const VulkanFunctions& vk = ctx.context().vk();
     std::array<VkWriteDescriptorSet, 5> writes{};
     for (VkWriteDescriptorSet& w : writes) {
@@ -232,7 +237,10 @@ void ForwardRenderer::Impl::drawLightList(PassContext& ctx, const ListedLights& 
     how.pipelines = &pipelines;
     how.blendPhase = blendPhase;
     how.only = &listed.draws;
-    drawMain(ctx.cmd(), Clustered, how, origin);
+    how.sameWords = &listed.sameWords;
+    how.instances = listed.instances;
+    how.instanceOffset = listed.instanceOffset;
+    drawMain(ctx.cmd(), Clustered, how);
     const VkRect2D whole{{0, 0}, ctx.renderArea()};
     vk.vkCmdSetScissor(ctx.cmd(), 0, 1, &whole);
 }

@@ -76,6 +76,7 @@ Result<VkPipeline> ForwardRenderer::Impl::createMainPipeline(const MainKey& key,
     d.blend = blend;
     d.additive = key.additive;
     d.addsAovVisibility = key.variant == Clustered && key.additive && !blend && aovBlend_;
+    d.instanced = true;  // the transforms come per instance (drawMain)
     const std::string name = std::string("penumbra.forward") + variantNames[key.variant] + (info_.aov ? ".aov" : "") +
                              (key.filter >= 0 ? ".f" + std::to_string(key.filter) : std::string()) + ".m" +
                              std::to_string(key.features) + (key.additive ? ".added" : "") + (blend ? ".blend" : "");

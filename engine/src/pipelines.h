@@ -20,6 +20,7 @@ struct PipelineDesc {
     bool vertexInput = true;   // false: no vertex buffers at all (full-screen passes)
     bool uvOnly = false;       // binding 1 holds only uv0 at offset 0 (alpha-masked light pass)
     bool dynamicStride = false;  // vertex strides come from vkCmdBindVertexBuffers2
+    bool instanced = false;    // binding 2: a mat4 per instance at PENUMBRA_LOCATION_INSTANCE (main pass)
     bool depthTest = true, depthWrite = true;
     bool reversedDepth = false;  // near maps to depth 1: the greater depth wins (main pass, planar masks)
     int filterSpec = -1;       // fragment specialization constant PENUMBRA_SPEC_ID_FILTER (the shadow filter), -1: none

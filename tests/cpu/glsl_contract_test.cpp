@@ -217,7 +217,7 @@ TEST_F(GlslContract, PenumbraAtlasTileOffsetsAreAtlasTileUniforms) {
 TEST_F(GlslContract, PushConstantsAndTheFilterConstantMatchTheInterface) {
     auto pushBytes = [](const nlohmann::json& r) {
         size_t end = 0;
-        for (const auto& pc : r["push_constants"]) {
+        for (const auto& pc : r.value("push_constants", nlohmann::json::array())) {
             const nlohmann::json* t = nullptr;
             for (const auto& [id, ty] : r["types"].items())
                 if (id == pc["type"].get<std::string>()) t = &ty;
@@ -229,7 +229,9 @@ TEST_F(GlslContract, PushConstantsAndTheFilterConstantMatchTheInterface) {
         }
         return end;
     };
-    EXPECT_EQ(pushBytes(reflect(spvOf("lit.vert"))), size_t(PENUMBRA_PUSH_CONSTANT_BYTES));
+    // The main pass's block is the fragment shader's (the transform is per instance, not pushed).
+    EXPECT_EQ(pushBytes(reflect(spvOf("lit.frag"))), size_t(PENUMBRA_PUSH_CONSTANT_BYTES));
+    EXPECT_EQ(pushBytes(reflect(spvOf("lit.vert"))), 0u) << "lit.vert takes its transform per instance";
     EXPECT_EQ(pushBytes(reflect(spvOf("depth.vert"))), size_t(PENUMBRA_DEPTH_PUSH_CONSTANT_BYTES));
     auto specId = [](const nlohmann::json& r) {
         for (const auto& s : r.value("specialization_constants", nlohmann::json::array()))

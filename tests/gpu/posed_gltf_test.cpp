@@ -175,6 +175,10 @@ TEST_F(PosedGltf, InstancedMorphedAndSkinnedCubesMatchTheReferenceOfTheirOwnForm
     EXPECT_TRUE(missed.empty()) << "posed glTF misses:" << test::joined(missed) << test::whereWrong(j);
     // Each posed cube is in view and judged: the AOV agrees with the reference on most pixels.
     EXPECT_GT(j.cmp.aov.agreeing, 200000u) << j.cmp.aov.describe();
+    // One light, one pass: the floor, the three instances as one instanced draw, the morphed and
+    // the skinned cube (each a mesh of its own).
+    ASSERT_FALSE(j.frame.frameLog.empty());
+    EXPECT_EQ(j.frame.frameLog.back().mainDrawCalls, 4u) << "EXT_mesh_gpu_instancing's three copies are one instanced draw";
 }
 
 // Playback (GltfPlayer, penumbra-view --window and --frames): a cube node whose translation is

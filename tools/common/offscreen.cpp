@@ -342,6 +342,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         log.time = req.poseAt ? req.startTime + double(f) * req.frameSeconds : 0.0;
         log.uploaded = uploaded;
         log.moved = moved;
+        log.mainDrawCalls = (*frames)->renderer().mainPassDrawCalls();
         result.frameLog.push_back(std::move(log));
         double total = 0;
         for (const PassTiming& t : (*frames)->timings()) {

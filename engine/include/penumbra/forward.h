@@ -196,6 +196,11 @@ public:
     size_t textureBytes() const;
     // Bytes held by the lights' persistent shadow maps and the shadow atlas (once made).
     size_t cachedShadowBytes() const;
+    // Draw calls the main pass recorded for the last frame's passes (every light's draws; the
+    // copies of one mesh and material that follow each other, as a glTF node's
+    // EXT_mesh_gpu_instancing copies do, are one instanced draw). Read it once that frame's graph
+    // has executed (recorded).
+    uint32_t mainPassDrawCalls() const;
 
     struct Impl;
 

@@ -81,11 +81,14 @@
 #define PENUMBRA_LOCATION_NORMAL 1        // vec3 (binding 1)
 #define PENUMBRA_LOCATION_UV0 2           // vec2 (binding 1)
 #define PENUMBRA_LOCATION_UV1 3           // vec2 (binding 1)
+// Main pass: mat4 camera-relative world-from-object per instance (binding 2, instance rate):
+// locations 4 to 7, one column each. Copies of one mesh and material are one instanced draw.
+#define PENUMBRA_LOCATION_INSTANCE 4
 
-// Push constant block of main-pass draws: mat4 model + vec4 colour + vec4 material + vec4
-// emission = 112 bytes;
+// Push constant block of main-pass draws: vec4 colour + vec4 material + vec4 emission = 48
+// bytes (the transform is per instance, above);
 // light-pass draws: mat4 + vec4 = 80 bytes (both under the 128 bytes Vulkan guarantees).
-#define PENUMBRA_PUSH_CONSTANT_BYTES 112
+#define PENUMBRA_PUSH_CONSTANT_BYTES 48
 #define PENUMBRA_DEPTH_PUSH_CONSTANT_BYTES 80
 
 // Light types (FrameUniforms.lightPosition.w, penumbra_lights.glsl).
