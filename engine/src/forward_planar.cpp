@@ -252,13 +252,7 @@ void ForwardRenderer::Impl::drawPlanarMasks(VkCommandBuffer cmd, const glm::dvec
             u.counts = glm::vec4(float(n), planarLiftFactor(s.offset == PlanarOffset::DepthBias && s.lift, info_.reversedDepth), 0, 0);
             const VkDeviceSize offset = planarUniforms_.offset(slot, li * kMaxReceivers + ri);
             std::memcpy(static_cast<char*>(planarUniforms_.buffer.mapped) + offset, &u, sizeof u);
-            const VkDescriptorBufferInfo info{planarUniforms_.buffer.buffer, offset, sizeof(PlanarUniforms)};
-            VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-            w.dstBinding = PENUMBRA_BINDING_PLANAR_UBO;
-            w.descriptorCount = 1;
-            w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-            w.pBufferInfo = &info;
-            vk.vkCmdPushDescriptorSetKHR(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layoutPlanar_, PENUMBRA_SET_FRAME, 1, &w);
+            pushUniform(ctx_, cmd, layoutPlanar_, PENUMBRA_BINDING_PLANAR_UBO, {planarUniforms_.buffer.buffer, offset, sizeof(PlanarUniforms)});
             for (const DrawItem& d : draws_) {
                 if (!d.castsShadow || d.receiver) continue;
                 const glm::dmat4 model = relative * d.worldFromObject;

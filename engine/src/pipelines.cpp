@@ -210,4 +210,27 @@ Result<VkSampler> createTextureSampler(const Context& ctx, const char* name) {
     return sampler;
 }
 
+namespace {
+void pushOne(const Context& ctx, VkCommandBuffer cmd, VkPipelineLayout layout, VkWriteDescriptorSet write) {
+    write.descriptorCount = 1;
+    ctx.vk().vkCmdPushDescriptorSetKHR(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, PENUMBRA_SET_FRAME, 1, &write);
+}
+}  // namespace
+
+void pushImage(const Context& ctx, VkCommandBuffer cmd, VkPipelineLayout layout, uint32_t binding, const VkDescriptorImageInfo& image) {
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstBinding = binding;
+    w.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    w.pImageInfo = &image;
+    pushOne(ctx, cmd, layout, w);
+}
+
+void pushUniform(const Context& ctx, VkCommandBuffer cmd, VkPipelineLayout layout, uint32_t binding, const VkDescriptorBufferInfo& buffer) {
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstBinding = binding;
+    w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    w.pBufferInfo = &buffer;
+    pushOne(ctx, cmd, layout, w);
+}
+
 }  // namespace penumbra::detail

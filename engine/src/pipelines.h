@@ -43,6 +43,10 @@ Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, con
 // texture, all pushed (VK_KHR_push_descriptor).
 Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool shadowMap, const char* name);
 // A push-descriptor set layout of `bindings`, named.
+// Pushes one descriptor into set PENUMBRA_SET_FRAME of `layout` (VK_KHR_push_descriptor): a
+// combined image sampler, or a uniform buffer range.
+void pushImage(const Context& ctx, VkCommandBuffer cmd, VkPipelineLayout layout, uint32_t binding, const VkDescriptorImageInfo& image);
+void pushUniform(const Context& ctx, VkCommandBuffer cmd, VkPipelineLayout layout, uint32_t binding, const VkDescriptorBufferInfo& buffer);
 Result<VkDescriptorSetLayout> createPushSetLayout(const Context& ctx, std::span<const VkDescriptorSetLayoutBinding> bindings,
                                                   const char* name);
 Result<VkPipelineLayout> createLayout(const Context& ctx, VkDescriptorSetLayout set, uint32_t pushBytes,

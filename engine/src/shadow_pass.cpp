@@ -319,15 +319,8 @@ void ShadowPass::draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat
             const VkDeviceSize offsets[2] = {c.positionsOffset, c.uvsOffset};
             const VkDeviceSize strides[2] = {c.positionStride, c.uvStride};
             vk.vkCmdBindVertexBuffers2(cmd, 0, masked ? 2 : 1, buffers, offsets, nullptr, strides);
-            if (masked) {
-                const VkDescriptorImageInfo image{c.alphaSampler, c.alphaTexture, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-                VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-                write.dstBinding = PENUMBRA_BINDING_BASE_COLOR;
-                write.descriptorCount = 1;
-                write.descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-                write.pImageInfo = &image;
-                vk.vkCmdPushDescriptorSetKHR(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, PENUMBRA_SET_FRAME, 1, &write);
-            }
+            if (masked)
+                pushImage(ctx_, cmd, layout_, PENUMBRA_BINDING_BASE_COLOR, {c.alphaSampler, c.alphaTexture, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
             const DepthPush push{glm::mat4(lightClip * c.worldFromObject), {c.alphaCutoff, c.alpha, 1.0f, 0.0f}};
             vk.vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
             if (c.indices) {
