@@ -74,6 +74,7 @@ Result<void> ForwardRenderer::uploadLightMap(VkCommandBuffer cmd, uint32_t width
 }
 size_t ForwardRenderer::textureBytes() const { return impl_->textureBytes_; }
 size_t ForwardRenderer::cachedShadowBytes() const { return impl_->cachedShadowBytes(); }
+void ForwardRenderer::discardFrame() { impl_->shadowPass_->discardFrame(); }
 uint32_t ForwardRenderer::mainPassDrawCalls() const { return impl_->mainDrawCalls_.load(std::memory_order_relaxed); }
 
 Result<void> ForwardRenderer::Impl::init(const ForwardRendererInfo& info) {
@@ -667,16 +668,21 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
             for (const AtlasRect& t : so.tiles) lo.atlasTiles += t.size ? 1 : 0;
         }
         auto built = buildLightList(listEntries, settings, out.proj * out.view, out.origin, view.exposure, view.width, view.height, slot);
-        if (!built) return penumbra::Unexpected(built.error());
+        if (!built) {
+            shadowPass_->discardFrame();  // its passes will not run
+            return penumbra::Unexpected(built.error());
+        }
         listed = std::move(*built);
         listed.atlas = shadowPass_->atlasMap();
         listed.instances = instanceBuffer;
         listed.instanceOffset = instanceOffset;
         if (listed.any) {
             auto pipes = mainPipelinesFor(Clustered, -1, true, Subset::All, false, false);
-            if (!pipes)
+            if (!pipes) {
+                shadowPass_->discardFrame();  // its passes will not run
                 return makeError(Errc::InvalidArgument, "ForwardRenderer::addPasses: " + pipes.error().message +
                                                             " were not prepared: call prepare() with lights of 2 or more first");
+            }
             listPipes = std::move(*pipes);
         }
     }

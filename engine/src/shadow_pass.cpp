@@ -170,6 +170,8 @@ void ShadowPass::beginFrame(uint64_t frameIndex) {
     atlasPlanned_.clear();
     atlasPlaced_ = false;
     atlasTilesDrawn_ = atlasStaticDrawn_ = atlasCopied_ = 0;
+    atlasDrawnBeforeFrame_ = atlasEverDrawn_;
+    staticAtlasDrawnBeforeFrame_ = staticAtlasEverDrawn_;
     std::erase_if(atlasLights_, [&](const auto& e) { return e.second.lastFrame + framesInFlight_ < frame_; });
     std::erase_if(planMemo_, [&](const auto& e) { return e.second.lastFrame + framesInFlight_ < frame_; });
     // A map no light has planned for more than the frames in flight is retired; retired maps are
@@ -265,7 +267,7 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     }
     const ImageDesc& held = (*map)->image.desc;  // spare cascades count too
     plannedBytes_ += uint64_t(held.width) * held.height * held.layers * bytesPerTexel(held.format);
-    const uint64_t contentKey = contentKeyOf(out.plan, settings, everyCasterVersion(r));
+    const uint64_t contentKey = contentKeyOf(out.plan, settings, everyCasterVersion(r.castersVersion, r.dynamicCastersVersion, r.dynamicCasters.size()));
     LightMap& m = **map;
     out.cached = settings.cache && m.everRendered && m.contentKey == contentKey;
     // A changed map waits for its update interval (ShadowSettings::updateEveryFrames); meanwhile
@@ -292,6 +294,7 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     p.output = outputs_.size() - 1;
     p.settings = settings;
     p.render = !out.cached;
+    p.wasRendered = m.everRendered;
     p.name = r.name;
     if (p.render) {
         p.casters.assign(r.casters.begin(), r.casters.end());
@@ -380,6 +383,22 @@ void ShadowPass::addLightPasses(RenderGraph& graph, const Planned& p, ShadowLigh
         m.everRendered = true;
     }
     out.map = map;
+}
+
+void ShadowPass::discardFrame() {
+    for (const Planned& p : planned_) {
+        if (!p.render) continue;
+        LightMap& m = maps_.at(outputs_[p.output].id);
+        m.contentKey = 0;
+        m.everRendered = p.wasRendered;
+    }
+    for (const AtlasPlanned& a : atlasPlanned_) {
+        if (!a.render) continue;
+        AtlasLight& e = atlasLights_[outputs_[a.output].id];
+        e.contentKey = e.staticKey = 0;
+    }
+    atlasEverDrawn_ = atlasDrawnBeforeFrame_;
+    staticAtlasEverDrawn_ = staticAtlasDrawnBeforeFrame_;
 }
 
 void ShadowPass::addPasses(RenderGraph& graph) {

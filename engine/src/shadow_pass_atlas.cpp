@@ -181,7 +181,8 @@ void ShadowPass::placeAtlasTiles() {
             if (t.size) t.size = side;
         out.tiles = tiles;
         out.uniforms = makeShadowUniforms(out.plan, a.settings, a.request.light, a.view, true);
-        KeyHashTiles key{contentKeyOf(out.plan, a.settings, everyCasterVersion(a.request))};
+        KeyHashTiles key{contentKeyOf(out.plan, a.settings,
+                                              everyCasterVersion(a.request.castersVersion, a.request.dynamicCastersVersion, a.dynamicCasters.size()))};
         for (const AtlasRect& t : tiles) key.add(t);
         key.h |= 1;
         AtlasLight& e = atlasLights_[out.id];

@@ -170,6 +170,9 @@ int main(int argc, char** argv) {
             once.push_back(floors.drawsPass(sphere, worlds, clip, true, W, H, frames));
         }
         const double main = r->medianMs["main"], light = bench::lightPassMs(*r), a = median(each), b = median(once);
+        // One light: the floor, then every copy in one instanced draw.
+        const uint32_t calls = r->frameLog.empty() ? 0 : r->frameLog.back().mainDrawCalls;
+        check(calls == 2, std::to_string(n) + " copies took " + std::to_string(calls) + " main-pass draws, not 2 (the floor and one instanced draw)");
         std::printf("%6zu  %7.2f  %17.2f  %6.2f  %18.2f  %18.2f  %5.2fx\n", n, main, light, r->cpuMs, a, b, a / b);
         check(positive(main) && positive(light) && positive(a) && positive(b),
               std::to_string(n) + " copies: main " + std::to_string(main) + " ms, light " + std::to_string(light) + " ms, floors " +
@@ -194,7 +197,6 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "penumbra_bench_posing: %s\n", player.error().describe().c_str());
             return 1;
         }
-        Scene scene;
         auto pose = [&](double t) -> Result<Scene> {
             auto g = (*player)->at(t, 0);
             if (!g) return penumbra::Unexpected(g.error());

@@ -254,3 +254,68 @@ TEST_F(PosedGltf, AnAnimatedNodePlaysFrameByFrameWhereItsKeyframesPutIt) {
     EXPECT_TRUE(missed.empty()) << "the played glTF misses:" << test::joined(missed) << test::whereWrong(j);
     EXPECT_GT(j.cmp.aov.agreeing, 200000u) << j.cmp.aov.describe();
 }
+
+// A morph target's weight animated (0 at 0 s, 1 at 2 s): the cube's top rises 1 m times the
+// weight. Playback changes the mesh's vertices, not its transform, so each later frame uploads
+// the scene again; the last frame (t = 1.5 s, weight 0.75) is judged against the cube the test
+// raises itself. A player whose poses were not uploaded would show weight 0 and fail the AOV.
+TEST_F(PosedGltf, AMorphWeightAnimationPlaysItsVerticesFrameByFrame) {
+    test::GltfBuilder b;
+    b.quad();
+    b.node({{"mesh", 0}, {"rotation", {-std::sin(kPi / 4), 0, 0, std::cos(kPi / 4)}}, {"scale", {8, 8, 8}}, {"translation", {-4, 0, 4}}});
+    const test::BoxData d = test::boxData();
+    std::vector<float> delta;
+    for (size_t v = 0; v < d.positions.size() / 3; ++v) delta.insert(delta.end(), {0.0f, d.positions[3 * v + 1] > 0 ? 1.0f : 0.0f, 0.0f});
+    const int cube = b.box();
+    b.targets(cube, {{{"POSITION", b.floats(delta, "VEC3", 3)}}}, {0.0});
+    b.node({{"mesh", cube}, {"translation", {0.0, 0.5, 0.0}}});
+    b.animation({{{"sampler", 0}, {"target", {{"node", 1}, {"path", "weights"}}}}},
+                {{{"input", b.floats({0.0f, 2.0f}, "SCALAR", 1)}, {"output", b.floats({0.0f, 1.0f}, "SCALAR", 1)}, {"interpolation", "LINEAR"}}},
+                "rise");
+    const std::string path = test::outDir() + "/animated_morph.glb";
+    {
+        const std::vector<uint8_t> glb = b.glb();
+        std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(glb.data()), std::streamsize(glb.size()));
+    }
+    auto player = GltfPlayer::open(path);
+    ASSERT_TRUE(player) << player.error().describe();
+    Light sun = defaultSun();
+    sun.direction = glm::normalize(glm::dvec3(0.45, -0.7, 0.35));
+    const Camera cam = test::lookAt({3.5, 4.5, 6.0}, {0.0, 0.6, 0.0}, 0.1, 40.0);
+    auto poseAt = [&](double t) -> Result<Scene> {
+        auto g = (*player)->at(t, 0);
+        if (!g) return penumbra::Unexpected(g.error());
+        g->scene.lights = {sun};
+        g->scene.cameras = {cam};
+        return std::move(g->scene);
+    };
+    auto first = poseAt(0.0);
+    ASSERT_TRUE(first) << first.error().describe();
+    constexpr int kFrames = 4;
+    const double weight = 0.5 * (kFrames - 1) / 2.0;  // LINEAR from 0 at 0 s to 1 at 2 s
+    Scene truth;
+    truth.materials.push_back(Material{});
+    {
+        Mesh quad;
+        quad.positions = {{-4, 0, 4}, {4, 0, 4}, {4, 0, -4}, {-4, 0, -4}};
+        quad.normals.assign(4, glm::vec3(0, 1, 0));
+        quad.indices = {0, 1, 2, 0, 2, 3};
+        truth.meshes.push_back(quad);
+        truth.instances.push_back({});
+    }
+    addCube(truth, [&](const glm::dvec3& p) { return p + glm::dvec3(0.0, 0.5, 0.0) + glm::dvec3(0, p.y > 0 ? weight : 0.0, 0); });
+    truth.lights = {sun};
+    truth.cameras = {cam};
+    tools::RenderRequest req;
+    req.frames = kFrames;
+    req.poseAt = poseAt;
+    req.frameSeconds = 0.5;
+    test::JudgeOptions o;
+    o.truth = &truth;
+    const test::Judged j = test::judge(*first, "animated_morph", req, o);
+    ASSERT_TRUE(j.ok);
+    for (int f = 1; f < kFrames; ++f) EXPECT_TRUE(j.frame.frameLog[size_t(f)].uploaded) << "frame " << f << ": the morphed vertices changed";
+    const auto missed = test::violations(j);
+    EXPECT_TRUE(missed.empty()) << "the played morph misses:" << test::joined(missed) << test::whereWrong(j);
+    EXPECT_GT(j.cmp.aov.agreeing, 200000u) << j.cmp.aov.describe();
+}

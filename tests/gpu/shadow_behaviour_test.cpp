@@ -383,6 +383,63 @@ TEST_F(ShadowBehaviour, TheAtlasStaticCacheThroughRecordCopiesTheStaticTileUnder
     pass->reset();
 }
 
+// A frame whose passes never run (the host dropped its graph after addPasses): discardFrame()
+// makes the next frame draw the map and the atlas tile again; without it both would be kept as
+// "cached" though nothing was ever drawn into them.
+TEST_F(ShadowBehaviour, ADiscardedFrameDrawsItsMapAndTileAgainNextFrame) {
+    const Context& ctx = test::device().context();
+    auto pass = ShadowPass::create(ctx, 2);
+    ASSERT_TRUE(pass) << pass.error().describe();
+    const BoxBuffers buffers;
+    ASSERT_TRUE(buffers.ok);
+    ShadowCaster caster;
+    caster.positions = buffers.positions.buffer;
+    caster.indices = buffers.indices.buffer;
+    caster.count = uint32_t(buffers.box.indices.size());
+    Camera camera;
+    camera.position = {3.0, 4.0, 5.0};
+    camera.znear = 0.1;
+    camera.zfar = 40.0;
+    auto request = [&](uint64_t id, bool atlas) {
+        ShadowLightRequest r;
+        r.id = id;
+        r.atlas = atlas;
+        r.light.type = LightType::Spot;
+        r.light.position = {0.3, 4.0, 0.0};
+        r.light.direction = {0.0, -1.0, 0.0};
+        r.light.outerConeAngle = 0.9f;
+        r.settings.resolution = 256;
+        r.scene.casters.add({-0.5, -0.5, -0.5});
+        r.scene.casters.add({0.5, 0.5, 0.5});
+        r.scene.receivers.add({-4.0, -0.5, -4.0});
+        r.scene.receivers.add({4.0, 1.0, 4.0});
+        r.casters = std::span(&caster, 1);
+        r.castersVersion = 1;
+        return r;
+    };
+    const ShadowView view = shadowView(camera, 320, 180);
+    for (uint64_t frame = 1; frame <= 3; ++frame) {
+        (*pass)->beginFrame(frame);
+        auto map = (*pass)->plan(view, request(1, false));
+        auto tile = (*pass)->plan(view, request(2, true));
+        ASSERT_TRUE(map && tile);
+        // Frame 1 is declared and dropped; frames 2 and 3 run. Frame 2 must draw both again.
+        EXPECT_EQ((*map)->cached, frame == 3) << "frame " << frame;
+        RenderGraph graph(&ctx);
+        (*pass)->addPasses(graph);
+        EXPECT_EQ((*tile)->cached, frame == 3) << "frame " << frame;
+        EXPECT_EQ((*pass)->atlasTilesDrawn(), frame == 3 ? 0u : 1u) << "frame " << frame;
+        if (frame == 1) {
+            (*pass)->discardFrame();
+            continue;
+        }
+        ASSERT_TRUE(graph.compile());
+        ASSERT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) { EXPECT_TRUE(graph.execute(cmd)); }));
+    }
+    EXPECT_EQ(test::device().validationMessageCount(), 0u);
+    pass->reset();
+}
+
 // A budget of 6 MiB for three lights that want 1024^2 maps each (a sun: 1 cascade, 4 MiB; a spot:
 // 4 MiB; a point light: six faces, 24 MiB): served in plan order, the sun gets its full map,
 // the spot half its resolution (1 MiB), the point light the largest halving that fits in what is

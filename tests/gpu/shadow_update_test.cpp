@@ -45,7 +45,7 @@ std::vector<Frame> run(uint32_t every, int count, bool movingLight) {
     settings.updateEveryFrames = every;
     for (int f = 0; f < count; ++f) {
         const Scene posed = *builtinSceneAt("animated", timeOf(f));
-        if (tools::instancesMoved(current, posed)) {
+        if (tools::poseChanged(current, posed)) {
             EXPECT_TRUE((*renderer)->uploadScene(posed));
         }
         current = posed;

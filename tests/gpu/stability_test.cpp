@@ -160,7 +160,7 @@ public:
     tools::RenderResult render(const Scene& posed, const std::vector<Light>& lights, bool& uploaded, tools::FrameShadowLog& log) {
         tools::RenderResult r;
         if (!frames_) return r;
-        uploaded = tools::instancesMoved(scene_, posed);
+        uploaded = tools::poseChanged(scene_, posed);
         if (uploaded) {
             EXPECT_TRUE(frames_->uploadScene(posed));
         }

@@ -150,10 +150,15 @@ Result<void> FrameRenderer::uploadScene(const Scene& scene, const RenderRequest*
     return uploaded;
 }
 
-bool instancesMoved(const Scene& a, const Scene& b) {
-    if (a.instances.size() != b.instances.size()) return true;
+bool poseChanged(const Scene& a, const Scene& b) {
+    if (a.instances.size() != b.instances.size() || a.meshes.size() != b.meshes.size()) return true;
     for (size_t i = 0; i < a.instances.size(); ++i)
         if (a.instances[i].worldFromObject != b.instances[i].worldFromObject) return true;
+    // Skinned and morphed meshes change their vertices, not their transforms.
+    for (size_t m = 0; m < a.meshes.size(); ++m)
+        if (a.meshes[m].positions != b.meshes[m].positions || a.meshes[m].normals != b.meshes[m].normals ||
+            a.meshes[m].indices != b.meshes[m].indices)
+            return true;
     return false;
 }
 
@@ -245,8 +250,14 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
     if (!added) return penumbra::Unexpected(added.error());
     const ForwardOutputs& out = *added;
     if (beforeCompile) beforeCompile(graph, out);
-    if (auto c = graph.compile(); !c) return penumbra::Unexpected(c.error());
-    if (auto e = graph.execute(cmd); !e) return penumbra::Unexpected(e.error());
+    if (auto c = graph.compile(); !c) {
+        renderer_->discardFrame();
+        return penumbra::Unexpected(c.error());
+    }
+    if (auto e = graph.execute(cmd); !e) {
+        renderer_->discardFrame();
+        return penumbra::Unexpected(e.error());
+    }
     if (readback) {
         recordImageReadback(ctx, cmd, target_.image, kColorFormat, width_, height_, 0, readback_);
         for (int i = 0; aov_ && i < 2; ++i)
@@ -310,7 +321,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         if (req.poseAt && f > 0) {
             auto next = req.poseAt(req.startTime + double(f) * req.frameSeconds);
             if (!next) return penumbra::Unexpected(next.error());
-            if (instancesMoved(*current, *next)) {
+            if (poseChanged(*current, *next)) {
                 if (auto up = (*frames)->uploadScene(*next, &req); !up) return penumbra::Unexpected(up.error());
                 moved = (*frames)->lastUploadMoved();
                 uploaded = !moved;

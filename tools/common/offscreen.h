@@ -96,8 +96,9 @@ struct RenderResult {
     std::vector<FrameShadowLog> frameLog;     // one per frame rendered
 };
 
-// Whether two poses of one scene differ in any instance transform (then it must be re-uploaded).
-bool instancesMoved(const Scene& a, const Scene& b);
+// Whether two poses of one scene differ in an instance transform or a mesh's vertices (a skin or
+// a morph): then FrameRenderer::uploadScene() moves the instances or uploads the scene again.
+bool poseChanged(const Scene& a, const Scene& b);
 
 // This frame's log entry from its outputs and its compiled graph (light passes are named
 // "shadow." for the first light, "shadowK." for the K-th, docs/shadow-maps.md; a light in the

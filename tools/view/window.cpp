@@ -279,7 +279,7 @@ int runWindow(const Scene& startScene, const WindowOptions& o) {
                 status = fail(posed.error().describe());
                 break;
             }
-            if (instancesMoved(scene, *posed)) {
+            if (poseChanged(scene, *posed)) {
                 if (auto up = (*frames)->uploadScene(*posed); !up) {
                     status = fail(up.error().describe());
                     break;

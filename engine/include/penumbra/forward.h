@@ -109,6 +109,8 @@ struct ForwardFrame {
     // take: the first pass then draws the ambient term, depth and AOVs only, and the AOV's V is
     // that light's visibility from its atlas tile, as any listed light sees it (for checking each
     // listed light's shadow; the tests select each in turn). Off: the AOV light has a map of its own.
+    // V is written where the light list shades the pixel (the light's range and cone reach the
+    // pixel's tile and its draw); elsewhere it stays 0. Needs blending on R32G32B32A32_SFLOAT.
     bool listAovLight = false;
 };
 // Lights: any number a frame. The first (ForwardFrame::aovLight) draws the scene with the ambient
@@ -189,6 +191,11 @@ public:
     // maps are on) take no added light: their static light is baked.
     Result<ForwardOutputs> addPasses(RenderGraph& graph, const ForwardFrame& frame);
 
+    // The frame addPasses() declared will not be executed (the host dropped its graph): the
+    // shadow maps and atlas tiles it would have drawn are drawn again next frame
+    // (ShadowPass::discardFrame). addPasses() does this itself when it fails.
+    void discardFrame();
+
     // Uploads a light map: RGBA float texels (rgb irradiance in lux, a the baked visibility of
     // light 0), row 0 first. Replaces any earlier one; freed with the renderer.
     Result<void> uploadLightMap(VkCommandBuffer cmd, uint32_t width, uint32_t height, std::span<const float> rgba);
@@ -198,8 +205,9 @@ public:
     size_t cachedShadowBytes() const;
     // Draw calls the main pass recorded for the last frame's passes (every light's draws; the
     // copies of one mesh and material that follow each other, as a glTF node's
-    // EXT_mesh_gpu_instancing copies do, are one instanced draw). Read it once that frame's graph
-    // has executed (recorded).
+    // EXT_mesh_gpu_instancing copies do, are one instanced draw). It counts while the graph
+    // records the main pass and addPasses() resets it: read it after that frame's execute() and
+    // before the next addPasses().
     uint32_t mainPassDrawCalls() const;
 
     struct Impl;

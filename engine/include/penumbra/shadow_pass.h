@@ -192,6 +192,12 @@ public:
     //    left them) to the depth writes and on to kLeftState. No RenderGraph is needed.
     Result<void> record(VkCommandBuffer cmd, std::span<const ShadowMapState> statesIn = {});
 
+    // The frame's passes will not run (the host dropped the graph, or its own recording failed
+    // after addPasses()): forgets what they would have drawn, so the next frame draws those maps
+    // and tiles again instead of keeping contents that were never written. Call it before the
+    // next beginFrame().
+    void discardFrame();
+
     // Places this frame's atlas lights' tiles (once a frame; addPasses() and record() call it).
     // After it, an atlas light's plan and tiles are final, and a light left without room says so.
     void placeAtlasTiles();
@@ -248,6 +254,7 @@ private:
         ShadowSettings settings;
         std::vector<ShadowCaster> casters;
         bool render = false;
+        bool wasRendered = false;    // the map held a drawing before this frame (for discardFrame)
         std::string name;
     };
     void addLightPasses(RenderGraph& graph, const Planned& p, ShadowLightOutputs& out, const ResourceState& initial);
@@ -278,8 +285,8 @@ private:
     Result<const ShadowLightOutputs*> planAtlas(const ShadowView& view, const ShadowLightRequest& r, ShadowLightOutputs& out);
     static uint64_t contentKeyOf(const ShadowPlan& plan, const ShadowSettings& settings, uint64_t castersVersion);
     // One version for both kinds of caster, for a light that draws them together.
-    static uint64_t everyCasterVersion(const ShadowLightRequest& r) {
-        return r.castersVersion ^ ((r.dynamicCastersVersion + uint64_t(r.dynamicCasters.size())) * 0x9E3779B97F4A7C15ull);
+    static uint64_t everyCasterVersion(uint64_t castersVersion, uint64_t dynamicVersion, size_t dynamicCount) {
+        return castersVersion ^ ((dynamicVersion + uint64_t(dynamicCount)) * 0x9E3779B97F4A7C15ull);
     }
     // planShadow() again only when its inputs changed: a still light in a still view keeps its
     // plan (a point light's face culling is most of a frame's planning). Slot 1: an atlas
@@ -303,6 +310,7 @@ private:
     std::map<uint64_t, AtlasLight> atlasLights_;
     std::vector<AtlasPlanned> atlasPlanned_;
     bool atlasPlaced_ = false, atlasEverDrawn_ = false;
+    bool atlasDrawnBeforeFrame_ = false, staticAtlasDrawnBeforeFrame_ = false;  // for discardFrame
     uint32_t atlasTilesDrawn_ = 0, atlasStaticDrawn_ = 0, atlasCopied_ = 0;
     Image staticAtlas_{};
     bool staticAtlasEverDrawn_ = false;
