@@ -6,9 +6,10 @@
 
 layout(location = PENUMBRA_LOCATION_POSITION) in vec3 osPosition;
 layout(location = PENUMBRA_LOCATION_UV0) in vec2 uv;
+layout(location = PENUMBRA_LOCATION_INSTANCE) in mat4 runFromObject;  // as depth.vert (binding 2)
 
 layout(push_constant) uniform Draw {
-    mat4 lightClipFromObject;
+    mat4 lightClipFromRun;
     vec4 material;  // x: alpha cutoff, y: alpha factor, z: 1 textured
 } draw;
 
@@ -16,5 +17,5 @@ layout(location = 0) out vec2 texCoord;
 
 void main() {
     texCoord = uv;
-    gl_Position = draw.lightClipFromObject * vec4(osPosition, 1.0);
+    gl_Position = draw.lightClipFromRun * (runFromObject * vec4(osPosition, 1.0));
 }

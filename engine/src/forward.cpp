@@ -75,6 +75,7 @@ Result<void> ForwardRenderer::uploadLightMap(VkCommandBuffer cmd, uint32_t width
 size_t ForwardRenderer::textureBytes() const { return impl_->textureBytes_; }
 size_t ForwardRenderer::cachedShadowBytes() const { return impl_->cachedShadowBytes(); }
 void ForwardRenderer::discardFrame() { impl_->shadowPass_->discardFrame(); }
+uint32_t ForwardRenderer::lightPassDrawCalls() const { return impl_->shadowPass_->lightPassDrawCalls(); }
 uint32_t ForwardRenderer::mainPassDrawCalls() const { return impl_->mainDrawCalls_.load(std::memory_order_relaxed); }
 
 Result<void> ForwardRenderer::Impl::init(const ForwardRendererInfo& info) {
@@ -88,6 +89,14 @@ Result<void> ForwardRenderer::Impl::init(const ForwardRendererInfo& info) {
         aovBlend_ = (props.optimalTilingFeatures & VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BLEND_BIT) != 0;
     }
     Error err;
+    if (auto identity = createBuffer(ctx_, sizeof(glm::mat4), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryUsage::Upload, "penumbra.forward.identity");
+        identity) {
+        identityInstance_ = *identity;
+        const glm::mat4 one(1.0f);
+        std::memcpy(identityInstance_.mapped, &one, sizeof one);
+    } else {
+        return penumbra::Unexpected(identity.error());
+    }
     setLayoutLit_ = take(createSetLayout(ctx_, true, false, "penumbra.forward.set"), err);
     setLayoutShadowed_ = take(createSetLayout(ctx_, true, true, "penumbra.forward.set.shadowed"), err);
     const VkShaderStageFlags both = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
@@ -128,7 +137,8 @@ ForwardRenderer::Impl::~Impl() {
     const VulkanFunctions& vk = ctx_.vk();
     const VkDevice dev = ctx_.device();
     releaseUploads();
-    for (Buffer* b : {&positions_, &attributes_, &indices_, &uniforms_.buffer, &lightList_.buffer, &instanceRing_.buffer, &mergedCasters_})
+    for (Buffer* b : {&positions_, &attributes_, &indices_, &uniforms_.buffer, &lightList_.buffer, &instanceRing_.buffer, &identityInstance_,
+                      &mergedCasters_})
         destroyBuffer(ctx_, *b);
     for (Retired& r : retired_) destroyBuffer(ctx_, r.buffer);
     for (Image& t : textures_) destroyImage(ctx_, t);

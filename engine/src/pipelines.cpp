@@ -18,9 +18,11 @@ Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, con
     const VkSpecializationInfo spec{2, entries, sizeof values, values};
     stages[1] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, d.frag, "main",
                  d.filterSpec >= 0 || d.featuresSpec >= 0 ? &spec : nullptr};
-    const VkVertexInputBindingDescription bindings[3] = {{0, 3 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX},
-                                                         {1, sizeof(Attributes), VK_VERTEX_INPUT_RATE_VERTEX},
-                                                         {2, 16 * sizeof(float), VK_VERTEX_INPUT_RATE_INSTANCE}};
+    // Binding 0 positions; 1 the shading attributes (or the masked light pass's uvs); 2 a mat4
+    // per instance.
+    std::vector<VkVertexInputBindingDescription> bindings = {{0, 3 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX}};
+    if (d.attributes) bindings.push_back({1, sizeof(Attributes), VK_VERTEX_INPUT_RATE_VERTEX});
+    if (d.instanced) bindings.push_back({2, 16 * sizeof(float), VK_VERTEX_INPUT_RATE_INSTANCE});
     std::vector<VkVertexInputAttributeDescription> attrs = {{PENUMBRA_LOCATION_POSITION, 0, VK_FORMAT_R32G32B32_SFLOAT, 0}};
     if (d.attributes && !d.uvOnly)
         attrs.push_back({PENUMBRA_LOCATION_NORMAL, 1, VK_FORMAT_R32G32B32_SFLOAT, offsetof(Attributes, normal)});
@@ -33,9 +35,8 @@ Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, con
         for (uint32_t c = 0; c < 4; ++c)
             attrs.push_back({PENUMBRA_LOCATION_INSTANCE + c, 2, VK_FORMAT_R32G32B32A32_SFLOAT, uint32_t(4 * sizeof(float) * c)});
     VkPipelineVertexInputStateCreateInfo vertexInput{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
-    PENUMBRA_CHECK(!d.instanced || d.attributes, "createPipeline: instanced pipelines take the shading attributes (binding 1)");
-    vertexInput.vertexBindingDescriptionCount = !d.vertexInput ? 0 : d.instanced ? 3 : d.attributes ? 2 : 1;
-    vertexInput.pVertexBindingDescriptions = bindings;
+    vertexInput.vertexBindingDescriptionCount = d.vertexInput ? uint32_t(bindings.size()) : 0;
+    vertexInput.pVertexBindingDescriptions = bindings.data();
     vertexInput.vertexAttributeDescriptionCount = d.vertexInput ? uint32_t(attrs.size()) : 0;
     vertexInput.pVertexAttributeDescriptions = attrs.data();
     VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};

@@ -103,6 +103,7 @@ Result<void> ShadowPass::createPipelines(VkFormat format) {
         d.depthClamp = ctx_.caps().depthClamp;  // pancaking: casters in front of the near plane still cast
         d.attributes = false;                   // positions only
         d.dynamicStride = true;                 // the host's vertex layout
+        d.instanced = true;                     // each copy's transform in its run (draw())
         pipes.first = take(createPipeline(ctx_, d, std::string("penumbra.depth.") + formatName(format)), err);
         d.vert = maskedVert;
         d.frag = maskedFrag;
@@ -123,6 +124,8 @@ ShadowPass::~ShadowPass() {
     recordGraph_.reset();
     for (auto& [id, m] : maps_) destroyMap(m);
     for (auto& [f, m] : retired_) destroyMap(m);
+    destroyBuffer(ctx_, instanceRing_);
+    for (auto& [f, b] : retiredBuffers_) destroyBuffer(ctx_, b);
     if (atlasView_) vk.vkDestroyImageView(dev, atlasView_, nullptr);
     destroyImage(ctx_, atlas_);
     destroyImage(ctx_, staticAtlas_);
@@ -170,6 +173,13 @@ void ShadowPass::beginFrame(uint64_t frameIndex) {
     atlasPlanned_.clear();
     atlasPlaced_ = false;
     atlasTilesDrawn_ = atlasStaticDrawn_ = atlasCopied_ = 0;
+    instancesNeeded_ = instanceCursor_ = 0;
+    lightPassDrawCalls_.store(0, std::memory_order_relaxed);
+    std::erase_if(retiredBuffers_, [&](std::pair<uint64_t, Buffer>& r) {
+        if (r.first + framesInFlight_ >= frame_) return false;
+        destroyBuffer(ctx_, r.second);
+        return true;
+    });
     atlasDrawnBeforeFrame_ = atlasEverDrawn_;
     staticAtlasDrawnBeforeFrame_ = staticAtlasEverDrawn_;
     std::erase_if(atlasLights_, [&](const auto& e) { return e.second.lastFrame + framesInFlight_ < frame_; });
@@ -236,6 +246,9 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
         for (const ShadowCaster& c : list)
             PENUMBRA_CHECK(c.positions != VK_NULL_HANDLE && (!c.alphaTexture || (c.uvs && c.alphaSampler)),
                            "ShadowCaster: positions are required, and uvs and a sampler with an alpha texture");
+    // Room for the light's caster transforms (an atlas light may draw its static casters twice:
+    // into the static tile, and with the dynamic ones on a tile drawn whole).
+    if (auto ok = reserveInstances(2 * (r.casters.size() + r.dynamicCasters.size())); !ok) return penumbra::Unexpected(ok.error());
     ShadowLightOutputs& out = outputs_.emplace_back();
     out.id = r.id;
     if (r.atlas && r.light.type != LightType::Directional) return planAtlas(view, r, out);
@@ -304,18 +317,74 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     return &out;
 }
 
-void ShadowPass::draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat format,
-                      std::span<const ShadowCaster> casters) const {
+bool ShadowPass::sameCopy(const ShadowCaster& a, const ShadowCaster& b) {
+    return a.positions == b.positions && a.positionsOffset == b.positionsOffset && a.positionStride == b.positionStride &&
+           a.indices == b.indices && a.indicesOffset == b.indicesOffset && a.indexType == b.indexType && a.count == b.count &&
+           a.firstIndex == b.firstIndex && a.vertexOffset == b.vertexOffset && a.alphaTexture == b.alphaTexture &&
+           a.alphaSampler == b.alphaSampler && a.uvs == b.uvs && a.uvsOffset == b.uvsOffset && a.uvStride == b.uvStride &&
+           a.alphaCutoff == b.alphaCutoff && a.alpha == b.alpha;
+}
+
+Result<void> ShadowPass::reserveInstances(size_t count) {
+    instancesNeeded_ += count;
+    if (instanceRing_.buffer && instancesPerSlot_ >= instancesNeeded_) return {};
+    // Grows by doubling; the outgrown buffer lives until no frame in flight can read it.
+    const size_t perSlot = std::max<size_t>({instancesNeeded_, instancesPerSlot_ * 2, 64});
+    auto buffer = createBuffer(ctx_, VkDeviceSize(perSlot) * framesInFlight_ * sizeof(glm::mat4), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT,
+                               MemoryUsage::Upload, "penumbra.shadow.instances");
+    if (!buffer) return penumbra::Unexpected(buffer.error());
+    if (instanceRing_.buffer) {
+        // This frame's transforms written so far move along.
+        const VkDeviceSize slot = VkDeviceSize(frame_ % framesInFlight_);
+        std::memcpy(static_cast<char*>(buffer->mapped) + slot * perSlot * sizeof(glm::mat4),
+                    static_cast<const char*>(instanceRing_.mapped) + slot * instancesPerSlot_ * sizeof(glm::mat4),
+                    instanceCursor_ * sizeof(glm::mat4));
+        retiredBuffers_.emplace_back(frame_, instanceRing_);
+    }
+    instanceRing_ = *buffer;
+    instancesPerSlot_ = perSlot;
+    return {};
+}
+
+ShadowPass::InstanceData ShadowPass::writeInstances(std::span<const ShadowCaster> casters) {
+    PENUMBRA_CHECK(instanceCursor_ + casters.size() <= instancesPerSlot_, "ShadowPass: more caster instances than plan() reserved");
+    const VkDeviceSize slotOffset = VkDeviceSize(frame_ % framesInFlight_) * instancesPerSlot_ * sizeof(glm::mat4);
+    InstanceData d{instanceRing_.buffer, slotOffset, uint32_t(instanceCursor_)};
+    auto* out = reinterpret_cast<glm::mat4*>(static_cast<char*>(instanceRing_.mapped) + slotOffset) + instanceCursor_;
+    size_t head = 0;
+    glm::dmat4 headInverse{1.0};
+    for (size_t i = 0; i < casters.size(); ++i) {
+        if (i == 0 || !sameCopy(casters[i - 1], casters[i])) {
+            head = i;
+            headInverse = glm::inverse(casters[i].worldFromObject);
+        }
+        // Relative to the run's first copy, in double: nearby copies keep their precision far
+        // from the origin (the push constant carries lightClip * the first copy's transform).
+        out[i] = i == head ? glm::mat4(1.0f) : glm::mat4(headInverse * casters[i].worldFromObject);
+    }
+    instanceCursor_ += casters.size();
+    return d;
+}
+
+void ShadowPass::draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat format, std::span<const ShadowCaster> casters,
+                      const InstanceData& instances) const {
     const VulkanFunctions& vk = ctx_.vk();
     const auto& pipes = pipes_.at(format);
     vk.vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);  // both faces cast: open meshes and thin walls stay opaque
     vk.vkCmdSetFrontFace(cmd, VK_FRONT_FACE_COUNTER_CLOCKWISE);
+    const VkDeviceSize instanceStride = sizeof(glm::mat4);
     for (int masked = 0; masked < 2; ++masked) {
         bool bound = false;
-        for (const ShadowCaster& c : casters) {
+        for (size_t i = 0; i < casters.size();) {
+            const ShadowCaster& c = casters[i];
+            size_t end = i + 1;
+            while (end < casters.size() && sameCopy(casters[end - 1], casters[end])) ++end;
+            const size_t first = i;
+            i = end;
             if ((c.alphaTexture != VK_NULL_HANDLE) != bool(masked) || c.count == 0) continue;
             if (!bound) {
                 vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, masked ? pipes.second : pipes.first);
+                vk.vkCmdBindVertexBuffers2(cmd, 2, 1, &instances.buffer, &instances.offset, nullptr, &instanceStride);
                 bound = true;
             }
             const VkBuffer buffers[2] = {c.positions, c.uvs};
@@ -326,12 +395,14 @@ void ShadowPass::draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat
                 pushImage(ctx_, cmd, layout_, PENUMBRA_BINDING_BASE_COLOR, {c.alphaSampler, c.alphaTexture, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL});
             const DepthPush push{glm::mat4(lightClip * c.worldFromObject), {c.alphaCutoff, c.alpha, 1.0f, 0.0f}};
             vk.vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
+            const uint32_t copies = uint32_t(end - first), firstInstance = instances.first + uint32_t(first);
             if (c.indices) {
                 vk.vkCmdBindIndexBuffer(cmd, c.indices, c.indicesOffset, c.indexType);
-                vk.vkCmdDrawIndexed(cmd, c.count, 1, c.firstIndex, c.vertexOffset, 0);
+                vk.vkCmdDrawIndexed(cmd, c.count, copies, c.firstIndex, c.vertexOffset, firstInstance);
             } else {
-                vk.vkCmdDraw(cmd, c.count, 1, uint32_t(c.vertexOffset), 0);
+                vk.vkCmdDraw(cmd, c.count, copies, uint32_t(c.vertexOffset), firstInstance);
             }
+            lightPassDrawCalls_.fetch_add(1, std::memory_order_relaxed);
         }
     }
 }
@@ -352,6 +423,7 @@ void ShadowPass::addLightPasses(RenderGraph& graph, const Planned& p, ShadowLigh
     ImageHandle map = graph.importImage(p.name + ".map", d);
     if (p.render) {
         auto casters = std::make_shared<std::vector<ShadowCaster>>(p.casters);
+        const InstanceData instances = writeInstances(*casters);
         static const char* const faces[6] = {"+X", "-X", "+Y", "-Y", "+Z", "-Z"};
         for (uint32_t layer = 0; layer < plan.layers; ++layer) {
             if (!(plan.faceMask & (1u << layer))) continue;  // a culled cube face: never sampled
@@ -368,7 +440,7 @@ void ShadowPass::addLightPasses(RenderGraph& graph, const Planned& p, ShadowLigh
                     att.layerCount = 1;
                     data.map = b.writeDepth(map, att);
                 },
-                [this, settings = p.settings, casters, lightClip = plan.clipFromWorld[layer]](PassContext& ctx, const ShadowData&) {
+                [this, settings = p.settings, casters, instances, lightClip = plan.clipFromWorld[layer]](PassContext& ctx, const ShadowData&) {
                     const VulkanFunctions& vk = ctx.context().vk();
                     const VkExtent2D area = ctx.renderArea();
                     const VkViewport viewport{0, 0, float(area.width), float(area.height), 0.0f, 1.0f};
@@ -376,7 +448,7 @@ void ShadowPass::addLightPasses(RenderGraph& graph, const Planned& p, ShadowLigh
                     vk.vkCmdSetViewport(ctx.cmd(), 0, 1, &viewport);
                     vk.vkCmdSetScissor(ctx.cmd(), 0, 1, &scissor);
                     vk.vkCmdSetDepthBias(ctx.cmd(), settings.biasConstant, 0.0f, settings.biasSlope);
-                    draw(ctx.cmd(), lightClip, settings.format, *casters);
+                    draw(ctx.cmd(), lightClip, settings.format, *casters, instances);
                 });
             map = pass.map;
         }

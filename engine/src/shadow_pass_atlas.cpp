@@ -256,6 +256,7 @@ void ShadowPass::addAtlasPass(RenderGraph& graph, const ResourceState& initial, 
         glm::dmat4 lightClip;
         ShadowSettings settings;
         std::shared_ptr<std::vector<ShadowCaster>> casters;
+        InstanceData instances;
         bool clear = true;  // else drawn over the static tile copied in
     };
     std::vector<TileDraw> draws, statics;
@@ -268,16 +269,21 @@ void ShadowPass::addAtlasPass(RenderGraph& graph, const ResourceState& initial, 
         const ShadowLightOutputs& out = outputs_[a.output];
         if (!a.render || !out.plan.rendered) continue;
         const bool overlay = a.how != AtlasPlanned::Draw::Full && !first;
+        // The casters each way draws, and their transforms (once a light, for all its tiles).
         auto every = std::make_shared<std::vector<ShadowCaster>>(a.casters);
         auto dynamic = std::make_shared<std::vector<ShadowCaster>>(a.dynamicCasters);
+        auto staticOnly = a.how == AtlasPlanned::Draw::Static ? std::make_shared<std::vector<ShadowCaster>>(a.casters) : nullptr;
         if (!overlay) every->insert(every->end(), a.dynamicCasters.begin(), a.dynamicCasters.end());
+        const InstanceData everyInstances = overlay ? InstanceData{} : writeInstances(*every);
+        const InstanceData dynamicInstances = overlay ? writeInstances(*dynamic) : InstanceData{};
+        const InstanceData staticInstances = staticOnly ? writeInstances(*staticOnly) : InstanceData{};
         for (uint32_t layer = 0; layer < out.plan.layers; ++layer) {
             const AtlasRect& r = out.tiles[layer];
             if (!r.size) continue;
             const glm::dmat4& clip = out.plan.clipFromWorld[layer];
-            if (a.how == AtlasPlanned::Draw::Static) statics.push_back({r, clip, a.settings, std::make_shared<std::vector<ShadowCaster>>(a.casters)});
+            if (staticOnly) statics.push_back({r, clip, a.settings, staticOnly, staticInstances});
             if (!overlay) {
-                draws.push_back({r, clip, a.settings, every});
+                draws.push_back({r, clip, a.settings, every, everyInstances});
                 continue;
             }
             VkImageCopy c{};
@@ -285,7 +291,7 @@ void ShadowPass::addAtlasPass(RenderGraph& graph, const ResourceState& initial, 
             c.srcOffset = c.dstOffset = {int32_t(r.x), int32_t(r.y), 0};
             c.extent = {r.size, r.size, 1};
             copies.push_back(c);
-            draws.push_back({r, clip, a.settings, dynamic, false});
+            draws.push_back({r, clip, a.settings, dynamic, dynamicInstances, false});
         }
     }
     atlasTilesDrawn_ = uint32_t(draws.size());
@@ -306,7 +312,7 @@ void ShadowPass::addAtlasPass(RenderGraph& graph, const ResourceState& initial, 
             vk.vkCmdSetViewport(ctx.cmd(), 0, 1, &viewport);
             vk.vkCmdSetScissor(ctx.cmd(), 0, 1, &rect);
             vk.vkCmdSetDepthBias(ctx.cmd(), t.settings.biasConstant, 0.0f, t.settings.biasSlope);
-            draw(ctx.cmd(), t.lightClip, atlasInfo_.format, *t.casters);
+            draw(ctx.cmd(), t.lightClip, atlasInfo_.format, *t.casters, t.instances);
         }
     };
     struct AtlasData { ImageHandle map; };

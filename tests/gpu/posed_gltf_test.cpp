@@ -319,3 +319,60 @@ TEST_F(PosedGltf, AMorphWeightAnimationPlaysItsVerticesFrameByFrame) {
     EXPECT_TRUE(missed.empty()) << "the played morph misses:" << test::joined(missed) << test::whereWrong(j);
     EXPECT_GT(j.cmp.aov.agreeing, 200000u) << j.cmp.aov.describe();
 }
+
+// Instanced draws in both passes: a node of 25 EXT_mesh_gpu_instancing copies of a cube, marked
+// dynamic ({"penumbra_dynamic": true}: not merged into the static casters), over a floor, under one
+// spot. The light pass draws the merged floor and the 25 copies as one instanced draw (2 draws),
+// the main pass the floor and the copies (2 draws); the shadows are judged at 1280x720 against the
+// cubes placed by the test's own formula.
+TEST_F(PosedGltf, InstancedDynamicCopiesAreOneInstancedDrawInBothPassesAndShadowRight) {
+    test::GltfBuilder b;
+    b.quad();
+    b.node({{"mesh", 0}, {"rotation", {-std::sin(kPi / 4), 0, 0, std::cos(kPi / 4)}}, {"scale", {8, 8, 8}}, {"translation", {-4, 0, 4}}});
+    const int cube = b.box();
+    std::vector<float> t, sc;
+    Scene truth;
+    truth.materials.push_back(Material{});
+    {
+        Mesh quad;
+        quad.positions = {{-4, 0, 4}, {4, 0, 4}, {4, 0, -4}, {-4, 0, -4}};
+        quad.normals.assign(4, glm::vec3(0, 1, 0));
+        quad.indices = {0, 1, 2, 0, 2, 3};
+        truth.meshes.push_back(quad);
+        truth.instances.push_back({});
+    }
+    for (int k = 0; k < 25; ++k) {
+        const glm::dvec3 at(-2.0 + 1.0 * (k % 5), 0.5 + 0.1 * (k % 3), -2.0 + 1.0 * (k / 5));
+        t.insert(t.end(), {float(at.x), float(at.y), float(at.z)});
+        sc.insert(sc.end(), {0.4f, 0.4f, 0.4f});
+        addCube(truth, [&](const glm::dvec3& p) { return glm::dvec3(glm::vec3(at)) + p * double(0.4f); });  // T * S
+    }
+    b.node({{"mesh", cube},
+            {"extras", {{"penumbra_dynamic", true}}},
+            {"extensions",
+             {{"EXT_mesh_gpu_instancing", {{"attributes", {{"TRANSLATION", b.floats(t, "VEC3", 3)}, {"SCALE", b.floats(sc, "VEC3", 3)}}}}}}}});
+    b.addUsed("EXT_mesh_gpu_instancing");
+    auto loaded = loadGltfFromMemory(b.glb(), "instanced_dynamic.glb");
+    ASSERT_TRUE(loaded) << loaded.error().describe();
+    Scene scene = std::move(loaded->scene);
+    ASSERT_EQ(scene.instances.size(), 26u);
+    Light spot;
+    spot.type = LightType::Spot;
+    spot.position = {1.0, 5.0, 1.5};
+    spot.direction = glm::normalize(glm::dvec3(-0.2, -1.0, -0.3));
+    spot.outerConeAngle = 0.8f;
+    spot.innerConeAngle = 0.6f;
+    spot.intensity = 60.0f;
+    scene.lights = {spot};
+    scene.cameras = {test::lookAt({4.5, 5.5, 6.5}, {0.0, 0.3, 0.0}, 0.1, 40.0)};
+    truth.lights = scene.lights;
+    truth.cameras = scene.cameras;
+    test::JudgeOptions o;
+    o.truth = &truth;
+    const test::Judged j = test::judge(scene, "instanced_dynamic", tools::RenderRequest{}, o);
+    const auto missed = test::violations(j);
+    EXPECT_TRUE(missed.empty()) << "instanced dynamic copies miss:" << test::joined(missed) << test::whereWrong(j);
+    ASSERT_FALSE(j.frame.frameLog.empty());
+    EXPECT_EQ(j.frame.frameLog.back().lightDrawCalls, 2u) << "the merged floor and one instanced draw of the 25 copies";
+    EXPECT_EQ(j.frame.frameLog.back().mainDrawCalls, 2u) << "the floor and one instanced draw of the 25 copies";
+}

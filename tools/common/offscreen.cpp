@@ -354,6 +354,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         log.uploaded = uploaded;
         log.moved = moved;
         log.mainDrawCalls = (*frames)->renderer().mainPassDrawCalls();
+        log.lightDrawCalls = (*frames)->renderer().lightPassDrawCalls();
         result.frameLog.push_back(std::move(log));
         double total = 0;
         for (const PassTiming& t : (*frames)->timings()) {

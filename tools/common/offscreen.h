@@ -66,6 +66,7 @@ struct FrameShadowLog {
     ForwardOutputs::AtlasWork atlas;  // the frame's atlas tiles drawn, static tiles drawn and copied
     double lightMs = 0;         // GPU ms of the frame's light passes (every pass named shadow*), with timing
     uint32_t mainDrawCalls = 0;  // the main pass's draw calls (ForwardRenderer::mainPassDrawCalls)
+    uint32_t lightDrawCalls = 0;  // the light passes' (ForwardRenderer::lightPassDrawCalls)
     std::vector<uint32_t> lightPasses;  // light passes in the frame's graph for it (faces, cascades; atlas tiles drawn)
 };
 

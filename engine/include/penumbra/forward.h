@@ -209,6 +209,9 @@ public:
     // records the main pass and addPasses() resets it: read it after that frame's execute() and
     // before the next addPasses().
     uint32_t mainPassDrawCalls() const;
+    // The same for the light passes (ShadowPass::lightPassDrawCalls): static opaque casters are
+    // one merged draw, and each run of dynamic or alpha-masked copies one instanced draw.
+    uint32_t lightPassDrawCalls() const;
 
     struct Impl;
 

@@ -56,6 +56,7 @@
 #include <penumbra/shadows.h>
 
 #include <array>
+#include <atomic>
 #include <deque>
 #include <map>
 #include <memory>
@@ -66,7 +67,8 @@
 namespace penumbra {
 
 // One draw of the host's geometry into the light pass. Positions are R32G32B32_SFLOAT at
-// `positionsOffset` with any stride (interleaved vertices work).
+// `positionsOffset` with any stride (interleaved vertices work). Consecutive casters that differ
+// only in worldFromObject (copies of one mesh) are drawn as one instanced draw.
 struct ShadowCaster {
     VkBuffer positions = VK_NULL_HANDLE;
     VkDeviceSize positionsOffset = 0;
@@ -210,6 +212,10 @@ public:
     uint32_t atlasTilesDrawn() const { return atlasTilesDrawn_; }  // this frame's drawn tiles (all casters, or the dynamic ones on a copy)
     uint32_t atlasStaticTilesDrawn() const { return atlasStaticDrawn_; }  // this frame's static tiles drawn (static atlas)
     uint32_t atlasTilesCopied() const { return atlasCopied_; }  // this frame's static tiles copied under dynamic casters
+    // Draw calls the light passes recorded since beginFrame() (maps and atlas; each run of
+    // consecutive copies of one mesh, as a glTF node's EXT_mesh_gpu_instancing copies are, is one
+    // instanced draw). Read it after the frame's passes have been recorded.
+    uint32_t lightPassDrawCalls() const { return lightPassDrawCalls_.load(std::memory_order_relaxed); }
     size_t staticAtlasBytes() const;           // 0 until a light had both static and dynamic casters
     VkImageView atlasView() const { return atlasView_; }
     // Makes the atlas now (a host binding it before any atlas light has a shadow), Errc::VulkanCall
@@ -235,7 +241,25 @@ private:
     explicit ShadowPass(const Context& ctx) : ctx_(ctx) {}
     Result<void> init(uint32_t framesInFlight);
     Result<void> createPipelines(VkFormat format);
-    void draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat format, std::span<const ShadowCaster> casters) const;
+    // Draws `casters` through `lightClip`: each run of consecutive copies of one mesh (the same
+    // buffers, range and alpha test) is one instanced draw, its copies' transforms relative to
+    // the run's first at `firstInstance` onward in `instances` (writeInstances()).
+    struct InstanceData {
+        VkBuffer buffer = VK_NULL_HANDLE;
+        VkDeviceSize offset = 0;  // this frame's slot
+        uint32_t first = 0;       // the list's first instance in the slot
+    };
+    void draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat format, std::span<const ShadowCaster> casters,
+              const InstanceData& instances) const;
+    static bool sameCopy(const ShadowCaster& a, const ShadowCaster& b);
+    // The frame's instance buffer: room for `count` more transforms (plan() reserves), and a
+    // list's transforms written at the cursor.
+    Result<void> reserveInstances(size_t count);
+    InstanceData writeInstances(std::span<const ShadowCaster> casters);
+    Buffer instanceRing_{};
+    mutable std::atomic<uint32_t> lightPassDrawCalls_{0};
+    size_t instancesPerSlot_ = 0, instancesNeeded_ = 0, instanceCursor_ = 0;
+    std::vector<std::pair<uint64_t, Buffer>> retiredBuffers_;  // (frame retired, buffer)
     struct LightMap {
         Image image{};
         VkImageView sampledView = VK_NULL_HANDLE;
