@@ -5,6 +5,7 @@ set(penumbra_glsl_includes
   ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_common.glsl ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_shadow.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_shadow_types.glsl ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_planar.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_lights.glsl ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_atlas.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/depth.vert.glsl ${CMAKE_CURRENT_SOURCE_DIR}/depth_masked.vert.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/lit.frag.glsl ${CMAKE_CURRENT_SOURCE_DIR}/lit.vert.glsl ${CMAKE_CURRENT_SOURCE_DIR}/lit_clustered.frag.glsl ${PROJECT_SOURCE_DIR}/engine/include/penumbra/shader_interface.h)
 set(penumbra_glsl_dirs ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/engine/include)
 
@@ -13,6 +14,7 @@ penumbra_compile_shaders(
   INCLUDE_DIRS ${penumbra_glsl_dirs}
   DEPENDS ${penumbra_glsl_includes}
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/depth.vert ${CMAKE_CURRENT_SOURCE_DIR}/depth_masked.vert
+          ${CMAKE_CURRENT_SOURCE_DIR}/depth_instanced.vert ${CMAKE_CURRENT_SOURCE_DIR}/depth_masked_instanced.vert
           ${CMAKE_CURRENT_SOURCE_DIR}/depth_masked.frag)
 add_custom_target(penumbra_core_shaders DEPENDS ${core_spv})
 

@@ -89,14 +89,6 @@ Result<void> ForwardRenderer::Impl::init(const ForwardRendererInfo& info) {
         aovBlend_ = (props.optimalTilingFeatures & VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BLEND_BIT) != 0;
     }
     Error err;
-    if (auto identity = createBuffer(ctx_, sizeof(glm::mat4), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryUsage::Upload, "penumbra.forward.identity");
-        identity) {
-        identityInstance_ = *identity;
-        const glm::mat4 one(1.0f);
-        std::memcpy(identityInstance_.mapped, &one, sizeof one);
-    } else {
-        return penumbra::Unexpected(identity.error());
-    }
     setLayoutLit_ = take(createSetLayout(ctx_, true, false, "penumbra.forward.set"), err);
     setLayoutShadowed_ = take(createSetLayout(ctx_, true, true, "penumbra.forward.set.shadowed"), err);
     const VkShaderStageFlags both = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
@@ -137,8 +129,7 @@ ForwardRenderer::Impl::~Impl() {
     const VulkanFunctions& vk = ctx_.vk();
     const VkDevice dev = ctx_.device();
     releaseUploads();
-    for (Buffer* b : {&positions_, &attributes_, &indices_, &uniforms_.buffer, &lightList_.buffer, &instanceRing_.buffer, &identityInstance_,
-                      &mergedCasters_})
+    for (Buffer* b : {&positions_, &attributes_, &indices_, &uniforms_.buffer, &lightList_.buffer, &instanceRing_.buffer, &mergedCasters_})
         destroyBuffer(ctx_, *b);
     for (Retired& r : retired_) destroyBuffer(ctx_, r.buffer);
     for (Image& t : textures_) destroyImage(ctx_, t);

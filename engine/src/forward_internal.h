@@ -188,7 +188,6 @@ struct ForwardRenderer::Impl {
     UniformRing lightList_{};
     // Per frame, each draw's camera-relative world-from-object (mat4), read as instance data.
     UniformRing instanceRing_{};
-    Buffer identityInstance_{};  // one identity mat4: the planar receivers' depth draws through depth.vert
     struct ListedLights {
         bool any = false;
         VkDescriptorBufferInfo lights{}, tiles{}, grid{};

@@ -150,10 +150,8 @@ Result<void> ForwardRenderer::Impl::ensureMaskPipelines(size_t formatIndex) {
         d.depth = info_.depthFormat;  // the main pass's format: the bias is measured for it
         d.reversedDepth = info_.reversedDepth;
         d.attributes = false;
-        d.instanced = true;  // depth.vert takes a transform per instance: the identity here
         d.writeMask = 0;  // depth only
         made.depth = take(createPipeline(ctx_, d, "penumbra.planar.receivers"), err);
-        d.instanced = false;
         d.layout = layoutPlanar_;
         d.vert = vert;
         d.frag = frag;
@@ -212,7 +210,6 @@ void ForwardRenderer::Impl::drawPlanarMasks(VkCommandBuffer cmd, const glm::dvec
     const glm::dmat4 relative = glm::translate(glm::dmat4(1.0), -origin);
     // The receivers' depth, so that masks land only where the receiver is what the camera sees.
     vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipes.depth);
-    vk.vkCmdBindVertexBuffers(cmd, 2, 1, &identityInstance_.buffer, &zero);
     for (const DrawItem& d : draws_) {
         if (!d.receiver) continue;
         const struct { glm::mat4 m; glm::vec4 unused; } push{glm::mat4(clipFromWorldRel * relative * d.worldFromObject), {}};

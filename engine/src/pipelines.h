@@ -69,7 +69,7 @@ T take(Result<T>&& r, Error& err) {
 Result<VkShaderModule> createModule(const Context& ctx, std::span<const uint32_t> words, const char* name);
 
 // The light pass's shaders (shaders/depth*.{vert,frag}), embedded in the core library.
-enum class CoreShader { DepthVert, DepthMaskedVert, DepthMaskedFrag };
+enum class CoreShader { DepthVert, DepthMaskedVert, DepthMaskedFrag, DepthInstancedVert, DepthMaskedInstancedVert };
 std::span<const uint32_t> spirv(CoreShader id);
 inline Result<VkShaderModule> createModule(const Context& ctx, CoreShader id, const char* name) {
     return createModule(ctx, spirv(id), name);

@@ -2,7 +2,9 @@
 // shader-module helper every module uses.
 #include "pipelines.h"
 
+#include "spv/depth_instanced_vert.h"
 #include "spv/depth_masked_frag.h"
+#include "spv/depth_masked_instanced_vert.h"
 #include "spv/depth_masked_vert.h"
 #include "spv/depth_vert.h"
 
@@ -13,6 +15,8 @@ std::span<const uint32_t> spirv(CoreShader id) {
         case CoreShader::DepthVert: return depth_vert_spv;
         case CoreShader::DepthMaskedVert: return depth_masked_vert_spv;
         case CoreShader::DepthMaskedFrag: return depth_masked_frag_spv;
+        case CoreShader::DepthInstancedVert: return depth_instanced_vert_spv;
+        case CoreShader::DepthMaskedInstancedVert: return depth_masked_instanced_vert_spv;
     }
     return {};
 }

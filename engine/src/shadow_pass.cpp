@@ -92,26 +92,31 @@ Result<void> ShadowPass::createPipelines(VkFormat format) {
     Error err;
     VkShaderModule vert = take(createModule(ctx_, CoreShader::DepthVert, "depth.vert"), err);
     VkShaderModule maskedVert = take(createModule(ctx_, CoreShader::DepthMaskedVert, "depth_masked.vert"), err);
+    VkShaderModule runVert = take(createModule(ctx_, CoreShader::DepthInstancedVert, "depth_instanced.vert"), err);
+    VkShaderModule maskedRunVert = take(createModule(ctx_, CoreShader::DepthMaskedInstancedVert, "depth_masked_instanced.vert"), err);
     VkShaderModule maskedFrag = take(createModule(ctx_, CoreShader::DepthMaskedFrag, "depth_masked.frag"), err);
-    std::pair<VkPipeline, VkPipeline> pipes{};
+    DepthPipelines pipes;
     if (err.message.empty()) {
+        const std::string f = formatName(format);
         PipelineDesc d;
         d.layout = layout_;
-        d.vert = vert;
         d.depth = format;
         d.depthBias = true;
         d.depthClamp = ctx_.caps().depthClamp;  // pancaking: casters in front of the near plane still cast
-        d.attributes = false;                   // positions only
         d.dynamicStride = true;                 // the host's vertex layout
-        d.instanced = true;                     // each copy's transform in its run (draw())
-        pipes.first = take(createPipeline(ctx_, d, std::string("penumbra.depth.") + formatName(format)), err);
-        d.vert = maskedVert;
-        d.frag = maskedFrag;
-        d.attributes = true;
-        d.uvOnly = true;
-        pipes.second = take(createPipeline(ctx_, d, std::string("penumbra.depth.masked.") + formatName(format)), err);
+        for (const bool run : {false, true}) {
+            d.instanced = run;  // each copy's transform in its run (draw())
+            d.vert = run ? runVert : vert;
+            d.frag = VK_NULL_HANDLE;
+            d.attributes = d.uvOnly = false;  // positions only
+            (run ? pipes.opaqueRun : pipes.opaque) = take(createPipeline(ctx_, d, "penumbra.depth." + f + (run ? ".run" : "")), err);
+            d.vert = run ? maskedRunVert : maskedVert;
+            d.frag = maskedFrag;
+            d.attributes = d.uvOnly = true;
+            (run ? pipes.maskedRun : pipes.masked) = take(createPipeline(ctx_, d, "penumbra.depth.masked." + f + (run ? ".run" : "")), err);
+        }
     }
-    for (VkShaderModule m : {vert, maskedVert, maskedFrag})
+    for (VkShaderModule m : {vert, maskedVert, runVert, maskedRunVert, maskedFrag})
         if (m) ctx_.vk().vkDestroyShaderModule(ctx_.device(), m, nullptr);
     pipes_[format] = pipes;
     if (!err.message.empty()) return penumbra::Unexpected(err);
@@ -130,7 +135,7 @@ ShadowPass::~ShadowPass() {
     destroyImage(ctx_, atlas_);
     destroyImage(ctx_, staticAtlas_);
     for (auto& [f, p] : pipes_)
-        for (VkPipeline pipe : {p.first, p.second}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
+        for (VkPipeline pipe : {p.opaque, p.masked, p.opaqueRun, p.maskedRun}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
     if (layout_) vk.vkDestroyPipelineLayout(dev, layout_, nullptr);
     if (setLayout_) vk.vkDestroyDescriptorSetLayout(dev, setLayout_, nullptr);
     for (VkSampler s : {compareLinear_, compareNearest_, depthSampler_}) if (s) vk.vkDestroySampler(dev, s, nullptr);
@@ -373,8 +378,9 @@ void ShadowPass::draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat
     vk.vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);  // both faces cast: open meshes and thin walls stay opaque
     vk.vkCmdSetFrontFace(cmd, VK_FRONT_FACE_COUNTER_CLOCKWISE);
     const VkDeviceSize instanceStride = sizeof(glm::mat4);
+    bool instancesBound = false;
     for (int masked = 0; masked < 2; ++masked) {
-        bool bound = false;
+        VkPipeline bound = VK_NULL_HANDLE;
         for (size_t i = 0; i < casters.size();) {
             const ShadowCaster& c = casters[i];
             size_t end = i + 1;
@@ -382,10 +388,17 @@ void ShadowPass::draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat
             const size_t first = i;
             i = end;
             if ((c.alphaTexture != VK_NULL_HANDLE) != bool(masked) || c.count == 0) continue;
-            if (!bound) {
-                vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, masked ? pipes.second : pipes.first);
+            // A caster drawn alone reads no instance data (the light pass of merged or unique
+            // casters costs what it did); a run reads each copy's transform.
+            const bool run = end - first > 1;
+            const VkPipeline pipe = run ? (masked ? pipes.maskedRun : pipes.opaqueRun) : (masked ? pipes.masked : pipes.opaque);
+            if (pipe != bound) {
+                vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+                bound = pipe;
+            }
+            if (run && !instancesBound) {
                 vk.vkCmdBindVertexBuffers2(cmd, 2, 1, &instances.buffer, &instances.offset, nullptr, &instanceStride);
-                bound = true;
+                instancesBound = true;
             }
             const VkBuffer buffers[2] = {c.positions, c.uvs};
             const VkDeviceSize offsets[2] = {c.positionsOffset, c.uvsOffset};

@@ -346,7 +346,11 @@ private:
     bool frameBegun_ = false;
     VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
-    std::map<VkFormat, std::pair<VkPipeline, VkPipeline>> pipes_;  // opaque, alpha-masked
+    // Per map format: opaque and alpha-masked casters, each drawn alone or as an instanced run.
+    struct DepthPipelines {
+        VkPipeline opaque = VK_NULL_HANDLE, masked = VK_NULL_HANDLE, opaqueRun = VK_NULL_HANDLE, maskedRun = VK_NULL_HANDLE;
+    };
+    std::map<VkFormat, DepthPipelines> pipes_;
     VkSampler compareLinear_ = VK_NULL_HANDLE, compareNearest_ = VK_NULL_HANDLE, depthSampler_ = VK_NULL_HANDLE;
     std::map<uint64_t, LightMap> maps_;                     // by light id
     std::vector<std::pair<uint64_t, LightMap>> retired_;   // (frame retired, map)
