@@ -1,6 +1,6 @@
 // The light list: every added spot and point light of a frame in one main-pass draw per object
 // (lit_clustered.frag). Built on the CPU each frame: each light's screen rectangle (the box
-// around its range, projected) marks the 16 x 16 pixel tiles it may light, a bit per light in
+// around its range, projected) bounds the 8 x 8 pixel tiles it may light, a bit per light in
 // each tile, the lights in four classes (shadowed or not, spot or point) that the shader loops
 // over apart; the lights' shadows are tiles of the ShadowPass atlas.
 #include "forward_internal.h"

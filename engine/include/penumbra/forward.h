@@ -98,7 +98,7 @@ struct ForwardFrame {
     PlanarSettings planar;
     LightMapSettings lightMap;
     // Added spot and point lights (every light but aovLight) share one draw per object, the
-    // light list pass: each 16 x 16 pixel tile lists the lights whose range box covers it, and
+    // light list pass: each 8 x 8 pixel tile lists the lights whose range sphere may reach it, and
     // each light's shadow is read from its tiles of the ShadowPass atlas with the comparison
     // sampler (hard, or 2x2 PCF for every other filter). Off, or with planar masks or light
     // maps on, or on a device whose fragment shaders lack subgroup arithmetic

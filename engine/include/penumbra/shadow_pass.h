@@ -44,7 +44,9 @@
 // the GPU is done with its frames.
 // Threads: one thread at a time.
 // Failure: create() returns Errc::VulkanCall or Errc::MissingFeature; plan() returns
-// Errc::VulkanCall when a map (or the atlas) cannot be allocated; record() returns the graph's errors. Caller
+// Errc::VulkanCall when a map, the atlas or the frame's instance buffer cannot be allocated;
+// record() returns the graph's errors. A frame whose passes will not run after all (the host
+// dropped the graph) is forgotten with discardFrame(). Caller
 // mistakes are PENUMBRA_CHECKs: an unknown format, a caster without buffers, plan() before
 // beginFrame(), the same id twice in a frame.
 #pragma once
@@ -243,7 +245,7 @@ private:
     Result<void> createPipelines(VkFormat format);
     // Draws `casters` through `lightClip`: each run of consecutive copies of one mesh (the same
     // buffers, range and alpha test) is one instanced draw, its copies' transforms relative to
-    // the run's first at `firstInstance` onward in `instances` (writeInstances()).
+    // the run's first from `instances.first` onward (writeInstances()); a caster alone reads none.
     struct InstanceData {
         VkBuffer buffer = VK_NULL_HANDLE;
         VkDeviceSize offset = 0;  // this frame's slot
