@@ -5,6 +5,7 @@
 #include "pipelines.h"
 
 #include <penumbra/forward.h>
+#include <penumbra/shader_interface.h>
 
 #include <algorithm>
 #include <atomic>
@@ -90,6 +91,13 @@ struct ForwardRenderer::Impl {
     // with light maps on, where static and dynamic draws take different lights), and which phase:
     // opaque draws first, then blended ones.
     enum class Subset { All, LightMapped, Unmapped };  // which draws (light maps on: static or dynamic)
+    // The main pass's push constant block (lit.frag.glsl's Draw; the transform comes per instance).
+    struct DrawPush {
+        glm::vec4 baseColor;
+        glm::vec4 material;
+        glm::vec4 emission;  // rgb emissive luminance, w: the emissive texture's set
+    };
+    static_assert(sizeof(DrawPush) == PENUMBRA_PUSH_CONSTANT_BYTES);
     struct MainDraw {
         const std::vector<VkPipeline>* pipelines = nullptr;  // one per draws_ entry
         bool blendPhase = false;

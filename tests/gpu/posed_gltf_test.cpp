@@ -57,6 +57,32 @@ void addCube(Scene& s, const std::function<glm::dvec3(const glm::dvec3&)>& move)
     s.instances.push_back(inst);
 }
 
+// The floor every test here stands its cubes on: in the file, the unit quad turned to face +y, 8 m
+// square, centred at the origin (node 0, mesh 0); in the truth, the same four corners written out.
+void addFloor(test::GltfBuilder& b) {
+    b.quad();
+    b.node({{"mesh", 0}, {"rotation", {-std::sin(kPi / 4), 0, 0, std::cos(kPi / 4)}}, {"scale", {8, 8, 8}}, {"translation", {-4, 0, 4}}});
+}
+Scene floorTruth() {
+    Scene truth;
+    truth.materials.push_back(Material{});
+    Mesh quad;
+    quad.positions = {{-4, 0, 4}, {4, 0, 4}, {4, 0, -4}, {-4, 0, -4}};  // (x, y) of the quad -> (8x - 4, 0, 4 - 8y)
+    quad.normals.assign(4, glm::vec3(0, 1, 0));
+    quad.indices = {0, 1, 2, 0, 2, 3};
+    truth.meshes.push_back(quad);
+    truth.instances.push_back({});
+    return truth;
+}
+
+// The file written into the build tree (GltfPlayer reads files), its path returned.
+std::string writeGlb(const test::GltfBuilder& b, const std::string& name) {
+    const std::string path = test::outDir() + "/" + name;
+    const std::vector<uint8_t> glb = b.glb();
+    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(glb.data()), std::streamsize(glb.size()));
+    return path;
+}
+
 struct Built {
     std::vector<uint8_t> glb;
     Scene truth;
@@ -65,20 +91,9 @@ struct Built {
 Built build() {
     Built out;
     test::GltfBuilder b;
+    out.truth = floorTruth();
     Scene& truth = out.truth;
-    truth.materials.push_back(Material{});
-    // The floor: the unit quad turned to face +y, 8 m square, centred at the origin.
-    b.quad();
-    b.node({{"mesh", 0}, {"rotation", {-std::sin(kPi / 4), 0, 0, std::cos(kPi / 4)}}, {"scale", {8, 8, 8}}, {"translation", {-4, 0, 4}}});
-    {
-        Mesh quad;
-        quad.positions = {{-4, 0, 4}, {4, 0, 4}, {4, 0, -4}, {-4, 0, -4}};  // (x, y) of the quad -> (8x - 4, 0, 4 - 8y)
-        quad.normals.assign(4, glm::vec3(0, 1, 0));
-        quad.indices = {0, 1, 2, 0, 2, 3};
-        truth.meshes.push_back(quad);
-        truth.instances.push_back({});
-        truth.instances.back().mesh = 0;
-    }
+    addFloor(b);
     const int cube = b.box();
 
     // Instancing: a node at (-1.5, 0, -0.5), turned 20 degrees about y, with three instances.
@@ -188,19 +203,14 @@ TEST_F(PosedGltf, InstancedMorphedAndSkinnedCubesMatchTheReferenceOfTheirOwnForm
 // the test's own interpolation, x = -1.5 + 3 t / 2.
 TEST_F(PosedGltf, AnAnimatedNodePlaysFrameByFrameWhereItsKeyframesPutIt) {
     test::GltfBuilder b;
-    b.quad();
-    b.node({{"mesh", 0}, {"rotation", {-std::sin(kPi / 4), 0, 0, std::cos(kPi / 4)}}, {"scale", {8, 8, 8}}, {"translation", {-4, 0, 4}}});
+    addFloor(b);
     const int cube = b.box();
     b.node({{"mesh", cube}, {"translation", {-1.5, 0.5, 0.0}}});
     const int times = b.floats({0.0f, 2.0f}, "SCALAR", 1);
     const int values = b.floats({-1.5f, 0.5f, 0.0f, 1.5f, 0.5f, 0.0f}, "VEC3", 3);
     b.animation({{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}}},
                 {{{"input", times}, {"output", values}, {"interpolation", "LINEAR"}}}, "slide");
-    const std::string path = test::outDir() + "/animated_node.glb";
-    {
-        const std::vector<uint8_t> glb = b.glb();
-        std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(glb.data()), std::streamsize(glb.size()));
-    }
+    const std::string path = writeGlb(b, "animated_node.glb");
     auto player = GltfPlayer::open(path);
     ASSERT_TRUE(player) << player.error().describe();
     ASSERT_EQ((*player)->animations().size(), 1u);
@@ -223,16 +233,7 @@ TEST_F(PosedGltf, AnAnimatedNodePlaysFrameByFrameWhereItsKeyframesPutIt) {
     // The truth at the last frame's time.
     constexpr int kFrames = 4;
     const double last = 0.5 * (kFrames - 1);
-    Scene truth;
-    truth.materials.push_back(Material{});
-    {
-        Mesh quad;
-        quad.positions = {{-4, 0, 4}, {4, 0, 4}, {4, 0, -4}, {-4, 0, -4}};
-        quad.normals.assign(4, glm::vec3(0, 1, 0));
-        quad.indices = {0, 1, 2, 0, 2, 3};
-        truth.meshes.push_back(quad);
-        truth.instances.push_back({});
-    }
+    Scene truth = floorTruth();
     const glm::dvec3 at(-1.5 + 3.0 * last / 2.0, 0.5, 0.0);
     addCube(truth, [&](const glm::dvec3& p) { return p + at; });
     truth.lights = {sun};
@@ -261,8 +262,7 @@ TEST_F(PosedGltf, AnAnimatedNodePlaysFrameByFrameWhereItsKeyframesPutIt) {
 // raises itself. A player whose poses were not uploaded would show weight 0 and fail the AOV.
 TEST_F(PosedGltf, AMorphWeightAnimationPlaysItsVerticesFrameByFrame) {
     test::GltfBuilder b;
-    b.quad();
-    b.node({{"mesh", 0}, {"rotation", {-std::sin(kPi / 4), 0, 0, std::cos(kPi / 4)}}, {"scale", {8, 8, 8}}, {"translation", {-4, 0, 4}}});
+    addFloor(b);
     const test::BoxData d = test::boxData();
     std::vector<float> delta;
     for (size_t v = 0; v < d.positions.size() / 3; ++v) delta.insert(delta.end(), {0.0f, d.positions[3 * v + 1] > 0 ? 1.0f : 0.0f, 0.0f});
@@ -272,11 +272,7 @@ TEST_F(PosedGltf, AMorphWeightAnimationPlaysItsVerticesFrameByFrame) {
     b.animation({{{"sampler", 0}, {"target", {{"node", 1}, {"path", "weights"}}}}},
                 {{{"input", b.floats({0.0f, 2.0f}, "SCALAR", 1)}, {"output", b.floats({0.0f, 1.0f}, "SCALAR", 1)}, {"interpolation", "LINEAR"}}},
                 "rise");
-    const std::string path = test::outDir() + "/animated_morph.glb";
-    {
-        const std::vector<uint8_t> glb = b.glb();
-        std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(glb.data()), std::streamsize(glb.size()));
-    }
+    const std::string path = writeGlb(b, "animated_morph.glb");
     auto player = GltfPlayer::open(path);
     ASSERT_TRUE(player) << player.error().describe();
     Light sun = defaultSun();
@@ -293,16 +289,7 @@ TEST_F(PosedGltf, AMorphWeightAnimationPlaysItsVerticesFrameByFrame) {
     ASSERT_TRUE(first) << first.error().describe();
     constexpr int kFrames = 4;
     const double weight = 0.5 * (kFrames - 1) / 2.0;  // LINEAR from 0 at 0 s to 1 at 2 s
-    Scene truth;
-    truth.materials.push_back(Material{});
-    {
-        Mesh quad;
-        quad.positions = {{-4, 0, 4}, {4, 0, 4}, {4, 0, -4}, {-4, 0, -4}};
-        quad.normals.assign(4, glm::vec3(0, 1, 0));
-        quad.indices = {0, 1, 2, 0, 2, 3};
-        truth.meshes.push_back(quad);
-        truth.instances.push_back({});
-    }
+    Scene truth = floorTruth();
     addCube(truth, [&](const glm::dvec3& p) { return p + glm::dvec3(0.0, 0.5, 0.0) + glm::dvec3(0, p.y > 0 ? weight : 0.0, 0); });
     truth.lights = {sun};
     truth.cameras = {cam};
@@ -327,20 +314,10 @@ TEST_F(PosedGltf, AMorphWeightAnimationPlaysItsVerticesFrameByFrame) {
 // cubes placed by the test's own formula.
 TEST_F(PosedGltf, InstancedDynamicCopiesAreOneInstancedDrawInBothPassesAndShadowRight) {
     test::GltfBuilder b;
-    b.quad();
-    b.node({{"mesh", 0}, {"rotation", {-std::sin(kPi / 4), 0, 0, std::cos(kPi / 4)}}, {"scale", {8, 8, 8}}, {"translation", {-4, 0, 4}}});
+    addFloor(b);
     const int cube = b.box();
     std::vector<float> t, sc;
-    Scene truth;
-    truth.materials.push_back(Material{});
-    {
-        Mesh quad;
-        quad.positions = {{-4, 0, 4}, {4, 0, 4}, {4, 0, -4}, {-4, 0, -4}};
-        quad.normals.assign(4, glm::vec3(0, 1, 0));
-        quad.indices = {0, 1, 2, 0, 2, 3};
-        truth.meshes.push_back(quad);
-        truth.instances.push_back({});
-    }
+    Scene truth = floorTruth();
     for (int k = 0; k < 25; ++k) {
         const glm::dvec3 at(-2.0 + 1.0 * (k % 5), 0.5 + 0.1 * (k % 3), -2.0 + 1.0 * (k / 5));
         t.insert(t.end(), {float(at.x), float(at.y), float(at.z)});
