@@ -92,7 +92,7 @@ include(CMakePackageConfigHelpers)
 install(DIRECTORY include/penumbra DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_common.glsl ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow.glsl
               ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow_types.glsl ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_lights.glsl
-              ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_atlas.glsl
+              ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_atlas.glsl ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_moments.glsl
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/penumbra/glsl)
 set(penumbra_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/penumbra)
 install(TARGETS penumbra EXPORT penumbraCoreTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

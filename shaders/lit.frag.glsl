@@ -20,6 +20,8 @@ layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_EMISSIVE) uniform sa
 #if defined(PENUMBRA_SHADOW_2D)
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_MAP) uniform sampler2DArrayShadow shadowMap;
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_DEPTH) uniform sampler2DArray shadowDepth;
+// The blurred moments (ShadowFilter::Moments); other filters' pipelines never read it.
+layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_MOMENTS) uniform sampler2DArray shadowMoments;
 #elif defined(PENUMBRA_SHADOW_CUBE)
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_MAP) uniform samplerCubeShadow shadowMap;
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_DEPTH) uniform samplerCube shadowDepth;
@@ -93,17 +95,21 @@ void main() {
         vec3 nOffset = dot(n, ng) > 0.0 ? n : ng;
         float side = gl_FrontFacing ? 1.0 : -1.0;
         if (litOneLayer) {
-            visibility = penumbraLayer2DFromClip(shadowMap, shadowDepth, lsClip[0] + side * lsClipOffset[0], wsPosition, nOffset, 0,
-                                                 gl_FragCoord.xy);
+            visibility = penumbraLayer2DFromClip(shadowMap, shadowDepth, shadowMoments, lsClip[0] + side * lsClipOffset[0],
+                                                 wsPosition, nOffset, 0, gl_FragCoord.xy);
         } else {
             float blend;
             int c = penumbraCascade(wsPosition, blend);
-            visibility = penumbraLayer2DFromClip(shadowMap, shadowDepth, litPick(lsClip, c) + side * litPick(lsClipOffset, c), wsPosition,
-                                                 nOffset, c, gl_FragCoord.xy);
+            visibility = penumbraLayer2DFromClip(shadowMap, shadowDepth, shadowMoments,
+                                                 litPick(lsClip, c) + side * litPick(lsClipOffset, c), wsPosition, nOffset, c,
+                                                 gl_FragCoord.xy);
             if (blend > 0.0) {
                 int d = min(c + 1, 3);
-                visibility = mix(visibility, penumbraLayer2DFromClip(shadowMap, shadowDepth, litPick(lsClip, d) + side * litPick(lsClipOffset, d),
-                                                                     wsPosition, nOffset, d, gl_FragCoord.xy), blend);
+                visibility = mix(visibility,
+                                 penumbraLayer2DFromClip(shadowMap, shadowDepth, shadowMoments,
+                                                         litPick(lsClip, d) + side * litPick(lsClipOffset, d), wsPosition, nOffset, d,
+                                                         gl_FragCoord.xy),
+                                 blend);
             }
         }
     }

@@ -455,6 +455,8 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         const ShadowLightOutputs* shadow = nullptr;  // its map: the handle is filled by addPasses()
         ImageHandle map;
         VkImageView mapView = VK_NULL_HANDLE;
+        ImageHandle moments;  // ShadowFilter::Moments: the map's blurred moments
+        VkImageView momentsView = VK_NULL_HANDLE;
         VkDescriptorBufferInfo ubo{};
         size_t light = 0;  // index into `lights`
         Light lightValue;  // an added light culls the draws it cannot reach
@@ -529,6 +531,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                                                             : Shadow2D;
         ds.shadow = ambientOnly ? &noShadow_ : &shadow;
         ds.mapView = shadow.view;
+        ds.momentsView = ambientOnly ? VK_NULL_HANDLE : shadow.momentsView;
         // Every pipeline was made before the frame (upload(), prepare()).
         if (auto pipes = mainPipelinesFor(ds.variant, filterCode, !ds.first, subset, masks, lightMap.enabled); pipes) {
             ds.pipelines = std::move(*pipes);
@@ -605,6 +608,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
     }
     for (DrawSet& ds : sets) {
         if (ds.shadow->plan.rendered) ds.map = ds.shadow->map;
+        if (ds.momentsView) ds.moments = ds.shadow->moments;
         LightOutputs& lo = out.lights[order[ds.light]];
         if (!lo.inAtlas && (ds.first || !lo.map.valid())) lo.map = ds.map;
     }
@@ -647,6 +651,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         ImageHandle color, depth, position, normalV;
         std::vector<ImageHandle> masks;   // per four lights
         std::vector<ImageHandle> shadow;  // per draw set
+        std::vector<ImageHandle> moments; // per draw set (ShadowFilter::Moments)
         ImageHandle atlas;                // the listed lights' shadows
     };
     const auto& main = graph.addPass<MainData>(
@@ -672,6 +677,9 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
             d.shadow.resize(sets.size());
             for (size_t i = 0; i < sets.size(); ++i)
                 if (sets[i].map.valid()) d.shadow[i] = b.read(sets[i].map, ImageRead::CompareSampled, kStageFragment);
+            d.moments.resize(sets.size());
+            for (size_t i = 0; i < sets.size(); ++i)
+                if (sets[i].moments.valid()) d.moments[i] = b.read(sets[i].moments, ImageRead::Sampled, kStageFragment);
             for (ImageHandle m : planarMasks) d.masks.push_back(b.read(m, ImageRead::Sampled, kStageFragment));
             if (listed.any && listed.atlas.valid()) d.atlas = b.read(listed.atlas, ImageRead::CompareSampled, kStageFragment);
         },
@@ -693,7 +701,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                 const DrawSet& ld = sets[i];
                 if (!ld.first && (ld.scissor.extent.width == 0 || ld.scissor.extent.height == 0)) continue;  // off screen
                 const VkPipelineLayout layout = ld.variant != Unshadowed ? layoutShadowed_ : layoutLit_;
-                std::array<VkWriteDescriptorSet, 5> writes{};
+                std::array<VkWriteDescriptorSet, 6> writes{};
                 uint32_t count = 0;
                 auto add = [&](uint32_t binding, VkDescriptorType type) -> VkWriteDescriptorSet& {
                     VkWriteDescriptorSet& w = writes[count++];
@@ -704,13 +712,20 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                     return w;
                 };
                 add(PENUMBRA_BINDING_FRAME_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER).pBufferInfo = &ld.ubo;
-                VkDescriptorImageInfo compareInfo{}, depthInfo{};
+                VkDescriptorImageInfo compareInfo{}, depthInfo{}, momentsInfo{};
                 if (ld.variant != Unshadowed) {
                     const VkImageView mapView = ld.mapView;  // persistent: the same view every frame
                     compareInfo = {compare, mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
                     depthInfo = {shadowPass_->depthSampler(), mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
                     add(PENUMBRA_BINDING_SHADOW_MAP, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &compareInfo;
                     add(PENUMBRA_BINDING_SHADOW_DEPTH, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &depthInfo;
+                    // 2D maps: the moments, or the map again where the pipeline never reads them.
+                    if (ld.variant != ShadowCube) {
+                        momentsInfo = ld.momentsView ? VkDescriptorImageInfo{shadowPass_->momentSampler(), ld.momentsView,
+                                                                             VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL}
+                                                     : depthInfo;
+                        add(PENUMBRA_BINDING_SHADOW_MOMENTS, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &momentsInfo;
+                    }
                 }
                 // The light map and the planar mask: white placeholders when there are none (the
                 // shader then never reads them).

@@ -22,7 +22,7 @@ using namespace penumbra::detail;
 // The forward renderer's shaders (shaders/lit*, shaders/planar*), embedded in penumbra_forward.
 enum class Shader {
     LitVert, LitShadow2dVert, LitFrag, LitShadow2dFrag, LitShadowCubeFrag, LitAovFrag, LitShadow2dAovFrag, LitShadowCubeAovFrag,
-    PlanarVert, PlanarMaskFrag, FullscreenVert, ToneMapFrag, LitClusteredFrag, LitClusteredAovFrag
+    PlanarVert, PlanarMaskFrag, ToneMapFrag, LitClusteredFrag, LitClusteredAovFrag
 };
 std::span<const uint32_t> spirv(Shader id);
 inline Result<VkShaderModule> createModule(const Context& ctx, Shader id, const char* name) {

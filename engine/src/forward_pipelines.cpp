@@ -131,7 +131,7 @@ Result<void> ForwardRenderer::Impl::createToneMapPipeline() {
     if (VkResult r = ctx_.vk().vkCreatePipelineLayout(ctx_.device(), &layout, nullptr, &layoutToneMap_); r != VK_SUCCESS)
         return vulkanError(r, "vkCreatePipelineLayout(penumbra.tonemap.layout)");
     Error err;
-    VkShaderModule vert = take(forward::createModule(ctx_, forward::Shader::FullscreenVert, "fullscreen.vert"), err);
+    VkShaderModule vert = take(detail::createModule(ctx_, CoreShader::FullscreenVert, "fullscreen.vert"), err);
     VkShaderModule frag = take(forward::createModule(ctx_, forward::Shader::ToneMapFrag, "tonemap.frag"), err);
     if (err.message.empty()) {
         PipelineDesc d;

@@ -13,7 +13,6 @@
 #include "spv/lit_vert.h"
 #include "spv/planar_mask_frag.h"
 #include "spv/planar_vert.h"
-#include "spv/fullscreen_vert.h"
 #include "spv/tonemap_frag.h"
 
 namespace penumbra::forward {
@@ -30,7 +29,6 @@ std::span<const uint32_t> spirv(Shader id) {
         case Shader::LitShadowCubeAovFrag: return lit_shadowcube_aov_frag_spv;
         case Shader::PlanarVert: return planar_vert_spv;
         case Shader::PlanarMaskFrag: return planar_mask_frag_spv;
-        case Shader::FullscreenVert: return fullscreen_vert_spv;
         case Shader::ToneMapFrag: return tonemap_frag_spv;
         case Shader::LitClusteredFrag: return lit_clustered_frag_spv;
         case Shader::LitClusteredAovFrag: return lit_clustered_aov_frag_spv;

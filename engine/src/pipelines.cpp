@@ -129,6 +129,8 @@ Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool
                             VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
         bindings.push_back({PENUMBRA_BINDING_SHADOW_DEPTH, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
                             VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
+        bindings.push_back({PENUMBRA_BINDING_SHADOW_MOMENTS, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
+                            VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
     }
     bindings.push_back({PENUMBRA_BINDING_BASE_COLOR, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
                         VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
@@ -189,6 +191,18 @@ Result<VkSampler> createShadowSampler(const Context& ctx, bool linear, const cha
 Result<VkSampler> createDepthSampler(const Context& ctx, const char* name) {
     VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
     info.magFilter = info.minFilter = VK_FILTER_NEAREST;  // depth formats may not filter linearly
+    info.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    info.addressModeU = info.addressModeV = info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    VkSampler sampler = VK_NULL_HANDLE;
+    if (VkResult r = ctx.vk().vkCreateSampler(ctx.device(), &info, nullptr, &sampler); r != VK_SUCCESS)
+        return vulkanError(r, std::string("vkCreateSampler(") + name + ")");
+    ctx.setName(sampler, VK_OBJECT_TYPE_SAMPLER, name);
+    return sampler;
+}
+
+Result<VkSampler> createMomentSampler(const Context& ctx, const char* name) {
+    VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    info.magFilter = info.minFilter = VK_FILTER_LINEAR;  // moments average linearly: one tap filters
     info.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
     info.addressModeU = info.addressModeV = info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     VkSampler sampler = VK_NULL_HANDLE;

@@ -54,6 +54,7 @@ Result<VkPipelineLayout> createLayout(const Context& ctx, VkDescriptorSetLayout 
 Result<VkSampler> createShadowSampler(const Context& ctx, bool linear, const char* name);
 Result<VkSampler> createTextureSampler(const Context& ctx, const char* name);
 Result<VkSampler> createDepthSampler(const Context& ctx, const char* name);  // nearest, no compare
+Result<VkSampler> createMomentSampler(const Context& ctx, const char* name);  // linear, clamped, no compare
 
 // Keeps the first error of a sequence of calls; returns the value or T{}.
 template <class T>
@@ -69,7 +70,10 @@ T take(Result<T>&& r, Error& err) {
 Result<VkShaderModule> createModule(const Context& ctx, std::span<const uint32_t> words, const char* name);
 
 // The light pass's shaders (shaders/depth*.{vert,frag}), embedded in the core library.
-enum class CoreShader { DepthVert, DepthMaskedVert, DepthMaskedFrag, DepthInstancedVert, DepthMaskedInstancedVert };
+enum class CoreShader {
+    DepthVert, DepthMaskedVert, DepthMaskedFrag, DepthInstancedVert, DepthMaskedInstancedVert, FullscreenVert, MomentsRowsFrag,
+    MomentsColumnsFrag
+};
 std::span<const uint32_t> spirv(CoreShader id);
 inline Result<VkShaderModule> createModule(const Context& ctx, CoreShader id, const char* name) {
     return createModule(ctx, spirv(id), name);

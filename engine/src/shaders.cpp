@@ -1,4 +1,4 @@
-// The SPIR-V of the light pass, compiled at build time from shaders/ and embedded here, and the
+// The SPIR-V of the light pass and the moment pass, compiled at build time from shaders/ and embedded here, and the
 // shader-module helper every module uses.
 #include "pipelines.h"
 
@@ -7,6 +7,9 @@
 #include "spv/depth_masked_instanced_vert.h"
 #include "spv/depth_masked_vert.h"
 #include "spv/depth_vert.h"
+#include "spv/fullscreen_vert.h"
+#include "spv/moments_columns_frag.h"
+#include "spv/moments_rows_frag.h"
 
 namespace penumbra::detail {
 
@@ -17,6 +20,9 @@ std::span<const uint32_t> spirv(CoreShader id) {
         case CoreShader::DepthMaskedFrag: return depth_masked_frag_spv;
         case CoreShader::DepthInstancedVert: return depth_instanced_vert_spv;
         case CoreShader::DepthMaskedInstancedVert: return depth_masked_instanced_vert_spv;
+        case CoreShader::FullscreenVert: return fullscreen_vert_spv;
+        case CoreShader::MomentsRowsFrag: return moments_rows_frag_spv;
+        case CoreShader::MomentsColumnsFrag: return moments_columns_frag_spv;
     }
     return {};
 }

@@ -51,6 +51,7 @@ uint64_t ShadowPass::contentKeyOf(const ShadowPlan& plan, const ShadowSettings& 
     key.add(settings.format);
     key.add(settings.biasConstant);
     key.add(settings.biasSlope);
+    if (settings.filter == ShadowFilter::Moments) key.add(settings.momentBlurTexels);  // the moments' blur
     key.add(castersVersion);
     return key.h | 1;  // never 0, the "nothing yet" key
 }
@@ -85,6 +86,41 @@ Result<void> ShadowPass::init(uint32_t framesInFlight) {
         if (!caps->attachment) continue;
         if (auto ok = createPipelines(caps->format); !ok) return ok;
     }
+    return createMomentPipelines();
+}
+
+Result<void> ShadowPass::createMomentPipelines() {
+    VkFormatProperties props{};
+    ctx_.vk().vkGetPhysicalDeviceFormatProperties(ctx_.physicalDevice(), kMomentFormat, &props);
+    const VkFormatFeatureFlags need = VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT | VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT |
+                                      VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
+    momentsSupported_ = (props.optimalTilingFeatures & need) == need;
+    if (!momentsSupported_) return {};
+    Error err;
+    const VkDescriptorSetLayoutBinding binding{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
+    momentSetLayout_ = take(createPushSetLayout(ctx_, std::span(&binding, 1), "penumbra.moments.set"), err);
+    if (err.message.empty())
+        momentLayout_ = take(createLayout(ctx_, momentSetLayout_, sizeof(glm::vec4), VK_SHADER_STAGE_FRAGMENT_BIT, "penumbra.moments.layout"), err);
+    momentSampler_ = take(createMomentSampler(ctx_, "penumbra.shadow.sampler.moments"), err);
+    VkShaderModule vert = take(createModule(ctx_, CoreShader::FullscreenVert, "fullscreen.vert"), err);
+    VkShaderModule rows = take(createModule(ctx_, CoreShader::MomentsRowsFrag, "moments_rows.frag"), err);
+    VkShaderModule columns = take(createModule(ctx_, CoreShader::MomentsColumnsFrag, "moments_columns.frag"), err);
+    if (err.message.empty()) {
+        PipelineDesc d;
+        d.layout = momentLayout_;
+        d.vert = vert;
+        d.colorCount = 1;
+        d.color = kMomentFormat;
+        d.vertexInput = false;
+        d.depthTest = d.depthWrite = false;
+        d.frag = rows;
+        momentRows_ = take(createPipeline(ctx_, d, "penumbra.moments.rows"), err);
+        d.frag = columns;
+        momentColumns_ = take(createPipeline(ctx_, d, "penumbra.moments.columns"), err);
+    }
+    for (VkShaderModule m : {vert, rows, columns})
+        if (m) ctx_.vk().vkDestroyShaderModule(ctx_.device(), m, nullptr);
+    if (!err.message.empty()) return penumbra::Unexpected(err);
     return {};
 }
 
@@ -136,13 +172,15 @@ ShadowPass::~ShadowPass() {
     destroyImage(ctx_, staticAtlas_);
     for (auto& [f, p] : pipes_)
         for (VkPipeline pipe : {p.opaque, p.masked, p.opaqueRun, p.maskedRun}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
-    if (layout_) vk.vkDestroyPipelineLayout(dev, layout_, nullptr);
-    if (setLayout_) vk.vkDestroyDescriptorSetLayout(dev, setLayout_, nullptr);
-    for (VkSampler s : {compareLinear_, compareNearest_, depthSampler_}) if (s) vk.vkDestroySampler(dev, s, nullptr);
+    for (VkPipeline pipe : {momentRows_, momentColumns_}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
+    for (VkPipelineLayout l : {layout_, momentLayout_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
+    for (VkDescriptorSetLayout l : {setLayout_, momentSetLayout_}) if (l) vk.vkDestroyDescriptorSetLayout(dev, l, nullptr);
+    for (VkSampler s : {compareLinear_, compareNearest_, depthSampler_, momentSampler_}) if (s) vk.vkDestroySampler(dev, s, nullptr);
 }
 
 VkSampler ShadowPass::compareSampler(const ShadowSettings& s) const {
     // Hard and box filters compare at texel centres; the others want the 2x2 filtered compare.
+    // Moments: a cube map or atlas tile reads them with the 2x2 compare.
     const bool nearest = s.filter == ShadowFilter::Hard || s.filter == ShadowFilter::Box ||
                          (s.filter == ShadowFilter::Bilinear && s.shaderBilinear);
     return nearest ? compareNearest_ : compareLinear_;
@@ -151,7 +189,7 @@ VkSampler ShadowPass::compareSampler(const ShadowSettings& s) const {
 size_t ShadowPass::mapBytes() const {
     size_t bytes = 0;
     for (const auto& [id, m] : maps_)
-        bytes += size_t(m.image.desc.width) * m.image.desc.height * m.image.desc.layers * bytesPerTexel(m.image.desc.format);
+        for (const Image* i : {&m.image, &m.moments}) bytes += size_t(i->desc.width) * i->desc.height * i->desc.layers * bytesPerTexel(i->desc.format);
     return bytes;
 }
 
@@ -163,8 +201,10 @@ const ShadowLightOutputs* ShadowPass::find(uint64_t id) const {
 
 void ShadowPass::destroyMap(LightMap& m) {
     if (m.sampledView) ctx_.vk().vkDestroyImageView(ctx_.device(), m.sampledView, nullptr);
-    m.sampledView = VK_NULL_HANDLE;
+    if (m.momentsView) ctx_.vk().vkDestroyImageView(ctx_.device(), m.momentsView, nullptr);
+    m.sampledView = m.momentsView = VK_NULL_HANDLE;
     destroyImage(ctx_, m.image);
+    destroyImage(ctx_, m.moments);
 }
 
 void ShadowPass::beginFrame(uint64_t frameIndex) {
@@ -209,13 +249,14 @@ void ShadowPass::beginFrame(uint64_t frameIndex) {
     }
 }
 
-Result<ShadowPass::LightMap*> ShadowPass::mapFor(uint64_t id, const ShadowPlan& plan, VkFormat format) {
+Result<ShadowPass::LightMap*> ShadowPass::mapFor(uint64_t id, const ShadowPlan& plan, VkFormat format, bool moments) {
     const bool cube = plan.type == LightType::Point;
     if (auto it = maps_.find(id); it != maps_.end()) {
         const ImageDesc& d = it->second.image.desc;
         // Fewer cascades than the map holds reuse it (the spare layers are never read): a moving
         // camera whose depth range crosses a cascade-count boundary does not reallocate each time.
-        if (d.format == format && d.width == plan.resolution && d.layers >= plan.layers && d.cube == cube) {
+        if (d.format == format && d.width == plan.resolution && d.layers >= plan.layers && d.cube == cube &&
+            (it->second.moments.image != VK_NULL_HANDLE) == moments) {
             it->second.lastFrame = frame_;
             return &it->second;
         }
@@ -237,6 +278,21 @@ Result<ShadowPass::LightMap*> ShadowPass::mapFor(uint64_t id, const ShadowPlan& 
         return penumbra::Unexpected(view.error());
     }
     m.sampledView = *view;
+    if (moments) {
+        const ImageDesc md{kMomentFormat, plan.resolution, plan.resolution, plan.layers, 1, false,
+                           VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT};
+        auto mi = createImage(ctx_, md, "penumbra.shadow.moments");
+        auto mv = mi ? createImageView(ctx_, mi->image, kMomentFormat, VK_IMAGE_VIEW_TYPE_2D_ARRAY, 0, plan.layers, 1,
+                                       "penumbra.shadow.moments.sampled")
+                     : Result<VkImageView>(penumbra::Unexpected(mi.error()));
+        if (!mv) {
+            if (mi) destroyImage(ctx_, *mi);
+            destroyMap(m);
+            return penumbra::Unexpected(mv.error());
+        }
+        m.moments = *mi;
+        m.momentsView = *mv;
+    }
     ++allocations_;
     return &maps_.emplace(id, m).first->second;
 }
@@ -259,7 +315,11 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     if (r.atlas && r.light.type != LightType::Directional) return planAtlas(view, r, out);
     out.plan = planCached(r.id, 0, r.light, r.scene, view, settings);
     // The budget: halve the resolution until this light's map fits beside the ones planned first.
-    auto bytesOf = [&](const ShadowPlan& p) { return uint64_t(p.resolution) * p.resolution * p.layers * bytesPerTexel(settings.format); };
+    const bool moments = wantsMoments(settings, r.light.type);
+    PENUMBRA_CHECK(!moments || momentsSupported_, "ShadowFilter::Moments needs R32G32B32A32_SFLOAT colour attachments with linear "
+                                                  "filtering, which this device lacks (ShadowPass::supportsMoments())");
+    const uint64_t texelBytes = bytesPerTexel(settings.format) + (moments ? bytesPerTexel(kMomentFormat) : 0);
+    auto bytesOf = [&](const ShadowPlan& p) { return uint64_t(p.resolution) * p.resolution * p.layers * texelBytes; };
     if (out.plan.rendered && plannedBytes_ + bytesOf(out.plan) > budget_) {
         ShadowSettings smaller = settings;
         const uint32_t wanted = out.plan.resolution;
@@ -278,13 +338,13 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     }
     out.uniforms = makeShadowUniforms(out.plan, settings, r.light, view, /*hardwareBilinear=*/true);
     if (!out.plan.rendered) return &out;
-    auto map = mapFor(r.id, out.plan, settings.format);
+    auto map = mapFor(r.id, out.plan, settings.format, moments);
     if (!map) {
         outputs_.pop_back();
         return penumbra::Unexpected(map.error());
     }
     const ImageDesc& held = (*map)->image.desc;  // spare cascades count too
-    plannedBytes_ += uint64_t(held.width) * held.height * held.layers * bytesPerTexel(held.format);
+    plannedBytes_ += uint64_t(held.width) * held.height * held.layers * texelBytes;
     const uint64_t contentKey = contentKeyOf(out.plan, settings, everyCasterVersion(r.castersVersion, r.dynamicCastersVersion, r.dynamicCasters.size()));
     LightMap& m = **map;
     out.cached = settings.cache && m.everRendered && m.contentKey == contentKey;
@@ -308,6 +368,7 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     }
     out.image = m.image.image;
     out.view = m.sampledView;
+    out.momentsView = m.momentsView;
     Planned p;
     p.output = outputs_.size() - 1;
     p.settings = settings;
@@ -465,9 +526,78 @@ void ShadowPass::addLightPasses(RenderGraph& graph, const Planned& p, ShadowLigh
                 });
             map = pass.map;
         }
-        m.everRendered = true;
     }
+    if (m.moments.image) {
+        ImportedImageDesc md;
+        md.image = m.moments.image;
+        md.view = m.momentsView;
+        md.format = kMomentFormat;
+        md.width = md.height = plan.resolution;
+        md.layers = m.moments.desc.layers;
+        md.usage = m.moments.desc.usage;
+        // Written with the map, so in the map's state before its first drawing (UNDEFINED) and
+        // kLeftState after; a host's statesIn speaks for the map only.
+        md.initial = m.everRendered ? kLeftState : ResourceState{};
+        md.final = kLeftState;
+        out.moments = graph.importImage(p.name + ".moments", md);
+        if (p.render) out.moments = addMomentPasses(graph, p, plan, map, out.moments);
+    }
+    if (p.render) m.everRendered = true;
     out.map = map;
+}
+
+ImageHandle ShadowPass::addMomentPasses(RenderGraph& graph, const Planned& p, const ShadowPlan& plan, ImageHandle map,
+                                        ImageHandle moments) {
+    const float radius = float(p.settings.momentBlurTexels);
+    // Perspective (spot) maps store a hyperbola of distance: the rows pass takes linear depth.
+    const bool ortho = plan.type == LightType::Directional;
+    const float nearPlane = ortho ? 0.0f : float(plan.nearPlane), farPlane = ortho ? 0.0f : float(plan.farPlane);
+    for (uint32_t layer = 0; layer < plan.layers; ++layer) {
+        const std::string suffix = ".c" + std::to_string(layer);
+        struct RowData { ImageHandle map, rows; };
+        const auto& rows = graph.addPass<RowData>(
+            p.name + ".moments.rows" + suffix,
+            [&](PassBuilder& b, RowData& d) {
+                d.map = b.read(map, ImageRead::Sampled, kStageFragment);
+                AttachmentOptions every;
+                every.load = LoadOp::DontCare;  // every texel is written
+                d.rows = b.writeColor(b.createImage(p.name + ".moments.rows" + suffix, {kMomentFormat, plan.resolution, plan.resolution}), every);
+            },
+            [this, push = glm::vec4(radius, float(layer), nearPlane, farPlane)](PassContext& ctx, const RowData& d) {
+                momentPass(ctx, momentRows_, {depthSampler_, ctx.view(d.map), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL}, push);
+            });
+        struct ColumnData { ImageHandle rows, moments; };
+        const auto& columns = graph.addPass<ColumnData>(
+            p.name + ".moments.columns" + suffix,
+            [&](PassBuilder& b, ColumnData& d) {
+                d.rows = b.read(rows.rows, ImageRead::Sampled, kStageFragment);
+                AttachmentOptions every;
+                every.load = LoadOp::DontCare;
+                every.baseLayer = layer;
+                every.layerCount = 1;
+                d.moments = b.writeColor(moments, every);
+            },
+            [this, push = glm::vec4(radius, 0.0f, 0.0f, 0.0f)](PassContext& ctx, const ColumnData& d) {
+                momentPass(ctx, momentColumns_, {depthSampler_, ctx.view(d.rows), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL}, push);
+            });
+        moments = columns.moments;
+    }
+    return moments;
+}
+
+void ShadowPass::momentPass(PassContext& ctx, VkPipeline pipe, const VkDescriptorImageInfo& source, const glm::vec4& push) const {
+    const VulkanFunctions& vk = ctx.context().vk();
+    const VkExtent2D area = ctx.renderArea();
+    const VkViewport viewport{0, 0, float(area.width), float(area.height), 0.0f, 1.0f};
+    const VkRect2D scissor{{0, 0}, area};
+    vk.vkCmdSetViewport(ctx.cmd(), 0, 1, &viewport);
+    vk.vkCmdSetScissor(ctx.cmd(), 0, 1, &scissor);
+    vk.vkCmdSetCullMode(ctx.cmd(), VK_CULL_MODE_NONE);
+    vk.vkCmdSetFrontFace(ctx.cmd(), VK_FRONT_FACE_COUNTER_CLOCKWISE);
+    vk.vkCmdBindPipeline(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+    pushImage(ctx_, ctx.cmd(), momentLayout_, 0, source);
+    vk.vkCmdPushConstants(ctx.cmd(), momentLayout_, VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push, &push);
+    vk.vkCmdDraw(ctx.cmd(), 3, 1, 0, 0);
 }
 
 void ShadowPass::discardFrame() {
@@ -524,7 +654,7 @@ Result<void> ShadowPass::record(VkCommandBuffer cmd, std::span<const ShadowMapSt
         for (const ShadowMapState& s : statesIn)
             if (s.id == out.id) initial = s.state;
         addLightPasses(graph, p, out, initial);
-        out.map = {};  // the handle belongs to record()'s own graph
+        out.map = out.moments = {};  // the handles belong to record()'s own graph
     }
     if (auto ok = graph.compile(); !ok) return ok;
     return graph.execute(cmd);

@@ -18,6 +18,7 @@ const char* shadowFilterName(ShadowFilter f) {
     case ShadowFilter::Box: return "box";
     case ShadowFilter::Poisson: return "poisson";
     case ShadowFilter::Pcss: return "pcss";
+    case ShadowFilter::Moments: return "moments";
     }
     return "unknown";
 }
@@ -157,6 +158,7 @@ double filterReachTexels(const ShadowSettings& s) {
     case ShadowFilter::Box: r = std::ceil(double(s.pcfSize) / 2); break;
     case ShadowFilter::Poisson: r = double(s.poissonRadiusTexels) + 1; break;
     case ShadowFilter::Pcss: r = double(s.pcssMaxRadiusTexels) + 1; break;
+    case ShadowFilter::Moments: r = double(s.momentBlurTexels) + 1; break;
     }
     return r + double(s.normalOffsetTexels) + 2;
 }
@@ -498,6 +500,10 @@ ShadowPlan planShadow(const Light& light, const ShadowScene& scene, const Shadow
     PENUMBRA_CHECK(s.poissonTaps >= 4 && s.poissonTaps <= 64, "ShadowSettings::poissonTaps must be in 4..64");
     PENUMBRA_CHECK(s.pcssBlockerTaps >= 4 && s.pcssBlockerTaps <= 64 && s.pcssFilterTaps >= 4 && s.pcssFilterTaps <= 64,
                    "ShadowSettings::pcss taps must be in 4..64");
+    PENUMBRA_CHECK(s.momentBlurTexels <= 16, "ShadowSettings::momentBlurTexels must be in 0..16");
+    PENUMBRA_CHECK(s.momentBias >= 0.0f && s.momentBias <= 0.1f, "ShadowSettings::momentBias must be in 0..0.1");
+    PENUMBRA_CHECK(s.momentBleedReduction >= 0.0f && s.momentBleedReduction <= 0.9f,
+                   "ShadowSettings::momentBleedReduction must be in 0..0.9");
     PENUMBRA_CHECK(viewWidth > 0 && viewHeight > 0, "planShadow: empty view");
     ShadowPlan plan;
     plan.type = light.type;
@@ -523,6 +529,7 @@ int shaderFilterCode(ShadowFilter f, bool shaderBilinear, bool hardwareBilinear)
     case ShadowFilter::Box: return PENUMBRA_FILTER_BOX;
     case ShadowFilter::Poisson: return PENUMBRA_FILTER_POISSON;
     case ShadowFilter::Pcss: return PENUMBRA_FILTER_PCSS;
+    case ShadowFilter::Moments: return PENUMBRA_FILTER_MOMENTS;
     }
     return PENUMBRA_FILTER_BILINEAR;
 }
@@ -556,6 +563,7 @@ ShadowUniforms makeShadowUniforms(const ShadowPlan& plan, const ShadowSettings& 
                 float(shaderFilterCode(s.filter, s.shaderBilinear, hardwareBilinear)), float(plan.resolution)};
     const float taps = s.filter == ShadowFilter::Box ? float(s.pcfSize) : float(s.poissonTaps);
     u.kernel = {taps, s.poissonRadiusTexels, float(s.pcssBlockerTaps), float(s.pcssFilterTaps)};
+    if (s.filter == ShadowFilter::Moments) u.kernel = {s.momentBias, s.momentBleedReduction, float(s.momentBlurTexels), 0.0f};
     u.layout = {float(plan.layers), s.cascadeBlend, float(plan.nearPlane), float(plan.farPlane)};
     const float size = light.type == LightType::Directional ? float(std::tan(double(light.angularRadius))) : light.radius;
     u.light = glm::vec4(glm::vec3(light.position - f.position), size);

@@ -7,6 +7,9 @@
 // `host.shadow`), include this file, bind the map twice at bindings of your choosing (a comparison
 // sampler and a plain nearest sampler on the same view), and call penumbraShadow2D() (directional
 // cascades, spot) or penumbraShadowCube() (point). Both return visibility 0..1 toward the light.
+// ShadowFilter::Moments: the 2D functions' overloads that take a third sampler read the map's
+// moments (ShadowLightOutputs::moments, a linear sampler: ShadowPass::momentSampler()); without
+// it, and for cube maps, a Moments light is read with the 2x2 compare.
 // Nothing here reads Penumbra's frame block: only the PenumbraShadow you name and the samplers
 // you pass. Light direction and attenuation for a host's own light block: penumbra_lights.glsl.
 // The block is read in place through the macro, never copied into a function argument: a copied
@@ -15,6 +18,7 @@
 #ifndef PENUMBRA_SHADOW_GLSL
 #define PENUMBRA_SHADOW_GLSL
 
+#include "penumbra_moments.glsl"
 #include "penumbra_shadow_types.glsl"
 
 // The filter: a compile-time PENUMBRA_SHADOW_FILTER (one of PENUMBRA_FILTER_*), else the
@@ -84,15 +88,26 @@ float penumbraTap2D(sampler2DArrayShadow cmp, vec3 ts, vec2 offsetUv, vec2 dz, f
     return penumbraCompare2D(cmp, ts.xy + offsetUv, layer, clamp(z, 0.0, 1.0));
 }
 
-float penumbraFilter2D(sampler2DArrayShadow cmp, sampler2DArray depth, vec3 ts, vec2 dz, int layer,
-                       vec2 fragCoord) {
+// The receiver's linear depth 0..1 in a layer, as the moments hold it (penumbra_moments.glsl).
+float penumbraMomentDepth(float z) {
+    if (PENUMBRA_SHADOW_DATA.viewForward.w > 0.5) return z;  // orthographic: stored depth is linear
+    return penumbraMomentLinear(z, PENUMBRA_SHADOW_DATA.layout_.z, PENUMBRA_SHADOW_DATA.layout_.w);
+}
+
+// `withMoments` false: the caller has no moment sampler (`moments` is any sampler2DArray, never
+// read), and a Moments light takes the 2x2 compare.
+float penumbraFilter2D(sampler2DArrayShadow cmp, sampler2DArray depth, sampler2DArray moments, bool withMoments, vec3 ts,
+                       vec2 dz, int layer, vec2 fragCoord) {
 #if PENUMBRA_SKIPS(512)
     return clamp(ts.x + ts.y + ts.z + dz.x + dz.y, 0.0, 1.0);  // the coordinates stay live, no lookup
 #endif
     int filterMode = penumbraFilterMode();
     float res = PENUMBRA_SHADOW_DATA.params.w;
     float L = float(layer);
-    if (filterMode == PENUMBRA_FILTER_HARD || filterMode == PENUMBRA_FILTER_BILINEAR)
+    if (filterMode == PENUMBRA_FILTER_MOMENTS && withMoments)
+        return penumbraMomentVisibility(texture(moments, vec3(ts.xy, L)), penumbraMomentDepth(ts.z), PENUMBRA_SHADOW_DATA.kernel.x,
+                                        PENUMBRA_SHADOW_DATA.kernel.y);
+    if (filterMode == PENUMBRA_FILTER_HARD || filterMode == PENUMBRA_FILTER_BILINEAR || filterMode == PENUMBRA_FILTER_MOMENTS)
         return penumbraCompare2D(cmp, ts.xy, L, ts.z);
     if (filterMode == PENUMBRA_FILTER_BILINEAR_SHADER) return penumbraBilinear2D(cmp, ts.xy, L, ts.z, res);
     if (filterMode == PENUMBRA_FILTER_BOX) {
@@ -177,8 +192,8 @@ vec4 penumbraLightClipOffset(int layer, vec3 wsPos, vec3 wsN) {
 
 // One layer's visibility from the receiver's light clip coordinates `cs` (penumbraLightClip,
 // per pixel or interpolated); wsPos and wsN serve the receiver-plane bias of the wide filters.
-float penumbraLayer2DFromClip(sampler2DArrayShadow cmp, sampler2DArray depth, vec4 cs, vec3 wsPos, vec3 wsN,
-                              int layer, vec2 fragCoord) {
+float penumbraLayer2DFromClip(sampler2DArrayShadow cmp, sampler2DArray depth, sampler2DArray moments, bool withMoments, vec4 cs,
+                              vec3 wsPos, vec3 wsN, int layer, vec2 fragCoord) {
     if (cs.w <= 0.0) return 1.0;
     vec3 ndc = cs.xyz / cs.w;
     vec3 ts = vec3(ndc.xy * 0.5 + 0.5, ndc.z);
@@ -196,12 +211,24 @@ float penumbraLayer2DFromClip(sampler2DArrayShadow cmp, sampler2DArray depth, ve
         float det = d1.x * d2.y - d2.x * d1.y;
         if (abs(det) > 1e-12) dz = vec2(d1.z * d2.y - d2.z * d1.y, d2.z * d1.x - d1.z * d2.x) / det;
     }
-    return penumbraFilter2D(cmp, depth, vec3(ts.xy, max(ts.z, 0.0)), dz, layer, fragCoord);
+    return penumbraFilter2D(cmp, depth, moments, withMoments, vec3(ts.xy, max(ts.z, 0.0)), dz, layer, fragCoord);
+}
+float penumbraLayer2DFromClip(sampler2DArrayShadow cmp, sampler2DArray depth, sampler2DArray moments, vec4 cs, vec3 wsPos,
+                              vec3 wsN, int layer, vec2 fragCoord) {
+    return penumbraLayer2DFromClip(cmp, depth, moments, true, cs, wsPos, wsN, layer, fragCoord);
+}
+float penumbraLayer2DFromClip(sampler2DArrayShadow cmp, sampler2DArray depth, vec4 cs, vec3 wsPos, vec3 wsN,
+                              int layer, vec2 fragCoord) {
+    return penumbraLayer2DFromClip(cmp, depth, depth, false, cs, wsPos, wsN, layer, fragCoord);
 }
 
-float penumbraLayer2D(sampler2DArrayShadow cmp, sampler2DArray depth, vec3 wsPos, vec3 wsN,
-                      int layer, vec2 fragCoord) {
-    return penumbraLayer2DFromClip(cmp, depth, penumbraLightClip(layer, wsPos, wsN), wsPos, wsN, layer, fragCoord);
+float penumbraLayer2D(sampler2DArrayShadow cmp, sampler2DArray depth, sampler2DArray moments, bool withMoments, vec3 wsPos,
+                      vec3 wsN, int layer, vec2 fragCoord) {
+    return penumbraLayer2DFromClip(cmp, depth, moments, withMoments, penumbraLightClip(layer, wsPos, wsN), wsPos, wsN, layer,
+                                   fragCoord);
+}
+float penumbraLayer2D(sampler2DArrayShadow cmp, sampler2DArray depth, vec3 wsPos, vec3 wsN, int layer, vec2 fragCoord) {
+    return penumbraLayer2D(cmp, depth, depth, false, wsPos, wsN, layer, fragCoord);
 }
 
 // Cascades by view depth, blended over the last cascadeBlend of each one: the cascade to read
@@ -221,13 +248,20 @@ int penumbraCascade(vec3 wsPos, out float blend) {
     return c;
 }
 
-float penumbraShadow2D(sampler2DArrayShadow cmp, sampler2DArray depth, vec3 wsPos, vec3 wsN,
-                       vec2 fragCoord) {
+float penumbraShadow2D(sampler2DArrayShadow cmp, sampler2DArray depth, sampler2DArray moments, bool withMoments, vec3 wsPos,
+                       vec3 wsN, vec2 fragCoord) {
     float blend;
     int c = penumbraCascade(wsPos, blend);
-    float v = penumbraLayer2D(cmp, depth, wsPos, wsN, c, fragCoord);
-    if (blend > 0.0) v = mix(v, penumbraLayer2D(cmp, depth, wsPos, wsN, c + 1, fragCoord), blend);
+    float v = penumbraLayer2D(cmp, depth, moments, withMoments, wsPos, wsN, c, fragCoord);
+    if (blend > 0.0) v = mix(v, penumbraLayer2D(cmp, depth, moments, withMoments, wsPos, wsN, c + 1, fragCoord), blend);
     return v;
+}
+float penumbraShadow2D(sampler2DArrayShadow cmp, sampler2DArray depth, sampler2DArray moments, vec3 wsPos, vec3 wsN,
+                       vec2 fragCoord) {
+    return penumbraShadow2D(cmp, depth, moments, true, wsPos, wsN, fragCoord);
+}
+float penumbraShadow2D(sampler2DArrayShadow cmp, sampler2DArray depth, vec3 wsPos, vec3 wsN, vec2 fragCoord) {
+    return penumbraShadow2D(cmp, depth, depth, false, wsPos, wsN, fragCoord);
 }
 
 // ---- Cube maps (point lights) ----
@@ -278,7 +312,7 @@ float penumbraShadowCube(samplerCubeShadow cmp, samplerCube depth, vec3 wsPos, v
     float z = penumbraCubeCompareDepth(v);
     int filterMode = penumbraFilterMode();
     if (filterMode == PENUMBRA_FILTER_HARD || filterMode == PENUMBRA_FILTER_BILINEAR ||
-        filterMode == PENUMBRA_FILTER_BILINEAR_SHADER)
+        filterMode == PENUMBRA_FILTER_BILINEAR_SHADER || filterMode == PENUMBRA_FILTER_MOMENTS)
         return texture(cmp, vec4(v, z));
     // Offsets in the plane of the selected face: one texel is 2m/res there.
     vec3 a = abs(v);

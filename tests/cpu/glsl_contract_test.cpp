@@ -54,7 +54,7 @@ std::string spvOf(const std::string& shader) {
 struct Row {
     std::string shader;
     int set = -1, binding = -1;
-    std::string glslType, descriptorType, layout;
+    std::string glslType, descriptorType, layout, state;
 };
 
 std::vector<Row> bindingsTable() {
@@ -74,7 +74,8 @@ std::vector<Row> bindingsTable() {
                 cells.push_back(cell);
             }
             if (cells.size() < 6) continue;
-            rows.push_back({cells[0], std::stoi(cells[1]), std::stoi(cells[2]), cells[3], cells[4], cells[5]});
+            rows.push_back({cells[0], std::stoi(cells[1]), std::stoi(cells[2]), cells[3], cells[4], cells[5],
+                            cells.size() > 6 ? cells[6] : ""});
         }
     }
     return rows;
@@ -163,7 +164,9 @@ TEST_F(GlslContract, TheTablesBindingNumbersAreTheInterfaceDefaults) {
         EXPECT_EQ(row.set, PENUMBRA_SET_FRAME) << row.shader;
         const bool clustered = row.shader == "lit_clustered.frag";
         const auto& expected = clustered ? lightList : penumbraMain;
-        if (auto it = expected.find(row.glslType); it != expected.end()) {
+        if (row.state.find("the moments") != std::string::npos) {  // a second sampler2DArray in 2D-map passes
+            EXPECT_EQ(row.binding, PENUMBRA_BINDING_SHADOW_MOMENTS) << row.shader;
+        } else if (auto it = expected.find(row.glslType); it != expected.end()) {
             EXPECT_EQ(row.binding, it->second) << row.shader << " " << row.glslType;
             listed += clustered;
         }

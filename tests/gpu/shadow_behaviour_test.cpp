@@ -212,6 +212,40 @@ TEST_F(ShadowBehaviour, AnUnchangedLightKeepsItsCachedMapWithoutALightPass) {
     EXPECT_TRUE(hasPrefix(c.passes, "shadow."));
 }
 
+// Moment shadow maps: the moment passes run with the light pass and only then; a cached map keeps
+// its moments (no pass of either kind), a new blur radius draws both again, and the shadow memory
+// counts the moments' four floats a texel beside the map's depth.
+TEST_F(ShadowBehaviour, AMomentMapKeepsItsMomentsWhileCachedAndBlursAgainForANewRadius) {
+    Scene scene = *builtinScene("spotsoft");
+    Harness h(scene);
+    ShadowSettings settings;
+    settings.filter = ShadowFilter::Moments;
+    settings.momentBlurTexels = 2;
+    auto momentPasses = [](const Frame& f) {
+        size_t n = 0;
+        for (const std::string& p : f.passes) n += p.find(".moments.") != std::string::npos ? 1 : 0;
+        return n;
+    };
+    const Frame a = h.render(scene.cameras[0], settings, false);
+    ASSERT_TRUE(a.shadow.rendered && a.shadow.type == LightType::Spot);
+    EXPECT_FALSE(a.cached);
+    EXPECT_EQ(momentPasses(a), 2u * a.shadow.layers) << "rows and columns per layer";
+    EXPECT_TRUE(hasPrefix(a.passes, "shadow.spot"));
+    EXPECT_EQ(a.shadowBytes, size_t(a.shadow.resolution) * a.shadow.resolution * a.shadow.layers * (4 + 16));
+    const Frame b = h.render(scene.cameras[0], settings, false);
+    EXPECT_TRUE(b.cached);
+    EXPECT_EQ(momentPasses(b), 0u) << "a cached map keeps its moments";
+    EXPECT_FALSE(hasPrefix(b.passes, "shadow.spot")) << "and gets no light pass";
+    settings.momentBlurTexels = 3;
+    const Frame c = h.render(scene.cameras[0], settings, false);
+    EXPECT_FALSE(c.cached);
+    EXPECT_EQ(momentPasses(c), 2u * c.shadow.layers);
+    settings.filter = ShadowFilter::Bilinear;  // no moments: no moment memory either
+    const Frame d = h.render(scene.cameras[0], settings, false);
+    EXPECT_EQ(momentPasses(d), 0u);
+    EXPECT_EQ(d.shadowBytes, size_t(d.shadow.resolution) * d.shadow.resolution * d.shadow.layers * 4);
+}
+
 TEST_F(ShadowBehaviour, ALightThatCannotShadowTheViewGetsNoPassAndNoMemory) {
     Scene scene = *builtinScene("cube_on_plane");
     Harness h(scene);

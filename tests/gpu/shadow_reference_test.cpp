@@ -153,3 +153,75 @@ TEST_F(ShadowReference, SharedModelsOnAGroundPlane) {
         expectTargets(test::judge(*scene, name, tools::RenderRequest{}));
     }
 }
+
+namespace {
+
+// Light in the umbra, away from its edges: pixels the ray cast finds fully shadowed whose every
+// judged neighbour within `radius` pixels is fully shadowed too (the blur's footprint, and more,
+// lies in the umbra), with the rendered V there.
+struct UmbraLeak {
+    size_t pixels = 0, leaking = 0;  // leaking: V > 0.1
+    double meanV = 0, maxV = 0;
+};
+UmbraLeak umbraLeak(const test::Judged& j, int radius) {
+    UmbraLeak u;
+    const int w = int(j.frame.aov.width), h = int(j.frame.aov.height);
+    auto exact = [&](int x, int y) { return j.cmp.exact[size_t(y) * size_t(w) + size_t(x)]; };
+    for (int y = radius; y < h - radius; ++y)
+        for (int x = radius; x < w - radius; ++x) {
+            if (exact(x, y) != 0.0f) continue;
+            bool deep = true;
+            for (int dy = -radius; dy <= radius && deep; ++dy)
+                for (int dx = -radius; dx <= radius && deep; ++dx) deep = exact(x + dx, y + dy) <= 0.0f;
+            if (!deep) continue;
+            const double v = j.frame.aov.normalVisibility[(size_t(y) * size_t(w) + size_t(x)) * 4 + 3];
+            ++u.pixels;
+            u.leaking += v > 0.1 ? 1 : 0;
+            u.meanV += v;
+            u.maxV = std::max(u.maxV, v);
+        }
+    if (u.pixels) u.meanV /= double(u.pixels);
+    return u;
+}
+
+}  // namespace
+
+// Moment shadow maps (ShadowFilter::Moments) against the ray cast: a sun's cascades (orthographic,
+// linear depth) and a spot (perspective depth made linear). At a 3-texel blur the hard-light
+// targets hold with the tolerances of a filter of radius 2 texels; the umbra, from where the
+// blur's whole footprint lies in it, must stay dark: V > 0.1 on under 0.5% of its pixels, mean V
+// under 0.02; and with a 9-texel blur too. (A receiver close behind its occluder, where a moment
+// bound leaks most, is tests/cpu/moments_test.cpp's; the bench's hovering_slab row measures it.)
+TEST_F(ShadowReference, MomentShadowMapsMatchTheRayCastAndKeepTheUmbraDark) {
+    Scene spot = *builtinScene("spotsoft");
+    spot.lights[0].radius = 0.0f;  // a hard spot: the targets are the hard-light ones
+    const std::vector<std::pair<std::string, Scene>> scenes = {{"default", *builtinScene("default")}, {"spot", spot}};
+    for (const auto& [label, scene] : scenes) {
+        double pixelsPerTexel = 0;  // measured on the 3-texel blur's edges
+        for (uint32_t radius : {1u, 4u}) {
+            tools::RenderRequest req;
+            req.shadows.filter = ShadowFilter::Moments;
+            req.shadows.momentBlurTexels = radius;
+            const std::string name = "moments_r" + std::to_string(radius) + "_" + label;
+            const auto j = test::judge(scene, name, req);
+            ASSERT_TRUE(j.ok) << name;
+            if (j.edgesMeasured && j.edges.samples > 0 && pixelsPerTexel == 0) pixelsPerTexel = j.edges.medianPixelsPerTexel;
+            ASSERT_GT(pixelsPerTexel, 0.0) << name << ": the edges were not measured";
+            // The footprint: the box's r texels, the bilinear tap's one and the normal offset's half,
+            // at the median texel size on screen, and 2 pixels for texels larger than the median.
+            const int inset = std::max(4, int(std::ceil((double(radius) + 1.5) * pixelsPerTexel)) + 2);
+            const UmbraLeak u = umbraLeak(j, inset);
+            std::printf("  umbra %d px in: %zu pixels, V > 0.1 on %zu (%.3f%%), mean V %.4f, max %.3f\n", inset, u.pixels, u.leaking,
+                        u.pixels ? 100.0 * double(u.leaking) / double(u.pixels) : 0.0, u.meanV, u.maxV);
+            EXPECT_GT(u.pixels, 200u) << name << ": no umbra in view";
+            EXPECT_LT(double(u.leaking), 0.005 * double(u.pixels)) << name;
+            EXPECT_LT(u.meanV, 0.02) << name;
+            if (radius == 1) {
+                test::Targets t;
+                t.meanAbsError = 0.02;
+                t.edgeP95 = 3.0;
+                expectTargets(j, t);
+            }
+        }
+    }
+}

@@ -35,10 +35,10 @@ namespace {
 
 struct Config {
     std::string id;           // unique within a scene
-    std::string technique;    // hard, pcf, box, poisson, pcss, planar
+    std::string technique;    // hard, pcf, box, poisson, pcss, moments, planar
     ShadowSettings shadows;
     PlanarSettings planar;
-    std::string family;       // resolution, filter, format, bias, cascades, peer, planar
+    std::string family;       // resolution, filter, moments, format, bias, cascades, peer, planar
 };
 
 const char* kColumns =
@@ -82,6 +82,12 @@ std::vector<Config> configs(bool quick) {
         Config c = make("pcss" + std::to_string(t) + "_2048", "filter", ShadowFilter::Pcss);
         c.shadows.pcssBlockerTaps = t;
         c.shadows.pcssFilterTaps = 2 * t;
+        out.push_back(c);
+    }
+    // Moment shadow maps: the blur's radius sets the penumbra (2r + 1 texels), one tap in the main pass.
+    for (uint32_t r : {1u, 2u, 4u, 8u}) {
+        Config c = make("moments_r" + std::to_string(r) + "_2048", "moments", ShadowFilter::Moments);
+        c.shadows.momentBlurTexels = r;
         out.push_back(c);
     }
     for (uint32_t r : {1024u, 2048u}) out.push_back(make("pcf_d16_" + std::to_string(r), "format", ShadowFilter::Bilinear, r, VK_FORMAT_D16_UNORM));
@@ -398,9 +404,10 @@ int run(int argc, char** argv) {
                 if (!depthFloors.count(key)) depthFloors[key] = floors.depthPass(*scene, r->shadow, std::min(frames, 7u));
                 floorMs = depthFloors[key];
             }
-            const size_t bytes = r->shadow.rendered ? size_t(r->shadow.resolution) * r->shadow.resolution * r->shadow.layers *
-                                                          (c.shadows.format == VK_FORMAT_D16_UNORM ? 2 : 4)
-                                                    : 0;
+            // Moments keep four floats a texel beside the depth.
+            const size_t texelBytes = (c.shadows.format == VK_FORMAT_D16_UNORM ? 2 : 4) +
+                                      (c.shadows.filter == ShadowFilter::Moments && r->shadow.type != LightType::Point ? 16 : 0);
+            const size_t bytes = r->shadow.rendered ? size_t(r->shadow.resolution) * r->shadow.resolution * r->shadow.layers * texelBytes : 0;
             const double error = soft ? m.meanAbsError : m.mismatch + 10.0 * (m.acneFraction + m.leakFraction);
             // The filter's cost over an unshadowed main pass, against the bare compare floor.
             if (baseMainMs < 0) {

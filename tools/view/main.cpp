@@ -39,7 +39,7 @@ constexpr const char* kUsageHead =
     "  --aov FILE.exr        write per-pixel P, N, V, A (contracts/aov.md)\n"
     "  --stats FILE.json     write camera, lights, knobs and timings (contracts/aov.md)\n"
     "  --width N --height N  image size, 1..16384 (default 960x540)\n"
-    "  --technique T         none | hard | pcf | box | poisson | pcss | planar (default pcf: 2x2 PCF)\n"
+    "  --technique T         none | hard | pcf | box | poisson | pcss | moments | planar (default pcf: 2x2 PCF)\n"
     "  --planar-offset P     planar: bias (depth bias, default) | order (receiver, shadow without\n"
     "                        depth test, then the rest); --planar-opacity O 0..1 (default 1)\n"
     "  --planar-bias-constant C --planar-bias-slope S   bias path (defaults -4, -1)\n"
@@ -49,6 +49,8 @@ constexpr const char* kUsageHead =
     "  --pcf-taps N          box filter size N x N: 3, 5, 7 (default 3)\n"
     "  --poisson-taps N      Vogel-disk taps, 4..64 (default 16); --poisson-radius R texels (2)\n"
     "  --pcss-blocker-taps N --pcss-filter-taps N   PCSS taps, 4..64 (16, 32)\n"
+    "  --moment-blur R       moments: box blur radius 0..16 texels (2); --moment-bias B 0..0.1 (1e-6)\n"
+    "  --moment-bleed C      moments: light bleeding reduction 0..0.9 (0)\n"
     "  --cascades K          directional cascades 1..4 (default: from the depth range)\n"
     "  --cascade-lambda L    practical split weight 0..1 (default 0.75)\n"
     "  --shadow-distance D   directional shadow distance, metres (default: the far plane)\n"
@@ -158,7 +160,8 @@ int run(int argc, char** argv) {
                                     "cascade-lambda", "shadow-distance", "shadow-strength", "shadow-color",
                                     "texels-per-pixel", "planar-offset", "planar-opacity", "planar-bias-constant",
                                     "planar-bias-slope", "lightmap-filter", "texel-size", "lightmap-view",
-                                    "renderdoc-capture", "tone-map", "time", "animation", "fps"});
+                                    "renderdoc-capture", "tone-map", "time", "animation", "fps", "moment-blur", "moment-bias",
+                                    "moment-bleed"});
     if (!args) return fail(2, args.error().message);
     if (args->flag("help")) {
         std::fputs(usage().c_str(), stdout);
@@ -193,11 +196,14 @@ int run(int argc, char** argv) {
     auto distance = args->number("shadow-distance", 0, 1e-6, 1e9);
     auto strength = args->number("shadow-strength", 1, 0, 1);
     auto tpp = args->number("texels-per-pixel", 0, 0, 64);
+    auto momentBlur = args->integer("moment-blur", defaults.momentBlurTexels, 0, 16);
+    auto momentBias = args->number("moment-bias", defaults.momentBias, 0, 0.1);
+    auto momentBleed = args->number("moment-bleed", defaults.momentBleedReduction, 0, 0.9);
     for (const Result<long>* r : {&width, &height, &frames, &res, &light, &camera, &pcfTaps, &poissonTaps, &blockerTaps,
-                                  &filterTaps, &cascades})
+                                  &filterTaps, &cascades, &momentBlur})
         if (!*r) return fail(2, r->error().message);
     for (const Result<double>* r : {&biasC, &biasS, &offset, &radius, &sunAngle, &exposure, &poissonRadius, &lambda,
-                                    &distance, &strength, &tpp})
+                                    &distance, &strength, &tpp, &momentBias, &momentBleed})
         if (!*r) return fail(2, r->error().message);
     if (*pcfTaps % 2 == 0) return fail(2, "--pcf-taps " + std::to_string(*pcfTaps) + " must be 3, 5 or 7");
     req.width = uint32_t(*width);
@@ -225,6 +231,9 @@ int run(int argc, char** argv) {
     req.shadows.maxDistance = float(*distance);
     req.shadows.strength = float(*strength);
     req.shadows.texelsPerPixel = float(*tpp);
+    req.shadows.momentBlurTexels = uint32_t(*momentBlur);
+    req.shadows.momentBias = float(*momentBias);
+    req.shadows.momentBleedReduction = float(*momentBleed);
     req.shadows.shaderBilinear = args->flag("shader-bilinear");
     req.shadows.cache = !args->flag("no-cache");
     auto shadowColor = args->triple("shadow-color", {0, 0, 0}, 0, 1);
@@ -237,12 +246,13 @@ int run(int argc, char** argv) {
     else if (technique == "box") req.shadows.filter = ShadowFilter::Box;
     else if (technique == "poisson") req.shadows.filter = ShadowFilter::Poisson;
     else if (technique == "pcss") req.shadows.filter = ShadowFilter::Pcss;
+    else if (technique == "moments") req.shadows.filter = ShadowFilter::Moments;
     else if (technique == "lightmap") {
         req.lightMap.enabled = true;
     } else if (technique == "planar") {
         req.shadows.enabled = false;
         req.planar.enabled = true;
-    } else return fail(2, "--technique '" + technique + "' is not available (none, hard, pcf, box, poisson, pcss, planar, lightmap)");
+    } else return fail(2, "--technique '" + technique + "' is not available (none, hard, pcf, box, poisson, pcss, moments, planar, lightmap)");
     const std::string lmFilter = args->string("lightmap-filter", "linear");
     if (lmFilter != "linear" && lmFilter != "nearest") return fail(2, "--lightmap-filter '" + lmFilter + "' is not one of linear, nearest");
     req.lightMap.linear = lmFilter == "linear";
@@ -522,6 +532,9 @@ int run(int argc, char** argv) {
                         {"poisson_radius_texels", double(req.shadows.poissonRadiusTexels)},
                         {"pcss_blocker_taps", int64_t(req.shadows.pcssBlockerTaps)},
                         {"pcss_filter_taps", int64_t(req.shadows.pcssFilterTaps)},
+                        {"moment_blur_texels", int64_t(req.shadows.momentBlurTexels)},
+                        {"moment_bias", double(req.shadows.momentBias)},
+                        {"moment_bleed_reduction", double(req.shadows.momentBleedReduction)},
                         {"cascades", int64_t(frame->shadow.type == LightType::Directional ? frame->shadow.layers : 0)},
                         {"cascade_lambda", double(req.shadows.cascadeLambda)},
                         {"shader_bilinear", req.shadows.shaderBilinear},

@@ -39,6 +39,9 @@
 #ifndef PENUMBRA_BINDING_EMISSIVE
 #define PENUMBRA_BINDING_EMISSIVE 11      // sampler2D, pushed per draw: the emissive texture (sRGB)
 #endif
+#ifndef PENUMBRA_BINDING_SHADOW_MOMENTS
+#define PENUMBRA_BINDING_SHADOW_MOMENTS 12  // sampler2DArray: the map's blurred moments, linear sampler (ShadowFilter::Moments)
+#endif
 // The light list pass (lit_clustered.frag): every added spot and point light in one draw.
 #ifndef PENUMBRA_BINDING_SHADOW_ATLAS
 #define PENUMBRA_BINDING_SHADOW_ATLAS 7   // sampler2DArrayShadow: the shadow atlas, compare sampler
@@ -109,6 +112,7 @@
 #define PENUMBRA_FILTER_POISSON 3
 #define PENUMBRA_FILTER_PCSS 4
 #define PENUMBRA_FILTER_BILINEAR_SHADER 5     // 2x2 in the shader: four nearest compares
+#define PENUMBRA_FILTER_MOMENTS 6             // moment shadow maps (cube maps: the comparison sampler's 2x2)
 
 // Limits. PenumbraShadow holds 6 projections (a cube's faces; at most PENUMBRA_MAX_CASCADES of
 // them used by a directional light).

@@ -39,6 +39,16 @@
 // layer, left in kLeftState like a map; a light's tiles are ShadowLightOutputs::tiles, and
 // atlasTileUniforms() gives the per-tile block penumbra_atlas.glsl reads.
 //
+// Moment shadow maps (ShadowFilter::Moments, directional and spot maps of their own): beside the
+// map, ShadowPass keeps an R32G32B32A32_SFLOAT image of as many layers, and after each light pass
+// that draws the map it adds two full-screen passes per layer ("<name>.moments.rows.cN", then
+// ".columns.cN"): the four moments of each texel's linear depth, box-blurred by
+// ShadowSettings::momentBlurTexels along rows into a transient, then along columns into the
+// layer. A cached map keeps its moments. ShadowLightOutputs::momentsView is the image's 2D-array
+// view, left in kLeftState like the map; bind it with momentSampler() at
+// PENUMBRA_BINDING_SHADOW_MOMENTS. The image is Penumbra's: record() takes it from where Penumbra
+// left it (statesIn names maps only), and the host only reads it.
+//
 // Ownership: ShadowPass owns its pipelines, samplers, maps and atlas. The host owns the caster buffers,
 // which must stay alive until the recorded work has executed. Destroy the ShadowPass only once
 // the GPU is done with its frames.
@@ -122,6 +132,9 @@ struct ShadowLightOutputs {
     VkImage image = VK_NULL_HANDLE;     // the light's map (see the contract above)
     VkImageView view = VK_NULL_HANDLE;  // to bind; the same every frame while the map keeps its size
     ImageHandle map;           // after addPasses(): the map in that graph (read it as CompareSampled)
+    // ShadowFilter::Moments on a map of its own: the blurred moments (see above); else null.
+    VkImageView momentsView = VK_NULL_HANDLE;
+    ImageHandle moments;       // after addPasses(): the moments in that graph (read them as Sampled)
     // Atlas lights (ShadowLightRequest::atlas): `image` and `view` are the atlas's, and each
     // layer's tile in texels (size 0: a culled face), placed by addPasses() or record(), or
     // earlier by placeAtlasTiles(). plan.resolution is then the side of every tile.
@@ -233,6 +246,11 @@ public:
     // PENUMBRA_BINDING_SHADOW_MAP) and the plain nearest one (PENUMBRA_BINDING_SHADOW_DEPTH).
     VkSampler compareSampler(const ShadowSettings& settings) const;
     VkSampler depthSampler() const { return depthSampler_; }
+    // ShadowFilter::Moments: the device renders and linearly filters R32G32B32A32_SFLOAT (plan()
+    // of a Moments light without it is a PENUMBRA_CHECK failure), and the sampler to read the
+    // moments with (linear, clamped to the edge).
+    bool supportsMoments() const { return momentsSupported_; }
+    VkSampler momentSampler() const { return momentSampler_; }
 
     size_t mapBytes() const;            // bytes held by live maps (retired ones not counted)
     uint64_t budgetBytes() const { return budget_; }
@@ -265,6 +283,8 @@ private:
     struct LightMap {
         Image image{};
         VkImageView sampledView = VK_NULL_HANDLE;
+        Image moments{};             // ShadowFilter::Moments: written whenever the map is drawn
+        VkImageView momentsView = VK_NULL_HANDLE;
         uint64_t contentKey = 0;     // what the map holds (0: nothing yet)
         uint64_t lastFrame = 0;
         bool everRendered = false;   // its layout is kLeftState (else UNDEFINED)
@@ -273,7 +293,11 @@ private:
         Light drawnLight;
         uint64_t drawnFrame = 0;
     };
-    Result<LightMap*> mapFor(uint64_t id, const ShadowPlan& plan, VkFormat format);
+    Result<LightMap*> mapFor(uint64_t id, const ShadowPlan& plan, VkFormat format, bool moments);
+    static constexpr VkFormat kMomentFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
+    static bool wantsMoments(const ShadowSettings& s, LightType type) {
+        return s.enabled && s.filter == ShadowFilter::Moments && type != LightType::Point;
+    }
     void destroyMap(LightMap& m);
     struct Planned {
         size_t output = 0;           // index into outputs_
@@ -284,6 +308,9 @@ private:
         std::string name;
     };
     void addLightPasses(RenderGraph& graph, const Planned& p, ShadowLightOutputs& out, const ResourceState& initial);
+    // The moment passes of a map drawn this frame (ShadowFilter::Moments), after its light passes.
+    ImageHandle addMomentPasses(RenderGraph& graph, const Planned& p, const ShadowPlan& plan, ImageHandle map, ImageHandle moments);
+    void momentPass(PassContext& ctx, VkPipeline pipe, const VkDescriptorImageInfo& source, const glm::vec4& push) const;
     // The atlas (shadow_pass_atlas.cpp).
     struct AtlasLight {
         uint64_t contentKey = 0;
@@ -353,6 +380,13 @@ private:
         VkPipeline opaque = VK_NULL_HANDLE, masked = VK_NULL_HANDLE, opaqueRun = VK_NULL_HANDLE, maskedRun = VK_NULL_HANDLE;
     };
     std::map<VkFormat, DepthPipelines> pipes_;
+    // The moment pass (ShadowFilter::Moments): rows from the map, columns into the moments.
+    VkDescriptorSetLayout momentSetLayout_ = VK_NULL_HANDLE;
+    VkPipelineLayout momentLayout_ = VK_NULL_HANDLE;
+    VkPipeline momentRows_ = VK_NULL_HANDLE, momentColumns_ = VK_NULL_HANDLE;
+    VkSampler momentSampler_ = VK_NULL_HANDLE;
+    bool momentsSupported_ = false;
+    Result<void> createMomentPipelines();
     VkSampler compareLinear_ = VK_NULL_HANDLE, compareNearest_ = VK_NULL_HANDLE, depthSampler_ = VK_NULL_HANDLE;
     std::map<uint64_t, LightMap> maps_;                     // by light id
     std::vector<std::pair<uint64_t, LightMap>> retired_;   // (frame retired, map)

@@ -30,8 +30,15 @@ enum class ShadowFilter {
     Box,       // N x N nearest compares, N = pcfSize (3, 5, 7)
     Poisson,   // a Vogel disk of poissonTaps bilinear compares, rotated per pixel
     Pcss,      // percentage-closer soft shadows from the light's radius or angular radius
+    // Moment shadow maps (Peters and Klein 2015, Hamburger 4MSM): after the light pass, the map's
+    // depths become four moments (z, z^2, z^3, z^4 of linear depth, 32-bit float), blurred by a
+    // separable box of 2 * momentBlurTexels + 1 texels; the main pass reads them with one bilinear
+    // tap and bounds the occluded fraction from them. Maps of their own (directional, spot) only:
+    // a point light's cube and an atlas tile are read with the 2x2 compare instead. It needs
+    // ShadowPass::supportsMoments(); the moment image costs 16 bytes a texel beside the map.
+    Moments,
 };
-const char* shadowFilterName(ShadowFilter filter);  // "hard", "pcf", "box", "poisson", "pcss"
+const char* shadowFilterName(ShadowFilter filter);  // "hard", "pcf", "box", "poisson", "pcss", "moments"
 
 struct ShadowSettings {
     bool enabled = true;
@@ -50,6 +57,9 @@ struct ShadowSettings {
     uint32_t pcssBlockerTaps = 16;    // Pcss: blocker search taps, 4..64
     uint32_t pcssFilterTaps = 32;     // Pcss: filter taps, 4..64
     float pcssMaxRadiusTexels = 32.0f;
+    uint32_t momentBlurTexels = 2;    // Moments: the box blur's radius, 0..16 texels (0: bilinear only)
+    float momentBias = 3e-7f;         // Moments: pull toward a safe moment vector, 0..0.1 (more: steadier, leaks more light)
+    float momentBleedReduction = 0.0f;  // Moments: visibility below it is cut to 0 (light bleeding), 0..0.9
     uint32_t cascades = 0;            // directional: 0 chooses 1..4 from the view's depth range
     float cascadeLambda = 0.75f;      // practical split: 0 uniform, 1 logarithmic
     float cascadeBlend = 0.1f;        // fraction of each cascade blended into the next
@@ -136,6 +146,7 @@ struct ShadowUniforms {
     glm::vec4 depthRange[2];
     glm::vec4 params;       // strength, normal offset (texels), filter, resolution
     glm::vec4 kernel;       // box size / disk taps, disk radius, pcss blocker taps, pcss filter taps
+                            // (Moments: moment bias, bleed reduction, blur radius, 0)
     glm::vec4 layout;       // layers, cascade blend, near, far
     glm::vec4 light;        // camera-relative position, light size
     glm::vec4 color;        // shadow colour, pcss max radius
