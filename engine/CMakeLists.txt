@@ -41,6 +41,7 @@ penumbra_library(penumbra penumbra
   src/shadow_pass.cpp
   src/shadow_pass_atlas.cpp
   src/shadow_atlas.cpp
+  src/virtual_shadow.cpp
 )
 target_include_directories(penumbra
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>

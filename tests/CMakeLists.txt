@@ -24,7 +24,8 @@ else()
 endif()
 
 add_executable(penumbra_cpu_tests cpu/graph_test.cpp cpu/scene_test.cpp cpu/gltf_test.cpp cpu/gltf_pose_test.cpp cpu/shadow_plan_test.cpp
-               cpu/planar_test.cpp cpu/shadow_atlas_test.cpp cpu/planar_receivers_test.cpp cpu/moments_test.cpp)
+               cpu/planar_test.cpp cpu/shadow_atlas_test.cpp cpu/planar_receivers_test.cpp cpu/moments_test.cpp
+               cpu/virtual_shadow_test.cpp)
 target_link_libraries(penumbra_cpu_tests PRIVATE penumbra::forward penumbra::gltf nlohmann_json::nlohmann_json GTest::gtest_main)
 # moments_test.cpp compiles shaders/include/penumbra_moments.glsl as C++.
 target_include_directories(penumbra_cpu_tests PRIVATE support ${PROJECT_SOURCE_DIR}/shaders/include)
@@ -36,7 +37,8 @@ gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/graph_test.cpp TEST_LIST c
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/scene_test.cpp TEST_LIST cpu_scene_tests)
 set_tests_properties(${cpu_graph_tests} PROPERTIES LABELS "cpu;graph")
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/gltf_test.cpp cpu/gltf_pose_test.cpp TEST_LIST cpu_gltf_tests)
-gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/shadow_plan_test.cpp cpu/moments_test.cpp TEST_LIST cpu_shadow_tests)
+gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/shadow_plan_test.cpp cpu/moments_test.cpp cpu/virtual_shadow_test.cpp
+                TEST_LIST cpu_shadow_tests)
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/planar_test.cpp TEST_LIST cpu_planar_tests)
 gtest_add_tests(TARGET penumbra_cpu_tests SOURCES cpu/planar_receivers_test.cpp TEST_LIST cpu_planar_receiver_tests)
 set_tests_properties(${cpu_planar_receiver_tests} PROPERTIES LABELS "cpu;planar")

@@ -18,4 +18,5 @@
 #include <penumbra/shadow_pass.h>
 #include <penumbra/shadows.h>
 #include <penumbra/timing.h>
+#include <penumbra/virtual_shadow.h>
 #include <penumbra/vulkan_functions.h>

@@ -1,0 +1,208 @@
+#include <penumbra/result.h>
+#include <penumbra/virtual_shadow.h>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <unordered_set>
+
+namespace penumbra {
+
+namespace {
+bool isPowerOfTwo(uint32_t v) { return v != 0 && (v & (v - 1)) == 0; }
+}  // namespace
+
+VirtualShadowMap::VirtualShadowMap(const VirtualShadowInfo& info) : info_(info) {
+    PENUMBRA_CHECK(info.levels >= 1 && info.levels <= 16, "VirtualShadowInfo::levels must be in 1..16");
+    PENUMBRA_CHECK(info.level0Extent > 0 && std::isfinite(info.level0Extent), "VirtualShadowInfo::level0Extent must be positive");
+    PENUMBRA_CHECK(isPowerOfTwo(info.pagesPerSide) && info.pagesPerSide >= 4 && info.pagesPerSide <= 512,
+                   "VirtualShadowInfo::pagesPerSide must be a power of two in 4..512");
+    PENUMBRA_CHECK(isPowerOfTwo(info.pageTexels) && info.pageTexels >= 16 && info.pageTexels <= 1024,
+                   "VirtualShadowInfo::pageTexels must be a power of two in 16..1024");
+    PENUMBRA_CHECK(info.texelsPerPixel > 0 && info.texelsPerPixel <= 16, "VirtualShadowInfo::texelsPerPixel must be in (0, 16]");
+    const auto side = uint32_t(std::lround(std::sqrt(double(info.physicalPages))));
+    PENUMBRA_CHECK(info.physicalPages >= 1 && info.physicalPages <= 65536 && side * side == info.physicalPages,
+                   "VirtualShadowInfo::physicalPages must be a square number in 1..65536");
+    freePages_.reserve(info.physicalPages);
+    for (uint32_t i = info.physicalPages; i-- > 0;) freePages_.push_back(i);  // page 0 is taken first
+}
+
+uint64_t VirtualShadowMap::key(const VirtualPage& p) {
+    return (uint64_t(p.level) << 56) ^ (uint64_t(uint32_t(p.x) & 0x0fffffffu) << 28) ^ uint64_t(uint32_t(p.y) & 0x0fffffffu);
+}
+
+double VirtualShadowMap::pageWorld(uint32_t level) const {
+    return std::ldexp(info_.level0Extent, int(level)) / double(info_.pagesPerSide);
+}
+
+double VirtualShadowMap::texelWorld(uint32_t level) const { return pageWorld(level) / double(info_.pageTexels); }
+
+glm::dvec2 VirtualShadowMap::toLight(const glm::dvec3& p) const { return glm::dvec2(lightView_ * glm::dvec4(p, 1.0)); }
+
+void VirtualShadowMap::setLight(const glm::dvec3& direction, const Bounds& scene) {
+    PENUMBRA_CHECK(glm::length(direction) > 0 && std::isfinite(glm::length(direction)), "VirtualShadowMap::setLight: no direction");
+    const glm::dvec3 forward = glm::normalize(direction);
+    const glm::dvec3 up = std::abs(forward.y) < 0.99 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);
+    const glm::dmat4 view = glm::lookAt(glm::dvec3(0.0), forward, up);
+    double nearDepth = 0, farDepth = 1;
+    if (!scene.empty()) {
+        nearDepth = 1e300;
+        farDepth = -1e300;
+        for (int i = 0; i < 8; ++i) {
+            const glm::dvec3 c((i & 1) ? scene.max.x : scene.min.x, (i & 2) ? scene.max.y : scene.min.y, (i & 4) ? scene.max.z : scene.min.z);
+            const double d = -(view * glm::dvec4(c, 1.0)).z;
+            nearDepth = std::min(nearDepth, d);
+            farDepth = std::max(farDepth, d);
+        }
+        const double margin = std::max(1e-3 * (farDepth - nearDepth), 1e-6 * std::max(std::abs(nearDepth), std::abs(farDepth)));
+        nearDepth -= margin;
+        farDepth += margin;
+    }
+    if (haveLight_ && view == lightView_ && nearDepth == nearDepth_ && farDepth == farDepth_) return;
+    lightView_ = view;
+    nearDepth_ = nearDepth;
+    farDepth_ = farDepth;
+    haveLight_ = true;
+    for (const auto& [k, r] : residentPages_) freePages_.push_back(r.physical);  // every page is stale
+    residentPages_.clear();
+}
+
+uint32_t VirtualShadowMap::levelOf(const glm::dvec3& eye, const glm::dvec3& p, double pixelAngle) const {
+    // Level l's window reaches at least (pagesPerSide / 2 - 1) pages from the eye's page; its
+    // texels are texelWorld(0) 2^l.
+    const double reach0 = info_.level0Extent * (0.5 - 1.0 / double(info_.pagesPerSide));
+    const double d = glm::length(p - eye);
+    const double window = d > reach0 ? std::ceil(std::log2(d / reach0)) : 0.0;
+    const double footprint = d * pixelAngle / info_.texelsPerPixel;
+    const double texel = footprint > texelWorld(0) ? std::ceil(std::log2(footprint / texelWorld(0))) : 0.0;
+    const double l = std::max(window, texel);
+    return uint32_t(std::clamp(std::isfinite(l) ? l : 0.0, 0.0, double(info_.levels - 1)));
+}
+
+VirtualPage VirtualShadowMap::pageOf(uint32_t level, const glm::dvec3& p) const {
+    const glm::dvec2 lp = toLight(p) / pageWorld(level);
+    return {level, int32_t(std::floor(lp.x)), int32_t(std::floor(lp.y))};
+}
+
+glm::ivec2 VirtualShadowMap::windowOrigin(uint32_t level, const glm::dvec3& eye) const {
+    const VirtualPage e = pageOf(level, eye);
+    const int32_t half = int32_t(info_.pagesPerSide / 2);
+    return {e.x - half, e.y - half};
+}
+
+glm::dmat4 VirtualShadowMap::pageClip(const VirtualPage& page) const {
+    const double w = pageWorld(page.level);
+    const double x0 = double(page.x) * w, y0 = double(page.y) * w;
+    // Light space to Vulkan clip: x, y of the page's square to -1..1, depth near..far to 0..1.
+    glm::dmat4 m(1.0);
+    m[0][0] = 2.0 / w;
+    m[1][1] = 2.0 / w;
+    m[2][2] = -1.0 / (farDepth_ - nearDepth_);
+    m[3][0] = -1.0 - 2.0 * x0 / w;
+    m[3][1] = -1.0 - 2.0 * y0 / w;
+    m[3][2] = -nearDepth_ / (farDepth_ - nearDepth_);
+    return m * lightView_;
+}
+
+bool VirtualShadowMap::touches(const VirtualPage& page, const Bounds& b) const {
+    glm::dvec2 lo(1e300), hi(-1e300);
+    for (int i = 0; i < 8; ++i) {
+        const glm::dvec3 c((i & 1) ? b.max.x : b.min.x, (i & 2) ? b.max.y : b.min.y, (i & 4) ? b.max.z : b.min.z);
+        const glm::dvec2 l = toLight(c);
+        lo = glm::min(lo, l);
+        hi = glm::max(hi, l);
+    }
+    const double w = pageWorld(page.level);
+    const double x0 = double(page.x) * w, y0 = double(page.y) * w;
+    return hi.x >= x0 && lo.x <= x0 + w && hi.y >= y0 && lo.y <= y0 + w;
+}
+
+std::vector<VirtualPageDraw> VirtualShadowMap::update(std::span<const VirtualPage> requested, std::span<const Bounds> moved) {
+    PENUMBRA_CHECK(haveLight_, "VirtualShadowMap::update: call setLight() first");
+    ++frame_;
+    stats_ = {};
+    // A moved caster stales every resident page its light-space rectangle meets.
+    std::unordered_set<uint64_t> stale;
+    for (const auto& [k, r] : residentPages_)
+        for (const Bounds& b : moved)
+            if (!b.empty() && touches(r.page, b)) {
+                stale.insert(k);
+                break;
+            }
+    stats_.invalidated = uint32_t(stale.size());
+    // The distinct requests: resident ones are kept (and drawn again if stale), the rest wait.
+    std::unordered_set<uint64_t> seen;
+    std::vector<VirtualPage> missing;
+    std::vector<VirtualPageDraw> draws;
+    for (const VirtualPage& p : requested) {
+        PENUMBRA_CHECK(p.level < info_.levels, "VirtualShadowMap::update: a page's level is out of range");
+        const uint64_t k = key(p);
+        if (!seen.insert(k).second) continue;
+        ++stats_.requested;
+        auto it = residentPages_.find(k);
+        if (it == residentPages_.end()) {
+            missing.push_back(p);
+            continue;
+        }
+        it->second.lastRequested = frame_;
+        if (stale.erase(k)) draws.push_back({p, it->second.physical, pageClip(p)});
+        else ++stats_.cached;
+    }
+    // Stale pages nobody asked for are dropped: their contents are wrong.
+    for (uint64_t k : stale) {
+        freePages_.push_back(residentPages_.at(k).physical);
+        residentPages_.erase(k);
+    }
+    // New pages: free physical pages first, then the least recently requested resident ones.
+    std::vector<std::pair<uint64_t, uint64_t>> victims;  // (last requested, key)
+    if (missing.size() > freePages_.size())
+        for (const auto& [k, r] : residentPages_)
+            if (r.lastRequested < frame_) victims.emplace_back(r.lastRequested, k);
+    std::sort(victims.begin(), victims.end());
+    size_t nextVictim = 0;
+    for (const VirtualPage& p : missing) {
+        uint32_t physical = 0;
+        if (!freePages_.empty()) {
+            physical = freePages_.back();
+            freePages_.pop_back();
+        } else if (nextVictim < victims.size()) {
+            const uint64_t v = victims[nextVictim++].second;
+            physical = residentPages_.at(v).physical;
+            residentPages_.erase(v);
+            ++stats_.evicted;
+        } else {
+            ++stats_.unserved;
+            continue;
+        }
+        residentPages_[key(p)] = {p, physical, frame_};
+        draws.push_back({p, physical, pageClip(p)});
+    }
+    stats_.drawn = uint32_t(draws.size());
+    stats_.resident = uint32_t(residentPages_.size());
+    return draws;
+}
+
+std::vector<uint32_t> VirtualShadowMap::pageTable(uint32_t level, const glm::dvec3& eye) const {
+    PENUMBRA_CHECK(level < info_.levels, "VirtualShadowMap::pageTable: level out of range");
+    const glm::ivec2 origin = windowOrigin(level, eye);
+    const uint32_t n = info_.pagesPerSide;
+    std::vector<uint32_t> table(size_t(n) * n, kNoPage);
+    for (uint32_t j = 0; j < n; ++j)
+        for (uint32_t i = 0; i < n; ++i) {
+            const int32_t x = origin.x + int32_t(i), y = origin.y + int32_t(j);
+            for (uint32_t l = level; l < info_.levels; ++l) {
+                // The page of level l over this page: coordinates halve per level (floor).
+                const int shift = int(l - level);
+                const VirtualPage p{l, x >> shift, y >> shift};
+                if (auto it = residentPages_.find(key(p)); it != residentPages_.end()) {
+                    table[size_t(j) * n + i] = it->second.physical | (l << 24);
+                    break;
+                }
+            }
+        }
+    return table;
+}
+
+}  // namespace penumbra
