@@ -24,7 +24,7 @@ struct PipelineDesc {
     bool depthTest = true, depthWrite = true;
     bool reversedDepth = false;  // near maps to depth 1: the greater depth wins (main pass, planar masks)
     int filterSpec = -1;       // fragment specialization constant PENUMBRA_SPEC_ID_FILTER (the shadow filter), -1: none
-    int featuresSpec = -1;     // fragment specialization constant PENUMBRA_SPEC_ID_FEATURES (main pass), -1: none
+    int featuresSpec = -1;     // fragment specialization constant PENUMBRA_SPEC_ID_FEATURES (main pass; the moment passes' radius), -1: none
     VkColorComponentFlags writeMask = 0xf;  // colour attachment 0 (planar masks write one channel)
     bool blend = false;        // alpha blending on attachment 0, no depth writes, AOVs masked off
     bool additive = false;     // an added light: + src (with blend: + src·a), no depth writes, AOVs masked off

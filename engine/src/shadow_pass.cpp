@@ -86,10 +86,10 @@ Result<void> ShadowPass::init(uint32_t framesInFlight) {
         if (!caps->attachment) continue;
         if (auto ok = createPipelines(caps->format); !ok) return ok;
     }
-    return createMomentPipelines();
+    return createMomentLayout();
 }
 
-Result<void> ShadowPass::createMomentPipelines() {
+Result<void> ShadowPass::createMomentLayout() {
     VkFormatProperties props{};
     ctx_.vk().vkGetPhysicalDeviceFormatProperties(ctx_.physicalDevice(), kMomentFormat, &props);
     const VkFormatFeatureFlags need = VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT | VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT |
@@ -102,9 +102,17 @@ Result<void> ShadowPass::createMomentPipelines() {
     if (err.message.empty())
         momentLayout_ = take(createLayout(ctx_, momentSetLayout_, sizeof(glm::vec4), VK_SHADER_STAGE_FRAGMENT_BIT, "penumbra.moments.layout"), err);
     momentSampler_ = take(createMomentSampler(ctx_, "penumbra.shadow.sampler.moments"), err);
+    if (!err.message.empty()) return penumbra::Unexpected(err);
+    return {};
+}
+
+Result<void> ShadowPass::ensureMomentPipelines(uint32_t radius) {
+    if (momentPipes_.count(radius)) return {};
+    Error err;
     VkShaderModule vert = take(createModule(ctx_, CoreShader::FullscreenVert, "fullscreen.vert"), err);
     VkShaderModule rows = take(createModule(ctx_, CoreShader::MomentsRowsFrag, "moments_rows.frag"), err);
     VkShaderModule columns = take(createModule(ctx_, CoreShader::MomentsColumnsFrag, "moments_columns.frag"), err);
+    MomentPipelines pipes;
     if (err.message.empty()) {
         PipelineDesc d;
         d.layout = momentLayout_;
@@ -113,14 +121,20 @@ Result<void> ShadowPass::createMomentPipelines() {
         d.color = kMomentFormat;
         d.vertexInput = false;
         d.depthTest = d.depthWrite = false;
+        d.featuresSpec = int(radius);
+        const std::string r = ".r" + std::to_string(radius);
         d.frag = rows;
-        momentRows_ = take(createPipeline(ctx_, d, "penumbra.moments.rows"), err);
+        pipes.rows = take(createPipeline(ctx_, d, "penumbra.moments.rows" + r), err);
         d.frag = columns;
-        momentColumns_ = take(createPipeline(ctx_, d, "penumbra.moments.columns"), err);
+        pipes.columns = take(createPipeline(ctx_, d, "penumbra.moments.columns" + r), err);
     }
     for (VkShaderModule m : {vert, rows, columns})
         if (m) ctx_.vk().vkDestroyShaderModule(ctx_.device(), m, nullptr);
-    if (!err.message.empty()) return penumbra::Unexpected(err);
+    if (!err.message.empty()) {
+        for (VkPipeline p : {pipes.rows, pipes.columns}) if (p) ctx_.vk().vkDestroyPipeline(ctx_.device(), p, nullptr);
+        return penumbra::Unexpected(err);
+    }
+    momentPipes_[radius] = pipes;
     return {};
 }
 
@@ -172,7 +186,8 @@ ShadowPass::~ShadowPass() {
     destroyImage(ctx_, staticAtlas_);
     for (auto& [f, p] : pipes_)
         for (VkPipeline pipe : {p.opaque, p.masked, p.opaqueRun, p.maskedRun}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
-    for (VkPipeline pipe : {momentRows_, momentColumns_}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
+    for (auto& [r, p] : momentPipes_)
+        for (VkPipeline pipe : {p.rows, p.columns}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
     for (VkPipelineLayout l : {layout_, momentLayout_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
     for (VkDescriptorSetLayout l : {setLayout_, momentSetLayout_}) if (l) vk.vkDestroyDescriptorSetLayout(dev, l, nullptr);
     for (VkSampler s : {compareLinear_, compareNearest_, depthSampler_, momentSampler_}) if (s) vk.vkDestroySampler(dev, s, nullptr);
@@ -314,10 +329,16 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     out.id = r.id;
     if (r.atlas && r.light.type != LightType::Directional) return planAtlas(view, r, out);
     out.plan = planCached(r.id, 0, r.light, r.scene, view, settings);
-    // The budget: halve the resolution until this light's map fits beside the ones planned first.
     const bool moments = wantsMoments(settings, r.light.type);
     PENUMBRA_CHECK(!moments || momentsSupported_, "ShadowFilter::Moments needs R32G32B32A32_SFLOAT colour attachments with linear "
                                                   "filtering, which this device lacks (ShadowPass::supportsMoments())");
+    if (moments) {
+        if (auto ok = ensureMomentPipelines(settings.momentBlurTexels); !ok) {
+            outputs_.pop_back();
+            return penumbra::Unexpected(ok.error());
+        }
+    }
+    // The budget: halve the resolution until this light's map fits beside the ones planned first.
     const uint64_t texelBytes = bytesPerTexel(settings.format) + (moments ? bytesPerTexel(kMomentFormat) : 0);
     auto bytesOf = [&](const ShadowPlan& p) { return uint64_t(p.resolution) * p.resolution * p.layers * texelBytes; };
     if (out.plan.rendered && plannedBytes_ + bytesOf(out.plan) > budget_) {
@@ -548,7 +569,7 @@ void ShadowPass::addLightPasses(RenderGraph& graph, const Planned& p, ShadowLigh
 
 ImageHandle ShadowPass::addMomentPasses(RenderGraph& graph, const Planned& p, const ShadowPlan& plan, ImageHandle map,
                                         ImageHandle moments) {
-    const float radius = float(p.settings.momentBlurTexels);
+    const MomentPipelines& pipes = momentPipes_.at(p.settings.momentBlurTexels);
     // Perspective (spot) maps store a hyperbola of distance: the rows pass takes linear depth.
     const bool ortho = plan.type == LightType::Directional;
     const float nearPlane = ortho ? 0.0f : float(plan.nearPlane), farPlane = ortho ? 0.0f : float(plan.farPlane);
@@ -563,8 +584,8 @@ ImageHandle ShadowPass::addMomentPasses(RenderGraph& graph, const Planned& p, co
                 every.load = LoadOp::DontCare;  // every texel is written
                 d.rows = b.writeColor(b.createImage(p.name + ".moments.rows" + suffix, {kMomentFormat, plan.resolution, plan.resolution}), every);
             },
-            [this, push = glm::vec4(radius, float(layer), nearPlane, farPlane)](PassContext& ctx, const RowData& d) {
-                momentPass(ctx, momentRows_, {depthSampler_, ctx.view(d.map), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL}, push);
+            [this, pipe = pipes.rows, push = glm::vec4(0.0f, float(layer), nearPlane, farPlane)](PassContext& ctx, const RowData& d) {
+                momentPass(ctx, pipe, {depthSampler_, ctx.view(d.map), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL}, push);
             });
         struct ColumnData { ImageHandle rows, moments; };
         const auto& columns = graph.addPass<ColumnData>(
@@ -577,8 +598,8 @@ ImageHandle ShadowPass::addMomentPasses(RenderGraph& graph, const Planned& p, co
                 every.layerCount = 1;
                 d.moments = b.writeColor(moments, every);
             },
-            [this, push = glm::vec4(radius, 0.0f, 0.0f, 0.0f)](PassContext& ctx, const ColumnData& d) {
-                momentPass(ctx, momentColumns_, {depthSampler_, ctx.view(d.rows), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL}, push);
+            [this, pipe = pipes.columns](PassContext& ctx, const ColumnData& d) {
+                momentPass(ctx, pipe, {depthSampler_, ctx.view(d.rows), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL}, glm::vec4(0.0f));
             });
         moments = columns.moments;
     }

@@ -84,9 +84,11 @@ std::vector<Config> configs(bool quick) {
         c.shadows.pcssFilterTaps = 2 * t;
         out.push_back(c);
     }
-    // Moment shadow maps: the blur's radius sets the penumbra (2r + 1 texels), one tap in the main pass.
+    // Moment shadow maps: the blur's radius sets the penumbra (2r + 1 texels), one tap in the main
+    // pass. At 1024^2 their 20 bytes a texel (depth and four floats) are the memory of a 2048^2 D32
+    // map's 4: the comparison is at equal memory.
     for (uint32_t r : {1u, 2u, 4u, 8u}) {
-        Config c = make("moments_r" + std::to_string(r) + "_2048", "moments", ShadowFilter::Moments);
+        Config c = make("moments_r" + std::to_string(r) + "_1024", "moments", ShadowFilter::Moments, 1024);
         c.shadows.momentBlurTexels = r;
         out.push_back(c);
     }

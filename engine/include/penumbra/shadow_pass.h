@@ -44,7 +44,8 @@
 // that draws the map it adds two full-screen passes per layer ("<name>.moments.rows.cN", then
 // ".columns.cN"): the four moments of each texel's linear depth, box-blurred by
 // ShadowSettings::momentBlurTexels along rows into a transient, then along columns into the
-// layer. A cached map keeps its moments. ShadowLightOutputs::momentsView is the image's 2D-array
+// layer. A cached map keeps its moments. The passes' pipelines are made for each blur radius at
+// the first plan() that asks for it (ShadowPass makes no moment pipeline a host never uses). ShadowLightOutputs::momentsView is the image's 2D-array
 // view, left in kLeftState like the map; bind it with momentSampler() at
 // PENUMBRA_BINDING_SHADOW_MOMENTS. The image is Penumbra's: record() takes it from where Penumbra
 // left it (statesIn names maps only), and the host only reads it.
@@ -54,7 +55,8 @@
 // the GPU is done with its frames.
 // Threads: one thread at a time.
 // Failure: create() returns Errc::VulkanCall or Errc::MissingFeature; plan() returns
-// Errc::VulkanCall when a map, the atlas or the frame's instance buffer cannot be allocated;
+// Errc::VulkanCall when a map, the atlas, the frame's instance buffer or a moment pass's pipeline
+// cannot be made;
 // record() returns the graph's errors. A frame whose passes will not run after all (the host
 // dropped the graph) is forgotten with discardFrame(). Caller
 // mistakes are PENUMBRA_CHECKs: an unknown format, a caster without buffers, plan() before
@@ -383,10 +385,14 @@ private:
     // The moment pass (ShadowFilter::Moments): rows from the map, columns into the moments.
     VkDescriptorSetLayout momentSetLayout_ = VK_NULL_HANDLE;
     VkPipelineLayout momentLayout_ = VK_NULL_HANDLE;
-    VkPipeline momentRows_ = VK_NULL_HANDLE, momentColumns_ = VK_NULL_HANDLE;
+    struct MomentPipelines {
+        VkPipeline rows = VK_NULL_HANDLE, columns = VK_NULL_HANDLE;
+    };
+    std::map<uint32_t, MomentPipelines> momentPipes_;  // by blur radius, made at a radius's first plan()
     VkSampler momentSampler_ = VK_NULL_HANDLE;
     bool momentsSupported_ = false;
-    Result<void> createMomentPipelines();
+    Result<void> createMomentLayout();
+    Result<void> ensureMomentPipelines(uint32_t radius);
     VkSampler compareLinear_ = VK_NULL_HANDLE, compareNearest_ = VK_NULL_HANDLE, depthSampler_ = VK_NULL_HANDLE;
     std::map<uint64_t, LightMap> maps_;                     // by light id
     std::vector<std::pair<uint64_t, LightMap>> retired_;   // (frame retired, map)
