@@ -219,6 +219,8 @@ penumbra_bad_input(bad_option "unknown option" --no-such-option default --no-suc
 penumbra_bad_input(technique "is not available" "--technique 'raytraced'" default --technique raytraced)
 penumbra_bad_input(unknown_scene "unknown built-in scene" no_such_scene no_such_scene)
 penumbra_bad_input(nan_option "is not a finite number" --bias-slope default --bias-slope nan)
+penumbra_bad_input(moment_blur "is out of range" --moment-blur default --technique moments --moment-blur 17)
+penumbra_bad_input(moment_bias_nan "is not a finite number" --moment-bias default --technique moments --moment-bias nan)
 penumbra_bad_input(two_scenes "unexpected argument" "'cube_on_plane'" default cube_on_plane)
 penumbra_bad_input(no_scene "missing SCENE" SCENE)
 penumbra_bad_input(shadow_colour_junk "is not three numbers" "--shadow-color '1,0,0,junk'" default --shadow-color 1,0,0,junk)

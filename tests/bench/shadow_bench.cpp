@@ -9,8 +9,12 @@
 //      slope) beside Penumbra's defaults: cost and error against the ray-cast reference;
 //   4. planar shadows beside a shadow map;
 //   5. the whole frame (light + main pass) against the frame floor: a bare depth pass plus a bare
-//      main pass with a Lambert term, per-vertex light coordinates and the same compare lookups.
-// Run: build/bin/penumbra_bench_shadow [--quick] [--frames N] [--csv FILE] [--frame-only] [--scaling-csv FILE]
+//      main pass with a Lambert term, per-vertex light coordinates and the same compare lookups;
+//   6. moment shadow maps against PCSS at the same penumbra width: a slab 1 m over the ground under
+//      a sun whose angular radius makes the penumbra 9 texels of the map wide, the moments blurred
+//      over 9 texels; the error against the ray-cast area light, the light leaking, the cost.
+// Run: build/bin/penumbra_bench_shadow [--quick] [--frames N] [--csv FILE] [--frame-only] [--moments-only]
+//      [--light-only] [--scaling-csv FILE]
 // It also asserts what it measures (exit 1, each failure on stderr): every time positive and
 // finite, a 7x7 box filter costlier than a hard compare, Penumbra's defaults with no acne and at
 // most 0.05% leaks against the reference's own view, planar shadows within 0.2% mismatch.
@@ -38,6 +42,8 @@ namespace {
 struct Options {
     bool quick = false;
     bool frameOnly = false;  // section 5 alone
+    bool momentsOnly = false;  // section 6 alone
+    bool lightOnly = false;    // section 1 alone
     std::string scalingCsv;  // section 5 as triangles,series,frame_ms rows (docs/plot_tradeoffs.py)
     uint32_t frames = 7;
     std::string csv;
@@ -57,9 +63,12 @@ int main(int argc, char** argv) {
         else if (a == "--frames" && i + 1 < argc) o.frames = uint32_t(std::max(3, std::atoi(argv[++i])));
         else if (a == "--csv" && i + 1 < argc) o.csv = argv[++i];
         else if (a == "--frame-only") o.frameOnly = true;
+        else if (a == "--moments-only") o.momentsOnly = true;
+        else if (a == "--light-only") o.lightOnly = true;
         else if (a == "--scaling-csv" && i + 1 < argc) o.scalingCsv = argv[++i];
         else {
-            std::fprintf(stderr, "usage: penumbra_bench_shadow [--quick] [--frames N] [--csv FILE] [--frame-only] [--scaling-csv FILE]\n");
+            std::fprintf(stderr, "usage: penumbra_bench_shadow [--quick] [--frames N] [--csv FILE] [--frame-only] [--moments-only] "
+                                 "[--light-only] [--scaling-csv FILE]\n");
             return 2;
         }
     }
@@ -73,7 +82,7 @@ int main(int argc, char** argv) {
     std::string csv = "section,case,penumbra_ms,floor_ms,ratio,extra\n";
     std::printf("device: %s, median of %u frames\n\n", (*dev)->context().caps().deviceName.c_str(), o.frames);
 
-    if (!o.frameOnly) {  // sections 1 to 4
+    if (!o.frameOnly && !o.momentsOnly) {  // sections 1 to 4
     // 1. Light pass vs the bare depth pass.
     std::printf("light pass                   penumbra ms   bare ms   ratio   per-draw ms   ratio\n");
     struct LightCase { LightType type; uint32_t res; size_t tris; };
@@ -96,19 +105,34 @@ int main(int argc, char** argv) {
         req.shadows.resolution = c.res;
         req.shadows.cache = false;
         req.shadows.cascades = 1;
-        auto r = tools::renderOffscreen(**dev, scene, req);
-        if (!r) {
-            std::fprintf(stderr, "%s\n", r.error().describe().c_str());
-            return 1;
+        // Three rounds, the three in turn (Penumbra, one draw per instance, the bare pass), medians:
+        // on a shared machine a single round of small maps moves by a factor of two.
+        std::vector<double> oursMs, bareMs, splitMs;
+        ShadowPlan plan;
+        for (int round = 0; round < 3; ++round) {
+            req.mergeStaticCasters = true;
+            auto r = tools::renderOffscreen(**dev, scene, req);
+            if (!r) {
+                std::fprintf(stderr, "%s\n", r.error().describe().c_str());
+                return 1;
+            }
+            // The same light pass with one draw per instance (ForwardRendererInfo::mergeStaticCasters off).
+            req.mergeStaticCasters = false;
+            auto perDraw = tools::renderOffscreen(**dev, scene, req);
+            if (!perDraw) {
+                std::fprintf(stderr, "%s\n", perDraw.error().describe().c_str());
+                return 1;
+            }
+            plan = r->shadow;
+            oursMs.push_back(lightPassMs(*r));
+            splitMs.push_back(lightPassMs(*perDraw));
+            bareMs.push_back(floors.depthPass(scene, plan, o.frames));
         }
-        // The same light pass with one draw per instance (ForwardRendererInfo::mergeStaticCasters off).
-        req.mergeStaticCasters = false;
-        auto perDraw = tools::renderOffscreen(**dev, scene, req);
-        if (!perDraw) {
-            std::fprintf(stderr, "%s\n", perDraw.error().describe().c_str());
-            return 1;
-        }
-        const double ours = lightPassMs(*r), bare = floors.depthPass(scene, r->shadow, o.frames), split = lightPassMs(*perDraw);
+        auto median3 = [](std::vector<double> v) {
+            std::sort(v.begin(), v.end());
+            return v[v.size() / 2];
+        };
+        const double ours = median3(oursMs), bare = median3(bareMs), split = median3(splitMs);
         char name[96];
         std::snprintf(name, sizeof name, "%s %u^2 %zu tris", lightTypeName(c.type), c.res, scene.triangleCount());
         std::printf("%-28s %8.2f  %8.2f   %5.2fx   %8.2f   %5.2fx\n", name, ours, bare, ours / bare, split, split / bare);
@@ -119,6 +143,7 @@ int main(int argc, char** argv) {
                ",per-draw " + std::to_string(split / bare) + "\n";
     }
 
+    if (!o.lightOnly) {  // sections 2 to 4
     // 2. Filters at 1280x720: main-pass cost over no shadows, against the bare compare pass.
     std::printf("\nfilter (1280x720)      main ms  filter ms  taps  bare ms   ratio\n");
     const Scene def = *builtinScene("default");
@@ -240,20 +265,93 @@ int main(int argc, char** argv) {
                     m.mismatch * 100);
         csv += std::string("planar,") + c.name + "," + std::to_string(r->frameMs) + ",,," + "mismatch " + std::to_string(m.mismatch) + "\n";
     }
+    }  // sections 2 to 4
     }  // sections 1 to 4
+    // 6. Moment shadow maps against PCSS at the same penumbra width. The penumbra of a sun of
+    //    angular radius a behind a caster d along the light is 2 d tan(a) wide; a is chosen so that
+    //    it is kWidth texels of the one-cascade map, and the moments' box blur is kWidth texels
+    //    (r = 4). Three alternating rounds, medians.
+    if (!o.frameOnly && !o.lightOnly) {
+        constexpr double kWidth = 9.0, kHeight = 1.0, kElevation = 60.0;
+        Scene slab;
+        slab.name = "penumbra_slab";
+        test::addBox(slab, {0, -0.05, 0}, {20, 0.1, 20}, {0.8f, 0.8f, 0.8f}, true);
+        test::addBox(slab, {0, kHeight + 0.025, 0}, {2.0, 0.05, 2.0}, {0.3f, 0.5f, 0.8f});
+        slab.lights.push_back(test::sunFromElevation(kElevation, 210.0));
+        slab.cameras.push_back(test::lookAt({3.5, 3.0, 3.5}, {-0.6, 0.0, -0.4}, 0.1, 30.0));
+        ShadowSettings base;
+        base.cache = false;
+        base.cascades = 1;
+        const uint32_t W = o.quick ? 320 : 640, H = o.quick ? 180 : 360;
+        const ShadowPlan plan = planShadow(slab.lights[0], {slab.worldBounds(), slab.worldBounds()}, slab.cameras[0], W, H, base, true);
+        const double d = kHeight / std::sin(kElevation * 3.141592653589793 / 180.0);
+        slab.lights[0].angularRadius = float(std::atan(kWidth * plan.texelWorld[0] / (2.0 * d)));
+        auto occluders = reference::RayCaster::create(slab, true);
+        if (!occluders) return 1;
+        struct MomentCase { const char* name; ShadowFilter filter; uint32_t taps; uint32_t radius; };
+        const MomentCase cases[] = {{"pcss 8+16", ShadowFilter::Pcss, 8, 0}, {"pcss 16+32", ShadowFilter::Pcss, 16, 0},
+                                    {"moments r4 (9 texels)", ShadowFilter::Moments, 0, 4},
+                                    {"moments r3 (7 texels)", ShadowFilter::Moments, 0, 3},
+                                    {"pcf 2x2 (hard edge)", ShadowFilter::Bilinear, 0, 0}};
+        std::map<std::string, std::vector<double>> light, main, frame;
+        std::map<std::string, reference::ShadowMetrics> metrics;
+        for (int round = 0; round < 3; ++round)
+            for (const MomentCase& c : cases) {
+                tools::RenderRequest req;
+                req.width = W;
+                req.height = H;
+                req.frames = o.frames;
+                req.timing = true;
+                req.aov = true;
+                req.shadows = base;
+                req.shadows.filter = c.filter;
+                req.shadows.pcssBlockerTaps = std::max(4u, c.taps);
+                req.shadows.pcssFilterTaps = std::max(4u, 2 * c.taps);
+                req.shadows.momentBlurTexels = c.radius;
+                auto r = tools::renderOffscreen(**dev, slab, req);
+                if (!r) {
+                    std::fprintf(stderr, "%s\n", r.error().describe().c_str());
+                    return 1;
+                }
+                light[c.name].push_back(lightPassMs(*r));
+                main[c.name].push_back(r->medianMs["main"]);
+                frame[c.name].push_back(lightPassMs(*r) + r->medianMs["main"]);
+                if (round == 0) metrics[c.name] = reference::compareVisibility(r->aov, **occluders, slab.lights[0], 64);
+            }
+        auto median = [](std::vector<double> v) {
+            std::sort(v.begin(), v.end());
+            return v[v.size() / 2];
+        };
+        std::printf("\nmoments vs pcss, penumbra %.0f texels (sun %.4f rad, %ux%u)   light ms  main ms  frame ms   mae     leaks\n", kWidth,
+                    double(slab.lights[0].angularRadius), W, H);
+        for (const MomentCase& c : cases) {
+            const reference::ShadowMetrics& m = metrics[c.name];
+            const double l = median(light[c.name]), mm = median(main[c.name]), f = median(frame[c.name]);
+            check(positive(l) && positive(mm), std::string(c.name) + ": times");
+            std::printf("%-46s %8.2f %8.2f %8.2f   %.4f  %6.3f%%\n", c.name, l, mm, f, m.meanAbsError, m.leakFraction * 100);
+            csv += std::string("moments,") + c.name + "," + std::to_string(f) + ",,," + "light " + std::to_string(l) + " main " +
+                   std::to_string(mm) + " mae " + std::to_string(m.meanAbsError) + " leak " + std::to_string(m.leakFraction) + "\n";
+        }
+        // Both soft filters must be closer to the area light than the hard edge is.
+        check(metrics["moments r4 (9 texels)"].meanAbsError < metrics["pcf 2x2 (hard edge)"].meanAbsError,
+              "moments at the penumbra's width are no closer to the area light than a hard edge");
+    }
     // 5. The whole frame against the frame floor (light pass + main pass, cache off), on a scene
     //    like the peer's own sample: the caster field of about 50k triangles (and 10k, 1M), one spot
     //    light, a 2048^2 D16 map, 1280x720; hard, 2x2 and 3x3. The floor is the bare depth pass
     //    plus a bare main pass drawing the same triangles with a Lambert term, the light clip
     //    coordinates per vertex and the same compare lookups (tools/bench/floors.cpp).
-    std::printf("\nframe (%ux%u, spot, 2048^2 D16)      frame ms  floor ms   ratio  target\n", o.quick ? 320u : 1280u,
-                o.quick ? 180u : 720u);
+    if (!o.momentsOnly && !o.lightOnly)
+        std::printf("\nframe (%ux%u, spot, 2048^2 D16)      frame ms  floor ms   ratio  target\n", o.quick ? 320u : 1280u,
+                    o.quick ? 180u : 720u);
     std::string scaling = "triangles,series,frame_ms\n";
     struct FrameCase { const char* name; ShadowFilter filter; uint32_t taps; bool linear; double target; };
     const FrameCase frameCases[] = {{"hard", ShadowFilter::Hard, 1, false, 1.3},
                                     {"pcf 2x2 (sampler)", ShadowFilter::Bilinear, 1, true, 1.3},
                                     {"box 3x3", ShadowFilter::Box, 9, false, 1.5}};
-    for (size_t tris : o.quick ? std::vector<size_t>{10000} : std::vector<size_t>{10000, 50000, 1000000}) {
+    const std::vector<size_t> fields = o.momentsOnly || o.lightOnly ? std::vector<size_t>{} : o.quick ? std::vector<size_t>{10000}
+                                                                                     : std::vector<size_t>{10000, 50000, 1000000};
+    for (size_t tris : fields) {
         const Scene field = test::casterField(tris, LightType::Spot);
         for (const FrameCase& c : frameCases) {
             tools::RenderRequest req;

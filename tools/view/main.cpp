@@ -49,8 +49,6 @@ constexpr const char* kUsageHead =
     "  --pcf-taps N          box filter size N x N: 3, 5, 7 (default 3)\n"
     "  --poisson-taps N      Vogel-disk taps, 4..64 (default 16); --poisson-radius R texels (2)\n"
     "  --pcss-blocker-taps N --pcss-filter-taps N   PCSS taps, 4..64 (16, 32)\n"
-    "  --moment-blur R       moments: box blur radius 0..16 texels (2); --moment-bias B 0..0.1 (1e-6)\n"
-    "  --moment-bleed C      moments: light bleeding reduction 0..0.9 (0)\n"
     "  --cascades K          directional cascades 1..4 (default: from the depth range)\n"
     "  --cascade-lambda L    practical split weight 0..1 (default 0.75)\n"
     "  --shadow-distance D   directional shadow distance, metres (default: the far plane)\n"
@@ -90,14 +88,26 @@ constexpr const char* kUsageTail =
     "                        times in the title\n"
     "  --screenshot FILE.png with --window: capture the window from the X server after --frames\n";
 
+// A small float knob as --help prints it (%g), not as the float's binary expansion (3e-07, not
+// 3.000000106112566e-07), so the stats say what was asked for.
+double asPrinted(float v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", double(v));
+    return std::strtod(b, nullptr);
+}
+
 std::string usage() {
     const ShadowSettings d;
-    char defaults[512];
+    char defaults[1024];
     std::snprintf(defaults, sizeof defaults,
                   "  --bias-constant C     raster depth bias constant factor (default %g)\n"
                   "  --bias-slope S        raster depth bias slope factor (default %g)\n"
-                  "  --normal-offset T     receiver normal offset in shadow texels (default %g)\n",
-                  double(d.biasConstant), double(d.biasSlope), double(d.normalOffsetTexels));
+                  "  --normal-offset T     receiver normal offset in shadow texels (default %g)\n"
+                  "  --moment-blur R       moments: box blur radius 0..16 texels (default %u)\n"
+                  "  --moment-bias B       moments: moment bias 0..0.1 (default %g)\n"
+                  "  --moment-bleed C      moments: light bleeding reduction 0..0.9 (default %g)\n",
+                  double(d.biasConstant), double(d.biasSlope), double(d.normalOffsetTexels), d.momentBlurTexels,
+                  double(d.momentBias), double(d.momentBleedReduction));
     return std::string(kUsageHead) + defaults + kUsageTail;
 }
 
@@ -533,7 +543,7 @@ int run(int argc, char** argv) {
                         {"pcss_blocker_taps", int64_t(req.shadows.pcssBlockerTaps)},
                         {"pcss_filter_taps", int64_t(req.shadows.pcssFilterTaps)},
                         {"moment_blur_texels", int64_t(req.shadows.momentBlurTexels)},
-                        {"moment_bias", double(req.shadows.momentBias)},
+                        {"moment_bias", asPrinted(req.shadows.momentBias)},
                         {"moment_bleed_reduction", double(req.shadows.momentBleedReduction)},
                         {"cascades", int64_t(frame->shadow.type == LightType::Directional ? frame->shadow.layers : 0)},
                         {"cascade_lambda", double(req.shadows.cascadeLambda)},
