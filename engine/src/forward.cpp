@@ -38,13 +38,6 @@ struct FrameUniforms {
 };
 
 
-void setViewport(const VulkanFunctions& vk, VkCommandBuffer cmd, VkExtent2D area) {
-    const VkViewport viewport{0, 0, float(area.width), float(area.height), 0.0f, 1.0f};
-    const VkRect2D scissor{{0, 0}, area};
-    vk.vkCmdSetViewport(cmd, 0, 1, &viewport);
-    vk.vkCmdSetScissor(cmd, 0, 1, &scissor);
-}
-
 }  // namespace
 
 Result<std::unique_ptr<ForwardRenderer>> ForwardRenderer::create(const Context& ctx, const ForwardRendererInfo& info) {
@@ -641,7 +634,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
             },
             [this, lights, first, count, planar, slot, origin = out.origin,
              clipRel = out.proj * out.view * toWorld](PassContext& ctx, const MaskData&) {
-                setViewport(ctx.context().vk(), ctx.cmd(), ctx.renderArea());
+                setFullViewport(ctx.context().vk(), ctx.cmd(), ctx.renderArea());
                 drawPlanarMasks(ctx.cmd(), origin, clipRel, lights, first, count, planar, slot);
             });
         planarMasks.push_back(maskPass.mask);
@@ -686,7 +679,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         [this, sets, compare = shadowPass_->compareSampler(settings), instanceBuffer, instanceOffset, lightMapLinear = lightMap.linear,
          listed = std::move(listed), listPipes = std::move(listPipes)](PassContext& ctx, const MainData& d) {
             const VulkanFunctions& vk = ctx.context().vk();
-            setViewport(vk, ctx.cmd(), ctx.renderArea());
+            setFullViewport(vk, ctx.cmd(), ctx.renderArea());
             // The first light draws the scene with the ambient term; each further light adds its
             // own direct light over the same depth, and the light list all the listed ones at
             // once. Opaque surfaces take every light first, then blended ones do, so a blended
@@ -752,7 +745,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                     vk.vkCmdSetScissor(ctx.cmd(), 0, 1, &ld.scissor);
                 }
                 drawMain(ctx.cmd(), ld.variant, how);
-                if (!ld.first) setViewport(vk, ctx.cmd(), ctx.renderArea());
+                if (!ld.first) setFullViewport(vk, ctx.cmd(), ctx.renderArea());
             }
         });
     out.color = main.color;
@@ -768,7 +761,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
             },
             [this](PassContext& ctx, const ToneData& t) {
                 const VulkanFunctions& vk = ctx.context().vk();
-                setViewport(vk, ctx.cmd(), ctx.renderArea());
+                setFullViewport(vk, ctx.cmd(), ctx.renderArea());
                 const VkDescriptorImageInfo image{textureSampler_, ctx.view(t.hdr), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
                 VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
                 w.dstBinding = 0;

@@ -232,6 +232,13 @@ void pushOne(const Context& ctx, VkCommandBuffer cmd, VkPipelineLayout layout, V
 }
 }  // namespace
 
+void setFullViewport(const VulkanFunctions& vk, VkCommandBuffer cmd, VkExtent2D area) {
+    const VkViewport viewport{0, 0, float(area.width), float(area.height), 0.0f, 1.0f};
+    const VkRect2D scissor{{0, 0}, area};
+    vk.vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vk.vkCmdSetScissor(cmd, 0, 1, &scissor);
+}
+
 void pushImage(const Context& ctx, VkCommandBuffer cmd, VkPipelineLayout layout, uint32_t binding, const VkDescriptorImageInfo& image) {
     VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     w.dstBinding = binding;

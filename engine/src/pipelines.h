@@ -46,6 +46,8 @@ Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool
 // Pushes one descriptor into set PENUMBRA_SET_FRAME of `layout` (VK_KHR_push_descriptor): a
 // combined image sampler, or a uniform buffer range.
 void pushImage(const Context& ctx, VkCommandBuffer cmd, VkPipelineLayout layout, uint32_t binding, const VkDescriptorImageInfo& image);
+// Viewport and scissor over the whole of `area` (a pass's render area), depth 0..1.
+void setFullViewport(const VulkanFunctions& vk, VkCommandBuffer cmd, VkExtent2D area);
 void pushUniform(const Context& ctx, VkCommandBuffer cmd, VkPipelineLayout layout, uint32_t binding, const VkDescriptorBufferInfo& buffer);
 Result<VkDescriptorSetLayout> createPushSetLayout(const Context& ctx, std::span<const VkDescriptorSetLayoutBinding> bindings,
                                                   const char* name);

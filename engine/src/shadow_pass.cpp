@@ -537,11 +537,7 @@ void ShadowPass::addLightPasses(RenderGraph& graph, const Planned& p, ShadowLigh
                 },
                 [this, settings = p.settings, casters, instances, lightClip = plan.clipFromWorld[layer]](PassContext& ctx, const ShadowData&) {
                     const VulkanFunctions& vk = ctx.context().vk();
-                    const VkExtent2D area = ctx.renderArea();
-                    const VkViewport viewport{0, 0, float(area.width), float(area.height), 0.0f, 1.0f};
-                    const VkRect2D scissor{{0, 0}, area};
-                    vk.vkCmdSetViewport(ctx.cmd(), 0, 1, &viewport);
-                    vk.vkCmdSetScissor(ctx.cmd(), 0, 1, &scissor);
+                    setFullViewport(vk, ctx.cmd(), ctx.renderArea());
                     vk.vkCmdSetDepthBias(ctx.cmd(), settings.biasConstant, 0.0f, settings.biasSlope);
                     draw(ctx.cmd(), lightClip, settings.format, *casters, instances);
                 });
@@ -608,11 +604,7 @@ ImageHandle ShadowPass::addMomentPasses(RenderGraph& graph, const Planned& p, co
 
 void ShadowPass::momentPass(PassContext& ctx, VkPipeline pipe, const VkDescriptorImageInfo& source, const glm::vec4& push) const {
     const VulkanFunctions& vk = ctx.context().vk();
-    const VkExtent2D area = ctx.renderArea();
-    const VkViewport viewport{0, 0, float(area.width), float(area.height), 0.0f, 1.0f};
-    const VkRect2D scissor{{0, 0}, area};
-    vk.vkCmdSetViewport(ctx.cmd(), 0, 1, &viewport);
-    vk.vkCmdSetScissor(ctx.cmd(), 0, 1, &scissor);
+    setFullViewport(vk, ctx.cmd(), ctx.renderArea());
     vk.vkCmdSetCullMode(ctx.cmd(), VK_CULL_MODE_NONE);
     vk.vkCmdSetFrontFace(ctx.cmd(), VK_FRONT_FACE_COUNTER_CLOCKWISE);
     vk.vkCmdBindPipeline(ctx.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);

@@ -284,11 +284,14 @@ TEST_F(ShadowBehaviour, WithTheCacheOffTheLightPassRunsEveryFrameIntoTheSameMap)
     }
 }
 
-// 200 frames with a moving sun, a moving caster and a moving camera, recorded with
+namespace {
+
+// Frames with a moving sun, a moving caster and a moving camera, recorded with
 // ShadowPass::record() into plain command buffers (no RenderGraph; synchronization validation
-// on): the map is re-rendered in place. After the first frames nothing is allocated, the shadow
-// bytes stay the same and the view the host bound stays the same.
-TEST_F(ShadowBehaviour, TwoHundredMovingFramesAllocateNothingAfterTheFirst) {
+// on): the map (and, for ShadowFilter::Moments, its moments) is re-rendered in place. After
+// `settle` frames nothing is allocated, the shadow bytes stay the same and the views the host
+// bound stay the same.
+void expectMovingFramesAllocateNothingAfterSettling(const ShadowSettings& settings, uint32_t frames, uint32_t settle) {
     const Context& ctx = test::device().context();
     auto pass = ShadowPass::create(ctx, 2);
     ASSERT_TRUE(pass) << pass.error().describe();
@@ -296,12 +299,10 @@ TEST_F(ShadowBehaviour, TwoHundredMovingFramesAllocateNothingAfterTheFirst) {
     ASSERT_TRUE(buffers.ok);
     const Mesh& box = buffers.box;
     const Buffer &positions = buffers.positions, &indices = buffers.indices;
-    ShadowSettings settings;
-    settings.resolution = 1024;
-    const uint32_t frames = 200, settle = 10;
+    const bool moments = settings.filter == ShadowFilter::Moments;
     uint64_t allocationsAtSettle = 0;
     size_t bytesAtSettle = 0;
-    VkImageView viewAtSettle = VK_NULL_HANDLE;
+    VkImageView viewAtSettle = VK_NULL_HANDLE, momentsAtSettle = VK_NULL_HANDLE;
     size_t rendered = 0;
     for (uint32_t frame = 0; frame < frames; ++frame) {
         const double t = frame / double(frames);
@@ -330,6 +331,7 @@ TEST_F(ShadowBehaviour, TwoHundredMovingFramesAllocateNothingAfterTheFirst) {
         auto planned = (*pass)->plan(shadowView(camera, 320, 180), r);
         ASSERT_TRUE(planned) << planned.error().describe();
         ASSERT_TRUE((*planned)->plan.rendered) << (*planned)->plan.reason;
+        EXPECT_EQ((*planned)->momentsView != VK_NULL_HANDLE, moments);
         rendered += (*planned)->cached ? 0 : 1;
         Result<void> recorded;
         ASSERT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) { recorded = (*pass)->record(cmd); }));
@@ -338,17 +340,39 @@ TEST_F(ShadowBehaviour, TwoHundredMovingFramesAllocateNothingAfterTheFirst) {
             allocationsAtSettle = (*pass)->mapAllocations();
             bytesAtSettle = (*pass)->mapBytes();
             viewAtSettle = (*planned)->view;
+            momentsAtSettle = (*planned)->momentsView;
         } else if (frame > settle) {
             EXPECT_EQ((*pass)->mapAllocations(), allocationsAtSettle) << "frame " << frame;
             EXPECT_EQ((*pass)->mapBytes(), bytesAtSettle) << "frame " << frame;
             EXPECT_EQ((*planned)->view, viewAtSettle) << "frame " << frame;
+            EXPECT_EQ((*planned)->momentsView, momentsAtSettle) << "frame " << frame;
         }
     }
     EXPECT_EQ(rendered, size_t(frames)) << "everything moves: every frame renders";
     EXPECT_EQ(test::device().validationMessageCount(), 0u);
-    std::printf("200 moving frames: %llu map allocation(s), %zu shadow bytes, constant after frame %u\n",
-                static_cast<unsigned long long>((*pass)->mapAllocations()), (*pass)->mapBytes(), settle);
+    std::printf("%u moving frames (%s): %llu map allocation(s), %zu shadow bytes, constant after frame %u\n", frames,
+                shadowFilterName(settings.filter), static_cast<unsigned long long>((*pass)->mapAllocations()), (*pass)->mapBytes(),
+                settle);
     pass->reset();
+}
+
+}  // namespace
+
+TEST_F(ShadowBehaviour, TwoHundredMovingFramesAllocateNothingAfterTheFirst) {
+    ShadowSettings settings;
+    settings.resolution = 1024;
+    expectMovingFramesAllocateNothingAfterSettling(settings, 200, 10);
+}
+
+// The same through record() with moment shadow maps: the moment passes' barriers (the map read as
+// a texture after its depth writes, the transient, the moment image's layers) under
+// synchronization validation, and the moment image kept in place.
+TEST_F(ShadowBehaviour, MovingFramesWithMomentShadowMapsThroughRecordAllocateNothingAfterSettling) {
+    ShadowSettings settings;
+    settings.resolution = 512;
+    settings.filter = ShadowFilter::Moments;
+    settings.momentBlurTexels = 2;
+    expectMovingFramesAllocateNothingAfterSettling(settings, 40, 10);
 }
 
 // The atlas's static cache through record() (a host's own command buffer and barriers, with the
