@@ -3,7 +3,8 @@
 // moments_rows.frag averaged over 2r + 1 texels of each column, into one layer of the light's
 // moment map, which the main pass reads with one bilinear tap.
 layout(set = 0, binding = 0) uniform sampler2D rowMoments;  // read by texel
-layout(constant_id = 1) const int r = 1;  // the radius, as in moments_rows.frag
+layout(constant_id = 1) const int columnsSpec = 1 | (1 << 5);  // as in moments_rows.frag
+const int r = columnsSpec & 31;
 layout(location = 0) in vec2 uv;  // fullscreen.vert's; texels are read by gl_FragCoord
 layout(location = 0) out vec4 outMoments;
 

@@ -51,7 +51,10 @@ uint64_t ShadowPass::contentKeyOf(const ShadowPlan& plan, const ShadowSettings& 
     key.add(settings.format);
     key.add(settings.biasConstant);
     key.add(settings.biasSlope);
-    if (settings.filter == ShadowFilter::Moments) key.add(settings.momentBlurTexels);  // the moments' blur
+    if (settings.filter == ShadowFilter::Moments) {  // the moments' blur and resolution
+        key.add(settings.momentBlurTexels);
+        key.add(settings.momentDownsample);
+    }
     key.add(castersVersion);
     return key.h | 1;  // never 0, the "nothing yet" key
 }
@@ -106,8 +109,9 @@ Result<void> ShadowPass::createMomentLayout() {
     return {};
 }
 
-Result<void> ShadowPass::ensureMomentPipelines(uint32_t radius) {
-    if (momentPipes_.count(radius)) return {};
+Result<void> ShadowPass::ensureMomentPipelines(uint32_t radius, uint32_t downsample) {
+    const uint32_t key = momentKey(radius, downsample);
+    if (momentPipes_.count(key)) return {};
     Error err;
     VkShaderModule vert = take(createModule(ctx_, CoreShader::FullscreenVert, "fullscreen.vert"), err);
     VkShaderModule rows = take(createModule(ctx_, CoreShader::MomentsRowsFrag, "moments_rows.frag"), err);
@@ -121,8 +125,8 @@ Result<void> ShadowPass::ensureMomentPipelines(uint32_t radius) {
         d.color = kMomentFormat;
         d.vertexInput = false;
         d.depthTest = d.depthWrite = false;
-        d.featuresSpec = int(radius);
-        const std::string r = ".r" + std::to_string(radius);
+        d.featuresSpec = int(key);  // moments_rows.frag: the radius in bits 0..4, the downsample above
+        const std::string r = ".r" + std::to_string(radius) + (downsample > 1 ? ".d" + std::to_string(downsample) : "");
         d.frag = rows;
         pipes.rows = take(createPipeline(ctx_, d, "penumbra.moments.rows" + r), err);
         d.frag = columns;
@@ -134,7 +138,7 @@ Result<void> ShadowPass::ensureMomentPipelines(uint32_t radius) {
         for (VkPipeline p : {pipes.rows, pipes.columns}) if (p) ctx_.vk().vkDestroyPipeline(ctx_.device(), p, nullptr);
         return penumbra::Unexpected(err);
     }
-    momentPipes_[radius] = pipes;
+    momentPipes_[key] = pipes;
     return {};
 }
 
@@ -264,14 +268,16 @@ void ShadowPass::beginFrame(uint64_t frameIndex) {
     }
 }
 
-Result<ShadowPass::LightMap*> ShadowPass::mapFor(uint64_t id, const ShadowPlan& plan, VkFormat format, bool moments) {
+Result<ShadowPass::LightMap*> ShadowPass::mapFor(uint64_t id, const ShadowPlan& plan, VkFormat format, uint32_t momentDownsample) {
+    const bool moments = momentDownsample > 0;
+    const uint32_t momentSide = moments ? plan.resolution / momentDownsample : 0;
     const bool cube = plan.type == LightType::Point;
     if (auto it = maps_.find(id); it != maps_.end()) {
         const ImageDesc& d = it->second.image.desc;
         // Fewer cascades than the map holds reuse it (the spare layers are never read): a moving
         // camera whose depth range crosses a cascade-count boundary does not reallocate each time.
         if (d.format == format && d.width == plan.resolution && d.layers >= plan.layers && d.cube == cube &&
-            (it->second.moments.image != VK_NULL_HANDLE) == moments) {
+            it->second.moments.desc.width == momentSide) {
             it->second.lastFrame = frame_;
             return &it->second;
         }
@@ -294,7 +300,7 @@ Result<ShadowPass::LightMap*> ShadowPass::mapFor(uint64_t id, const ShadowPlan& 
     }
     m.sampledView = *view;
     if (moments) {
-        const ImageDesc md{kMomentFormat, plan.resolution, plan.resolution, plan.layers, 1, false,
+        const ImageDesc md{kMomentFormat, momentSide, momentSide, plan.layers, 1, false,
                            VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT};
         auto mi = createImage(ctx_, md, "penumbra.shadow.moments");
         auto mv = mi ? createImageView(ctx_, mi->image, kMomentFormat, VK_IMAGE_VIEW_TYPE_2D_ARRAY, 0, plan.layers, 1,
@@ -333,13 +339,15 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     PENUMBRA_CHECK(!moments || momentsSupported_, "ShadowFilter::Moments needs R32G32B32A32_SFLOAT colour attachments with linear "
                                                   "filtering, which this device lacks (ShadowPass::supportsMoments())");
     if (moments) {
-        if (auto ok = ensureMomentPipelines(settings.momentBlurTexels); !ok) {
+        if (auto ok = ensureMomentPipelines(settings.momentBlurTexels, settings.momentDownsample); !ok) {
             outputs_.pop_back();
             return penumbra::Unexpected(ok.error());
         }
     }
     // The budget: halve the resolution until this light's map fits beside the ones planned first.
-    const uint64_t texelBytes = bytesPerTexel(settings.format) + (moments ? bytesPerTexel(kMomentFormat) : 0);
+    // Bytes a map texel costs: its depth, and its share of a moment texel.
+    const uint64_t momentDivisor = uint64_t(settings.momentDownsample) * settings.momentDownsample;
+    const uint64_t texelBytes = bytesPerTexel(settings.format) + (moments ? bytesPerTexel(kMomentFormat) / momentDivisor : 0);
     auto bytesOf = [&](const ShadowPlan& p) { return uint64_t(p.resolution) * p.resolution * p.layers * texelBytes; };
     if (out.plan.rendered && plannedBytes_ + bytesOf(out.plan) > budget_) {
         ShadowSettings smaller = settings;
@@ -359,7 +367,7 @@ Result<const ShadowLightOutputs*> ShadowPass::plan(const ShadowView& view, const
     }
     out.uniforms = makeShadowUniforms(out.plan, settings, r.light, view, /*hardwareBilinear=*/true);
     if (!out.plan.rendered) return &out;
-    auto map = mapFor(r.id, out.plan, settings.format, moments);
+    auto map = mapFor(r.id, out.plan, settings.format, moments ? settings.momentDownsample : 0);
     if (!map) {
         outputs_.pop_back();
         return penumbra::Unexpected(map.error());
@@ -549,7 +557,7 @@ void ShadowPass::addLightPasses(RenderGraph& graph, const Planned& p, ShadowLigh
         md.image = m.moments.image;
         md.view = m.momentsView;
         md.format = kMomentFormat;
-        md.width = md.height = plan.resolution;
+        md.width = md.height = m.moments.desc.width;
         md.layers = m.moments.desc.layers;
         md.usage = m.moments.desc.usage;
         // Written with the map, so in the map's state before its first drawing (UNDEFINED) and
@@ -565,7 +573,8 @@ void ShadowPass::addLightPasses(RenderGraph& graph, const Planned& p, ShadowLigh
 
 ImageHandle ShadowPass::addMomentPasses(RenderGraph& graph, const Planned& p, const ShadowPlan& plan, ImageHandle map,
                                         ImageHandle moments) {
-    const MomentPipelines& pipes = momentPipes_.at(p.settings.momentBlurTexels);
+    const MomentPipelines& pipes = momentPipes_.at(momentKey(p.settings.momentBlurTexels, p.settings.momentDownsample));
+    const uint32_t side = plan.resolution / p.settings.momentDownsample;
     // Perspective (spot) maps store a hyperbola of distance: the rows pass takes linear depth.
     const bool ortho = plan.type == LightType::Directional;
     const float nearPlane = ortho ? 0.0f : float(plan.nearPlane), farPlane = ortho ? 0.0f : float(plan.farPlane);
@@ -578,7 +587,7 @@ ImageHandle ShadowPass::addMomentPasses(RenderGraph& graph, const Planned& p, co
                 d.map = b.read(map, ImageRead::Sampled, kStageFragment);
                 AttachmentOptions every;
                 every.load = LoadOp::DontCare;  // every texel is written
-                d.rows = b.writeColor(b.createImage(p.name + ".moments.rows" + suffix, {kMomentFormat, plan.resolution, plan.resolution}), every);
+                d.rows = b.writeColor(b.createImage(p.name + ".moments.rows" + suffix, {kMomentFormat, side, side}), every);
             },
             [this, pipe = pipes.rows, push = glm::vec4(0.0f, float(layer), nearPlane, farPlane)](PassContext& ctx, const RowData& d) {
                 momentPass(ctx, pipe, {depthSampler_, ctx.view(d.map), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL}, push);

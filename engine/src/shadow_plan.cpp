@@ -158,7 +158,7 @@ double filterReachTexels(const ShadowSettings& s) {
     case ShadowFilter::Box: r = std::ceil(double(s.pcfSize) / 2); break;
     case ShadowFilter::Poisson: r = double(s.poissonRadiusTexels) + 1; break;
     case ShadowFilter::Pcss: r = double(s.pcssMaxRadiusTexels) + 1; break;
-    case ShadowFilter::Moments: r = double(s.momentBlurTexels) + 1; break;
+    case ShadowFilter::Moments: r = double(s.momentBlurTexels * s.momentDownsample + s.momentDownsample); break;
     }
     return r + double(s.normalOffsetTexels) + 2;
 }
@@ -501,6 +501,7 @@ ShadowPlan planShadow(const Light& light, const ShadowScene& scene, const Shadow
     PENUMBRA_CHECK(s.pcssBlockerTaps >= 4 && s.pcssBlockerTaps <= 64 && s.pcssFilterTaps >= 4 && s.pcssFilterTaps <= 64,
                    "ShadowSettings::pcss taps must be in 4..64");
     PENUMBRA_CHECK(s.momentBlurTexels <= 16, "ShadowSettings::momentBlurTexels must be in 0..16");
+    PENUMBRA_CHECK(s.momentDownsample == 1 || s.momentDownsample == 2, "ShadowSettings::momentDownsample must be 1 or 2");
     PENUMBRA_CHECK(s.momentBias >= 0.0f && s.momentBias <= 0.1f, "ShadowSettings::momentBias must be in 0..0.1");
     PENUMBRA_CHECK(s.momentBleedReduction >= 0.0f && s.momentBleedReduction <= 0.9f,
                    "ShadowSettings::momentBleedReduction must be in 0..0.9");
@@ -563,7 +564,8 @@ ShadowUniforms makeShadowUniforms(const ShadowPlan& plan, const ShadowSettings& 
                 float(shaderFilterCode(s.filter, s.shaderBilinear, hardwareBilinear)), float(plan.resolution)};
     const float taps = s.filter == ShadowFilter::Box ? float(s.pcfSize) : float(s.poissonTaps);
     u.kernel = {taps, s.poissonRadiusTexels, float(s.pcssBlockerTaps), float(s.pcssFilterTaps)};
-    if (s.filter == ShadowFilter::Moments) u.kernel = {s.momentBias, s.momentBleedReduction, float(s.momentBlurTexels), 0.0f};
+    if (s.filter == ShadowFilter::Moments)
+        u.kernel = {s.momentBias, s.momentBleedReduction, float(s.momentBlurTexels), float(s.momentDownsample)};
     u.layout = {float(plan.layers), s.cascadeBlend, float(plan.nearPlane), float(plan.farPlane)};
     const float size = light.type == LightType::Directional ? float(std::tan(double(light.angularRadius))) : light.radius;
     u.light = glm::vec4(glm::vec3(light.position - f.position), size);

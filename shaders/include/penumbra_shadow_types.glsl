@@ -15,7 +15,7 @@ struct PenumbraShadow {
     vec4 depthRange[2];     // per layer: ortho far - near (m)
     vec4 params;            // x strength, y normal offset (texels), z filter, w resolution
     vec4 kernel;            // x box size / disk taps, y disk radius (texels), z pcss blocker taps, w pcss filter taps;
-                            // moments: x moment bias, y bleed reduction, z blur radius (texels)
+                            // moments: x moment bias, y bleed reduction, z blur radius (texels), w downsample
     vec4 layout_;           // x layers, y cascade blend fraction, z near, w far (perspective)
     vec4 light;             // xyz camera-relative light position, w light size: radius (m) or tan(angular radius)
     vec4 color;             // rgb: colour of full shadow; w: pcss max radius (texels)

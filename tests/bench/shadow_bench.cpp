@@ -288,11 +288,12 @@ int main(int argc, char** argv) {
         slab.lights[0].angularRadius = float(std::atan(kWidth * plan.texelWorld[0] / (2.0 * d)));
         auto occluders = reference::RayCaster::create(slab, true);
         if (!occluders) return 1;
-        struct MomentCase { const char* name; ShadowFilter filter; uint32_t taps; uint32_t radius; };
-        const MomentCase cases[] = {{"pcss 8+16", ShadowFilter::Pcss, 8, 0}, {"pcss 16+32", ShadowFilter::Pcss, 16, 0},
-                                    {"moments r4 (9 texels)", ShadowFilter::Moments, 0, 4},
-                                    {"moments r3 (7 texels)", ShadowFilter::Moments, 0, 3},
-                                    {"pcf 2x2 (hard edge)", ShadowFilter::Bilinear, 0, 0}};
+        struct MomentCase { const char* name; ShadowFilter filter; uint32_t taps; uint32_t radius; uint32_t downsample; };
+        const MomentCase cases[] = {{"pcss 8+16", ShadowFilter::Pcss, 8, 0, 1}, {"pcss 16+32", ShadowFilter::Pcss, 16, 0, 1},
+                                    {"moments r4 (9 texels)", ShadowFilter::Moments, 0, 4, 1},
+                                    {"moments r3 (7 texels)", ShadowFilter::Moments, 0, 3, 1},
+                                    {"moments half, r2 (10 texels)", ShadowFilter::Moments, 0, 2, 2},
+                                    {"pcf 2x2 (hard edge)", ShadowFilter::Bilinear, 0, 0, 1}};
         std::map<std::string, std::vector<double>> light, main, frame;
         std::map<std::string, reference::ShadowMetrics> metrics;
         for (int round = 0; round < 3; ++round)
@@ -308,6 +309,7 @@ int main(int argc, char** argv) {
                 req.shadows.pcssBlockerTaps = std::max(4u, c.taps);
                 req.shadows.pcssFilterTaps = std::max(4u, 2 * c.taps);
                 req.shadows.momentBlurTexels = c.radius;
+                req.shadows.momentDownsample = c.downsample;
                 auto r = tools::renderOffscreen(**dev, slab, req);
                 if (!r) {
                     std::fprintf(stderr, "%s\n", r.error().describe().c_str());

@@ -41,7 +41,8 @@ function(six_digits value out)
   set(${out} "${sign}${six}e${exp}" PARENT_SCOPE)
 endfunction()
 foreach(pair "bias-constant:bias_constant" "bias-slope:bias_slope" "normal-offset:normal_offset_texels"
-             "moment-blur:moment_blur_texels" "moment-bias:moment_bias" "moment-bleed:moment_bleed_reduction")
+             "moment-blur:moment_blur_texels" "moment-bias:moment_bias" "moment-bleed:moment_bleed_reduction"
+             "moment-downsample:moment_downsample")
   string(REPLACE ":" ";" pair "${pair}")
   list(GET pair 0 option)
   list(GET pair 1 key)

@@ -240,6 +240,11 @@ TEST_F(ShadowBehaviour, AMomentMapKeepsItsMomentsWhileCachedAndBlursAgainForANew
     const Frame c = h.render(scene.cameras[0], settings, false);
     EXPECT_FALSE(c.cached);
     EXPECT_EQ(momentPasses(c), 2u * c.shadow.layers);
+    settings.momentDownsample = 2;  // half-resolution moments: a quarter of the moment bytes, drawn again
+    const Frame half = h.render(scene.cameras[0], settings, false);
+    EXPECT_FALSE(half.cached);
+    EXPECT_EQ(momentPasses(half), 2u * half.shadow.layers);
+    EXPECT_EQ(half.shadowBytes, size_t(half.shadow.resolution) * half.shadow.resolution * half.shadow.layers * (4 + 4));
     settings.filter = ShadowFilter::Bilinear;  // no moments: no moment memory either
     const Frame d = h.render(scene.cameras[0], settings, false);
     EXPECT_EQ(momentPasses(d), 0u);

@@ -188,9 +188,10 @@ UmbraLeak umbraLeak(const test::Judged& j, int radius) {
 
 // Moment shadow maps (ShadowFilter::Moments) against the ray cast: a sun's cascades (orthographic,
 // linear depth) and a spot (perspective depth made linear). At a 3-texel blur the hard-light
-// targets hold with the tolerances of a filter of radius 2 texels; the umbra, from where the
-// blur's whole footprint lies in it, must stay dark: V > 0.1 on under 0.5% of its pixels, mean V
-// under 0.02; and with a 9-texel blur too. (A receiver close behind its occluder, where a moment
+// targets hold with the tolerances of a filter of radius 2 texels (3 at half-resolution moments,
+// whose 3 moment texels are 6 of the map's); the umbra, from where the blur's whole footprint
+// lies in it, must stay dark: V > 0.1 on under 0.5% of its pixels, mean V under 0.02; and with a
+// 9-texel blur too. (A receiver close behind its occluder, where a moment
 // bound leaks most, is tests/cpu/moments_test.cpp's; the bench's hovering_slab row measures it.)
 TEST_F(ShadowReference, MomentShadowMapsMatchTheRayCastAndKeepTheUmbraDark) {
     Scene spot = *builtinScene("spotsoft");
@@ -198,18 +199,21 @@ TEST_F(ShadowReference, MomentShadowMapsMatchTheRayCastAndKeepTheUmbraDark) {
     const std::vector<std::pair<std::string, Scene>> scenes = {{"default", *builtinScene("default")}, {"spot", spot}};
     for (const auto& [label, scene] : scenes) {
         double pixelsPerTexel = 0;  // measured on the 3-texel blur's edges
-        for (uint32_t radius : {1u, 4u}) {
+        struct Case { uint32_t radius, downsample; };
+        for (const Case c : {Case{1, 1}, Case{4, 1}, Case{1, 2}}) {
+            const uint32_t radius = c.radius;
             tools::RenderRequest req;
             req.shadows.filter = ShadowFilter::Moments;
             req.shadows.momentBlurTexels = radius;
-            const std::string name = "moments_r" + std::to_string(radius) + "_" + label;
+            req.shadows.momentDownsample = c.downsample;
+            const std::string name = "moments_r" + std::to_string(radius) + (c.downsample > 1 ? "_half_" : "_") + label;
             const auto j = test::judge(scene, name, req);
             ASSERT_TRUE(j.ok) << name;
             if (j.edgesMeasured && j.edges.samples > 0 && pixelsPerTexel == 0) pixelsPerTexel = j.edges.medianPixelsPerTexel;
             ASSERT_GT(pixelsPerTexel, 0.0) << name << ": the edges were not measured";
             // The footprint: the box's r texels, the bilinear tap's one and the normal offset's half,
             // at the median texel size on screen, and 2 pixels for texels larger than the median.
-            const int inset = std::max(4, int(std::ceil((double(radius) + 1.5) * pixelsPerTexel)) + 2);
+            const int inset = std::max(4, int(std::ceil((double(radius * c.downsample + c.downsample) + 0.5) * pixelsPerTexel)) + 2);
             const UmbraLeak u = umbraLeak(j, inset);
             std::printf("  umbra %d px in: %zu pixels, V > 0.1 on %zu (%.3f%%), mean V %.4f, max %.3f\n", inset, u.pixels, u.leaking,
                         u.pixels ? 100.0 * double(u.leaking) / double(u.pixels) : 0.0, u.meanV, u.maxV);
@@ -218,8 +222,8 @@ TEST_F(ShadowReference, MomentShadowMapsMatchTheRayCastAndKeepTheUmbraDark) {
             EXPECT_LT(u.meanV, 0.02) << name;
             if (radius == 1) {
                 test::Targets t;
-                t.meanAbsError = 0.02;
-                t.edgeP95 = 3.0;
+                t.meanAbsError = 0.01 * (c.downsample + 1);
+                t.edgeP95 = 1.5 * (c.downsample + 1);
                 expectTargets(j, t);
             }
         }

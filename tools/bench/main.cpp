@@ -92,6 +92,14 @@ std::vector<Config> configs(bool quick) {
         c.shadows.momentBlurTexels = r;
         out.push_back(c);
     }
+    // Half-resolution moments beside a 2048^2 map: a moment texel per 2x2 depths (8 bytes a map
+    // texel in all), the blur in moment texels.
+    for (uint32_t r : {1u, 2u}) {
+        Config c = make("moments_half_r" + std::to_string(r) + "_2048", "moments", ShadowFilter::Moments);
+        c.shadows.momentBlurTexels = r;
+        c.shadows.momentDownsample = 2;
+        out.push_back(c);
+    }
     for (uint32_t r : {1024u, 2048u}) out.push_back(make("pcf_d16_" + std::to_string(r), "format", ShadowFilter::Bilinear, r, VK_FORMAT_D16_UNORM));
     for (float off : {0.0f, 1.5f}) {
         Config c = make("pcf_offset" + std::to_string(int(off * 10)), "bias", ShadowFilter::Bilinear);
@@ -407,8 +415,11 @@ int run(int argc, char** argv) {
                 floorMs = depthFloors[key];
             }
             // Moments keep four floats a texel beside the depth.
-            const size_t texelBytes = (c.shadows.format == VK_FORMAT_D16_UNORM ? 2 : 4) +
-                                      (c.shadows.filter == ShadowFilter::Moments && r->shadow.type != LightType::Point ? 16 : 0);
+            const size_t texelBytes =
+                (c.shadows.format == VK_FORMAT_D16_UNORM ? 2 : 4) +
+                (c.shadows.filter == ShadowFilter::Moments && r->shadow.type != LightType::Point
+                     ? 16 / (c.shadows.momentDownsample * c.shadows.momentDownsample)
+                     : 0);
             const size_t bytes = r->shadow.rendered ? size_t(r->shadow.resolution) * r->shadow.resolution * r->shadow.layers * texelBytes : 0;
             const double error = soft ? m.meanAbsError : m.mismatch + 10.0 * (m.acneFraction + m.leakFraction);
             // The filter's cost over an unshadowed main pass, against the bare compare floor.

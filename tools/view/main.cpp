@@ -105,9 +105,10 @@ std::string usage() {
                   "  --normal-offset T     receiver normal offset in shadow texels (default %g)\n"
                   "  --moment-blur R       moments: box blur radius 0..16 texels (default %u)\n"
                   "  --moment-bias B       moments: moment bias 0..0.1 (default %g)\n"
-                  "  --moment-bleed C      moments: light bleeding reduction 0..0.9 (default %g)\n",
+                  "  --moment-bleed C      moments: light bleeding reduction 0..0.9 (default %g)\n"
+                  "  --moment-downsample D moments: 1, or 2 for half the map's resolution (default %u)\n",
                   double(d.biasConstant), double(d.biasSlope), double(d.normalOffsetTexels), d.momentBlurTexels,
-                  double(d.momentBias), double(d.momentBleedReduction));
+                  double(d.momentBias), double(d.momentBleedReduction), d.momentDownsample);
     return std::string(kUsageHead) + defaults + kUsageTail;
 }
 
@@ -171,7 +172,7 @@ int run(int argc, char** argv) {
                                     "texels-per-pixel", "planar-offset", "planar-opacity", "planar-bias-constant",
                                     "planar-bias-slope", "lightmap-filter", "texel-size", "lightmap-view",
                                     "renderdoc-capture", "tone-map", "time", "animation", "fps", "moment-blur", "moment-bias",
-                                    "moment-bleed"});
+                                    "moment-bleed", "moment-downsample"});
     if (!args) return fail(2, args.error().message);
     if (args->flag("help")) {
         std::fputs(usage().c_str(), stdout);
@@ -207,10 +208,11 @@ int run(int argc, char** argv) {
     auto strength = args->number("shadow-strength", 1, 0, 1);
     auto tpp = args->number("texels-per-pixel", 0, 0, 64);
     auto momentBlur = args->integer("moment-blur", defaults.momentBlurTexels, 0, 16);
+    auto momentDownsample = args->integer("moment-downsample", defaults.momentDownsample, 1, 2);
     auto momentBias = args->number("moment-bias", defaults.momentBias, 0, 0.1);
     auto momentBleed = args->number("moment-bleed", defaults.momentBleedReduction, 0, 0.9);
     for (const Result<long>* r : {&width, &height, &frames, &res, &light, &camera, &pcfTaps, &poissonTaps, &blockerTaps,
-                                  &filterTaps, &cascades, &momentBlur})
+                                  &filterTaps, &cascades, &momentBlur, &momentDownsample})
         if (!*r) return fail(2, r->error().message);
     for (const Result<double>* r : {&biasC, &biasS, &offset, &radius, &sunAngle, &exposure, &poissonRadius, &lambda,
                                     &distance, &strength, &tpp, &momentBias, &momentBleed})
@@ -242,6 +244,7 @@ int run(int argc, char** argv) {
     req.shadows.strength = float(*strength);
     req.shadows.texelsPerPixel = float(*tpp);
     req.shadows.momentBlurTexels = uint32_t(*momentBlur);
+    req.shadows.momentDownsample = uint32_t(*momentDownsample);
     req.shadows.momentBias = float(*momentBias);
     req.shadows.momentBleedReduction = float(*momentBleed);
     req.shadows.shaderBilinear = args->flag("shader-bilinear");
@@ -543,6 +546,7 @@ int run(int argc, char** argv) {
                         {"pcss_blocker_taps", int64_t(req.shadows.pcssBlockerTaps)},
                         {"pcss_filter_taps", int64_t(req.shadows.pcssFilterTaps)},
                         {"moment_blur_texels", int64_t(req.shadows.momentBlurTexels)},
+                        {"moment_downsample", int64_t(req.shadows.momentDownsample)},
                         {"moment_bias", asPrinted(req.shadows.momentBias)},
                         {"moment_bleed_reduction", double(req.shadows.momentBleedReduction)},
                         {"cascades", int64_t(frame->shadow.type == LightType::Directional ? frame->shadow.layers : 0)},

@@ -40,7 +40,8 @@
 // atlasTileUniforms() gives the per-tile block penumbra_atlas.glsl reads.
 //
 // Moment shadow maps (ShadowFilter::Moments, directional and spot maps of their own): beside the
-// map, ShadowPass keeps an R32G32B32A32_SFLOAT image of as many layers, and after each light pass
+// map, ShadowPass keeps an R32G32B32A32_SFLOAT image of as many layers (at the map's resolution,
+// or half of it with ShadowSettings::momentDownsample 2), and after each light pass
 // that draws the map it adds two full-screen passes per layer ("<name>.moments.rows.cN", then
 // ".columns.cN"): the four moments of each texel's linear depth, box-blurred by
 // ShadowSettings::momentBlurTexels along rows into a transient, then along columns into the
@@ -295,7 +296,8 @@ private:
         Light drawnLight;
         uint64_t drawnFrame = 0;
     };
-    Result<LightMap*> mapFor(uint64_t id, const ShadowPlan& plan, VkFormat format, bool moments);
+    // momentDownsample 0: no moments; 1 or 2: moments at the map's resolution or half of it.
+    Result<LightMap*> mapFor(uint64_t id, const ShadowPlan& plan, VkFormat format, uint32_t momentDownsample);
     static constexpr VkFormat kMomentFormat = VK_FORMAT_R32G32B32A32_SFLOAT;
     static bool wantsMoments(const ShadowSettings& s, LightType type) {
         return s.enabled && s.filter == ShadowFilter::Moments && type != LightType::Point;
@@ -388,11 +390,12 @@ private:
     struct MomentPipelines {
         VkPipeline rows = VK_NULL_HANDLE, columns = VK_NULL_HANDLE;
     };
-    std::map<uint32_t, MomentPipelines> momentPipes_;  // by blur radius, made at a radius's first plan()
+    std::map<uint32_t, MomentPipelines> momentPipes_;  // by momentKey(), made at its first plan()
+    static uint32_t momentKey(uint32_t radius, uint32_t downsample) { return radius | (downsample << 5); }
     VkSampler momentSampler_ = VK_NULL_HANDLE;
     bool momentsSupported_ = false;
     Result<void> createMomentLayout();
-    Result<void> ensureMomentPipelines(uint32_t radius);
+    Result<void> ensureMomentPipelines(uint32_t radius, uint32_t downsample);
     VkSampler compareLinear_ = VK_NULL_HANDLE, compareNearest_ = VK_NULL_HANDLE, depthSampler_ = VK_NULL_HANDLE;
     std::map<uint64_t, LightMap> maps_;                     // by light id
     std::vector<std::pair<uint64_t, LightMap>> retired_;   // (frame retired, map)

@@ -57,7 +57,8 @@ struct ShadowSettings {
     uint32_t pcssBlockerTaps = 16;    // Pcss: blocker search taps, 4..64
     uint32_t pcssFilterTaps = 32;     // Pcss: filter taps, 4..64
     float pcssMaxRadiusTexels = 32.0f;
-    uint32_t momentBlurTexels = 2;    // Moments: the box blur's radius, 0..16 texels (0: bilinear only)
+    uint32_t momentBlurTexels = 2;    // Moments: the box blur's radius, 0..16 moment texels (0: bilinear only)
+    uint32_t momentDownsample = 1;    // Moments: 1, or 2 for moments at half the map's resolution (each the 2x2 depths' mean)
     float momentBias = 3e-7f;         // Moments: pull toward a safe moment vector, 0..0.1 (more: steadier, leaks more light)
     float momentBleedReduction = 0.0f;  // Moments: visibility below it is cut to 0 (light bleeding), 0..0.9
     uint32_t cascades = 0;            // directional: 0 chooses 1..4 from the view's depth range
@@ -146,7 +147,7 @@ struct ShadowUniforms {
     glm::vec4 depthRange[2];
     glm::vec4 params;       // strength, normal offset (texels), filter, resolution
     glm::vec4 kernel;       // box size / disk taps, disk radius, pcss blocker taps, pcss filter taps
-                            // (Moments: moment bias, bleed reduction, blur radius, 0)
+                            // (Moments: moment bias, bleed reduction, blur radius, downsample)
     glm::vec4 layout;       // layers, cascade blend, near, far
     glm::vec4 light;        // camera-relative position, light size
     glm::vec4 color;        // shadow colour, pcss max radius
