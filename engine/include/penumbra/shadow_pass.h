@@ -41,15 +41,16 @@
 //
 // Moment shadow maps (ShadowFilter::Moments, directional and spot maps of their own): beside the
 // map, ShadowPass keeps an R32G32B32A32_SFLOAT image of as many layers (at the map's resolution,
-// or half of it with ShadowSettings::momentDownsample 2), and after each light pass
-// that draws the map it adds two full-screen passes per layer ("<name>.moments.rows.cN", then
+// or half of it with ShadowSettings::momentDownsample 2), and after each light pass that draws
+// the map it adds two full-screen passes per layer ("<name>.moments.rows.cN", then
 // ".columns.cN"): the four moments of each texel's linear depth, box-blurred by
 // ShadowSettings::momentBlurTexels along rows into a transient, then along columns into the
-// layer. A cached map keeps its moments. The passes' pipelines are made for each blur radius at
-// the first plan() that asks for it (ShadowPass makes no moment pipeline a host never uses). ShadowLightOutputs::momentsView is the image's 2D-array
-// view, left in kLeftState like the map; bind it with momentSampler() at
-// PENUMBRA_BINDING_SHADOW_MOMENTS. The image is Penumbra's: record() takes it from where Penumbra
-// left it (statesIn names maps only), and the host only reads it.
+// layer. A cached map keeps its moments. The passes' pipelines are made for each blur radius and
+// downsample at the first plan() that asks for them (no moment pipeline a host never uses).
+// ShadowLightOutputs::momentsView is the image's 2D-array view, left in kLeftState like the map;
+// bind it with momentSampler() at PENUMBRA_BINDING_SHADOW_MOMENTS. The image is Penumbra's:
+// record() takes it from where Penumbra left it (statesIn names maps only), and the host only
+// reads it.
 //
 // Ownership: ShadowPass owns its pipelines, samplers, maps and atlas. The host owns the caster buffers,
 // which must stay alive until the recorded work has executed. Destroy the ShadowPass only once

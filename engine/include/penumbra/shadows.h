@@ -31,11 +31,12 @@ enum class ShadowFilter {
     Poisson,   // a Vogel disk of poissonTaps bilinear compares, rotated per pixel
     Pcss,      // percentage-closer soft shadows from the light's radius or angular radius
     // Moment shadow maps (Peters and Klein 2015, Hamburger 4MSM): after the light pass, the map's
-    // depths become four moments (z, z^2, z^3, z^4 of linear depth, 32-bit float), blurred by a
-    // separable box of 2 * momentBlurTexels + 1 texels; the main pass reads them with one bilinear
-    // tap and bounds the occluded fraction from them. Maps of their own (directional, spot) only:
-    // a point light's cube and an atlas tile are read with the 2x2 compare instead. It needs
-    // ShadowPass::supportsMoments(); the moment image costs 16 bytes a texel beside the map.
+    // depths become four moments (u, u^2, u^3, u^4 of centred linear depth u = 2z - 1, 32-bit
+    // float), blurred by a separable box of 2 * momentBlurTexels + 1 moment texels; the main pass
+    // reads them with one bilinear tap and bounds the occluded fraction from them. Maps of their
+    // own (directional, spot) only: a point light's cube and an atlas tile are read with the 2x2
+    // compare instead. It needs ShadowPass::supportsMoments(); the moment image costs 16 bytes a
+    // texel beside the map (4 a map texel at half resolution, momentDownsample 2).
     Moments,
 };
 const char* shadowFilterName(ShadowFilter filter);  // "hard", "pcf", "box", "poisson", "pcss", "moments"
