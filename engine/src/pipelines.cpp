@@ -188,9 +188,11 @@ Result<VkSampler> createShadowSampler(const Context& ctx, bool linear, const cha
     return sampler;
 }
 
-Result<VkSampler> createDepthSampler(const Context& ctx, const char* name) {
+namespace {
+// A sampler without compare or mips, clamped to the edge.
+Result<VkSampler> createClampedSampler(const Context& ctx, VkFilter filter, const char* name) {
     VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
-    info.magFilter = info.minFilter = VK_FILTER_NEAREST;  // depth formats may not filter linearly
+    info.magFilter = info.minFilter = filter;
     info.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
     info.addressModeU = info.addressModeV = info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
     VkSampler sampler = VK_NULL_HANDLE;
@@ -199,17 +201,14 @@ Result<VkSampler> createDepthSampler(const Context& ctx, const char* name) {
     ctx.setName(sampler, VK_OBJECT_TYPE_SAMPLER, name);
     return sampler;
 }
+}  // namespace
+
+Result<VkSampler> createDepthSampler(const Context& ctx, const char* name) {
+    return createClampedSampler(ctx, VK_FILTER_NEAREST, name);  // depth formats may not filter linearly
+}
 
 Result<VkSampler> createMomentSampler(const Context& ctx, const char* name) {
-    VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
-    info.magFilter = info.minFilter = VK_FILTER_LINEAR;  // moments average linearly: one tap filters
-    info.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
-    info.addressModeU = info.addressModeV = info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-    VkSampler sampler = VK_NULL_HANDLE;
-    if (VkResult r = ctx.vk().vkCreateSampler(ctx.device(), &info, nullptr, &sampler); r != VK_SUCCESS)
-        return vulkanError(r, std::string("vkCreateSampler(") + name + ")");
-    ctx.setName(sampler, VK_OBJECT_TYPE_SAMPLER, name);
-    return sampler;
+    return createClampedSampler(ctx, VK_FILTER_LINEAR, name);  // moments average linearly: one tap filters
 }
 
 Result<VkSampler> createTextureSampler(const Context& ctx, const char* name) {
