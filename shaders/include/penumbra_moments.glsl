@@ -5,9 +5,9 @@
 //
 // The math. A filtered moment texel holds b = (E[u], E[u^2], E[u^3], E[u^4]) of the occluder
 // depths the blur covered, u = 2 z - 1 for linear depth z in 0..1: centred depths keep the Hankel
-// matrix below well conditioned in 32-bit floats, so the bias can be 100 times smaller than with
+// matrix below well conditioned in 32-bit floats, so the bias can be ten times smaller than with
 // z itself, and a receiver close behind its occluder (a contact shadow) leaks that much less
-// light (docs/shadow-maps.md, "Moment shadow maps"). Of every depth distribution with these four moments, the
+// light (docs/shadow-maps.md, "Moment shadow maps"; docs/moment_bias_study.py). Of every depth distribution with these four moments, the
 // one the Hamburger bound picks has three atoms: at the receiver's own depth zf and at the two
 // roots z2 <= z3 of the polynomial c0 + c1 z + c2 z^2 whose coefficients solve B c = (1, zf,
 // zf^2), B the 3x3 Hankel matrix of (1, b1, b2, b3, b4). The atoms in front of zf are the
