@@ -10,16 +10,12 @@
 
 namespace penumbra {
 
-namespace {
-bool isPowerOfTwo(uint32_t v) { return v != 0 && (v & (v - 1)) == 0; }
-}  // namespace
-
 VirtualShadowMap::VirtualShadowMap(const VirtualShadowInfo& info) : info_(info) {
     PENUMBRA_CHECK(info.levels >= 1 && info.levels <= 16, "VirtualShadowInfo::levels must be in 1..16");
     PENUMBRA_CHECK(info.level0Extent > 0 && std::isfinite(info.level0Extent), "VirtualShadowInfo::level0Extent must be positive");
-    PENUMBRA_CHECK(isPowerOfTwo(info.pagesPerSide) && info.pagesPerSide >= 4 && info.pagesPerSide <= 512,
+    PENUMBRA_CHECK(std::has_single_bit(info.pagesPerSide) && info.pagesPerSide >= 4 && info.pagesPerSide <= 512,
                    "VirtualShadowInfo::pagesPerSide must be a power of two in 4..512");
-    PENUMBRA_CHECK(isPowerOfTwo(info.pageTexels) && info.pageTexels >= 16 && info.pageTexels <= 1024,
+    PENUMBRA_CHECK(std::has_single_bit(info.pageTexels) && info.pageTexels >= 16 && info.pageTexels <= 1024,
                    "VirtualShadowInfo::pageTexels must be a power of two in 16..1024");
     PENUMBRA_CHECK(info.texelsPerPixel > 0 && info.texelsPerPixel <= 16, "VirtualShadowInfo::texelsPerPixel must be in (0, 16]");
     const auto side = uint32_t(std::lround(std::sqrt(double(info.physicalPages))));

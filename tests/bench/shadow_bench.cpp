@@ -53,6 +53,12 @@ using bench::lightPassMs;
 using bench::positive;
 void check(bool ok, const std::string& what) { bench::check("penumbra_bench_shadow", ok, what); }
 
+// The median of rounds (an odd count: the middle one).
+double medianOf(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -128,11 +134,7 @@ int main(int argc, char** argv) {
             splitMs.push_back(lightPassMs(*perDraw));
             bareMs.push_back(floors.depthPass(scene, plan, o.frames));
         }
-        auto median3 = [](std::vector<double> v) {
-            std::sort(v.begin(), v.end());
-            return v[v.size() / 2];
-        };
-        const double ours = median3(oursMs), bare = median3(bareMs), split = median3(splitMs);
+        const double ours = medianOf(oursMs), bare = medianOf(bareMs), split = medianOf(splitMs);
         char name[96];
         std::snprintf(name, sizeof name, "%s %u^2 %zu tris", lightTypeName(c.type), c.res, scene.triangleCount());
         std::printf("%-28s %8.2f  %8.2f   %5.2fx   %8.2f   %5.2fx\n", name, ours, bare, ours / bare, split, split / bare);
@@ -320,15 +322,11 @@ int main(int argc, char** argv) {
                 frame[c.name].push_back(lightPassMs(*r) + r->medianMs["main"]);
                 if (round == 0) metrics[c.name] = reference::compareVisibility(r->aov, **occluders, slab.lights[0], 64);
             }
-        auto median = [](std::vector<double> v) {
-            std::sort(v.begin(), v.end());
-            return v[v.size() / 2];
-        };
         std::printf("\nmoments vs pcss, penumbra %.0f texels (sun %.4f rad, %ux%u)   light ms  main ms  frame ms   mae     leaks\n", kWidth,
                     double(slab.lights[0].angularRadius), W, H);
         for (const MomentCase& c : cases) {
             const reference::ShadowMetrics& m = metrics[c.name];
-            const double l = median(light[c.name]), mm = median(main[c.name]), f = median(frame[c.name]);
+            const double l = medianOf(light[c.name]), mm = medianOf(main[c.name]), f = medianOf(frame[c.name]);
             check(positive(l) && positive(mm), std::string(c.name) + ": times");
             std::printf("%-46s %8.2f %8.2f %8.2f   %.4f  %6.3f%%\n", c.name, l, mm, f, m.meanAbsError, m.leakFraction * 100);
             csv += std::string("moments,") + c.name + "," + std::to_string(f) + ",,," + "light " + std::to_string(l) + " main " +
@@ -379,9 +377,7 @@ int main(int argc, char** argv) {
                 floorsMs.push_back(floors.framePass(field, r->shadow, VK_FORMAT_D16_UNORM, r->proj * r->view, field.lights[0].position,
                                                     c.taps, c.linear, req.width, req.height, o.frames));
             }
-            std::sort(frames.begin(), frames.end());
-            std::sort(floorsMs.begin(), floorsMs.end());
-            const double frame = frames[frames.size() / 2], floorMs = floorsMs[floorsMs.size() / 2];
+            const double frame = medianOf(frames), floorMs = medianOf(floorsMs);
             char name[96];
             std::snprintf(name, sizeof name, "%zu tris, %s", field.triangleCount(), c.name);
             std::printf("%-36s %8.2f  %8.2f  %5.2fx  %4.1fx %s\n", name, frame, floorMs, frame / floorMs, c.target,

@@ -166,6 +166,32 @@ Built build() {
     return out;
 }
 
+// The player's pose at t under the test's own sun and camera.
+std::function<Result<Scene>(double)> posedUnder(GltfPlayer& player, const Light& sun, const Camera& cam) {
+    return [&player, sun, cam](double t) -> Result<Scene> {
+        auto g = player.at(t, 0);
+        if (!g) return penumbra::Unexpected(g.error());
+        g->scene.lights = {sun};
+        g->scene.cameras = {cam};
+        return std::move(g->scene);
+    };
+}
+
+// `frames` frames 0.5 s apart played from `first` through `poseAt`, the last judged against
+// `truth` (the test's own placement of what the file describes at that time).
+test::Judged judgePlayed(const Scene& first, const std::string& name, const std::function<Result<Scene>(double)>& poseAt, Scene truth,
+                         const Light& sun, const Camera& cam, int frames) {
+    truth.lights = {sun};
+    truth.cameras = {cam};
+    tools::RenderRequest req;
+    req.frames = uint32_t(frames);
+    req.poseAt = poseAt;
+    req.frameSeconds = 0.5;
+    test::JudgeOptions o;
+    o.truth = &truth;
+    return test::judge(first, name, req, o);
+}
+
 }  // namespace
 
 class PosedGltf : public test::GpuTest {};
@@ -218,13 +244,7 @@ TEST_F(PosedGltf, AnAnimatedNodePlaysFrameByFrameWhereItsKeyframesPutIt) {
     Light sun = defaultSun();
     sun.direction = glm::normalize(glm::dvec3(0.45, -0.7, 0.35));  // the shadow falls toward the camera
     const Camera cam = test::lookAt({3.5, 4.5, 6.0}, {0.0, 0.3, 0.0}, 0.1, 40.0);
-    auto poseAt = [&](double t) -> Result<Scene> {
-        auto g = (*player)->at(t, 0);
-        if (!g) return penumbra::Unexpected(g.error());
-        g->scene.lights = {sun};
-        g->scene.cameras = {cam};
-        return std::move(g->scene);
-    };
+    const auto poseAt = posedUnder(**player, sun, cam);
     auto first = poseAt(0.0);
     ASSERT_TRUE(first) << first.error().describe();
     ASSERT_EQ(first->instances.size(), 2u);
@@ -236,15 +256,7 @@ TEST_F(PosedGltf, AnAnimatedNodePlaysFrameByFrameWhereItsKeyframesPutIt) {
     Scene truth = floorTruth();
     const glm::dvec3 at(-1.5 + 3.0 * last / 2.0, 0.5, 0.0);
     addCube(truth, [&](const glm::dvec3& p) { return p + at; });
-    truth.lights = {sun};
-    truth.cameras = {cam};
-    tools::RenderRequest req;
-    req.frames = kFrames;
-    req.poseAt = poseAt;
-    req.frameSeconds = 0.5;
-    test::JudgeOptions o;
-    o.truth = &truth;
-    const test::Judged j = test::judge(*first, "animated_gltf", req, o);
+    const test::Judged j = judgePlayed(*first, "animated_gltf", poseAt, truth, sun, cam, kFrames);
     ASSERT_TRUE(j.ok);
     ASSERT_EQ(j.frame.frameLog.size(), size_t(kFrames));
     for (int f = 1; f < kFrames; ++f) {
@@ -278,28 +290,14 @@ TEST_F(PosedGltf, AMorphWeightAnimationPlaysItsVerticesFrameByFrame) {
     Light sun = defaultSun();
     sun.direction = glm::normalize(glm::dvec3(0.45, -0.7, 0.35));
     const Camera cam = test::lookAt({3.5, 4.5, 6.0}, {0.0, 0.6, 0.0}, 0.1, 40.0);
-    auto poseAt = [&](double t) -> Result<Scene> {
-        auto g = (*player)->at(t, 0);
-        if (!g) return penumbra::Unexpected(g.error());
-        g->scene.lights = {sun};
-        g->scene.cameras = {cam};
-        return std::move(g->scene);
-    };
+    const auto poseAt = posedUnder(**player, sun, cam);
     auto first = poseAt(0.0);
     ASSERT_TRUE(first) << first.error().describe();
     constexpr int kFrames = 4;
     const double weight = 0.5 * (kFrames - 1) / 2.0;  // LINEAR from 0 at 0 s to 1 at 2 s
     Scene truth = floorTruth();
     addCube(truth, [&](const glm::dvec3& p) { return p + glm::dvec3(0.0, 0.5, 0.0) + glm::dvec3(0, p.y > 0 ? weight : 0.0, 0); });
-    truth.lights = {sun};
-    truth.cameras = {cam};
-    tools::RenderRequest req;
-    req.frames = kFrames;
-    req.poseAt = poseAt;
-    req.frameSeconds = 0.5;
-    test::JudgeOptions o;
-    o.truth = &truth;
-    const test::Judged j = test::judge(*first, "animated_morph", req, o);
+    const test::Judged j = judgePlayed(*first, "animated_morph", poseAt, truth, sun, cam, kFrames);
     ASSERT_TRUE(j.ok);
     for (int f = 1; f < kFrames; ++f) EXPECT_TRUE(j.frame.frameLog[size_t(f)].uploaded) << "frame " << f << ": the morphed vertices changed";
     const auto missed = test::violations(j);
