@@ -102,7 +102,7 @@ glm::dmat4 VirtualShadowMap::pageClip(const VirtualPage& page) const {
     return m * lightView_;
 }
 
-bool VirtualShadowMap::touches(const VirtualPage& page, const Bounds& b) const {
+glm::dvec4 VirtualShadowMap::lightRect(const Bounds& b) const {
     glm::dvec2 lo(1e300), hi(-1e300);
     for (int i = 0; i < 8; ++i) {
         const glm::dvec3 c((i & 1) ? b.max.x : b.min.x, (i & 2) ? b.max.y : b.min.y, (i & 4) ? b.max.z : b.min.z);
@@ -110,9 +110,21 @@ bool VirtualShadowMap::touches(const VirtualPage& page, const Bounds& b) const {
         lo = glm::min(lo, l);
         hi = glm::max(hi, l);
     }
+    return {lo.x, lo.y, hi.x, hi.y};
+}
+
+glm::dvec4 VirtualShadowMap::pageRect(const VirtualPage& page) const {
     const double w = pageWorld(page.level);
     const double x0 = double(page.x) * w, y0 = double(page.y) * w;
-    return hi.x >= x0 && lo.x <= x0 + w && hi.y >= y0 && lo.y <= y0 + w;
+    return {x0, y0, x0 + w, y0 + w};
+}
+
+void VirtualShadowMap::drop(std::span<const VirtualPage> pages) {
+    for (const VirtualPage& p : pages)
+        if (auto it = residentPages_.find(key(p)); it != residentPages_.end()) {
+            freePages_.push_back(it->second.physical);
+            residentPages_.erase(it);
+        }
 }
 
 std::vector<VirtualPageDraw> VirtualShadowMap::update(std::span<const VirtualPage> requested, std::span<const Bounds> moved) {
@@ -121,12 +133,17 @@ std::vector<VirtualPageDraw> VirtualShadowMap::update(std::span<const VirtualPag
     stats_ = {};
     // A moved caster stales every resident page its light-space rectangle meets.
     std::unordered_set<uint64_t> stale;
-    for (const auto& [k, r] : residentPages_)
-        for (const Bounds& b : moved)
-            if (!b.empty() && touches(r.page, b)) {
+    std::vector<glm::dvec4> movedRects;
+    for (const Bounds& b : moved)
+        if (!b.empty()) movedRects.push_back(lightRect(b));
+    for (const auto& [k, r] : residentPages_) {
+        const glm::dvec4 page = pageRect(r.page);
+        for (const glm::dvec4& m : movedRects)
+            if (m.z >= page.x && m.x <= page.z && m.w >= page.y && m.y <= page.w) {
                 stale.insert(k);
                 break;
             }
+    }
     stats_.invalidated = uint32_t(stale.size());
     // The distinct requests: resident ones are kept (and drawn again if stale), the rest wait.
     std::unordered_set<uint64_t> seen;
@@ -182,23 +199,62 @@ std::vector<VirtualPageDraw> VirtualShadowMap::update(std::span<const VirtualPag
 
 std::vector<uint32_t> VirtualShadowMap::pageTable(uint32_t level, const glm::dvec3& eye) const {
     PENUMBRA_CHECK(level < info_.levels, "VirtualShadowMap::pageTable: level out of range");
-    const glm::ivec2 origin = windowOrigin(level, eye);
+    std::vector<uint32_t> all(size_t(info_.levels) * info_.pagesPerSide * info_.pagesPerSide);
+    pageTables(eye, all);
+    const size_t n2 = size_t(info_.pagesPerSide) * info_.pagesPerSide;
+    return {all.begin() + ptrdiff_t(level * n2), all.begin() + ptrdiff_t((level + 1) * n2)};
+}
+
+void VirtualShadowMap::pageTables(const glm::dvec3& eye, std::span<uint32_t> out) const {
     const uint32_t n = info_.pagesPerSide;
-    std::vector<uint32_t> table(size_t(n) * n, kNoPage);
-    for (uint32_t j = 0; j < n; ++j)
-        for (uint32_t i = 0; i < n; ++i) {
-            const int32_t x = origin.x + int32_t(i), y = origin.y + int32_t(j);
-            for (uint32_t l = level; l < info_.levels; ++l) {
-                // The page of level l over this page: coordinates halve per level (floor).
-                const int shift = int(l - level);
-                const VirtualPage p{l, x >> shift, y >> shift};
-                if (auto it = residentPages_.find(key(p)); it != residentPages_.end()) {
-                    table[size_t(j) * n + i] = it->second.physical | (l << 24);
-                    break;
+    const size_t n2 = size_t(n) * n;
+    PENUMBRA_CHECK(out.size() == n2 * info_.levels, "VirtualShadowMap::pageTables: the table needs levels * pagesPerSide^2 entries");
+    std::vector<glm::ivec2> origins(info_.levels);
+    for (uint32_t l = 0; l < info_.levels; ++l) origins[l] = windowOrigin(l, eye);
+    // Coarsest first: a level starts as the level above it (the page over each of its pages,
+    // whose coordinates halve, floor), then takes its own resident pages.
+    for (uint32_t l = info_.levels; l-- > 0;) {
+        uint32_t* table = out.data() + l * n2;
+        if (l + 1 == info_.levels) {
+            std::fill(table, table + n2, kNoPage);
+        } else {
+            const uint32_t* above = out.data() + (l + 1) * n2;
+            for (uint32_t j = 0; j < n; ++j)
+                for (uint32_t i = 0; i < n; ++i) {
+                    const int32_t px = ((origins[l].x + int32_t(i)) >> 1) - origins[l + 1].x;
+                    const int32_t py = ((origins[l].y + int32_t(j)) >> 1) - origins[l + 1].y;
+                    const bool inside = px >= 0 && py >= 0 && px < int32_t(n) && py < int32_t(n);
+                    table[size_t(j) * n + i] = inside ? above[size_t(py) * n + size_t(px)] : kNoPage;
                 }
-            }
         }
-    return table;
+        for (const auto& [k, r] : residentPages_) {
+            if (r.page.level != l) continue;
+            const int32_t i = r.page.x - origins[l].x, j = r.page.y - origins[l].y;
+            if (i >= 0 && j >= 0 && i < int32_t(n) && j < int32_t(n)) table[size_t(j) * n + size_t(i)] = r.physical | (l << 24);
+        }
+    }
+}
+
+uint32_t VirtualShadowMap::poolSide() const { return uint32_t(std::lround(std::sqrt(double(info_.physicalPages)))); }
+
+VirtualShadowUniforms VirtualShadowMap::uniforms(const glm::dvec3& eye, double pixelAngle, float normalOffsetTexels, float strength) const {
+    VirtualShadowUniforms u;
+    glm::dmat4 rotation = lightView_;
+    rotation[3] = glm::dvec4(0, 0, 0, 1);
+    u.lightFromWorld = glm::mat4(rotation);
+    const glm::dvec3 eyeLight = glm::dvec3(lightView_ * glm::dvec4(eye, 1.0));
+    for (uint32_t l = 0; l < info_.levels; ++l) {
+        const glm::ivec2 o = windowOrigin(l, eye);
+        const double page = pageWorld(l);
+        u.levels[l] = glm::vec4(float(eyeLight.x - double(o.x) * page), float(eyeLight.y - double(o.y) * page), float(1.0 / texelWorld(l)),
+                                float(texelWorld(l)));
+    }
+    const double range = farDepth_ - nearDepth_;
+    u.depth = glm::vec4(float((-eyeLight.z - nearDepth_) / range), float(1.0 / range), normalOffsetTexels, strength);
+    u.select = glm::vec4(float(info_.level0Extent * (0.5 - 1.0 / double(info_.pagesPerSide))), float(pixelAngle / info_.texelsPerPixel),
+                         float(texelWorld(0)), float(info_.levels));
+    u.dims = glm::uvec4(info_.pagesPerSide, info_.pageTexels, poolSide(), info_.levels);
+    return u;
 }
 
 }  // namespace penumbra

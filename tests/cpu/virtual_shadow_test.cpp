@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
+#include <tuple>
 #include <set>
 
 using namespace penumbra;
@@ -52,7 +54,7 @@ TEST(VirtualShadowMaps, EachPointReadsTheFinestLevelWhoseWindowHoldsIt) {
     VirtualShadowInfo info;
     VirtualShadowMap vsm(info);
     vsm.setLight(kSun, kScene);
-    std::mt19937 rng(7);
+    std::mt19937 rng(7);  // 32-bit results
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const glm::dvec3 eye(12.3, 1.7, -4.2);
     const double reach0 = info.level0Extent * (0.5 - 1.0 / info.pagesPerSide);
@@ -225,4 +227,77 @@ TEST(VirtualShadowMaps, ThePageTableFallsBackToTheFinestResidentCoarserPage) {
                 EXPECT_EQ(e, VirtualShadowMap::kNoPage) << i << "," << j;
             }
         }
+}
+
+// Every level's table at once (what the GPU reads) against the definition, entry by entry: the
+// physical page of the finest resident page over it, found by walking up the levels.
+TEST(VirtualShadowMaps, EveryLevelsTableIsTheFinestResidentPageOverEachEntry) {
+    VirtualShadowInfo info;
+    info.levels = 6;
+    info.pagesPerSide = 16;
+    info.physicalPages = 256;
+    VirtualShadowMap vsm(info);
+    vsm.setLight(kSun, kScene);
+    const glm::dvec3 eye(3.7, 1.2, -8.1);
+    std::mt19937 rng(7);  // 32-bit results
+    std::vector<VirtualPage> asked;
+    for (int k = 0; k < 200; ++k) {
+        const uint32_t l = uint32_t(rng()) % info.levels;
+        const glm::ivec2 o = vsm.windowOrigin(l, eye);
+        asked.push_back({l, o.x + int32_t(uint32_t(rng()) % 16), o.y + int32_t(uint32_t(rng()) % 16)});
+    }
+    std::map<std::tuple<uint32_t, int32_t, int32_t>, uint32_t> physical;
+    for (const VirtualPageDraw& d : vsm.update(asked, {})) physical[{d.page.level, d.page.x, d.page.y}] = d.physical;
+    std::vector<uint32_t> tables(size_t(info.levels) * 256);
+    vsm.pageTables(eye, tables);
+    size_t fallbacks = 0;
+    for (uint32_t l = 0; l < info.levels; ++l) {
+        const glm::ivec2 o = vsm.windowOrigin(l, eye);
+        for (uint32_t j = 0; j < 16; ++j)
+            for (uint32_t i = 0; i < 16; ++i) {
+                uint32_t expected = VirtualShadowMap::kNoPage;
+                for (uint32_t up = l; up < info.levels && expected == VirtualShadowMap::kNoPage; ++up) {
+                    const int shift = int(up - l);
+                    const auto it = physical.find({up, int32_t(std::floor((o.x + int32_t(i)) / std::ldexp(1.0, shift))),
+                                                   int32_t(std::floor((o.y + int32_t(j)) / std::ldexp(1.0, shift)))});
+                    if (it != physical.end()) expected = it->second | (up << 24);
+                }
+                fallbacks += expected != VirtualShadowMap::kNoPage && (expected >> 24) != l;
+                EXPECT_EQ(tables[(size_t(l) * 16 + j) * 16 + i], expected) << "level " << l << " entry " << i << "," << j;
+            }
+    }
+    EXPECT_GT(fallbacks, 50u);  // the case the walk exists for is exercised
+}
+
+// The shader's block (VirtualShadowUniforms, in float) finds the same page and depth as the
+// double-precision planner for camera-relative points, here 10 km from the origin: each point's
+// window texel at its level lies in the page pageOf() names, and its depth is pageClip()'s.
+TEST(VirtualShadowMaps, TheShadersBlockAddressesThePlannersPagesFarFromTheOrigin) {
+    VirtualShadowInfo info;
+    info.levels = 12;
+    VirtualShadowMap vsm(info);
+    const glm::dvec3 eye(10000.3, 2.0, -9999.7);
+    vsm.setLight(kSun, box(eye - glm::dvec3(3000, 10, 3000), eye + glm::dvec3(3000, 40, 3000)));
+    const VirtualShadowUniforms u = vsm.uniforms(eye, kPixelAngle, 0.5f, 1.0f);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    for (int k = 0; k < 5000; ++k) {
+        const double reach = std::ldexp(1.0, int(uint32_t(rng()) % 11));
+        const glm::dvec3 p = eye + glm::dvec3(unit(rng), 0.01 * unit(rng), unit(rng)) * reach;
+        const uint32_t l = vsm.levelOf(eye, p, kPixelAngle);
+        const glm::vec3 rel(p - eye);
+        const glm::vec3 lp = glm::vec3(u.lightFromWorld * glm::vec4(rel, 0.0f));
+        const glm::vec2 t = (glm::vec2(lp) + glm::vec2(u.levels[l])) * u.levels[l].z;
+        const VirtualPage page = vsm.pageOf(l, p);
+        const glm::ivec2 o = vsm.windowOrigin(l, eye);
+        // Within a thousandth of a texel of the page the planner names (float rounding at edges).
+        const double fx = double(t.x) / info.pageTexels - (page.x - o.x), fy = double(t.y) / info.pageTexels - (page.y - o.y);
+        EXPECT_GT(fx, -1e-3 / info.pageTexels) << k;
+        EXPECT_LT(fx, 1.0 + 1e-3 / info.pageTexels) << k;
+        EXPECT_GT(fy, -1e-3 / info.pageTexels) << k;
+        EXPECT_LT(fy, 1.0 + 1e-3 / info.pageTexels) << k;
+        const double depth = double(u.depth.x) - double(lp.z) * double(u.depth.y);
+        const glm::dvec4 clip = vsm.pageClip(page) * glm::dvec4(p, 1.0);
+        EXPECT_NEAR(depth, clip.z, 1e-6) << k;
+    }
 }

@@ -46,6 +46,7 @@ struct VirtualShadowInfo {
     uint32_t pageTexels = 128;       // texels across a page, a power of two 16..1024
     uint32_t physicalPages = 1024;   // pages in the pool (a square number), 1..65536
     double texelsPerPixel = 1.0;     // texels across a pixel's footprint at most, (0, 16]
+    friend bool operator==(const VirtualShadowInfo&, const VirtualShadowInfo&) = default;
 };
 
 // A page of the virtual map: its level and global light-space page coordinates.
@@ -54,6 +55,21 @@ struct VirtualPage {
     int32_t x = 0, y = 0;
     bool operator==(const VirtualPage&) const = default;
 };
+
+// std140 mirror of `PenumbraVirtual` in penumbra_virtual.glsl (glsl.contract.reflection checks the
+// offsets): what a shader needs to find a camera-relative point's texel in the pool. Formed in
+// double from the eye (VirtualShadowMap::uniforms), so world positions never reach the GPU.
+struct VirtualShadowUniforms {
+    static constexpr uint32_t kMaxLevels = 16;
+    glm::mat4 lightFromWorld{1.0f};  // rotation only: camera-relative world -> light x, y, z
+    // Per level: xy the eye's light-space x, y minus the level window's origin (world units),
+    // z 1 / texel size (1/m), w texel size (m).
+    glm::vec4 levels[kMaxLevels]{};
+    glm::vec4 depth{0.0f};   // x the eye's depth 0..1 in the light's range, y 1 / range (1/m), z normal offset (texels), w strength
+    glm::vec4 select{0.0f};  // x level 0's reach (m), y pixel angle / texelsPerPixel, z level 0's texel (m), w levels
+    glm::uvec4 dims{0u};     // x pages per side, y texels per page, z pool side (pages), w levels
+};
+static_assert(sizeof(VirtualShadowUniforms) == 368);
 
 // One page to draw this frame: its light clip matrix (world space, Vulkan clip, depth 0..1) and
 // where it goes in the pool.
@@ -98,9 +114,26 @@ public:
     // top 8 bits (kNoPage: none).
     static constexpr uint32_t kNoPage = ~0u;
     std::vector<uint32_t> pageTable(uint32_t level, const glm::dvec3& eye) const;
+    // Every level's page table at once, level 0 first (levels * pagesPerSide^2 entries into
+    // `out`): each level from the one above it, in time linear in the entries (what the GPU
+    // reads each frame; pageTable() is one level of it).
+    void pageTables(const glm::dvec3& eye, std::span<uint32_t> out) const;
+    // The block a shader reads the pool with, for a camera at `eye` (the origin of its
+    // camera-relative space) whose pixels subtend `pixelAngle`; normalOffsetTexels and strength
+    // as ShadowSettings has them.
+    VirtualShadowUniforms uniforms(const glm::dvec3& eye, double pixelAngle, float normalOffsetTexels, float strength) const;
+    // The side of the pool's square grid, in pages.
+    uint32_t poolSide() const;
 
     // The light clip matrix of a page (its square, the light's fixed depth range).
     glm::dmat4 pageClip(const VirtualPage& page) const;
+    // Light-space rectangles (x0, y0, x1, y1): of a world box (its eight corners'), and of a page.
+    // A page meets a box when the two overlap (closed).
+    glm::dvec4 lightRect(const Bounds& b) const;
+    glm::dvec4 pageRect(const VirtualPage& page) const;
+    // Forgets resident pages whose drawing never happened (the frame was dropped): their
+    // physical pages are free again and a later request draws them.
+    void drop(std::span<const VirtualPage> pages);
     // World size of a texel at `level`.
     double texelWorld(uint32_t level) const;
     bool resident(const VirtualPage& page) const { return residentPages_.count(key(page)) != 0; }
@@ -110,7 +143,6 @@ private:
     static uint64_t key(const VirtualPage& p);
     double pageWorld(uint32_t level) const;
     glm::dvec2 toLight(const glm::dvec3& p) const;
-    bool touches(const VirtualPage& page, const Bounds& b) const;
 
     VirtualShadowInfo info_;
     glm::dmat4 lightView_{1.0};  // world to light space: x, y across the light, -z along it
