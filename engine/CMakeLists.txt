@@ -40,6 +40,7 @@ penumbra_library(penumbra penumbra
   src/shadow_plan.cpp
   src/shadow_pass.cpp
   src/shadow_pass_atlas.cpp
+  src/shadow_pass_virtual.cpp
   src/shadow_atlas.cpp
   src/virtual_shadow.cpp
 )
@@ -94,6 +95,7 @@ install(DIRECTORY include/penumbra DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_common.glsl ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow.glsl
               ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_shadow_types.glsl ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_lights.glsl
               ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_atlas.glsl ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_moments.glsl
+              ${PROJECT_SOURCE_DIR}/shaders/include/penumbra_virtual.glsl
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/penumbra/glsl)
 set(penumbra_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/penumbra)
 install(TARGETS penumbra EXPORT penumbraCoreTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

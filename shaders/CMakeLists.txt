@@ -1,12 +1,12 @@
 # Every shader is compiled at build time and embedded: the light pass's (and the moment pass's,
-# and the full-screen triangle both use) into the core
+# the full-screen triangle both use, and the virtual shadow map's compute passes) into the core
 # (engine/src/shaders.cpp), the forward renderer's into penumbra_forward
 # (engine/src/forward_shaders.cpp).
 set(penumbra_glsl_includes
   ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_common.glsl ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_shadow.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_shadow_types.glsl ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_planar.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_lights.glsl ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_atlas.glsl
-  ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_moments.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_moments.glsl ${CMAKE_CURRENT_SOURCE_DIR}/include/penumbra_virtual.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/depth.vert.glsl ${CMAKE_CURRENT_SOURCE_DIR}/depth_masked.vert.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/lit.frag.glsl ${CMAKE_CURRENT_SOURCE_DIR}/lit.vert.glsl ${CMAKE_CURRENT_SOURCE_DIR}/lit_clustered.frag.glsl ${PROJECT_SOURCE_DIR}/engine/include/penumbra/shader_interface.h)
 set(penumbra_glsl_dirs ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/engine/include)
@@ -18,7 +18,8 @@ penumbra_compile_shaders(
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/depth.vert ${CMAKE_CURRENT_SOURCE_DIR}/depth_masked.vert
           ${CMAKE_CURRENT_SOURCE_DIR}/depth_instanced.vert ${CMAKE_CURRENT_SOURCE_DIR}/depth_masked_instanced.vert
           ${CMAKE_CURRENT_SOURCE_DIR}/depth_masked.frag ${CMAKE_CURRENT_SOURCE_DIR}/fullscreen.vert
-          ${CMAKE_CURRENT_SOURCE_DIR}/moments_rows.frag ${CMAKE_CURRENT_SOURCE_DIR}/moments_columns.frag)
+          ${CMAKE_CURRENT_SOURCE_DIR}/moments_rows.frag ${CMAKE_CURRENT_SOURCE_DIR}/moments_columns.frag
+          ${CMAKE_CURRENT_SOURCE_DIR}/virtual_mark.comp ${CMAKE_CURRENT_SOURCE_DIR}/virtual_mask.comp)
 add_custom_target(penumbra_core_shaders DEPENDS ${core_spv})
 
 # Measurement only: a bit set of main-pass features compiled out (PENUMBRA_MEASURE_SKIP in

@@ -119,6 +119,17 @@ Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, con
     return pipeline;
 }
 
+Result<VkPipeline> createComputePipeline(const Context& ctx, VkPipelineLayout layout, VkShaderModule module, const std::string& name) {
+    VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_COMPUTE_BIT, module, "main", nullptr};
+    info.layout = layout;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    if (VkResult r = ctx.vk().vkCreateComputePipelines(ctx.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline); r != VK_SUCCESS)
+        return vulkanError(r, "vkCreateComputePipelines(" + name + ")");
+    ctx.setName(pipeline, VK_OBJECT_TYPE_PIPELINE, name);
+    return pipeline;
+}
+
 Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool shadowMap, const char* name) {
     std::vector<VkDescriptorSetLayoutBinding> bindings;
     if (ubo)

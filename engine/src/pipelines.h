@@ -39,6 +39,8 @@ struct Attributes {
 };
 
 Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, const std::string& name);
+// A compute pipeline of one shader module (entry point main), named.
+Result<VkPipeline> createComputePipeline(const Context& ctx, VkPipelineLayout layout, VkShaderModule module, const std::string& name);
 // Set 0 with the frame UBO (when `ubo`), the shadow map (when `shadowMap`) and the base colour
 // texture, all pushed (VK_KHR_push_descriptor).
 Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool shadowMap, const char* name);
@@ -74,7 +76,7 @@ Result<VkShaderModule> createModule(const Context& ctx, std::span<const uint32_t
 // The light pass's shaders (shaders/depth*.{vert,frag}), embedded in the core library.
 enum class CoreShader {
     DepthVert, DepthMaskedVert, DepthMaskedFrag, DepthInstancedVert, DepthMaskedInstancedVert, FullscreenVert, MomentsRowsFrag,
-    MomentsColumnsFrag
+    MomentsColumnsFrag, VirtualMarkComp, VirtualMaskComp
 };
 std::span<const uint32_t> spirv(CoreShader id);
 inline Result<VkShaderModule> createModule(const Context& ctx, CoreShader id, const char* name) {

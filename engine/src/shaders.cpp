@@ -1,4 +1,4 @@
-// The SPIR-V of the light pass and the moment pass, compiled at build time from shaders/ and embedded here, and the
+// The SPIR-V of the light pass, the moment pass and the virtual shadow map's compute passes, compiled at build time from shaders/ and embedded here, and the
 // shader-module helper every module uses.
 #include "pipelines.h"
 
@@ -10,6 +10,8 @@
 #include "spv/fullscreen_vert.h"
 #include "spv/moments_columns_frag.h"
 #include "spv/moments_rows_frag.h"
+#include "spv/virtual_mark_comp.h"
+#include "spv/virtual_mask_comp.h"
 
 namespace penumbra::detail {
 
@@ -23,6 +25,8 @@ std::span<const uint32_t> spirv(CoreShader id) {
         case CoreShader::FullscreenVert: return fullscreen_vert_spv;
         case CoreShader::MomentsRowsFrag: return moments_rows_frag_spv;
         case CoreShader::MomentsColumnsFrag: return moments_columns_frag_spv;
+        case CoreShader::VirtualMarkComp: return virtual_mark_comp_spv;
+        case CoreShader::VirtualMaskComp: return virtual_mask_comp_spv;
     }
     return {};
 }

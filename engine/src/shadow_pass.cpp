@@ -183,6 +183,9 @@ ShadowPass::~ShadowPass() {
     recordGraph_.reset();
     for (auto& [id, m] : maps_) destroyMap(m);
     for (auto& [f, m] : retired_) destroyMap(m);
+    for (auto& [id, v] : virtualLights_) destroyVirtual(v);
+    for (auto& [f, v] : retiredVirtual_) destroyVirtual(v);
+    for (VkPipeline pipe : {virtualMark_, virtualMask_}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
     destroyBuffer(ctx_, instanceRing_);
     for (auto& [f, b] : retiredBuffers_) destroyBuffer(ctx_, b);
     if (atlasView_) vk.vkDestroyImageView(dev, atlasView_, nullptr);
@@ -192,8 +195,9 @@ ShadowPass::~ShadowPass() {
         for (VkPipeline pipe : {p.opaque, p.masked, p.opaqueRun, p.maskedRun}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
     for (auto& [r, p] : momentPipes_)
         for (VkPipeline pipe : {p.rows, p.columns}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
-    for (VkPipelineLayout l : {layout_, momentLayout_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
-    for (VkDescriptorSetLayout l : {setLayout_, momentSetLayout_}) if (l) vk.vkDestroyDescriptorSetLayout(dev, l, nullptr);
+    for (VkPipelineLayout l : {layout_, momentLayout_, virtualLayout_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
+    for (VkDescriptorSetLayout l : {setLayout_, momentSetLayout_, virtualSetLayout_})
+        if (l) vk.vkDestroyDescriptorSetLayout(dev, l, nullptr);
     for (VkSampler s : {compareLinear_, compareNearest_, depthSampler_, momentSampler_}) if (s) vk.vkDestroySampler(dev, s, nullptr);
 }
 
@@ -235,6 +239,8 @@ void ShadowPass::beginFrame(uint64_t frameIndex) {
     planned_.clear();
     plannedBytes_ = 0;
     atlasPlanned_.clear();
+    virtualOutputs_.clear();
+    virtualPlanned_.clear();
     atlasPlaced_ = false;
     atlasTilesDrawn_ = atlasStaticDrawn_ = atlasCopied_ = 0;
     instancesNeeded_ = instanceCursor_ = 0;
@@ -258,6 +264,19 @@ void ShadowPass::beginFrame(uint64_t frameIndex) {
             ++it;
         }
     }
+    for (auto it = virtualLights_.begin(); it != virtualLights_.end();) {
+        if (it->second.lastFrame + framesInFlight_ < frame_ + 1) {  // lastFrame is the frame planned + 1
+            retiredVirtual_.emplace_back(frame_, std::move(it->second));
+            it = virtualLights_.erase(it);
+        } else {
+            ++it;
+        }
+    }
+    std::erase_if(retiredVirtual_, [&](std::pair<uint64_t, VirtualLight>& r) {
+        if (r.first + framesInFlight_ >= frame_) return false;
+        destroyVirtual(r.second);
+        return true;
+    });
     for (auto it = retired_.begin(); it != retired_.end();) {
         if (it->first + framesInFlight_ < frame_) {
             destroyMap(it->second);
@@ -474,7 +493,8 @@ void ShadowPass::draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat
         for (size_t i = 0; i < casters.size();) {
             const ShadowCaster& c = casters[i];
             size_t end = i + 1;
-            while (end < casters.size() && sameCopy(casters[end - 1], casters[end])) ++end;
+            // Without instance data (a virtual map's page draws its own subset), every caster alone.
+            while (instances.buffer && end < casters.size() && sameCopy(casters[end - 1], casters[end])) ++end;
             const size_t first = i;
             i = end;
             if ((c.alphaTexture != VK_NULL_HANDLE) != bool(masked) || c.count == 0) continue;
@@ -636,6 +656,15 @@ void ShadowPass::discardFrame() {
     }
     atlasEverDrawn_ = atlasDrawnBeforeFrame_;
     staticAtlasEverDrawn_ = staticAtlasDrawnBeforeFrame_;
+    for (VirtualPlanned& p : virtualPlanned_) {  // pages that were never drawn, marks never made
+        VirtualLight& v = virtualLights_.at(p.id);
+        std::vector<VirtualPage> pages;
+        for (const VirtualPageDraw& d : p.draws) pages.push_back(d.page);
+        v.map->drop(pages);
+        p.draws.clear();
+        if (p.marked) v.slotMarked[frame_ % framesInFlight_] = false;
+        v.poolEverDrawn = p.poolWasDrawn;
+    }
 }
 
 void ShadowPass::addPasses(RenderGraph& graph) {
@@ -649,6 +678,7 @@ void ShadowPass::addPasses(RenderGraph& graph) {
         const ResourceState undefined{VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE};
         addLightPasses(graph, p, out, m.everRendered ? kLeftState : undefined);
     }
+    for (VirtualPlanned& p : virtualPlanned_) addVirtualPagePass(graph, p);
 }
 
 Result<void> ShadowPass::record(VkCommandBuffer cmd, std::span<const ShadowMapState> statesIn) {
@@ -677,6 +707,10 @@ Result<void> ShadowPass::record(VkCommandBuffer cmd, std::span<const ShadowMapSt
             if (s.id == out.id) initial = s.state;
         addLightPasses(graph, p, out, initial);
         out.map = out.moments = {};  // the handles belong to record()'s own graph
+    }
+    for (VirtualPlanned& p : virtualPlanned_) {
+        addVirtualPagePass(graph, p);
+        virtualOutputs_[p.output].poolMap = {};
     }
     if (auto ok = graph.compile(); !ok) return ok;
     return graph.execute(cmd);

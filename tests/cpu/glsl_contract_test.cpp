@@ -6,6 +6,7 @@
 #include <penumbra/shader_interface.h>
 #include <penumbra/shadow_pass.h>
 #include <penumbra/shadows.h>
+#include <penumbra/virtual_shadow.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -213,6 +214,24 @@ TEST_F(GlslContract, PenumbraAtlasTileOffsetsAreAtlasTileUniforms) {
             const std::string name = m["name"];
             ASSERT_TRUE(cpp.count(name)) << shader << ": PenumbraAtlasTile." << name << " has no C++ mirror";
             EXPECT_EQ(m["offset"].get<size_t>(), cpp.at(name)) << shader << ": PenumbraAtlasTile." << name;
+        }
+    }
+}
+
+TEST_F(GlslContract, PenumbraVirtualOffsetsAreVirtualShadowUniforms) {
+    using U = penumbra::VirtualShadowUniforms;
+    const std::map<std::string, size_t> cpp = {{"lightFromWorld", offsetof(U, lightFromWorld)}, {"levels", offsetof(U, levels)},
+                                               {"depth", offsetof(U, depth)},   {"select", offsetof(U, select)},
+                                               {"dims", offsetof(U, dims)}};
+    for (const std::string shader : {"virtual_mark.comp", "virtual_mask.comp"}) {
+        const nlohmann::json r = reflect(spvOf(shader));
+        const nlohmann::json* t = typeNamed(r, "PenumbraVirtual");
+        ASSERT_NE(t, nullptr) << shader;
+        ASSERT_EQ((*t)["members"].size(), cpp.size()) << shader << ": a member was added on one side only";
+        for (const auto& m : (*t)["members"]) {
+            const std::string name = m["name"];
+            ASSERT_TRUE(cpp.count(name)) << shader << ": PenumbraVirtual." << name << " has no C++ mirror";
+            EXPECT_EQ(m["offset"].get<size_t>(), cpp.at(name)) << shader << ": PenumbraVirtual." << name;
         }
     }
 }

@@ -52,6 +52,20 @@
 // record() takes it from where Penumbra left it (statesIn names maps only), and the host only
 // reads it.
 //
+// Virtual shadow maps (planVirtual(), a directional light; penumbra/virtual_shadow.h): a clipmap
+// of large virtual maps of which only the pages visible pixels read are drawn, into a pool of
+// physical pages (one depth image of VirtualShadowInfo::physicalPages pages, the light's own),
+// and kept while nothing in them moves. A frame's shape: planVirtual() reads the pages the
+// frame framesInFlight back marked (its marking has completed once beginFrame() of this frame is
+// called, as the host's frame pacing guarantees), updates the pool and writes the page table and
+// the PenumbraVirtual block for this view; addPasses() adds "<name>.pages", which clears and draws
+// each page to draw through its own viewport; once the host's depth buffer of the view is
+// written, addVirtualMarking() adds "<name>.mark", a compute pass marking the pages each pixel's
+// lookup needs. A page asked for frames before it is drawn is read meanwhile from the coarser
+// page over it (the page table's fallback), or is lit where none is resident. A host shades with
+// penumbra_virtual.glsl (VirtualShadowOutputs: the pool's view, the block and the table), or takes
+// the light's visibility at a G-buffer's positions and normals from addVirtualMask().
+//
 // Ownership: ShadowPass owns its pipelines, samplers, maps and atlas. The host owns the caster buffers,
 // which must stay alive until the recorded work has executed. Destroy the ShadowPass only once
 // the GPU is done with its frames.
@@ -70,6 +84,7 @@
 #include <penumbra/resources.h>
 #include <penumbra/shadow_atlas.h>
 #include <penumbra/shadows.h>
+#include <penumbra/virtual_shadow.h>
 
 #include <array>
 #include <atomic>
@@ -168,6 +183,44 @@ struct AtlasTileUniforms {
 };
 static_assert(sizeof(AtlasTileUniforms) == 80);
 
+// One directional light's virtual shadow map for planVirtual(). Copied like ShadowLightRequest.
+struct VirtualShadowRequest {
+    uint64_t id = 0;                        // stable across frames: the pool follows it
+    Light light;                            // directional
+    // format (the pool's: D32 or D16), biasConstant, biasSlope, normalOffsetTexels and strength
+    // are read; the rest is for maps.
+    ShadowSettings settings;
+    // A change of it or of the format makes a new pool. level0Extent 0: from the view, level 0's
+    // texel a pixel's footprint at the near plane (rounded down to a power of two).
+    VirtualShadowInfo info;
+    Bounds scene;                           // casters and receivers: the light's fixed depth range
+    std::span<const ShadowCaster> casters;
+    // Optional, one per caster: its world bounds. A page then draws only the casters whose
+    // light-space rectangle meets it; empty, every page draws every caster.
+    std::span<const Bounds> casterBounds;
+    uint64_t castersVersion = 0;            // changes whenever the casters changed
+    // World bounds of the casters that moved since the last frame, old and new places: only
+    // the resident pages they meet are drawn again. A castersVersion change with none given
+    // draws every page again.
+    std::span<const Bounds> moved;
+    std::string name = "shadow.virtual";
+};
+
+struct VirtualShadowOutputs {
+    uint64_t id = 0;
+    VirtualShadowMap::Stats stats;          // this frame's update() of the pool
+    uint32_t marksRead = 0;                 // 1 when this frame's requests came from a completed marking, else 0
+    // Levels coarser than VirtualShadowInfo::texelsPerPixel asks for, 0..4: a frame whose
+    // requests overflow the pool raises it for the next, one whose requests would fit the pool
+    // four times over at one level finer lowers it (pages stay valid either way).
+    uint32_t resolutionBias = 0;
+    VkImage pool = VK_NULL_HANDLE;          // the physical pages, left in kLeftState like a map
+    VkImageView poolView = VK_NULL_HANDLE;  // 2D; bind it with depthSampler()
+    ImageHandle poolMap;                    // after addPasses(): the pool in that graph (read it as Sampled)
+    VkDescriptorBufferInfo uniforms{};      // the PenumbraVirtual block for the view planned (std140)
+    VkDescriptorBufferInfo table{};         // the page table (std430 uint[])
+};
+
 // The state a host gives record() for one map: where its own work left it (default: where
 // Penumbra left it, or UNDEFINED for a new map).
 struct ShadowMapState {
@@ -242,6 +295,22 @@ public:
     Result<void> reserveAtlas() { return ensureAtlas(); }
     // The atlas in the graph of the last addPasses() (invalid without an atlas).
     ImageHandle atlasMap() const { return atlasHandle_; }
+
+    // Virtual shadow maps (see above): the light's pool, its pages and its page table this frame.
+    // Errc::VulkanCall when the pool, its buffers or the compute pipelines cannot be made.
+    // PENUMBRA_CHECKs: a light that is not directional, a format that is not a depth format the
+    // device renders, planVirtual() before beginFrame(), the same id twice in a frame. The
+    // pointer stays valid until the next beginFrame().
+    Result<const VirtualShadowOutputs*> planVirtual(const ShadowView& view, const VirtualShadowRequest& request);
+    // After the passes that write `depth` (the view's depth buffer, drawn with the view planned;
+    // `reversedDepth`: cleared to 0, else 1): marks the pages its pixels read. Once a frame.
+    void addVirtualMarking(RenderGraph& graph, uint64_t id, ImageHandle depth, bool reversedDepth = false);
+    // The light's visibility 0..1 at each pixel of a G-buffer: `positions` camera-relative xyz
+    // (w: covered, >= 0.5) and `normals` xyz, both float formats of one size, into a new
+    // R32_SFLOAT image of that size ("<name>.mask"; 1 where nothing is covered).
+    ImageHandle addVirtualMask(RenderGraph& graph, uint64_t id, ImageHandle positions, ImageHandle normals);
+    const VirtualShadowOutputs* findVirtual(uint64_t id) const;
+    size_t virtualBytes() const;  // the pools' bytes
 
     const std::deque<ShadowLightOutputs>& lights() const { return outputs_; }  // this frame's, in plan() order
     const ShadowLightOutputs* find(uint64_t id) const;
@@ -373,6 +442,49 @@ private:
     Image staticAtlas_{};
     bool staticAtlasEverDrawn_ = false;
     ImageHandle atlasHandle_;
+
+    // Virtual shadow maps (shadow_pass_virtual.cpp).
+    struct VirtualLight {
+        std::unique_ptr<VirtualShadowMap> map;
+        VirtualShadowInfo info;
+        VkFormat format = VK_FORMAT_UNDEFINED;
+        Image pool{};
+        bool poolEverDrawn = false;
+        std::vector<Buffer> marks;           // Readback, one a frame slot: a bit a window page
+        Buffer ring{};                       // Upload: framesInFlight slots of the block and the page table
+        VkDeviceSize marksBytes = 0, ringSlot = 0, tableOffset = 0;
+        std::vector<std::vector<glm::ivec2>> slotOrigins;  // per slot: each level's window origin when marked
+        std::vector<bool> slotMarked;
+        std::vector<uint32_t> slotBias;      // per slot: the resolution bias it was marked with
+        uint64_t castersVersion = 0;
+        uint64_t lastFrame = 0;
+        uint32_t resolutionBias = 0;         // levels coarser than asked, under page pressure
+    };
+    struct VirtualPlanned {
+        size_t output = 0;
+        uint64_t id = 0;
+        ShadowSettings settings;
+        std::vector<ShadowCaster> casters;
+        std::vector<glm::dvec4> casterRects;  // light-space rectangles (VirtualShadowMap::lightRect), or none
+        std::vector<VirtualPageDraw> draws;
+        glm::mat4 relFromClip{1.0f};
+        std::vector<glm::ivec2> origins;
+        uint32_t width = 0, height = 0;
+        std::string name;
+        bool marked = false;
+        bool poolWasDrawn = false;           // for discardFrame
+    };
+    Result<void> ensureVirtualPipelines();
+    Result<VirtualLight*> virtualLightFor(const VirtualShadowRequest& r, const VirtualShadowInfo& info);
+    void addVirtualPagePass(RenderGraph& graph, VirtualPlanned& p);
+    void destroyVirtual(VirtualLight& v);
+    std::map<uint64_t, VirtualLight> virtualLights_;
+    std::vector<std::pair<uint64_t, VirtualLight>> retiredVirtual_;  // (frame retired, light)
+    std::deque<VirtualShadowOutputs> virtualOutputs_;
+    std::vector<VirtualPlanned> virtualPlanned_;
+    VkDescriptorSetLayout virtualSetLayout_ = VK_NULL_HANDLE;
+    VkPipelineLayout virtualLayout_ = VK_NULL_HANDLE;
+    VkPipeline virtualMark_ = VK_NULL_HANDLE, virtualMask_ = VK_NULL_HANDLE;
 
     const Context& ctx_;
     uint32_t framesInFlight_ = 2;
