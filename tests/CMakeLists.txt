@@ -91,6 +91,10 @@ set_tests_properties(${gpu_update_tests} PROPERTIES LABELS "gpu;shadow" ENVIRONM
 target_sources(penumbra_gpu_tests PRIVATE gpu/shadow_atlas_gpu_test.cpp)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/shadow_atlas_gpu_test.cpp TEST_LIST gpu_atlas_tests)
 set_tests_properties(${gpu_atlas_tests} PROPERTIES LABELS "gpu;shadow" ENVIRONMENT "${gpu_env}")
+# Virtual shadow maps on the device against the reference, beside cascades at equal memory.
+target_sources(penumbra_gpu_tests PRIVATE gpu/virtual_shadow_gpu_test.cpp)
+gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/virtual_shadow_gpu_test.cpp TEST_LIST gpu_virtual_tests)
+set_tests_properties(${gpu_virtual_tests} PROPERTIES LABELS "gpu;shadow;accuracy" ENVIRONMENT "${gpu_env}")
 # Posed glTF (instancing, morphs, skins) against the reference of the test's own placement.
 target_sources(penumbra_gpu_tests PRIVATE gpu/posed_gltf_test.cpp)
 gtest_add_tests(TARGET penumbra_gpu_tests SOURCES gpu/posed_gltf_test.cpp TEST_LIST gpu_posed_tests)

@@ -324,7 +324,7 @@ void ForwardRenderer::Impl::releaseUploads() {
 }
 
 size_t ForwardRenderer::Impl::cachedShadowBytes() const {
-    return shadowPass_->mapBytes() + shadowPass_->atlasBytes() + shadowPass_->staticAtlasBytes();
+    return shadowPass_->mapBytes() + shadowPass_->atlasBytes() + shadowPass_->staticAtlasBytes() + shadowPass_->virtualBytes();
 }
 
 Result<void> ForwardRenderer::Impl::prepare(const ForwardPrepareInfo& info) {
@@ -563,6 +563,31 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
             for (size_t i = 0; i < lights.size(); ++i) addSet(i, false, Subset::Unmapped);
     }
     if (!failure.message.empty()) return penumbra::Unexpected(failure);
+    const bool virtualMap = frame.virtualShadows && aov && lights[0].type == LightType::Directional && settings.enabled;
+    if (virtualMap) {
+        // Every caster with its own bounds, so that each page draws only those over it.
+        std::vector<ShadowCaster> casters;
+        std::vector<Bounds> bounds;
+        for (const auto& [instance, c] : everyCaster_) {
+            casters.push_back(c);
+            casters.back().worldFromObject = instances_[instance].worldFromObject;
+            bounds.push_back(instances_[instance].world);
+        }
+        VirtualShadowRequest request;
+        request.id = lightId(0);
+        request.light = lights[0];
+        request.settings = settings;
+        request.info = *frame.virtualShadows;
+        request.scene = shadowScene_.casters;
+        request.scene.add(shadowScene_.receivers);
+        request.casters = casters;
+        request.casterBounds = bounds;
+        request.castersVersion = castersVersionFor(lights[0], false);
+        auto planned = shadowPass_->planVirtual(setup.shadowView, request);
+        if (!planned) return penumbra::Unexpected(planned.error());
+        out.virtualStats = (*planned)->stats;
+        out.virtualResolutionBias = (*planned)->resolutionBias;
+    }
     if (!listEntries.empty())
         if (auto ok = shadowPass_->reserveAtlas(); !ok) return penumbra::Unexpected(ok.error());
     shadowPass_->addPasses(graph);
@@ -778,6 +803,10 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
     }
     out.depth = main.depth;
     if (aov) out.aov = {main.position, main.normalV};
+    if (virtualMap) {
+        shadowPass_->addVirtualMarking(graph, lightId(0), main.depth, info_.reversedDepth);
+        out.virtualMask = shadowPass_->addVirtualMask(graph, lightId(0), main.position, main.normalV);
+    }
     return out;
 }
 

@@ -90,7 +90,8 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
     if (!readback) return penumbra::Unexpected(readback.error());
     f->readback_ = *readback;
     for (int i = 0; aov && i < 2; ++i) {
-        auto img = createImage(ctx, {kAovFormat, width, height, 1, 1, false, usage},
+        // Sampled too: the virtual shadow map's mask reads them (ForwardFrame::virtualShadows).
+        auto img = createImage(ctx, {kAovFormat, width, height, 1, 1, false, usage | VK_IMAGE_USAGE_SAMPLED_BIT},
                                i == 0 ? "offscreen.aov.position" : "offscreen.aov.normal_v");
         if (!img) return penumbra::Unexpected(img.error());
         f->aovImages_[i] = *img;
@@ -98,6 +99,13 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
                                 MemoryUsage::Readback, "offscreen.aov.readback");
         if (!buf) return penumbra::Unexpected(buf.error());
         f->aovReadback_[i] = *buf;
+    }
+    if (request && request->virtualShadows && aov) {
+        f->virtualShadows_ = request->virtualShadows;
+        auto buf = createBuffer(ctx, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::Readback,
+                                "offscreen.virtual_mask.readback");
+        if (!buf) return penumbra::Unexpected(buf.error());
+        f->virtualReadback_ = *buf;
     }
     if (auto up = f->uploadScene(scene, request); !up) return penumbra::Unexpected(up.error());
     GraphOptions graphOptions;
@@ -192,6 +200,7 @@ FrameRenderer::~FrameRenderer() {
         destroyImage(ctx, aovImages_[i]);
         destroyBuffer(ctx, aovReadback_[i]);
     }
+    destroyBuffer(ctx, virtualReadback_);
 }
 
 Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameView& view, const Light& light,
@@ -215,6 +224,7 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
     AovTargets aov;
     if (aov_) {
         imported.format = kAovFormat;
+        imported.usage = aovImages_[0].desc.usage;
         imported.image = aovImages_[0].image;
         imported.view = aovImages_[0].view;
         aov.position = graph.importImage("aov.position", imported);
@@ -246,10 +256,22 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
     frame.lightMap = lightMap;
     frame.lightList = lightList_;
     frame.listAovLight = listAovLight_;
+    frame.virtualShadows = virtualShadows_;
     auto added = renderer_->addPasses(graph, frame);
     if (!added) return penumbra::Unexpected(added.error());
     const ForwardOutputs& out = *added;
     if (beforeCompile) beforeCompile(graph, out);
+    if (readback && out.virtualMask.valid()) {
+        graph.addPass(
+            "readback.virtual_mask",
+            [&](PassBuilder& b) {
+                b.read(out.virtualMask, ImageRead::TransferSrc);
+                b.sideEffect();
+            },
+            [this, mask = out.virtualMask](PassContext& pc) {
+                recordImageReadback(pc.context(), pc.cmd(), pc.image(mask), VK_FORMAT_R32_SFLOAT, width_, height_, 0, virtualReadback_);
+            });
+    }
     if (auto c = graph.compile(); !c) {
         renderer_->discardFrame();
         return penumbra::Unexpected(c.error());
@@ -274,6 +296,11 @@ Result<void> FrameRenderer::readPixels(RenderResult& result, const glm::dvec3& o
     result.linear.pixels.resize(size_t(width_) * height_ * 4);
     std::memcpy(result.linear.pixels.data(), readback_.mapped, result.linear.pixels.size());
     if (!aov_) return {};
+    if (virtualShadows_) {
+        if (auto inv = invalidateBuffer(ctx, virtualReadback_); !inv) return inv;
+        result.virtualMask.resize(size_t(width_) * height_);
+        std::memcpy(result.virtualMask.data(), virtualReadback_.mapped, result.virtualMask.size() * sizeof(float));
+    }
     result.aov.width = width_;
     result.aov.height = height_;
     for (int i = 0; i < 2; ++i) {
@@ -355,6 +382,8 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         log.moved = moved;
         log.mainDrawCalls = (*frames)->renderer().mainPassDrawCalls();
         log.lightDrawCalls = (*frames)->renderer().lightPassDrawCalls();
+        log.virtualStats = out->virtualStats;
+        log.virtualResolutionBias = out->virtualResolutionBias;
         result.frameLog.push_back(std::move(log));
         double total = 0;
         for (const PassTiming& t : (*frames)->timings()) {

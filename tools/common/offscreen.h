@@ -53,6 +53,9 @@ struct RenderRequest {
     // that list). The camera and the exposure stay those of the first frame. Empty: static.
     std::function<Result<Scene>(double)> poseAt;
     double startTime = 0.0, frameSeconds = 1.0 / 60.0;
+    // With aov and a directional selected light: its virtual shadow map too (ForwardFrame::
+    // virtualShadows); the last frame's mask is read back into RenderResult::virtualMask.
+    std::optional<VirtualShadowInfo> virtualShadows;
 };
 
 // What one frame did with each light's map, lights in shading order (the selected one first).
@@ -68,6 +71,8 @@ struct FrameShadowLog {
     uint32_t mainDrawCalls = 0;  // the main pass's draw calls (ForwardRenderer::mainPassDrawCalls)
     uint32_t lightDrawCalls = 0;  // the light passes' (ForwardRenderer::lightPassDrawCalls)
     std::vector<uint32_t> lightPasses;  // light passes in the frame's graph for it (faces, cascades; atlas tiles drawn)
+    VirtualShadowMap::Stats virtualStats;  // RenderRequest::virtualShadows: the pool's update this frame
+    uint32_t virtualResolutionBias = 0;
 };
 
 // The per-pixel AOVs as the main pass wrote them, row 0 at the top, RGBA32F each.
@@ -95,6 +100,7 @@ struct RenderResult {
     bool shadowCached = false;
     float exposure = 1.0f;
     std::vector<FrameShadowLog> frameLog;     // one per frame rendered
+    std::vector<float> virtualMask;           // RenderRequest::virtualShadows: V per pixel, row 0 at the top
 };
 
 // Whether two poses of one scene differ in an instance transform or a mesh's vertices (a skin or
@@ -153,7 +159,8 @@ private:
     std::unique_ptr<ForwardRenderer> renderer_;
     std::unique_ptr<RenderGraph> graph_;
     Image target_{}, aovImages_[2]{};
-    Buffer readback_{}, aovReadback_[2]{};
+    Buffer readback_{}, aovReadback_[2]{}, virtualReadback_{};
+    std::optional<VirtualShadowInfo> virtualShadows_;
     uint32_t width_ = 0, height_ = 0;
     bool aov_ = false;
     std::tuple<int, bool, size_t> prepared_{-2, false, 0};  // (filter code, planar, lights) prepared

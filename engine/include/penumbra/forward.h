@@ -112,6 +112,14 @@ struct ForwardFrame {
     // V is written where the light list shades the pixel (the light's range and cone reach the
     // pixel's tile and its draw); elsewhere it stays 0. Needs blending on R32G32B32A32_SFLOAT.
     bool listAovLight = false;
+    // With AOVs, a directional AOV light also gets a virtual shadow map (ShadowPass::planVirtual,
+    // docs/shadow-maps.md): its pages are marked from this frame's main depth ("<name>.mark"),
+    // drawn once a later frame reads the marks (framesInFlight frames on), and its visibility at
+    // the AOV positions and normals is ForwardOutputs::virtualMask. The main pass still shades with
+    // the light's own map: the mask is for comparing the two, and for hosts that shade from a
+    // G-buffer. The AOV targets need VK_IMAGE_USAGE_SAMPLED_BIT then. The pool counts apart from
+    // the map budget (ForwardRenderer::cachedShadowBytes()).
+    std::optional<VirtualShadowInfo> virtualShadows;
 };
 // Lights: any number a frame. The first (ForwardFrame::aovLight) draws the scene with the ambient
 // term; each further light is one more blended draw of only the instances it can reach (its range
@@ -144,6 +152,11 @@ struct ForwardOutputs {
     struct AtlasWork {
         uint32_t tilesDrawn = 0, staticTilesDrawn = 0, tilesCopied = 0;
     } atlas;
+    // ForwardFrame::virtualShadows: the AOV light's visibility from its virtual shadow map
+    // (R32_SFLOAT, view-sized, 1 where nothing is covered), and the pool's update this frame.
+    ImageHandle virtualMask;
+    VirtualShadowMap::Stats virtualStats;
+    uint32_t virtualResolutionBias = 0;  // VirtualShadowOutputs::resolutionBias
 };
 
 // What prepare() makes pipelines for: every light type and shadow setting a scene will be drawn
