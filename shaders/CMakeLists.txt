@@ -38,5 +38,6 @@ penumbra_compile_shaders(
           ${CMAKE_CURRENT_SOURCE_DIR}/lit_shadowcube_aov.frag ${CMAKE_CURRENT_SOURCE_DIR}/planar.vert
           ${CMAKE_CURRENT_SOURCE_DIR}/planar_mask.frag
           ${CMAKE_CURRENT_SOURCE_DIR}/tonemap.frag ${CMAKE_CURRENT_SOURCE_DIR}/lit_clustered.frag
-          ${CMAKE_CURRENT_SOURCE_DIR}/lit_clustered_aov.frag)
+          ${CMAKE_CURRENT_SOURCE_DIR}/lit_clustered_aov.frag ${CMAKE_CURRENT_SOURCE_DIR}/lit_shadowvirtual.frag
+          ${CMAKE_CURRENT_SOURCE_DIR}/lit_shadowvirtual_aov.frag)
 add_custom_target(penumbra_forward_shaders DEPENDS ${forward_spv})

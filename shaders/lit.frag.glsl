@@ -1,7 +1,7 @@
 // The main pass: albedo x (ambient + light x attenuation x max(N.L, 0) x shadow), drawn once per
 // light (the first with the ambient term, each added light blended on with ONE, ONE).
-// N.L gives the attached shadows; with PENUMBRA_SHADOW_2D or PENUMBRA_SHADOW_CUBE, visibility from
-// the shadow map gives the cast ones, tinted toward the shadow colour by the strength. With
+// N.L gives the attached shadows; with PENUMBRA_SHADOW_2D, PENUMBRA_SHADOW_CUBE or
+// PENUMBRA_SHADOW_VIRTUAL, visibility from the shadow map gives the cast ones, tinted toward the shadow colour by the strength. With
 // PENUMBRA_AOV the pass also writes what it saw per pixel (contracts/aov.md): camera-relative P
 // with coverage, and the geometric normal with the visibility V it used (the first light's).
 #extension GL_GOOGLE_include_directive : require
@@ -25,6 +25,15 @@ layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_MOMENTS) unif
 #elif defined(PENUMBRA_SHADOW_CUBE)
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_MAP) uniform samplerCubeShadow shadowMap;
 layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_SHADOW_DEPTH) uniform samplerCube shadowDepth;
+#elif defined(PENUMBRA_SHADOW_VIRTUAL)
+// A sun's virtual shadow map (ShadowPass::planVirtual): the pool, its block and its page table.
+#include "penumbra_virtual.glsl"
+layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_VIRTUAL_POOL) uniform sampler2D virtualPool;
+layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_VIRTUAL_UBO, std140) uniform VirtualBlock { PenumbraVirtual data; } virtualBlock;
+layout(set = PENUMBRA_SET_FRAME, binding = PENUMBRA_BINDING_VIRTUAL_TABLE, std430) readonly buffer VirtualTable { uint entries[]; } virtualTable;
+#define PENUMBRA_VIRTUAL_DATA virtualBlock.data
+#define PENUMBRA_VIRTUAL_TABLE virtualTable.entries
+#include "penumbra_virtual.glsl"
 #endif
 
 layout(location = 0) in vec3 wsPosition;
@@ -116,6 +125,9 @@ void main() {
 #elif defined(PENUMBRA_SHADOW_CUBE)
     if (ndotl > 0.0 || dot(ng, l) > 0.0)
         visibility = penumbraShadowCube(shadowMap, shadowDepth, wsPosition, dot(n, ng) > 0.0 ? n : ng, gl_FragCoord.xy);
+#elif defined(PENUMBRA_SHADOW_VIRTUAL)
+    // The page table finds each pixel's page (the strength is the block's: frame.shadow.params.x is 1).
+    if (ndotl > 0.0 || dot(ng, l) > 0.0) visibility = penumbraVirtualShadow(virtualPool, wsPosition, dot(n, ng) > 0.0 ? n : ng);
 #endif
     vec3 shade = mix(vec3(1.0), mix(frame.shadow.color.rgb, vec3(1.0), visibility), frame.shadow.params.x);
     vec3 direct = frame.lightColor.rgb * penumbraAttenuation(wsPosition) * ndotl * shade;

@@ -93,6 +93,21 @@ Result<void> ForwardRenderer::Impl::init(const ForwardRendererInfo& info) {
         if (setLayoutClustered_)
             layoutClustered_ = take(createLayout(ctx_, setLayoutClustered_, sizeof(DrawPush), both, "penumbra.forward.layout.clustered"), err);
     }
+    if (err.message.empty()) {  // a sun's virtual shadow map: the frame set, then the pool, its block and its page table
+        const VkShaderStageFlags frag = VK_SHADER_STAGE_FRAGMENT_BIT;
+        const VkDescriptorSetLayoutBinding bindings[] = {
+            {PENUMBRA_BINDING_FRAME_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, both, nullptr},
+            {PENUMBRA_BINDING_BASE_COLOR, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
+            {PENUMBRA_BINDING_LIGHT_MAP, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
+            {PENUMBRA_BINDING_PLANAR_MASK, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
+            {PENUMBRA_BINDING_EMISSIVE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
+            {PENUMBRA_BINDING_VIRTUAL_POOL, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, frag, nullptr},
+            {PENUMBRA_BINDING_VIRTUAL_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, frag, nullptr},
+            {PENUMBRA_BINDING_VIRTUAL_TABLE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, frag, nullptr}};
+        setLayoutVirtual_ = take(createPushSetLayout(ctx_, bindings, "penumbra.forward.set.virtual"), err);
+        if (setLayoutVirtual_)
+            layoutVirtual_ = take(createLayout(ctx_, setLayoutVirtual_, sizeof(DrawPush), both, "penumbra.forward.layout.virtual"), err);
+    }
     textureSampler_ = take(createTextureSampler(ctx_, "penumbra.texture.sampler"), err);
     if (info.toneMapper != ToneMapper::None && err.message.empty())
         if (auto ok = createToneMapPipeline(); !ok) err = ok.error();
@@ -126,8 +141,9 @@ ForwardRenderer::Impl::~Impl() {
     if (setLayoutPlanar_) vk.vkDestroyDescriptorSetLayout(dev, setLayoutPlanar_, nullptr);
     destroyBuffer(ctx_, planarUniforms_.buffer);
     for (auto& [key, p] : main_) vk.vkDestroyPipeline(dev, p, nullptr);
-    for (VkPipelineLayout l : {layoutLit_, layoutShadowed_, layoutClustered_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
-    for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_, setLayoutClustered_})
+    for (VkPipelineLayout l : {layoutLit_, layoutShadowed_, layoutClustered_, layoutVirtual_})
+        if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
+    for (VkDescriptorSetLayout l : {setLayoutLit_, setLayoutShadowed_, setLayoutClustered_, setLayoutVirtual_})
         if (l) vk.vkDestroyDescriptorSetLayout(dev, l, nullptr);
     if (textureSampler_) vk.vkDestroySampler(dev, textureSampler_, nullptr);
     if (toneMap_) vk.vkDestroyPipeline(dev, toneMap_, nullptr);
@@ -342,6 +358,8 @@ Result<void> ForwardRenderer::Impl::prepare(const ForwardPrepareInfo& info) {
     }
     if (info.planar)
         if (auto ok = ensurePlanarPipelines(info.lights); !ok) return ok;
+    if (info.virtualShadows)
+        if (auto ok = ensureMainPipelines(ShadowVirtual, -1, false); !ok) return penumbra::Unexpected(ok.error());
     return {};
 }
 
@@ -450,6 +468,8 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         VkImageView mapView = VK_NULL_HANDLE;
         ImageHandle moments;  // ShadowFilter::Moments: the map's blurred moments
         VkImageView momentsView = VK_NULL_HANDLE;
+        VkImageView poolView = VK_NULL_HANDLE;  // ShadowVirtual: the pool, its block and its table
+        VkDescriptorBufferInfo virtualUbo{}, virtualTable{};
         VkDescriptorBufferInfo ubo{};
         size_t light = 0;  // index into `lights`
         Light lightValue;  // an added light culls the draws it cannot reach
@@ -461,6 +481,34 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
     std::vector<bool> reported(lights.size(), false);
     std::vector<ListEntry> listEntries;
     std::vector<size_t> listIndices;  // into `lights`
+    // ForwardFrame::virtualShadows: a directional first light reads a virtual shadow map, not cascades.
+    const bool virtualMap = frame.virtualShadows && lights[0].type == LightType::Directional && settings.enabled && !lightMap.enabled;
+    const VirtualShadowOutputs* virtualOut = nullptr;
+    if (virtualMap) {
+        // Every caster with its own bounds, so that each page draws only those over it.
+        std::vector<ShadowCaster> casters;
+        std::vector<Bounds> bounds;
+        for (const auto& [instance, c] : everyCaster_) {
+            casters.push_back(c);
+            casters.back().worldFromObject = instances_[instance].worldFromObject;
+            bounds.push_back(instances_[instance].world);
+        }
+        VirtualShadowRequest request;
+        request.id = lightId(0);
+        request.light = lights[0];
+        request.settings = settings;
+        request.info = *frame.virtualShadows;
+        request.scene = shadowScene_.casters;
+        request.scene.add(shadowScene_.receivers);
+        request.casters = casters;
+        request.casterBounds = bounds;
+        request.castersVersion = castersVersionFor(lights[0], false);
+        auto planned = shadowPass_->planVirtual(setup.shadowView, request);
+        if (!planned) return penumbra::Unexpected(planned.error());
+        virtualOut = *planned;
+        out.virtualStats = virtualOut->stats;
+        out.virtualResolutionBias = virtualOut->resolutionBias;
+    }
     Error failure;
     auto addSet = [&](size_t i, bool dynamicCastersOnly, Subset subset) {
         if (!failure.message.empty()) return;
@@ -495,6 +543,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
             request.dynamicCastersVersion = request.castersVersion;  // only dynamic instances enter it
             request.castersVersion = uploadGeneration_;              // the static casters change only with the scene
         }
+        if (virtualMap && i == 0) request.settings.enabled = false;  // its shadow is the virtual map's
         request.name = i == 0 ? std::string("shadow") : "shadow" + std::to_string(i);
         if (dynamicCastersOnly) request.name += ".dynamic";
         auto planned = shadowPass_->plan(setup.shadowView, request);
@@ -522,6 +571,13 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                      : shadow.plan.type == LightType::Point ? ShadowCube
                      : shadow.plan.layers == 1              ? Shadow2DOneLayer
                                                             : Shadow2D;
+        if (virtualMap && i == 0) {
+            ds.variant = ShadowVirtual;
+            ds.poolView = virtualOut->poolView;
+            ds.virtualUbo = virtualOut->uniforms;
+            ds.virtualTable = virtualOut->table;
+            out.lights[order[i]].plan.reason = "a virtual shadow map (ForwardFrame::virtualShadows)";
+        }
         ds.shadow = ambientOnly ? &noShadow_ : &shadow;
         ds.mapView = shadow.view;
         ds.momentsView = ambientOnly ? VK_NULL_HANDLE : shadow.momentsView;
@@ -546,6 +602,10 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         u.planarShade = glm::vec4(glm::mix(glm::vec3(1.0f), planar.color, planar.opacity), masks ? 1.0f : 0.0f);
         u.passParams = glm::vec4(float(i % kMaskChannels), planar.opacity, i > 0 ? 1.0f : 0.0f, ambientOnly ? 1.0f : 0.0f);
         u.shadow = ambientOnly ? noShadow_.uniforms : shadow.uniforms;
+        if (ds.variant == ShadowVirtual) {  // the block applies the strength; the shade takes the colour
+            u.shadow.params.x = 1.0f;
+            u.shadow.color = glm::vec4(settings.color, u.shadow.color.w);
+        }
         const VkDeviceSize offset = uniforms_.offset(slot, sets.size());
         std::memcpy(static_cast<char*>(uniforms_.buffer.mapped) + offset, &u, sizeof u);
         ds.ubo = {uniforms_.buffer.buffer, offset, sizeof(FrameUniforms)};
@@ -563,31 +623,6 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
             for (size_t i = 0; i < lights.size(); ++i) addSet(i, false, Subset::Unmapped);
     }
     if (!failure.message.empty()) return penumbra::Unexpected(failure);
-    const bool virtualMap = frame.virtualShadows && aov && lights[0].type == LightType::Directional && settings.enabled;
-    if (virtualMap) {
-        // Every caster with its own bounds, so that each page draws only those over it.
-        std::vector<ShadowCaster> casters;
-        std::vector<Bounds> bounds;
-        for (const auto& [instance, c] : everyCaster_) {
-            casters.push_back(c);
-            casters.back().worldFromObject = instances_[instance].worldFromObject;
-            bounds.push_back(instances_[instance].world);
-        }
-        VirtualShadowRequest request;
-        request.id = lightId(0);
-        request.light = lights[0];
-        request.settings = settings;
-        request.info = *frame.virtualShadows;
-        request.scene = shadowScene_.casters;
-        request.scene.add(shadowScene_.receivers);
-        request.casters = casters;
-        request.casterBounds = bounds;
-        request.castersVersion = castersVersionFor(lights[0], false);
-        auto planned = shadowPass_->planVirtual(setup.shadowView, request);
-        if (!planned) return penumbra::Unexpected(planned.error());
-        out.virtualStats = (*planned)->stats;
-        out.virtualResolutionBias = (*planned)->resolutionBias;
-    }
     if (!listEntries.empty())
         if (auto ok = shadowPass_->reserveAtlas(); !ok) return penumbra::Unexpected(ok.error());
     shadowPass_->addPasses(graph);
@@ -654,7 +689,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                 d.mask = b.writeColor(b.createImage("planar.mask" + suffix, {planarMaskFormat(count), view.width, view.height}), zero);
                 AttachmentOptions depthAtt;
                 depthAtt.clear.depthStencil = {info_.reversedDepth ? 0.0f : 1.0f, 0};
-                depthAtt.store = false;
+                depthAtt.store = virtualMap;  // the virtual map's marking reads it after the pass
                 d.depth = b.writeDepth(b.createImage("planar.mask.depth" + suffix, {info_.depthFormat, view.width, view.height}), depthAtt);
             },
             [this, lights, first, count, planar, slot, origin = out.origin,
@@ -671,6 +706,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         std::vector<ImageHandle> shadow;  // per draw set
         std::vector<ImageHandle> moments; // per draw set (ShadowFilter::Moments)
         ImageHandle atlas;                // the listed lights' shadows
+        ImageHandle pool;                 // the virtual shadow map's pages (ForwardFrame::virtualShadows)
     };
     const auto& main = graph.addPass<MainData>(
         "main",
@@ -700,6 +736,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                 if (sets[i].moments.valid()) d.moments[i] = b.read(sets[i].moments, ImageRead::Sampled, kStageFragment);
             for (ImageHandle m : planarMasks) d.masks.push_back(b.read(m, ImageRead::Sampled, kStageFragment));
             if (listed.any && listed.atlas.valid()) d.atlas = b.read(listed.atlas, ImageRead::CompareSampled, kStageFragment);
+            if (virtualOut) d.pool = b.read(virtualOut->poolMap, ImageRead::Sampled, kStageFragment);
         },
         [this, sets, compare = shadowPass_->compareSampler(settings), instanceBuffer, instanceOffset, lightMapLinear = lightMap.linear,
          listed = std::move(listed), listPipes = std::move(listPipes)](PassContext& ctx, const MainData& d) {
@@ -718,8 +755,8 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                 }
                 const DrawSet& ld = sets[i];
                 if (!ld.first && (ld.scissor.extent.width == 0 || ld.scissor.extent.height == 0)) continue;  // off screen
-                const VkPipelineLayout layout = ld.variant != Unshadowed ? layoutShadowed_ : layoutLit_;
-                std::array<VkWriteDescriptorSet, 6> writes{};
+                const VkPipelineLayout layout = layoutFor(ld.variant);
+                std::array<VkWriteDescriptorSet, 8> writes{};
                 uint32_t count = 0;
                 auto add = [&](uint32_t binding, VkDescriptorType type) -> VkWriteDescriptorSet& {
                     VkWriteDescriptorSet& w = writes[count++];
@@ -730,8 +767,13 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
                     return w;
                 };
                 add(PENUMBRA_BINDING_FRAME_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER).pBufferInfo = &ld.ubo;
-                VkDescriptorImageInfo compareInfo{}, depthInfo{}, momentsInfo{};
-                if (ld.variant != Unshadowed) {
+                VkDescriptorImageInfo compareInfo{}, depthInfo{}, momentsInfo{}, poolInfo{};
+                if (ld.variant == ShadowVirtual) {
+                    poolInfo = {shadowPass_->depthSampler(), ld.poolView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
+                    add(PENUMBRA_BINDING_VIRTUAL_POOL, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER).pImageInfo = &poolInfo;
+                    add(PENUMBRA_BINDING_VIRTUAL_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER).pBufferInfo = &ld.virtualUbo;
+                    add(PENUMBRA_BINDING_VIRTUAL_TABLE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER).pBufferInfo = &ld.virtualTable;
+                } else if (ld.variant != Unshadowed) {
                     const VkImageView mapView = ld.mapView;  // persistent: the same view every frame
                     compareInfo = {compare, mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
                     depthInfo = {shadowPass_->depthSampler(), mapView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
@@ -805,7 +847,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
     if (aov) out.aov = {main.position, main.normalV};
     if (virtualMap) {
         shadowPass_->addVirtualMarking(graph, lightId(0), main.depth, info_.reversedDepth);
-        out.virtualMask = shadowPass_->addVirtualMask(graph, lightId(0), main.position, main.normalV);
+        if (aov) out.virtualMask = shadowPass_->addVirtualMask(graph, lightId(0), main.position, main.normalV);
     }
     return out;
 }

@@ -18,7 +18,7 @@ glm::vec4 materialParams(float cutoff, AlphaMode mode, int32_t texture, uint32_t
 
 void ForwardRenderer::Impl::drawMain(VkCommandBuffer cmd, Variant shadowed, const MainDraw& how) const {
     const VulkanFunctions& vk = ctx_.vk();
-    const VkPipelineLayout layout = shadowed == Clustered ? layoutClustered_ : shadowed != Unshadowed ? layoutShadowed_ : layoutLit_;
+    const VkPipelineLayout layout = layoutFor(shadowed);
     // Binding 2: this frame's camera-relative transform of draw k at instance k.
     const VkBuffer buffers[3] = {positions_.buffer, attributes_.buffer, how.instances};
     const VkDeviceSize offsets[3] = {0, 0, how.instanceOffset};

@@ -22,7 +22,7 @@ using namespace penumbra::detail;
 // The forward renderer's shaders (shaders/lit*, shaders/planar*), embedded in penumbra_forward.
 enum class Shader {
     LitVert, LitShadow2dVert, LitFrag, LitShadow2dFrag, LitShadowCubeFrag, LitAovFrag, LitShadow2dAovFrag, LitShadowCubeAovFrag,
-    PlanarVert, PlanarMaskFrag, ToneMapFrag, LitClusteredFrag, LitClusteredAovFrag
+    PlanarVert, PlanarMaskFrag, ToneMapFrag, LitClusteredFrag, LitClusteredAovFrag, LitShadowVirtualFrag, LitShadowVirtualAovFrag
 };
 std::span<const uint32_t> spirv(Shader id);
 inline Result<VkShaderModule> createModule(const Context& ctx, Shader id, const char* name) {
@@ -84,7 +84,8 @@ struct ForwardRenderer::Impl {
     // of one layer (spot, one cascade: no cascade code at all, which lavapipe would run anyway),
     // a cube map.
     // Clustered: the light list pass, every listed light (added spots and points) in one draw.
-    enum Variant { Unshadowed, Shadow2D, Shadow2DOneLayer, ShadowCube, Clustered, VariantCount };
+    // ShadowVirtual: a sun's virtual shadow map (ForwardFrame::virtualShadows).
+    enum Variant { Unshadowed, Shadow2D, Shadow2DOneLayer, ShadowCube, Clustered, ShadowVirtual, VariantCount };
     static std::vector<Variant> shadowVariants(LightType type, const ShadowSettings& settings);
     Result<void> uploadTextures(VkCommandBuffer cmd, const Scene& scene);
     // One light's draw of the main pass: each draw's pipeline (null: not drawn by this light, as
@@ -220,6 +221,11 @@ struct ForwardRenderer::Impl {
                                         const glm::dvec3& origin, float exposure, uint32_t width, uint32_t height, uint32_t slot);
     VkDescriptorSetLayout setLayoutClustered_ = VK_NULL_HANDLE;
     VkPipelineLayout layoutClustered_ = VK_NULL_HANDLE;
+    VkDescriptorSetLayout setLayoutVirtual_ = VK_NULL_HANDLE;  // ShadowVirtual: the frame set with the pool, its block and table
+    VkPipelineLayout layoutVirtual_ = VK_NULL_HANDLE;
+    VkPipelineLayout layoutFor(Variant v) const {
+        return v == Clustered ? layoutClustered_ : v == ShadowVirtual ? layoutVirtual_ : v != Unshadowed ? layoutShadowed_ : layoutLit_;
+    }
     std::vector<Buffer> staging_;
     std::vector<Image> textures_;
     Image white_{};

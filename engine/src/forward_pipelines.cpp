@@ -35,11 +35,12 @@ std::vector<ForwardRenderer::Impl::Variant> ForwardRenderer::Impl::shadowVariant
 }
 
 Result<void> ForwardRenderer::Impl::ensureMainPipelines(Variant variant, int filterCode, bool additive) {
-    if (variant == Unshadowed || variant == Clustered) filterCode = -1;
+    if (variant == Unshadowed || variant == Clustered || variant == ShadowVirtual) filterCode = -1;
     using Id = forward::Shader;
     const Id fragIds[2][VariantCount] = {
-        {Id::LitFrag, Id::LitShadow2dFrag, Id::LitShadow2dFrag, Id::LitShadowCubeFrag, Id::LitClusteredFrag},
-        {Id::LitAovFrag, Id::LitShadow2dAovFrag, Id::LitShadow2dAovFrag, Id::LitShadowCubeAovFrag, Id::LitClusteredAovFrag}};
+        {Id::LitFrag, Id::LitShadow2dFrag, Id::LitShadow2dFrag, Id::LitShadowCubeFrag, Id::LitClusteredFrag, Id::LitShadowVirtualFrag},
+        {Id::LitAovFrag, Id::LitShadow2dAovFrag, Id::LitShadow2dAovFrag, Id::LitShadowCubeAovFrag, Id::LitClusteredAovFrag,
+         Id::LitShadowVirtualAovFrag}};
     Error err;
     // A 2D map's light clip coordinates come from the vertices (lit.vert.glsl).
     VkShaderModule vert = variant == Shadow2D || variant == Shadow2DOneLayer ? take(forward::createModule(ctx_, Id::LitShadow2dVert, "lit_shadow2d.vert"), err)
@@ -61,10 +62,10 @@ Result<void> ForwardRenderer::Impl::ensureMainPipelines(Variant variant, int fil
 }
 
 Result<VkPipeline> ForwardRenderer::Impl::createMainPipeline(const MainKey& key, VkShaderModule vert, VkShaderModule frag) {
-    static const char* const variantNames[VariantCount] = {"", ".shadow2d", ".shadow2d1", ".shadowcube", ".clustered"};
+    static const char* const variantNames[VariantCount] = {"", ".shadow2d", ".shadow2d1", ".shadowcube", ".clustered", ".shadowvirtual"};
     const bool blend = (key.features >> PENUMBRA_FEATURE_ALPHA_SHIFT) == uint32_t(PENUMBRA_ALPHA_BLEND);
     PipelineDesc d;
-    d.layout = key.variant == Clustered ? layoutClustered_ : key.variant != Unshadowed ? layoutShadowed_ : layoutLit_;
+    d.layout = layoutFor(key.variant);
     d.vert = vert;
     d.frag = frag;
     d.colorCount = info_.aov ? 3 : 1;
@@ -102,7 +103,7 @@ void ForwardRenderer::Impl::findFeatureSets() {
 
 Result<std::vector<VkPipeline>> ForwardRenderer::Impl::mainPipelinesFor(Variant variant, int filterCode, bool additive, Subset subset,
                                                                         bool planarMasks, bool lightMaps) const {
-    if (variant == Unshadowed || variant == Clustered) filterCode = -1;
+    if (variant == Unshadowed || variant == Clustered || variant == ShadowVirtual) filterCode = -1;
     std::vector<VkPipeline> pipes(draws_.size(), VK_NULL_HANDLE);
     for (size_t k = 0; k < draws_.size(); ++k) {
         const DrawItem& d = draws_[k];
@@ -111,7 +112,7 @@ Result<std::vector<VkPipeline>> ForwardRenderer::Impl::mainPipelinesFor(Variant 
         pipes[k] = findMainPipeline({variant, filterCode, features, additive});
         if (!pipes[k]) {
             static const char* const names[VariantCount] = {"unshadowed", "2D shadow map", "one-layer 2D shadow map", "cube shadow map",
-                                                            "light list"};
+                                                            "light list", "virtual shadow map"};
             return makeError(Errc::InvalidArgument, std::string("the ") + names[variant] + " pipelines" +
                                                         (additive ? " (added light)" : "") + " of features " + std::to_string(features));
         }

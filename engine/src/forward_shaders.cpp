@@ -9,6 +9,8 @@
 #include "spv/lit_shadow2d_frag.h"
 #include "spv/lit_shadowcube_aov_frag.h"
 #include "spv/lit_shadowcube_frag.h"
+#include "spv/lit_shadowvirtual_aov_frag.h"
+#include "spv/lit_shadowvirtual_frag.h"
 #include "spv/lit_shadow2d_vert.h"
 #include "spv/lit_vert.h"
 #include "spv/planar_mask_frag.h"
@@ -32,6 +34,8 @@ std::span<const uint32_t> spirv(Shader id) {
         case Shader::ToneMapFrag: return tonemap_frag_spv;
         case Shader::LitClusteredFrag: return lit_clustered_frag_spv;
         case Shader::LitClusteredAovFrag: return lit_clustered_aov_frag_spv;
+        case Shader::LitShadowVirtualFrag: return lit_shadowvirtual_frag_spv;
+        case Shader::LitShadowVirtualAovFrag: return lit_shadowvirtual_aov_frag_spv;
     }
     return {};
 }

@@ -23,6 +23,7 @@ VkDeviceSize aligned(VkDeviceSize v) { return (v + kAlign - 1) / kAlign * kAlign
 struct MarkPush {
     glm::mat4 relFromClip;
     glm::vec4 params;  // width, height, clear depth, margin (texels)
+    glm::vec4 reach;   // x a pixel's angle (radians)
 };
 
 // The compute passes' descriptors, pushed (VK_KHR_push_descriptor).
@@ -198,6 +199,7 @@ Result<const VirtualShadowOutputs*> ShadowPass::planVirtual(const ShadowView& vi
     p.casters.assign(r.casters.begin(), r.casters.end());
     for (const Bounds& b : r.casterBounds) p.casterRects.push_back(map.lightRect(b));
     p.name = r.name;
+    p.pixelAngle = pixelAngle;
     p.poolWasDrawn = v.poolEverDrawn;
     p.width = view.width;
     p.height = view.height;
@@ -294,7 +296,9 @@ void ShadowPass::addVirtualMarking(RenderGraph& graph, uint64_t id, ImageHandle 
     const BufferHandle marks = graph.importBuffer(p.name + ".marks", b);
     const VirtualShadowOutputs& out = virtualOutputs_[p.output];
     const RenderGraph::ImageInfo info = graph.imageInfo(depth);
-    MarkPush push{p.relFromClip, {float(info.width), float(info.height), reversedDepth ? 0.0f : 1.0f, 1.0f + p.settings.normalOffsetTexels}};
+    MarkPush push{p.relFromClip,
+                  {float(info.width), float(info.height), reversedDepth ? 0.0f : 1.0f, 1.0f + p.settings.normalOffsetTexels},
+                  {float(p.pixelAngle), 0.0f, 0.0f, 0.0f}};
     struct MarkData { ImageHandle depth; BufferHandle marks; };
     graph.addPass<MarkData>(
         p.name + ".mark",

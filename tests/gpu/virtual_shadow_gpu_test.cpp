@@ -1,7 +1,7 @@
 // Virtual shadow maps on the device (ShadowPass::planVirtual, through ForwardFrame::
-// virtualShadows): the G-buffer mask a frame's virtual shadow map gives, judged against the
-// ray-cast reference exactly as the same frame's cascades are (tests/gpu/shadow_accuracy.h),
-// with 4 cascades of 2048^2 D32 beside a pool of 1024 pages of 128^2 D32: 64 MiB each
+// virtualShadows): the main pass shadowed by a sun's virtual shadow map, and the G-buffer mask it
+// gives, judged against the ray-cast reference exactly as the same view with 4 cascades of
+// 2048^2 D32 is (tests/gpu/shadow_accuracy.h), the pool 1024 pages of 128^2 D32: 64 MiB each
 // (docs/shadow-maps.md, "Virtual shadow maps").
 #include <penumbra/builtin_scenes.h>
 #include "extreme_scenes.h"
@@ -25,10 +25,10 @@ VirtualShadowInfo comparedInfo() {
     return info;
 }
 
-// `cascades` judged again with V from the frame's virtual shadow map mask.
-test::Judged judgedVirtual(const test::Judged& cascades, const Scene& scene, const tools::RenderRequest& req) {
-    test::Judged j = cascades;
-    j.name += "_virtual";
+// `frame` judged again with V from its virtual shadow map mask (the G-buffer path).
+test::Judged judgedMask(const test::Judged& frame, const Scene& scene, const tools::RenderRequest& req) {
+    test::Judged j = frame;
+    j.name += "_mask";
     j.edgesMeasured = false;
     EXPECT_EQ(j.frame.virtualMask.size() * 4, j.frame.aov.normalVisibility.size()) << j.name << ": no mask read back";
     if (j.frame.virtualMask.size() * 4 != j.frame.aov.normalVisibility.size()) {
@@ -49,7 +49,7 @@ test::Judged judgedVirtual(const test::Judged& cascades, const Scene& scene, con
 
 class VirtualShadowGpu : public penumbra::test::GpuTest {};
 
-TEST_F(VirtualShadowGpu, TheMaskMatchesTheRayCastBesideFourCascadesAtEqualMemory) {
+TEST_F(VirtualShadowGpu, HalvesTheMismatchOfFourCascadesAtEqualMemory) {
     const std::vector<std::pair<std::string, Scene>> cases = {{"default", *builtinScene("default")},
                                                               {"grazing_poles", test::grazingPoles()},
                                                               {"deep_view", test::deepView()},
@@ -59,32 +59,36 @@ TEST_F(VirtualShadowGpu, TheMaskMatchesTheRayCastBesideFourCascadesAtEqualMemory
         for (Light& l : scene.lights) l.radius = l.angularRadius = 0;  // hard: exact visibility is 0 or 1
         tools::RenderRequest req;
         req.shadows.cascades = 4;
+        const test::Judged cascades = test::judge(scene, name + "_cascades4", req);
         // Frame f's marks are read, and their pages drawn, in frame f + 2 (two frames in flight);
         // a pool that overflows at frame 2 reads one level coarser from then on: frame 4 shows it.
         req.frames = 5;
         req.virtualShadows = comparedInfo();
-        const test::Judged cascades = test::judge(scene, name + "_cascades4", req);
-        ASSERT_TRUE(cascades.ok) << name;
-        const test::Judged virt = judgedVirtual(cascades, scene, req);
-        ASSERT_TRUE(virt.ok) << name;
-        const VirtualShadowMap::Stats& st = cascades.frame.frameLog.back().virtualStats;
-        std::printf("  %s: mismatches cascades %zu, virtual %zu; pages requested %u, drawn %u, resident %u, unserved %u, bias %u\n",
-                    name.c_str(), cascades.cmp.metrics.mismatches, virt.cmp.metrics.mismatches, st.requested, st.drawn, st.resident,
-                    st.unserved, cascades.frame.frameLog.back().virtualResolutionBias);
+        const test::Judged virt = test::judge(scene, name + "_virtual", req);
+        ASSERT_TRUE(cascades.ok && virt.ok) << name;
+        const test::Judged mask = judgedMask(virt, scene, req);
+        ASSERT_TRUE(mask.ok) << name;
+        const VirtualShadowMap::Stats& st = virt.frame.frameLog.back().virtualStats;
+        std::printf("  %s: mismatches cascades %zu, virtual %zu (its mask %zu); pages requested %u, drawn %u, resident %u, "
+                    "unserved %u, bias %u\n",
+                    name.c_str(), cascades.cmp.metrics.mismatches, virt.cmp.metrics.mismatches, mask.cmp.metrics.mismatches,
+                    st.requested, st.drawn, st.resident, st.unserved, virt.frame.frameLog.back().virtualResolutionBias);
         // The target: half the mismatch of four cascades at equal memory; and no acne or
-        // leaks beyond the maps' own targets (shadow_accuracy.h).
+        // leaks beyond the maps' own targets (shadow_accuracy.h), in the main pass and the mask.
         EXPECT_LE(double(virt.cmp.metrics.mismatches), 0.5 * double(cascades.cmp.metrics.mismatches)) << name;
-        EXPECT_EQ(virt.cmp.metrics.acne, 0u) << name;
-        EXPECT_LE(virt.cmp.metrics.leakFraction, test::Targets{}.leakFraction) << name;
+        for (const test::Judged* j : {&virt, &mask}) {
+            EXPECT_EQ(j->cmp.metrics.acne, 0u) << j->name;
+            EXPECT_LE(j->cmp.metrics.leakFraction, test::Targets{}.leakFraction) << j->name;
+        }
         EXPECT_EQ(st.unserved, 0u) << name << ": the pool held every page asked for";
     }
 }
 
 // A camera walking 1 cm a frame through the deep view (near 1 cm, far 1 km): after the two frames
 // the first marks take to come back, at least nine tenths of each frame's requested pages are
-// cached and few are drawn; the still camera at the end draws none; and the last frame's mask
-// still matches the ray cast from where the camera then stands. Timings compare the page passes
-// with the same frame's four cascades (both from the graph's timestamps, one run).
+// cached and few are drawn; the still camera at the end draws none; and the last frame still
+// matches the ray cast from where the camera then stands. The same walk with four cascades gives
+// the light pass's cost beside the page passes' (the graph's timestamps, one run, alternating).
 TEST_F(VirtualShadowGpu, ASlowCameraFindsNineTenthsOfItsPagesCached) {
     Scene scene = test::deepView();
     for (Light& l : scene.lights) l.angularRadius = 0;
@@ -95,11 +99,13 @@ TEST_F(VirtualShadowGpu, ASlowCameraFindsNineTenthsOfItsPagesCached) {
     req.aov = true;
     req.timing = true;
     req.shadows.cascades = 4;
-    req.virtualShadows = comparedInfo();
-    auto frames = tools::FrameRenderer::create(test::device(), scene, w, h, true, true, VK_FORMAT_D32_SFLOAT, &req);
-    ASSERT_TRUE(frames) << frames.error().describe();
+    tools::RenderRequest virtualReq = req;
+    virtualReq.virtualShadows = comparedInfo();
+    auto cascadeFrames = tools::FrameRenderer::create(test::device(), scene, w, h, true, true, VK_FORMAT_D32_SFLOAT, &req);
+    auto virtualFrames = tools::FrameRenderer::create(test::device(), scene, w, h, true, true, VK_FORMAT_D32_SFLOAT, &virtualReq);
+    ASSERT_TRUE(cascadeFrames && virtualFrames);
     const int moving = 24, still = 4;
-    double cascadeMs = 0, pagesMs = 0, markMs = 0;
+    double cascadeMs = 0, pagesMs = 0, markMs = 0, frameMs[2] = {0, 0};
     uint32_t drawnWhileMoving = 0, requestedWhileMoving = 0;
     tools::RenderResult last;
     Camera camera = scene.cameras[0];
@@ -112,45 +118,48 @@ TEST_F(VirtualShadowGpu, ASlowCameraFindsNineTenthsOfItsPagesCached) {
         view.camera = camera;
         view.width = w;
         view.height = h;
-        Result<ForwardOutputs> out;
         const bool lastFrame = f + 1 == moving + still;
-        ASSERT_TRUE(test::device().submitAndWait(
-            [&](VkCommandBuffer cmd) { out = (*frames)->record(cmd, view, scene.lights[0], req.shadows, lastFrame); }));
-        ASSERT_TRUE(out) << out.error().describe();
-        const VirtualShadowMap::Stats& st = out->virtualStats;
-        for (const PassTiming& t : (*frames)->timings()) {
-            if (f < 4) continue;  // the first pages and the first maps
-            if (t.pass.rfind("shadow.directional", 0) == 0) cascadeMs += t.ms;
-            if (t.pass == "shadow.virtual.pages") pagesMs += t.ms;
-            if (t.pass == "shadow.virtual.mark") markMs += t.ms;
-        }
-        if (f >= 4 && f < moving) {
-            EXPECT_GE(double(st.cached), 0.9 * double(st.requested)) << "frame " << f << ": " << st.cached << " of " << st.requested;
-            drawnWhileMoving += st.drawn;
-            requestedWhileMoving += st.requested;
-        }
-        if (f >= moving + 2) {
-            EXPECT_EQ(st.drawn, 0u) << "frame " << f << ": a still camera draws no page";
-        }
-        if (lastFrame) {
-            ASSERT_TRUE((*frames)->readPixels(last, out->origin));
+        for (tools::FrameRenderer* fr : {cascadeFrames->get(), virtualFrames->get()}) {
+            const bool isVirtual = fr == virtualFrames->get();
+            Result<ForwardOutputs> out;
+            ASSERT_TRUE(test::device().submitAndWait(
+                [&](VkCommandBuffer cmd) { out = fr->record(cmd, view, scene.lights[0], req.shadows, lastFrame && isVirtual); }));
+            ASSERT_TRUE(out) << out.error().describe();
+            for (const PassTiming& t : fr->timings()) {
+                if (f < 4) continue;  // the first pages and the first maps
+                if (t.pass.rfind("shadow.directional", 0) == 0) cascadeMs += t.ms;
+                if (t.pass == "shadow.virtual.pages") pagesMs += t.ms;
+                if (t.pass == "shadow.virtual.mark") markMs += t.ms;
+                if (t.pass != "shadow.virtual.mask") frameMs[isVirtual] += t.ms;  // the G-buffer mask is extra
+            }
+            if (!isVirtual) continue;
+            const VirtualShadowMap::Stats& st = out->virtualStats;
+            if (f >= 4 && f < moving) {
+                EXPECT_GE(double(st.cached), 0.9 * double(st.requested)) << "frame " << f << ": " << st.cached << " of " << st.requested;
+                drawnWhileMoving += st.drawn;
+                requestedWhileMoving += st.requested;
+            }
+            if (f >= moving + 2) {
+                EXPECT_EQ(st.drawn, 0u) << "frame " << f << ": a still camera draws no page";
+            }
+            if (lastFrame) {
+                ASSERT_TRUE(fr->readPixels(last, out->origin));
+            }
         }
     }
-    const double frames4 = double(moving + still - 4);
+    const double timed = double(moving + still - 4);
     std::printf("slow camera: %u pages drawn of %u requested over %d moving frames; per frame: four cascades %.2f ms, "
-                "pages %.2f ms, marking %.2f ms\n",
-                drawnWhileMoving, requestedWhileMoving, moving - 4, cascadeMs / frames4, pagesMs / frames4, markMs / frames4);
+                "pages %.2f ms, marking %.2f ms; whole frame %.2f ms with cascades, %.2f ms virtual\n",
+                drawnWhileMoving, requestedWhileMoving, moving - 4, cascadeMs / timed, pagesMs / timed, markMs / timed,
+                frameMs[0] / timed, frameMs[1] / timed);
     // The last frame against the reference from where the camera stands now.
     scene.cameras[0] = camera;
-    test::Judged j;
-    j.name = "deep_view_walked_virtual";
-    j.ok = true;
-    j.frame = std::move(last);
-    for (size_t i = 0; i < j.frame.virtualMask.size(); ++i) j.frame.aov.normalVisibility[i * 4 + 3] = j.frame.virtualMask[i];
     auto casters = reference::RayCaster::create(scene, true);
     auto everything = reference::RayCaster::create(scene, false);
-    j.cmp = reference::compareWithReference(j.frame.aov, **casters, **everything, reference::CameraModel::of(camera, w, h), scene.lights[0]);
-    std::printf("%-24s %s\n", j.name.c_str(), j.cmp.metrics.describe().c_str());
-    EXPECT_EQ(j.cmp.metrics.acne, 0u);
-    EXPECT_LE(j.cmp.metrics.leakFraction, test::Targets{}.leakFraction);
+    const auto cmp = reference::compareWithReference(last.aov, **casters, **everything, reference::CameraModel::of(camera, w, h),
+                                                     scene.lights[0]);
+    std::printf("deep_view walked, virtual: %s\n", cmp.metrics.describe().c_str());
+    EXPECT_GT(cmp.metrics.shadowed, 500u);
+    EXPECT_EQ(cmp.metrics.acne, 0u);
+    EXPECT_LE(cmp.metrics.leakFraction, test::Targets{}.leakFraction);
 }

@@ -100,8 +100,8 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
         if (!buf) return penumbra::Unexpected(buf.error());
         f->aovReadback_[i] = *buf;
     }
-    if (request && request->virtualShadows && aov) {
-        f->virtualShadows_ = request->virtualShadows;
+    if (request) f->virtualShadows_ = request->virtualShadows;
+    if (f->virtualShadows_ && aov) {
         auto buf = createBuffer(ctx, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::Readback,
                                 "offscreen.virtual_mask.readback");
         if (!buf) return penumbra::Unexpected(buf.error());
@@ -243,6 +243,7 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
         prepare.shadows = {shadows};
         prepare.lights = std::max<size_t>(lights.size(), listAovLight_ ? 2 : 1);  // a listed AOV light needs the list's pipelines
         prepare.planar = planar.enabled;
+        prepare.virtualShadows = virtualShadows_.has_value();
         if (auto ok = renderer_->prepare(prepare); !ok) return penumbra::Unexpected(ok.error());
         prepared_ = wanted;
     }
@@ -296,7 +297,7 @@ Result<void> FrameRenderer::readPixels(RenderResult& result, const glm::dvec3& o
     result.linear.pixels.resize(size_t(width_) * height_ * 4);
     std::memcpy(result.linear.pixels.data(), readback_.mapped, result.linear.pixels.size());
     if (!aov_) return {};
-    if (virtualShadows_) {
+    if (virtualShadows_ && virtualReadback_.buffer) {
         if (auto inv = invalidateBuffer(ctx, virtualReadback_); !inv) return inv;
         result.virtualMask.resize(size_t(width_) * height_);
         std::memcpy(result.virtualMask.data(), virtualReadback_.mapped, result.virtualMask.size() * sizeof(float));

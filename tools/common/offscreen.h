@@ -53,8 +53,9 @@ struct RenderRequest {
     // that list). The camera and the exposure stay those of the first frame. Empty: static.
     std::function<Result<Scene>(double)> poseAt;
     double startTime = 0.0, frameSeconds = 1.0 / 60.0;
-    // With aov and a directional selected light: its virtual shadow map too (ForwardFrame::
-    // virtualShadows); the last frame's mask is read back into RenderResult::virtualMask.
+    // A directional selected light shadowed by a virtual shadow map instead of cascades
+    // (ForwardFrame::virtualShadows); with aov, the last frame's mask is read back into
+    // RenderResult::virtualMask too.
     std::optional<VirtualShadowInfo> virtualShadows;
 };
 

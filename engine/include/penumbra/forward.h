@@ -112,13 +112,14 @@ struct ForwardFrame {
     // V is written where the light list shades the pixel (the light's range and cone reach the
     // pixel's tile and its draw); elsewhere it stays 0. Needs blending on R32G32B32A32_SFLOAT.
     bool listAovLight = false;
-    // With AOVs, a directional AOV light also gets a virtual shadow map (ShadowPass::planVirtual,
-    // docs/shadow-maps.md): its pages are marked from this frame's main depth ("<name>.mark"),
-    // drawn once a later frame reads the marks (framesInFlight frames on), and its visibility at
-    // the AOV positions and normals is ForwardOutputs::virtualMask. The main pass still shades with
-    // the light's own map: the mask is for comparing the two, and for hosts that shade from a
-    // G-buffer. The AOV targets need VK_IMAGE_USAGE_SAMPLED_BIT then. The pool counts apart from
-    // the map budget (ForwardRenderer::cachedShadowBytes()).
+    // A directional AOV light is shadowed by a virtual shadow map instead of cascades
+    // (ShadowPass::planVirtual, docs/shadow-maps.md): the main pass reads each pixel's page through
+    // the page table (lit_shadowvirtual.frag, prepared by ForwardPrepareInfo::virtualShadows),
+    // then "<name>.mark" marks the pages this frame's depth needs, which are drawn once a later
+    // frame reads the marks (framesInFlight frames on; until then a coarser page stands in). With
+    // AOVs the light's visibility at the AOV positions and normals is also
+    // ForwardOutputs::virtualMask (the AOV targets need VK_IMAGE_USAGE_SAMPLED_BIT then). Not with
+    // light maps on. The pool counts apart from the map budget (ForwardRenderer::cachedShadowBytes()).
     std::optional<VirtualShadowInfo> virtualShadows;
 };
 // Lights: any number a frame. The first (ForwardFrame::aovLight) draws the scene with the ambient
@@ -166,6 +167,7 @@ struct ForwardPrepareInfo {
     std::vector<ShadowSettings> shadows{ShadowSettings{}};
     size_t lights = 1;     // the most lights a frame shades (added-light pipelines, planar masks, uniforms)
     bool planar = false;   // planar shadow masks for that many lights
+    bool virtualShadows = false;  // the main pass's variant for a sun's virtual shadow map (ForwardFrame::virtualShadows)
 };
 
 class ForwardRenderer {

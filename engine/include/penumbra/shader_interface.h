@@ -42,6 +42,16 @@
 #ifndef PENUMBRA_BINDING_SHADOW_MOMENTS
 #define PENUMBRA_BINDING_SHADOW_MOMENTS 12  // sampler2DArray: the map's blurred moments, linear sampler (ShadowFilter::Moments)
 #endif
+// A sun's virtual shadow map (ForwardFrame::virtualShadows, penumbra_virtual.glsl), in its own variant of the main pass.
+#ifndef PENUMBRA_BINDING_VIRTUAL_POOL
+#define PENUMBRA_BINDING_VIRTUAL_POOL 13   // sampler2D: the pool of physical pages, nearest sampler, no compare
+#endif
+#ifndef PENUMBRA_BINDING_VIRTUAL_UBO
+#define PENUMBRA_BINDING_VIRTUAL_UBO 14    // PenumbraVirtual (std140)
+#endif
+#ifndef PENUMBRA_BINDING_VIRTUAL_TABLE
+#define PENUMBRA_BINDING_VIRTUAL_TABLE 15  // std430 uint[]: the page table
+#endif
 // The light list pass (lit_clustered.frag): every added spot and point light in one draw.
 #ifndef PENUMBRA_BINDING_SHADOW_ATLAS
 #define PENUMBRA_BINDING_SHADOW_ATLAS 7   // sampler2DArrayShadow: the shadow atlas, compare sampler

@@ -470,6 +470,7 @@ private:
         glm::mat4 relFromClip{1.0f};
         std::vector<glm::ivec2> origins;
         uint32_t width = 0, height = 0;
+        double pixelAngle = 0;               // the view's, for the marking's reach
         std::string name;
         bool marked = false;
         bool poolWasDrawn = false;           // for discardFrame
