@@ -242,6 +242,7 @@ FAMILY_STYLE = {  # family -> (legend text, marker, colour)
     "cascades": ("1, 2, 4 cascades", "p", "#17becf"),
     "planar": ("planar projection", "P", "#7f7f7f"),
     "moments": ("moment shadow maps, blur r 1\u20138", "X", "#e377c2"),
+    "virtual": ("virtual shadow maps (sun), t 1, 2, 4", "h", "#bcbd22"),
 }
 PEER_STYLE = ("peers' defaults (Willems, Filament)", "*", "#2ca02c")
 DEFAULTS = "pcf_2048"  # Penumbra's defaults: 2048^2 D32F, 2x2 PCF

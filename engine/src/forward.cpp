@@ -847,7 +847,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
     if (aov) out.aov = {main.position, main.normalV};
     if (virtualMap) {
         shadowPass_->addVirtualMarking(graph, lightId(0), main.depth, info_.reversedDepth);
-        if (aov) out.virtualMask = shadowPass_->addVirtualMask(graph, lightId(0), main.position, main.normalV);
+        if (aov && frame.virtualMask) out.virtualMask = shadowPass_->addVirtualMask(graph, lightId(0), main.position, main.normalV);
     }
     return out;
 }

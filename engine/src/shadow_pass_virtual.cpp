@@ -177,7 +177,8 @@ Result<const VirtualShadowOutputs*> ShadowPass::planVirtual(const ShadowView& vi
     }
     map.setLight(r.light.direction, r.scene);
     std::vector<Bounds> moved(r.moved.begin(), r.moved.end());
-    if (v.lastFrame != 0 && r.castersVersion != v.castersVersion && moved.empty()) moved.push_back(r.scene);  // every page
+    // A castersVersion change without bounds, or the cache off: every page is drawn again.
+    if (v.lastFrame != 0 && ((r.castersVersion != v.castersVersion && moved.empty()) || !r.settings.cache)) moved.push_back(r.scene);
     v.castersVersion = r.castersVersion;
     v.lastFrame = frame_ + 1;
 

@@ -64,6 +64,7 @@ TEST_F(VirtualShadowGpu, HalvesTheMismatchOfFourCascadesAtEqualMemory) {
         // a pool that overflows at frame 2 reads one level coarser from then on: frame 4 shows it.
         req.frames = 5;
         req.virtualShadows = comparedInfo();
+        req.virtualMask = true;
         const test::Judged virt = test::judge(scene, name + "_virtual", req);
         ASSERT_TRUE(cascades.ok && virt.ok) << name;
         const test::Judged mask = judgedMask(virt, scene, req);

@@ -29,6 +29,8 @@
 #include <sstream>
 #include <unistd.h>
 
+#include <optional>
+
 using namespace penumbra;
 
 namespace {
@@ -38,7 +40,8 @@ struct Config {
     std::string technique;    // hard, pcf, box, poisson, pcss, moments, planar
     ShadowSettings shadows;
     PlanarSettings planar;
-    std::string family;       // resolution, filter, moments, format, bias, cascades, peer, planar
+    std::string family;       // resolution, filter, moments, format, bias, cascades, peer, planar, virtual
+    std::optional<VirtualShadowInfo> virtualShadows;  // a sun's virtual shadow map (other lights: `shadows`)
 };
 
 const char* kColumns =
@@ -63,6 +66,20 @@ std::vector<Config> configs(bool quick) {
     std::vector<Config> out;
     for (uint32_t r : quick ? std::vector<uint32_t>{256, 1024} : std::vector<uint32_t>{256, 512, 1024, 2048, 4096})
         out.push_back(make("pcf_" + std::to_string(r), "resolution", ShadowFilter::Bilinear, r));
+    // Virtual shadow maps for the sun (other lights keep the 2048^2 2x2 PCF map): 16 clipmap levels
+    // from a pixel's footprint at the near plane, a pool of 1024 pages of 128^2 D32 (64 MiB, four
+    // 2048^2 cascades' memory), 1, 2 or 4 texels across a pixel's footprint. The cache is off like
+    // every cell's: each frame draws every page it asks for again.
+    for (uint32_t t : quick ? std::vector<uint32_t>{2} : std::vector<uint32_t>{1, 2, 4}) {
+        Config c = make("virtual_t" + std::to_string(t), "virtual", ShadowFilter::Bilinear);
+        c.technique = "virtual";
+        VirtualShadowInfo info;
+        info.levels = 16;
+        info.level0Extent = 0.0;
+        info.texelsPerPixel = double(t);
+        c.virtualShadows = info;
+        out.push_back(c);
+    }
     if (quick) return out;
     out.push_back(make("hard_2048", "filter", ShadowFilter::Hard));
     Config shader = make("pcf_shader_2048", "filter", ShadowFilter::Bilinear);
@@ -384,6 +401,9 @@ int run(int argc, char** argv) {
             req.aov = true;
             req.shadows = c.shadows;
             req.planar = c.planar;
+            req.virtualShadows = c.virtualShadows;
+            const bool virtualSun = c.virtualShadows && light.type == LightType::Directional;
+            if (virtualSun) req.frames = frames + 4;  // the first marks come back two frames on, and the bias settles
             if (c.id == "filament") {
                 // 0.001 m of constant bias in raster units of the fitted map: a D32 step near depth 1 is
                 // 2^-24 of the depth range.
@@ -420,7 +440,9 @@ int run(int argc, char** argv) {
                 (c.shadows.filter == ShadowFilter::Moments && r->shadow.type != LightType::Point
                      ? 16 / (c.shadows.momentDownsample * c.shadows.momentDownsample)
                      : 0);
-            const size_t bytes = r->shadow.rendered ? size_t(r->shadow.resolution) * r->shadow.resolution * r->shadow.layers * texelBytes : 0;
+            size_t bytes = r->shadow.rendered ? size_t(r->shadow.resolution) * r->shadow.resolution * r->shadow.layers * texelBytes : 0;
+            if (virtualSun)
+                bytes = size_t(c.virtualShadows->physicalPages) * c.virtualShadows->pageTexels * c.virtualShadows->pageTexels * 4;
             const double error = soft ? m.meanAbsError : m.mismatch + 10.0 * (m.acneFraction + m.leakFraction);
             // The filter's cost over an unshadowed main pass, against the bare compare floor.
             if (baseMainMs < 0) {

@@ -101,7 +101,8 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
         f->aovReadback_[i] = *buf;
     }
     if (request) f->virtualShadows_ = request->virtualShadows;
-    if (f->virtualShadows_ && aov) {
+    f->virtualMask_ = f->virtualShadows_ && aov && request->virtualMask;
+    if (f->virtualMask_) {
         auto buf = createBuffer(ctx, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::Readback,
                                 "offscreen.virtual_mask.readback");
         if (!buf) return penumbra::Unexpected(buf.error());
@@ -258,6 +259,7 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
     frame.lightList = lightList_;
     frame.listAovLight = listAovLight_;
     frame.virtualShadows = virtualShadows_;
+    frame.virtualMask = virtualMask_;
     auto added = renderer_->addPasses(graph, frame);
     if (!added) return penumbra::Unexpected(added.error());
     const ForwardOutputs& out = *added;
@@ -297,7 +299,7 @@ Result<void> FrameRenderer::readPixels(RenderResult& result, const glm::dvec3& o
     result.linear.pixels.resize(size_t(width_) * height_ * 4);
     std::memcpy(result.linear.pixels.data(), readback_.mapped, result.linear.pixels.size());
     if (!aov_) return {};
-    if (virtualShadows_ && virtualReadback_.buffer) {
+    if (virtualMask_) {
         if (auto inv = invalidateBuffer(ctx, virtualReadback_); !inv) return inv;
         result.virtualMask.resize(size_t(width_) * height_);
         std::memcpy(result.virtualMask.data(), virtualReadback_.mapped, result.virtualMask.size() * sizeof(float));

@@ -54,9 +54,9 @@ struct RenderRequest {
     std::function<Result<Scene>(double)> poseAt;
     double startTime = 0.0, frameSeconds = 1.0 / 60.0;
     // A directional selected light shadowed by a virtual shadow map instead of cascades
-    // (ForwardFrame::virtualShadows); with aov, the last frame's mask is read back into
-    // RenderResult::virtualMask too.
+    // (ForwardFrame::virtualShadows).
     std::optional<VirtualShadowInfo> virtualShadows;
+    bool virtualMask = false;  // with virtualShadows and aov: read ForwardOutputs::virtualMask back too
 };
 
 // What one frame did with each light's map, lights in shading order (the selected one first).
@@ -101,7 +101,7 @@ struct RenderResult {
     bool shadowCached = false;
     float exposure = 1.0f;
     std::vector<FrameShadowLog> frameLog;     // one per frame rendered
-    std::vector<float> virtualMask;           // RenderRequest::virtualShadows: V per pixel, row 0 at the top
+    std::vector<float> virtualMask;           // RenderRequest::virtualMask: V per pixel, row 0 at the top
 };
 
 // Whether two poses of one scene differ in an instance transform or a mesh's vertices (a skin or
@@ -162,6 +162,7 @@ private:
     Image target_{}, aovImages_[2]{};
     Buffer readback_{}, aovReadback_[2]{}, virtualReadback_{};
     std::optional<VirtualShadowInfo> virtualShadows_;
+    bool virtualMask_ = false;
     uint32_t width_ = 0, height_ = 0;
     bool aov_ = false;
     std::tuple<int, bool, size_t> prepared_{-2, false, 0};  // (filter code, planar, lights) prepared

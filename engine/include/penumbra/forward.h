@@ -116,11 +116,14 @@ struct ForwardFrame {
     // (ShadowPass::planVirtual, docs/shadow-maps.md): the main pass reads each pixel's page through
     // the page table (lit_shadowvirtual.frag, prepared by ForwardPrepareInfo::virtualShadows),
     // then "<name>.mark" marks the pages this frame's depth needs, which are drawn once a later
-    // frame reads the marks (framesInFlight frames on; until then a coarser page stands in). With
-    // AOVs the light's visibility at the AOV positions and normals is also
-    // ForwardOutputs::virtualMask (the AOV targets need VK_IMAGE_USAGE_SAMPLED_BIT then). Not with
-    // light maps on. The pool counts apart from the map budget (ForwardRenderer::cachedShadowBytes()).
+    // frame reads the marks (framesInFlight frames on; until then a coarser page stands in). Not
+    // with light maps on. The pool counts apart from the map budget
+    // (ForwardRenderer::cachedShadowBytes()).
     std::optional<VirtualShadowInfo> virtualShadows;
+    // With virtualShadows and AOVs: the light's visibility at the AOV positions and normals as a
+    // G-buffer pass would take it (ShadowPass::addVirtualMask), ForwardOutputs::virtualMask. The
+    // AOV targets need VK_IMAGE_USAGE_SAMPLED_BIT then.
+    bool virtualMask = false;
 };
 // Lights: any number a frame. The first (ForwardFrame::aovLight) draws the scene with the ambient
 // term; each further light is one more blended draw of only the instances it can reach (its range

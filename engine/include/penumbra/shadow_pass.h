@@ -187,8 +187,9 @@ static_assert(sizeof(AtlasTileUniforms) == 80);
 struct VirtualShadowRequest {
     uint64_t id = 0;                        // stable across frames: the pool follows it
     Light light;                            // directional
-    // format (the pool's: D32 or D16), biasConstant, biasSlope, normalOffsetTexels and strength
-    // are read; the rest is for maps.
+    // format (the pool's: D32 or D16), biasConstant, biasSlope, normalOffsetTexels, strength
+    // and cache (off: every page asked for is drawn again every frame) are read; the rest is for
+    // maps.
     ShadowSettings settings;
     // A change of it or of the format makes a new pool. level0Extent 0: from the view, level 0's
     // texel a pixel's footprint at the near plane (rounded down to a power of two).
