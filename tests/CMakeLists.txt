@@ -224,6 +224,7 @@ penumbra_bad_input(technique "is not available" "--technique 'raytraced'" defaul
 penumbra_bad_input(unknown_scene "unknown built-in scene" no_such_scene no_such_scene)
 penumbra_bad_input(nan_option "is not a finite number" --bias-slope default --bias-slope nan)
 penumbra_bad_input(moment_blur "is out of range" --moment-blur default --technique moments --moment-blur 17)
+penumbra_bad_input(virtual_texels "is out of range" --virtual-texels default --technique virtual --virtual-texels 0)
 penumbra_bad_input(moment_bias_nan "is not a finite number" --moment-bias default --technique moments --moment-bias nan)
 penumbra_bad_input(two_scenes "unexpected argument" "'cube_on_plane'" default cube_on_plane)
 penumbra_bad_input(no_scene "missing SCENE" SCENE)
@@ -492,6 +493,14 @@ penumbra_run_then_check(view.gltf.plays "gpu;scene"
   STDOUT_HAS "frame 0 t=0.0000 s (uploaded):" "frame 1 t=1.0000 s (moved):  light 0 rendered" "frame 2 t=2.0000 s (moved):  light 0 rendered"
              "acne 0.0000% (0) leaks 0.0000% (0)")
 set_tests_properties(view.gltf.plays PROPERTIES FIXTURES_REQUIRED bad_inputs)
+# A sun's virtual shadow map in the viewer: five frames (its first pages come in the third),
+# checked against the ray cast under validation.
+set(view_virtual ${CMAKE_CURRENT_BINARY_DIR}/out/view_virtual)
+penumbra_run_then_check(view.virtual.check "gpu;shadow"
+  RUN $<TARGET_FILE:penumbra-view> default --technique virtual --width 320 --height 180 --check --validate --out ${view_virtual}.png
+  OUTPUTS ${view_virtual}.png
+  CHECK $<TARGET_FILE:penumbra_check_outputs> png ${view_virtual}.png 320 180
+  STDOUT_HAS "5 frames at 320x180" "acne 0.0000% (0) leaks 0.0000% (0)")
 # One pose by --time, checked against the ray cast (--check) with its stats.
 penumbra_run_then_check(view.animated.time "gpu;scene"
   RUN $<TARGET_FILE:penumbra-view> animated --time 0.6 --width 320 --height 180 --check --validate

@@ -39,7 +39,7 @@ constexpr const char* kUsageHead =
     "  --aov FILE.exr        write per-pixel P, N, V, A (contracts/aov.md)\n"
     "  --stats FILE.json     write camera, lights, knobs and timings (contracts/aov.md)\n"
     "  --width N --height N  image size, 1..16384 (default 960x540)\n"
-    "  --technique T         none | hard | pcf | box | poisson | pcss | moments | planar (default pcf: 2x2 PCF)\n"
+    "  --technique T         none | hard | pcf | box | poisson | pcss | moments | virtual | planar (default pcf: 2x2 PCF)\n"
     "  --planar-offset P     planar: bias (depth bias, default) | order (receiver, shadow without\n"
     "                        depth test, then the rest); --planar-opacity O 0..1 (default 1)\n"
     "  --planar-bias-constant C --planar-bias-slope S   bias path (defaults -4, -1)\n"
@@ -106,7 +106,9 @@ std::string usage() {
                   "  --moment-blur R       moments: box blur radius 0..16 texels (default %u)\n"
                   "  --moment-bias B       moments: moment bias 0..0.1 (default %g)\n"
                   "  --moment-bleed C      moments: light bleeding reduction 0..0.9 (default %g)\n"
-                  "  --moment-downsample D moments: 1, or 2 for half the map's resolution (default %u)\n",
+                  "  --moment-downsample D moments: 1, or 2 for half the map's resolution (default %u)\n"
+                  "  --virtual-texels T    virtual (a sun's virtual shadow map): texels across a pixel, 0.25..16 (default 2);\n"
+                  "                        it renders at least 5 frames, as its first pages come two frames later\n",
                   double(d.biasConstant), double(d.biasSlope), double(d.normalOffsetTexels), d.momentBlurTexels,
                   double(d.momentBias), double(d.momentBleedReduction), d.momentDownsample);
     return std::string(kUsageHead) + defaults + kUsageTail;
@@ -172,7 +174,7 @@ int run(int argc, char** argv) {
                                     "texels-per-pixel", "planar-offset", "planar-opacity", "planar-bias-constant",
                                     "planar-bias-slope", "lightmap-filter", "texel-size", "lightmap-view",
                                     "renderdoc-capture", "tone-map", "time", "animation", "fps", "moment-blur", "moment-bias",
-                                    "moment-bleed", "moment-downsample"});
+                                    "moment-bleed", "moment-downsample", "virtual-texels"});
     if (!args) return fail(2, args.error().message);
     if (args->flag("help")) {
         std::fputs(usage().c_str(), stdout);
@@ -211,11 +213,12 @@ int run(int argc, char** argv) {
     auto momentDownsample = args->integer("moment-downsample", defaults.momentDownsample, 1, 2);
     auto momentBias = args->number("moment-bias", defaults.momentBias, 0, 0.1);
     auto momentBleed = args->number("moment-bleed", defaults.momentBleedReduction, 0, 0.9);
+    auto virtualTexels = args->number("virtual-texels", 2, 0.25, 16);
     for (const Result<long>* r : {&width, &height, &frames, &res, &light, &camera, &pcfTaps, &poissonTaps, &blockerTaps,
                                   &filterTaps, &cascades, &momentBlur, &momentDownsample})
         if (!*r) return fail(2, r->error().message);
     for (const Result<double>* r : {&biasC, &biasS, &offset, &radius, &sunAngle, &exposure, &poissonRadius, &lambda,
-                                    &distance, &strength, &tpp, &momentBias, &momentBleed})
+                                    &distance, &strength, &tpp, &momentBias, &momentBleed, &virtualTexels})
         if (!*r) return fail(2, r->error().message);
     if (*pcfTaps % 2 == 0) return fail(2, "--pcf-taps " + std::to_string(*pcfTaps) + " must be 3, 5 or 7");
     req.width = uint32_t(*width);
@@ -260,12 +263,21 @@ int run(int argc, char** argv) {
     else if (technique == "poisson") req.shadows.filter = ShadowFilter::Poisson;
     else if (technique == "pcss") req.shadows.filter = ShadowFilter::Pcss;
     else if (technique == "moments") req.shadows.filter = ShadowFilter::Moments;
-    else if (technique == "lightmap") {
+    else if (technique == "virtual") {
+        // 16 clipmap levels from a pixel's footprint at the near plane, 1024 pages of 128^2 (64 MiB).
+        VirtualShadowInfo info;
+        info.levels = 16;
+        info.level0Extent = 0.0;
+        info.texelsPerPixel = *virtualTexels;
+        req.virtualShadows = info;
+        if (!args->has("frames")) req.frames = 5;  // the first frame's pages are drawn in its third
+        req.timing = req.timing || req.frames > 1;
+    } else if (technique == "lightmap") {
         req.lightMap.enabled = true;
     } else if (technique == "planar") {
         req.shadows.enabled = false;
         req.planar.enabled = true;
-    } else return fail(2, "--technique '" + technique + "' is not available (none, hard, pcf, box, poisson, pcss, moments, planar, lightmap)");
+    } else return fail(2, "--technique '" + technique + "' is not available (none, hard, pcf, box, poisson, pcss, moments, virtual, planar, lightmap)");
     const std::string lmFilter = args->string("lightmap-filter", "linear");
     if (lmFilter != "linear" && lmFilter != "nearest") return fail(2, "--lightmap-filter '" + lmFilter + "' is not one of linear, nearest");
     req.lightMap.linear = lmFilter == "linear";
