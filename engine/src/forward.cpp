@@ -198,6 +198,7 @@ Result<void> ForwardRenderer::Impl::upload(VkCommandBuffer cmd, const Scene& sce
         }
     }
     ++uploadGeneration_;
+    virtualBounds_.clear();
     buildReceivers(scene);
     // The main-pass pipelines this scene's lights and materials need, and no others.
     hasBlend_ = std::any_of(draws_.begin(), draws_.end(), [](const DrawItem& d) { return d.alphaMode == AlphaMode::Blend; });
@@ -487,12 +488,20 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
     if (virtualMap) {
         // Every caster with its own bounds, so that each page draws only those over it.
         std::vector<ShadowCaster> casters;
-        std::vector<Bounds> bounds;
+        std::vector<Bounds> bounds, moved;
         for (const auto& [instance, c] : everyCaster_) {
             casters.push_back(c);
             casters.back().worldFromObject = instances_[instance].worldFromObject;
             bounds.push_back(instances_[instance].world);
         }
+        // Only the pages a moved caster's old or new place reaches are drawn again.
+        virtualBounds_.resize(instances_.size());
+        for (size_t k = 0; k < instances_.size(); ++k)
+            if (instances_[k].casts && instances_[k].dynamic && !(virtualBounds_[k] == instances_[k].world)) {
+                if (!virtualBounds_[k].empty()) moved.push_back(virtualBounds_[k]);
+                moved.push_back(instances_[k].world);
+                virtualBounds_[k] = instances_[k].world;
+            }
         VirtualShadowRequest request;
         request.id = lightId(0);
         request.light = lights[0];
@@ -502,7 +511,8 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         request.scene.add(shadowScene_.receivers);
         request.casters = casters;
         request.casterBounds = bounds;
-        request.castersVersion = castersVersionFor(lights[0], false);
+        request.castersVersion = uploadGeneration_;  // a new scene draws every page
+        request.moved = moved;
         auto planned = shadowPass_->planVirtual(setup.shadowView, request);
         if (!planned) return penumbra::Unexpected(planned.error());
         virtualOut = *planned;

@@ -266,6 +266,7 @@ struct ForwardRenderer::Impl {
     Image lightMap_{};
     VkSampler lightMapSamplers_[2]{};  // nearest, linear
     uint64_t uploadGeneration_ = 0;
+    std::vector<Bounds> virtualBounds_;  // per instance: where the virtual map last saw it (ForwardFrame::virtualShadows)
     VkSampler textureSampler_ = VK_NULL_HANDLE;
     // The tone mapper (ForwardRendererInfo::toneMapper): its pipeline over the HDR main pass.
     Result<void> createToneMapPipeline();

@@ -52,7 +52,10 @@ void VirtualShadowMap::setLight(const glm::dvec3& direction, const Bounds& scene
             nearDepth = std::min(nearDepth, d);
             farDepth = std::max(farDepth, d);
         }
-        const double margin = std::max(1e-3 * (farDepth - nearDepth), 1e-6 * std::max(std::abs(nearDepth), std::abs(farDepth)));
+        // Bounds that still fit the range keep it (and the pages): a moving caster changes the
+        // scene's bounds every frame. A range that must grow takes a tenth more room each side.
+        if (haveLight_ && view == lightView_ && nearDepth >= nearDepth_ && farDepth <= farDepth_) return;
+        const double margin = std::max(0.1 * (farDepth - nearDepth), 1e-6 * std::max(std::abs(nearDepth), std::abs(farDepth)));
         nearDepth -= margin;
         farDepth += margin;
     }

@@ -7,6 +7,9 @@
 #include "extreme_scenes.h"
 #include "shadow_accuracy.h"
 
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
 #include <cstdio>
 
 using namespace penumbra;
@@ -163,4 +166,69 @@ TEST_F(VirtualShadowGpu, ASlowCameraFindsNineTenthsOfItsPagesCached) {
     EXPECT_GT(cmp.metrics.shadowed, 500u);
     EXPECT_EQ(cmp.metrics.acne, 0u);
     EXPECT_LE(cmp.metrics.leakFraction, test::Targets{}.leakFraction);
+}
+
+// A caster that moves redraws only the pages its old and new places reach (ForwardRenderer
+// passes each moved dynamic instance's bounds), and the frames after it still match the ray cast
+// of the moved scene: the box in the default scene slides 2 cm a frame for six frames.
+TEST_F(VirtualShadowGpu, AMovingCasterRedrawsOnlyThePagesItReaches) {
+    Scene scene = *builtinScene("default");
+    for (Light& l : scene.lights) l.angularRadius = 0;
+    size_t moving = scene.instances.size();
+    for (size_t i = 0; i < scene.instances.size() && moving == scene.instances.size(); ++i)
+        if (scene.instances[i].castsShadow && !scene.instances[i].receiver) moving = i;
+    ASSERT_LT(moving, scene.instances.size());
+    scene.instances[moving].dynamic = true;
+    const uint32_t w = 640, h = 360;
+    tools::RenderRequest req;
+    req.width = w;
+    req.height = h;
+    req.aov = true;
+    req.virtualShadows = comparedInfo();
+    auto frames = tools::FrameRenderer::create(test::device(), scene, w, h, true, false, VK_FORMAT_D32_SFLOAT, &req);
+    ASSERT_TRUE(frames);
+    FrameView view;
+    view.camera = scene.cameras[0];
+    view.width = w;
+    view.height = h;
+    uint32_t drawnMoving = 0, residentMoving = 0;
+    tools::RenderResult last;
+    const int settle = 5, slide = 6, after = 4;
+    for (int f = 0; f < settle + slide + after; ++f) {
+        if (f >= settle && f < settle + slide) {
+            scene.instances[moving].worldFromObject = glm::translate(glm::dmat4(1.0), glm::dvec3(0.02, 0.0, 0.0)) *
+                                                      scene.instances[moving].worldFromObject;
+            ASSERT_TRUE((*frames)->uploadScene(scene, &req));
+            ASSERT_TRUE((*frames)->lastUploadMoved()) << "the box is moved, not uploaded again";
+        }
+        Result<ForwardOutputs> out;
+        const bool lastFrame = f + 1 == settle + slide + after;
+        ASSERT_TRUE(test::device().submitAndWait(
+            [&](VkCommandBuffer cmd) { out = (*frames)->record(cmd, view, scene.lights[0], req.shadows, lastFrame); }));
+        ASSERT_TRUE(out) << out.error().describe();
+        const VirtualShadowMap::Stats& st = out->virtualStats;
+        if (f >= settle && f < settle + slide) {
+            EXPECT_GT(st.drawn, 0u) << "frame " << f << ": the moved box's pages are drawn again";
+            drawnMoving += st.drawn;
+            residentMoving += st.resident;
+        }
+        if (f == settle - 1 || f >= settle + slide + 2) {
+            EXPECT_EQ(st.drawn, 0u) << "frame " << f << ": nothing moved";
+        }
+        if (lastFrame) {
+            ASSERT_TRUE((*frames)->readPixels(last, out->origin));
+        }
+    }
+    std::printf("moving box: %u pages drawn over %d frames of %u resident (%.1f%%)\n", drawnMoving, slide, residentMoving,
+                100.0 * drawnMoving / std::max(residentMoving, 1u));
+    EXPECT_LT(double(drawnMoving), 0.25 * double(residentMoving)) << "a moved box redraws only the pages it reaches";
+    auto casters = reference::RayCaster::create(scene, true);
+    auto everything = reference::RayCaster::create(scene, false);
+    const auto cmp = reference::compareWithReference(last.aov, **casters, **everything,
+                                                     reference::CameraModel::of(scene.cameras[0], w, h), scene.lights[0]);
+    std::printf("default, box moved, virtual: %s\n", cmp.metrics.describe().c_str());
+    EXPECT_GT(cmp.metrics.shadowed, 1000u);
+    EXPECT_EQ(cmp.metrics.acne, 0u);
+    EXPECT_LE(cmp.metrics.leakFraction, test::Targets{}.leakFraction);
+    EXPECT_LT(cmp.metrics.mismatch, 0.001) << "the shadow follows the box";
 }

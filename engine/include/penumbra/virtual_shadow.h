@@ -83,8 +83,9 @@ class VirtualShadowMap {
 public:
     explicit VirtualShadowMap(const VirtualShadowInfo& info = {});
 
-    // The light and the scene's bounds (casters and receivers): a new direction or depth range
-    // empties the pool (every page is drawn again).
+    // The light and the scene's bounds (casters and receivers): a new direction, or bounds that
+    // leave the light's depth range, empty the pool (every page is drawn again); the range is
+    // the bounds' with a tenth of their depth more each side, kept while the bounds fit in it.
     void setLight(const glm::dvec3& direction, const Bounds& scene);
     // The level a world point reads from a camera at `eye` whose pixels subtend `pixelAngle`
     // radians (vertical field of view / height), and its page there.
