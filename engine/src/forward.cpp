@@ -485,6 +485,9 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
     // ForwardFrame::virtualShadows: a directional first light reads a virtual shadow map, not cascades.
     const bool virtualMap = frame.virtualShadows && lights[0].type == LightType::Directional && settings.enabled && !lightMap.enabled;
     const VirtualShadowOutputs* virtualOut = nullptr;
+    if (virtualMap && info_.depthFormat != VK_FORMAT_D32_SFLOAT && info_.depthFormat != VK_FORMAT_D16_UNORM)
+        return makeError(Errc::InvalidArgument, "ForwardRenderer::addPasses: virtual shadow maps mark pages from the main depth, which must "
+                                                "be D32_SFLOAT or D16_UNORM (ForwardRendererInfo::depthFormat)");
     if (virtualMap) {
         // Every caster with its own bounds, so that each page draws only those over it.
         std::vector<ShadowCaster> casters;
@@ -632,7 +635,10 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         if (hasUnmapped_)
             for (size_t i = 0; i < lights.size(); ++i) addSet(i, false, Subset::Unmapped);
     }
-    if (!failure.message.empty()) return penumbra::Unexpected(failure);
+    if (!failure.message.empty()) {
+        shadowPass_->discardFrame();  // what was planned will not be drawn
+        return penumbra::Unexpected(failure);
+    }
     if (!listEntries.empty())
         if (auto ok = shadowPass_->reserveAtlas(); !ok) return penumbra::Unexpected(ok.error());
     shadowPass_->addPasses(graph);

@@ -9,6 +9,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <bit>
+#include <cmath>
 #include <cstring>
 
 namespace penumbra {
@@ -47,14 +49,13 @@ Result<void> ShadowPass::ensureVirtualPipelines() {
         {kBuffer, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, cs, nullptr},         {kPositions, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, cs, nullptr},
         {kNormals, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, cs, nullptr}, {kMask, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, cs, nullptr}};
     Error err;
-    virtualSetLayout_ = take(createPushSetLayout(ctx_, bindings, "penumbra.virtual.set"), err);
-    if (err.message.empty()) virtualLayout_ = take(createLayout(ctx_, virtualSetLayout_, sizeof(MarkPush), cs, "penumbra.virtual.layout"), err);
+    if (!virtualSetLayout_) virtualSetLayout_ = take(createPushSetLayout(ctx_, bindings, "penumbra.virtual.set"), err);
+    if (err.message.empty() && !virtualLayout_)
+        virtualLayout_ = take(createLayout(ctx_, virtualSetLayout_, sizeof(MarkPush), cs, "penumbra.virtual.layout"), err);
     VkShaderModule mark = take(createModule(ctx_, CoreShader::VirtualMarkComp, "virtual_mark.comp"), err);
     VkShaderModule mask = take(createModule(ctx_, CoreShader::VirtualMaskComp, "virtual_mask.comp"), err);
-    if (err.message.empty()) {
-        virtualMark_ = take(createComputePipeline(ctx_, virtualLayout_, mark, "penumbra.virtual.mark"), err);
-        virtualMask_ = take(createComputePipeline(ctx_, virtualLayout_, mask, "penumbra.virtual.mask"), err);
-    }
+    if (err.message.empty() && !virtualMask_) virtualMask_ = take(createComputePipeline(ctx_, virtualLayout_, mask, "penumbra.virtual.mask"), err);
+    if (err.message.empty()) virtualMark_ = take(createComputePipeline(ctx_, virtualLayout_, mark, "penumbra.virtual.mark"), err);
     for (VkShaderModule m : {mark, mask})
         if (m) ctx_.vk().vkDestroyShaderModule(ctx_.device(), m, nullptr);
     if (!err.message.empty()) return penumbra::Unexpected(err);
@@ -297,6 +298,8 @@ void ShadowPass::addVirtualMarking(RenderGraph& graph, uint64_t id, ImageHandle 
     const BufferHandle marks = graph.importBuffer(p.name + ".marks", b);
     const VirtualShadowOutputs& out = virtualOutputs_[p.output];
     const RenderGraph::ImageInfo info = graph.imageInfo(depth);
+    PENUMBRA_CHECK(info.format == VK_FORMAT_D32_SFLOAT || info.format == VK_FORMAT_D16_UNORM,
+                   "ShadowPass::addVirtualMarking: the depth buffer must be D32_SFLOAT or D16_UNORM (sampled as depth alone)");
     MarkPush push{p.relFromClip,
                   {float(info.width), float(info.height), reversedDepth ? 0.0f : 1.0f, 1.0f + p.settings.normalOffsetTexels},
                   {float(p.pixelAngle), 0.0f, 0.0f, 0.0f}};

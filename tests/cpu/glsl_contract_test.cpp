@@ -177,63 +177,41 @@ TEST_F(GlslContract, TheTablesBindingNumbersAreTheInterfaceDefaults) {
     EXPECT_EQ(descriptors(masked).count({PENUMBRA_SET_FRAME, PENUMBRA_BINDING_BASE_COLOR}), 1u);
 }
 
-TEST_F(GlslContract, PenumbraShadowOffsetsAreShadowUniforms) {
-    const std::map<std::string, size_t> cpp = {
-        {"clipFromWorld", offsetof(penumbra::ShadowUniforms, clipFromWorld)},
-        {"splits", offsetof(penumbra::ShadowUniforms, splits)},
-        {"texelWorld", offsetof(penumbra::ShadowUniforms, texelWorld)},
-        {"depthRange", offsetof(penumbra::ShadowUniforms, depthRange)},
-        {"params", offsetof(penumbra::ShadowUniforms, params)},
-        {"kernel", offsetof(penumbra::ShadowUniforms, kernel)},
-        {"layout_", offsetof(penumbra::ShadowUniforms, layout)},
-        {"light", offsetof(penumbra::ShadowUniforms, light)},
-        {"color", offsetof(penumbra::ShadowUniforms, color)},
-        {"viewForward", offsetof(penumbra::ShadowUniforms, viewForward)}};
-    for (const std::string shader : {"lit_shadow2d.frag", "host.frag", "override_probe.frag"}) {
+// A GLSL struct's reflected member offsets in each of `shaders` against its C++ mirror's.
+static void expectOffsets(const std::string& type, std::initializer_list<const char*> shaders, const std::map<std::string, size_t>& cpp) {
+    for (const std::string shader : shaders) {
         const nlohmann::json r = reflect(spvOf(shader));
-        const nlohmann::json* t = typeNamed(r, "PenumbraShadow");
-        ASSERT_NE(t, nullptr) << shader;
-        ASSERT_EQ((*t)["members"].size(), cpp.size()) << shader << ": a member was added on one side only";
+        const nlohmann::json* t = typeNamed(r, type);
+        ASSERT_NE(t, nullptr) << shader << ": no " << type;
+        ASSERT_EQ((*t)["members"].size(), cpp.size()) << shader << ": a member of " << type << " was added on one side only";
         for (const auto& m : (*t)["members"]) {
             const std::string name = m["name"];
-            ASSERT_TRUE(cpp.count(name)) << shader << ": PenumbraShadow." << name << " has no C++ mirror";
-            EXPECT_EQ(m["offset"].get<size_t>(), cpp.at(name)) << shader << ": PenumbraShadow." << name;
+            ASSERT_TRUE(cpp.count(name)) << shader << ": " << type << "." << name << " has no C++ mirror";
+            EXPECT_EQ(m["offset"].get<size_t>(), cpp.at(name)) << shader << ": " << type << "." << name;
         }
     }
 }
 
+TEST_F(GlslContract, PenumbraShadowOffsetsAreShadowUniforms) {
+    using U = penumbra::ShadowUniforms;
+    expectOffsets("PenumbraShadow", {"lit_shadow2d.frag", "host.frag", "override_probe.frag"},
+                  {{"clipFromWorld", offsetof(U, clipFromWorld)}, {"splits", offsetof(U, splits)},
+                   {"texelWorld", offsetof(U, texelWorld)}, {"depthRange", offsetof(U, depthRange)},
+                   {"params", offsetof(U, params)}, {"kernel", offsetof(U, kernel)}, {"layout_", offsetof(U, layout)},
+                   {"light", offsetof(U, light)}, {"color", offsetof(U, color)}, {"viewForward", offsetof(U, viewForward)}});
+}
+
 TEST_F(GlslContract, PenumbraAtlasTileOffsetsAreAtlasTileUniforms) {
-    const std::map<std::string, size_t> cpp = {{"clipFromWorld", offsetof(penumbra::AtlasTileUniforms, clipFromWorld)},
-                                               {"rect", offsetof(penumbra::AtlasTileUniforms, rect)}};
-    for (const std::string shader : {"lit_clustered.frag", "override_probe.frag"}) {
-        const nlohmann::json r = reflect(spvOf(shader));
-        const nlohmann::json* t = typeNamed(r, "PenumbraAtlasTile");
-        ASSERT_NE(t, nullptr) << shader;
-        ASSERT_EQ((*t)["members"].size(), cpp.size()) << shader << ": a member was added on one side only";
-        for (const auto& m : (*t)["members"]) {
-            const std::string name = m["name"];
-            ASSERT_TRUE(cpp.count(name)) << shader << ": PenumbraAtlasTile." << name << " has no C++ mirror";
-            EXPECT_EQ(m["offset"].get<size_t>(), cpp.at(name)) << shader << ": PenumbraAtlasTile." << name;
-        }
-    }
+    expectOffsets("PenumbraAtlasTile", {"lit_clustered.frag", "override_probe.frag"},
+                  {{"clipFromWorld", offsetof(penumbra::AtlasTileUniforms, clipFromWorld)},
+                   {"rect", offsetof(penumbra::AtlasTileUniforms, rect)}});
 }
 
 TEST_F(GlslContract, PenumbraVirtualOffsetsAreVirtualShadowUniforms) {
     using U = penumbra::VirtualShadowUniforms;
-    const std::map<std::string, size_t> cpp = {{"lightFromWorld", offsetof(U, lightFromWorld)}, {"levels", offsetof(U, levels)},
-                                               {"depth", offsetof(U, depth)},   {"select", offsetof(U, select)},
-                                               {"dims", offsetof(U, dims)}};
-    for (const std::string shader : {"virtual_mark.comp", "virtual_mask.comp"}) {
-        const nlohmann::json r = reflect(spvOf(shader));
-        const nlohmann::json* t = typeNamed(r, "PenumbraVirtual");
-        ASSERT_NE(t, nullptr) << shader;
-        ASSERT_EQ((*t)["members"].size(), cpp.size()) << shader << ": a member was added on one side only";
-        for (const auto& m : (*t)["members"]) {
-            const std::string name = m["name"];
-            ASSERT_TRUE(cpp.count(name)) << shader << ": PenumbraVirtual." << name << " has no C++ mirror";
-            EXPECT_EQ(m["offset"].get<size_t>(), cpp.at(name)) << shader << ": PenumbraVirtual." << name;
-        }
-    }
+    expectOffsets("PenumbraVirtual", {"virtual_mark.comp", "virtual_mask.comp", "lit_shadowvirtual.frag"},
+                  {{"lightFromWorld", offsetof(U, lightFromWorld)}, {"levels", offsetof(U, levels)}, {"depth", offsetof(U, depth)},
+                   {"select", offsetof(U, select)}, {"dims", offsetof(U, dims)}});
 }
 
 TEST_F(GlslContract, PushConstantsAndTheFilterConstantMatchTheInterface) {
