@@ -60,26 +60,35 @@ TEST_F(VirtualShadowGpu, HalvesTheMismatchOfFourCascadesAtEqualMemory) {
     for (const auto& [name, input] : cases) {
         Scene scene = input;
         for (Light& l : scene.lights) l.radius = l.angularRadius = 0;  // hard: exact visibility is 0 or 1
+        // 1, 2 and 4 cascades at 64 MiB each: 4096^2, 2 x 2896^2 and 4 x 2048^2 D32.
         tools::RenderRequest req;
-        req.shadows.cascades = 4;
-        const test::Judged cascades = test::judge(scene, name + "_cascades4", req);
+        size_t cascadeMismatches[3] = {};
+        test::Judged cascades;
+        for (const auto& [k, side] : {std::pair{1u, 4096u}, {2u, 2896u}, {4u, 2048u}}) {
+            req.shadows.cascades = k;
+            req.shadows.resolution = side;
+            cascades = test::judge(scene, name + "_cascades" + std::to_string(k), req);
+            ASSERT_TRUE(cascades.ok) << name << " " << k;
+            cascadeMismatches[k / 2] = cascades.cmp.metrics.mismatches;
+        }
         // Frame f's marks are read, and their pages drawn, in frame f + 2 (two frames in flight);
         // a pool that overflows at frame 2 reads one level coarser from then on: frame 4 shows it.
         req.frames = 5;
         req.virtualShadows = comparedInfo();
         req.virtualMask = true;
         const test::Judged virt = test::judge(scene, name + "_virtual", req);
-        ASSERT_TRUE(cascades.ok && virt.ok) << name;
+        ASSERT_TRUE(virt.ok) << name;
         const test::Judged mask = judgedMask(virt, scene, req);
         ASSERT_TRUE(mask.ok) << name;
         const VirtualShadowMap::Stats& st = virt.frame.frameLog.back().virtualStats;
-        std::printf("  %s: mismatches cascades %zu, virtual %zu (its mask %zu); pages requested %u, drawn %u, resident %u, "
-                    "unserved %u, bias %u\n",
-                    name.c_str(), cascades.cmp.metrics.mismatches, virt.cmp.metrics.mismatches, mask.cmp.metrics.mismatches,
-                    st.requested, st.drawn, st.resident, st.unserved, virt.frame.frameLog.back().virtualResolutionBias);
+        std::printf("  %s: mismatches 1 / 2 / 4 cascades %zu / %zu / %zu, virtual %zu (its mask %zu); pages requested %u, drawn %u, "
+                    "resident %u, unserved %u, bias %u\n",
+                    name.c_str(), cascadeMismatches[0], cascadeMismatches[1], cascadeMismatches[2], virt.cmp.metrics.mismatches,
+                    mask.cmp.metrics.mismatches, st.requested, st.drawn, st.resident, st.unserved,
+                    virt.frame.frameLog.back().virtualResolutionBias);
         // The target: half the mismatch of four cascades at equal memory; and no acne or
         // leaks beyond the maps' own targets (shadow_accuracy.h), in the main pass and the mask.
-        EXPECT_LE(double(virt.cmp.metrics.mismatches), 0.5 * double(cascades.cmp.metrics.mismatches)) << name;
+        EXPECT_LE(double(virt.cmp.metrics.mismatches), 0.5 * double(cascadeMismatches[2])) << name;
         for (const test::Judged* j : {&virt, &mask}) {
             EXPECT_EQ(j->cmp.metrics.acne, 0u) << j->name;
             EXPECT_LE(j->cmp.metrics.leakFraction, test::Targets{}.leakFraction) << j->name;
