@@ -184,6 +184,9 @@ struct AtlasTileUniforms {
 static_assert(sizeof(AtlasTileUniforms) == 80);
 
 // One directional light's virtual shadow map for planVirtual(). Copied like ShadowLightRequest.
+// The view's projection is taken as perspective: a pixel's angle is 2 / (clipFromView[1][1] x
+// height), and a point's level follows its distance from the eye (an orthographic view gets the
+// levels of a perspective one with that angle).
 struct VirtualShadowRequest {
     uint64_t id = 0;                        // stable across frames: the pool follows it
     Light light;                            // directional

@@ -1,7 +1,8 @@
 // penumbra/virtual_shadow.h: virtual shadow maps for a directional light (after Unreal 5's): the
-// CPU half, the clipmap, its page table and the physical page pool. This is step 1 of three; the
-// GPU passes that mark pages from the depth buffer, draw the pages this returns and read them in
-// the main pass come next (docs/shadow-maps.md, "Virtual shadow maps").
+// CPU half, the clipmap, its page table and the physical page pool. ShadowPass::planVirtual
+// (penumbra/shadow_pass.h) gives it its GPU half: the marking pass over the depth buffer, the
+// page draws and the page table the lookup in penumbra_virtual.glsl reads (docs/shadow-maps.md,
+// "Virtual shadow maps").
 //
 // The virtual map. `levels` clipmap levels, each a square in light space (x and y across the
 // light's direction) centred on the camera: level l is `level0Extent * 2^l` world units wide and
@@ -15,13 +16,13 @@
 // orthographic depth over a range fixed from the scene's bounds, so it too stays put.
 //
 // The physical pool: `physicalPages` pages of pageTexels^2, laid out as a square grid in one
-// depth image (the caller's; e.g. 32 x 32 pages of 128^2 in a 4096^2 atlas, 64 MiB at D32).
+// depth image (the caller's; e.g. 32 x 32 pages of 128^2 in a 4096^2 image, 64 MiB at D32).
 // update() takes this frame's requested pages (marked from the depth buffer: every pixel's page
 // at its level) and the bounds of casters that moved; it keeps every resident page that is still
 // valid, draws again the ones a moved caster touches, gives each requested page that is not
 // resident a free physical page or the least recently requested one, and returns what to draw.
 // A request the pool cannot hold (more pages requested this frame than exist) gets no page; the
-// page table then points its texels at the coarsest resident page that covers them.
+// page table then points its texels at the finest coarser resident page that covers them.
 //
 // Ownership: plain values. Threads: one thread at a time per VirtualShadowMap.
 // Failure: none at run time (a request that finds no room is counted in Stats::unserved); bad
