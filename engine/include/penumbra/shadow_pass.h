@@ -66,17 +66,19 @@
 // penumbra_virtual.glsl (VirtualShadowOutputs: the pool's view, the block and the table), or takes
 // the light's visibility at a G-buffer's positions and normals from addVirtualMask().
 //
-// Ownership: ShadowPass owns its pipelines, samplers, maps and atlas. The host owns the caster buffers,
+// Ownership: ShadowPass owns its pipelines, samplers, maps, atlas and virtual pools (with their
+// mark and page-table buffers). The host owns the caster buffers,
 // which must stay alive until the recorded work has executed. Destroy the ShadowPass only once
 // the GPU is done with its frames.
 // Threads: one thread at a time.
 // Failure: create() returns Errc::VulkanCall or Errc::MissingFeature; plan() returns
 // Errc::VulkanCall when a map, the atlas, the frame's instance buffer or a moment pass's pipeline
-// cannot be made;
+// cannot be made, and planVirtual() when a pool, its buffers or the compute pipelines cannot;
 // record() returns the graph's errors. A frame whose passes will not run after all (the host
 // dropped the graph) is forgotten with discardFrame(). Caller
 // mistakes are PENUMBRA_CHECKs: an unknown format, a caster without buffers, plan() before
-// beginFrame(), the same id twice in a frame.
+// beginFrame(), the same id twice in a frame, a virtual map's marking of a depth buffer that is
+// not D32_SFLOAT or D16_UNORM.
 #pragma once
 
 #include <penumbra/context.h>
