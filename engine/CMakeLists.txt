@@ -55,7 +55,7 @@ add_dependencies(penumbra penumbra_core_shaders)
 set_target_properties(penumbra PROPERTIES
   PENUMBRA_GLSL_INCLUDE_DIRS "${PROJECT_SOURCE_DIR}/shaders/include;${CMAKE_CURRENT_SOURCE_DIR}/include")
 
-penumbra_library(penumbra_forward forward src/forward.cpp src/forward_draw.cpp src/forward_lights.cpp src/forward_resources.cpp src/forward_motion.cpp src/forward_pipelines.cpp src/forward_planar.cpp src/forward_shaders.cpp
+penumbra_library(penumbra_forward forward src/forward.cpp src/forward_draw.cpp src/forward_lights.cpp src/forward_resources.cpp src/forward_motion.cpp src/forward_pipelines.cpp src/forward_planar.cpp src/forward_shaders.cpp src/forward_virtual.cpp src/forward_upload.cpp
                  src/scene_builtin.cpp)
 # meshoptimizer (Debian's libmeshoptimizer-dev) orders the merged casters' indices for the light pass.
 find_package(meshoptimizer REQUIRED CONFIG)

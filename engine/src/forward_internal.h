@@ -78,6 +78,9 @@ struct ForwardRenderer::Impl {
     Result<void> uploadLightMap(VkCommandBuffer cmd, uint32_t width, uint32_t height, std::span<const float> rgba);
     Result<void> prepare(const ForwardPrepareInfo& info);
     Result<ForwardOutputs> addPasses(RenderGraph& graph, const ForwardFrame& frame);
+    // ForwardFrame::virtualShadows: the sun's request this frame (forward_virtual.cpp).
+    Result<const VirtualShadowOutputs*> planVirtualSun(const VirtualShadowInfo& info, const Light& sun, uint64_t id, const ShadowView& view,
+                                                       const ShadowSettings& settings);
     size_t cachedShadowBytes() const;
 
     // The light's shadow: none, a 2D map of several layers (cascades, chosen per pixel), a 2D map

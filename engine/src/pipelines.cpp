@@ -130,7 +130,8 @@ Result<VkPipeline> createComputePipeline(const Context& ctx, VkPipelineLayout la
     return pipeline;
 }
 
-Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool shadowMap, const char* name) {
+Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool shadowMap, const char* name,
+                                              std::span<const VkDescriptorSetLayoutBinding> extra) {
     std::vector<VkDescriptorSetLayoutBinding> bindings;
     if (ubo)
         bindings.push_back({PENUMBRA_BINDING_FRAME_UBO, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
@@ -153,6 +154,7 @@ Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool
         bindings.push_back({PENUMBRA_BINDING_EMISSIVE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1,
                             VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
     }
+    bindings.insert(bindings.end(), extra.begin(), extra.end());
     return createPushSetLayout(ctx, bindings, name);
 }
 

@@ -43,7 +43,9 @@ Result<VkPipeline> createPipeline(const Context& ctx, const PipelineDesc& d, con
 Result<VkPipeline> createComputePipeline(const Context& ctx, VkPipelineLayout layout, VkShaderModule module, const std::string& name);
 // Set 0 with the frame UBO (when `ubo`), the shadow map (when `shadowMap`) and the base colour
 // texture, all pushed (VK_KHR_push_descriptor).
-Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool shadowMap, const char* name);
+// `extra` bindings follow (a main-pass variant's own).
+Result<VkDescriptorSetLayout> createSetLayout(const Context& ctx, bool ubo, bool shadowMap, const char* name,
+                                              std::span<const VkDescriptorSetLayoutBinding> extra = {});
 // A push-descriptor set layout of `bindings`, named.
 // Pushes one descriptor into set PENUMBRA_SET_FRAME of `layout` (VK_KHR_push_descriptor): a
 // combined image sampler, or a uniform buffer range.

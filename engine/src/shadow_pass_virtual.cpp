@@ -135,11 +135,12 @@ Result<const VirtualShadowOutputs*> ShadowPass::planVirtual(const ShadowView& vi
     PENUMBRA_CHECK(view.width > 0 && view.height > 0, "ShadowPass::planVirtual: empty view");
     if (auto ok = ensureVirtualPipelines(); !ok) return penumbra::Unexpected(ok.error());
     const double pixelAngle = 2.0 / (std::abs(view.clipFromView[1][1]) * double(view.height));
+    const ViewFrustum frustum = viewFrustum(view);
     VirtualShadowInfo info = r.info;
     if (info.level0Extent == 0) {
         // Level 0's texel is a pixel's footprint at the near plane, rounded down to a power of two
         // so that a near plane that moves a little keeps the pool.
-        const double nearDistance = std::max(viewFrustum(view).nearDistance, 1e-6);
+        const double nearDistance = std::max(frustum.nearDistance, 1e-6);
         const double extent = nearDistance * pixelAngle / info.texelsPerPixel * double(info.pagesPerSide) * double(info.pageTexels);
         info.level0Extent = std::exp2(std::floor(std::log2(extent)));
     }
@@ -207,7 +208,7 @@ Result<const VirtualShadowOutputs*> ShadowPass::planVirtual(const ShadowView& vi
     p.height = view.height;
 
     // This view's block and page table, in this frame's slot of the ring.
-    const glm::dvec3 eye = glm::dvec3(glm::inverse(view.viewFromWorld)[3]);
+    const glm::dvec3 eye = frustum.position;  // the origin of camera-relative space, as for the maps
     const VkDeviceSize base = VkDeviceSize(slot) * v.ringSlot;
     char* ring = static_cast<char*>(v.ring.mapped) + base;
     const VirtualShadowUniforms u =
