@@ -52,18 +52,19 @@ static void splitTo(std::vector<std::vector<AtlasRect>>& free, AtlasRect block, 
     }
 }
 
-bool ShadowAtlasLayout::allocate(uint32_t s, AtlasRect& out) {
+bool ShadowAtlasLayout::allocate(uint32_t s, AtlasRect& out, bool last) {
     const uint32_t level = levelOf(s);
     for (int64_t l = level; l >= 0; --l) {
         auto& list = free_[size_t(l)];
         if (list.empty()) continue;
-        // The lowest free block (y, then x): a deterministic, compact packing.
-        auto it = std::min_element(list.begin(), list.end(), [](const AtlasRect& a, const AtlasRect& b) {
-            return a.y != b.y ? a.y < b.y : a.x < b.x;
-        });
+        // The lowest free block (y, then x): a deterministic, compact packing. Reserved blocks
+        // take the highest instead, so that they and the tiles grow toward each other.
+        auto below = [](const AtlasRect& a, const AtlasRect& b) { return a.y != b.y ? a.y < b.y : a.x < b.x; };
+        auto it = last ? std::max_element(list.begin(), list.end(), below) : std::min_element(list.begin(), list.end(), below);
         const AtlasRect block = *it;
         list.erase(it);
-        out = {block.x, block.y, s};
+        // The corner of the block farthest from the origin when reserving.
+        out = last ? AtlasRect{block.x + block.size - s, block.y + block.size - s, s} : AtlasRect{block.x, block.y, s};
         splitTo(free_, block, uint32_t(l), out);
         return true;
     }
@@ -90,7 +91,7 @@ void ShadowAtlasLayout::release(const AtlasRect& r) {
 }
 
 // Takes exactly `r` out of the free blocks, if it is free.
-static bool reserve(std::vector<std::vector<AtlasRect>>& free, const AtlasRect& r, uint32_t rLevel) {
+static bool takeBlock(std::vector<std::vector<AtlasRect>>& free, const AtlasRect& r, uint32_t rLevel) {
     for (int64_t l = rLevel; l >= 0; --l) {
         auto& list = free[size_t(l)];
         for (auto it = list.begin(); it != list.end(); ++it) {
@@ -109,8 +110,7 @@ std::vector<Placement> ShadowAtlasLayout::update(const std::vector<AtlasRequest>
     std::vector<uint32_t> target(requests.size());
     std::map<uint64_t, Tile> previous = std::move(tiles_);
     tiles_.clear();
-    free_.assign(free_.size(), {});
-    free_[0].push_back({0, 0, size_});
+    resetFree();
     // Each request's class this frame: hysteresis against the tile it had.
     for (size_t i = 0; i < requests.size(); ++i) {
         const AtlasRequest& r = requests[i];
@@ -142,7 +142,7 @@ std::vector<Placement> ShadowAtlasLayout::update(const std::vector<AtlasRequest>
         for (uint32_t t : target) total += uint64_t(t) * t;
         return total;
     };
-    while (area() > uint64_t(size_) * size_) {
+    while (area() > uint64_t(size_) * size_ - reservedTexels()) {
         size_t pick = SIZE_MAX;
         for (auto it = order.rbegin(); it != order.rend() && pick == SIZE_MAX; ++it)
             if (target[*it] > minTile_) pick = *it;
@@ -162,13 +162,12 @@ std::vector<Placement> ShadowAtlasLayout::update(const std::vector<AtlasRequest>
     std::vector<size_t> bySize = order;
     std::stable_sort(bySize.begin(), bySize.end(), [&](size_t a, size_t b) { return target[a] > target[b]; });
     auto place = [&](bool keep) {
-        free_.assign(free_.size(), {});
-        free_[0].push_back({0, 0, size_});
+        resetFree();
         std::vector<bool> placed(requests.size(), false);
         for (size_t i = 0; keep && i < requests.size(); ++i) {
             const auto it = previous.find(requests[i].key);
             if (!target[i] || it == previous.end() || it->second.rect.size != target[i]) continue;
-            if (reserve(free_, it->second.rect, levelOf(target[i]))) {
+            if (takeBlock(free_, it->second.rect, levelOf(target[i]))) {
                 out[i].rect = it->second.rect;
                 placed[i] = true;
             }
@@ -204,6 +203,39 @@ std::vector<Placement> ShadowAtlasLayout::update(const std::vector<AtlasRequest>
         tiles_[p.key] = t;
     }
     return out;
+}
+
+void ShadowAtlasLayout::resetFree() {
+    free_.assign(free_.size(), {});
+    free_[0].push_back({0, 0, size_});
+    for (const auto& [key, r] : reserved_) takeBlock(free_, r, levelOf(r.size));
+}
+
+AtlasRect ShadowAtlasLayout::reserve(uint64_t key, uint32_t s) {
+    PENUMBRA_CHECK(isPowerOfTwo(s) && s <= size_ / 2, "ShadowAtlasLayout::reserve: the block's side must be a power of two, at most half the atlas's");
+    if (const auto it = reserved_.find(key); it != reserved_.end()) {
+        if (it->second.size == s) return it->second;
+        unreserve(key);
+    }
+    // The blocks free now are those no tile or reserved block holds (resetFree() and the tiles).
+    resetFree();
+    for (const auto& [k, t] : tiles_) takeBlock(free_, t.rect, levelOf(t.rect.size));
+    AtlasRect block;
+    if (!allocate(s, block, true)) {  // the tiles give way
+        tiles_.clear();
+        resetFree();
+        if (!allocate(s, block, true)) return {};
+    }
+    reserved_[key] = block;
+    return block;
+}
+
+void ShadowAtlasLayout::unreserve(uint64_t key) { reserved_.erase(key); }
+
+uint64_t ShadowAtlasLayout::reservedTexels() const {
+    uint64_t texels = 0;
+    for (const auto& [key, r] : reserved_) texels += uint64_t(r.size) * r.size;
+    return texels;
 }
 
 uint64_t ShadowAtlasLayout::usedTexels() const {

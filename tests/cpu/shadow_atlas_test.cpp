@@ -106,3 +106,54 @@ TEST(ShadowAtlas, UnchangedRequestsKeepTheirTilesAndSizesMoveWithHysteresis) {
     EXPECT_EQ(atlas.usedTexels(), uint64_t(256) * 256);
     EXPECT_EQ(alone[0].rect.size, 256u);
 }
+
+// A reserved block (a virtual shadow map's pool) is never tiled: random requests around a 2048^2
+// block reserved before any tile and a 512^2 block reserved while the tiles fill the atlas (they
+// give way and are placed anew), then the large block given back: the tiles may use it again.
+TEST(ShadowAtlas, ReservedBlocksAreNeverTiledAndTheTilesKeepTheRest) {
+    std::mt19937 rng(11);
+    const uint32_t side = 4096;
+    ShadowAtlasLayout atlas(side, 64, 1, 1);
+    const AtlasRect pool = atlas.reserve(1, 2048);
+    ASSERT_EQ(pool.size, 2048u);
+    EXPECT_EQ(atlas.reserve(1, 2048), pool) << "the same key and size keep their block";
+    EXPECT_EQ(atlas.reservedTexels(), uint64_t(2048) * 2048);
+    AtlasRect small{};
+    bool reusedTheFreedBlock = false;
+    for (int frame = 0; frame < 200; ++frame) {
+        if (frame == 50) {
+            small = atlas.reserve(2, 512);
+            ASSERT_EQ(small.size, 512u);
+        }
+        if (frame == 150) atlas.unreserve(1);
+        std::vector<AtlasRequest> rs;
+        const int n = 1 + int(rng() % 60);
+        for (int k = 0; k < n; ++k) rs.push_back({uint64_t(rng() % 100), 32u + uint32_t(rng() % 3000), float(rng() % 1000)});
+        std::sort(rs.begin(), rs.end(), [](auto& a, auto& b) { return a.key < b.key; });
+        rs.erase(std::unique(rs.begin(), rs.end(), [](auto& a, auto& b) { return a.key == b.key; }), rs.end());
+        const auto ps = atlas.update(rs);
+        std::vector<Placement> all = ps;
+        if (frame < 150) all.push_back({~0ull, pool, 2048, false, {}});
+        if (frame >= 50) all.push_back({~1ull, small, 512, false, {}});
+        expectDisjointInside(all, side);
+        EXPECT_LE(atlas.usedTexels(), uint64_t(side) * side - atlas.reservedTexels());
+        if (frame == 50) {
+            for (const Placement& p : ps)
+                if (p.rect.size) {
+                    EXPECT_TRUE(p.moved) << "a tile placed after the tiles gave way is drawn again";
+                }
+        }
+        if (frame >= 150)
+            for (const Placement& p : ps) {
+                const AtlasRect& a = p.rect;
+                reusedTheFreedBlock |= a.size && a.x < pool.x + pool.size && pool.x < a.x + a.size && a.y < pool.y + pool.size &&
+                                       pool.y < a.y + a.size;
+            }
+    }
+    EXPECT_TRUE(reusedTheFreedBlock) << "the block given back is tiled again";
+    EXPECT_EQ(atlas.reservedTexels(), uint64_t(512) * 512);
+    // No room: a block the other reserved blocks leave no space for.
+    ShadowAtlasLayout full(1024, 64, 1, 1);
+    for (uint64_t k = 0; k < 4; ++k) EXPECT_EQ(full.reserve(k, 512).size, 512u);
+    EXPECT_EQ(full.reserve(9, 512).size, 0u);
+}

@@ -13,6 +13,11 @@
 // for `growFrames` frames in a row, and shrinks at once only when it must (space), else after
 // `shrinkFrames` frames; so a light whose coverage hovers on a boundary keeps its tile.
 //
+// A block may be reserved for something that is not a light's tile (a virtual shadow map's page
+// pool, ShadowPass::planVirtual with VirtualShadowRequest::poolInAtlas): reserve() takes a
+// power-of-two square out of the atlas until unreserve(); update() never places a tile over it and
+// budgets the tiles in the area left.
+//
 // Ownership: plain values. Threads: one thread at a time per ShadowAtlasLayout.
 // Failure: none at run time; a request that gets no tile says why. Bad construction arguments
 // (a size that is not a power of two, minTile above size) are PENUMBRA_CHECKs.
@@ -53,8 +58,16 @@ public:
     // requests' order.
     std::vector<Placement> update(const std::vector<AtlasRequest>& requests);
 
+    // A block of `size` texels a side (a power of two, at most half the atlas's side) for `key`,
+    // as far from the origin as is free (tiles pack from the origin), until unreserve(key), the same block again when the key holds one of that size. When the
+    // tiles placed leave no such block free, they are all given up (the next update() places them
+    // anew, `moved`). Returns the block, or size 0 when the other reserved blocks leave no room.
+    AtlasRect reserve(uint64_t key, uint32_t size);
+    void unreserve(uint64_t key);
+
     uint32_t size() const { return size_; }
-    uint64_t usedTexels() const;  // the tiles placed by the last update()
+    uint64_t usedTexels() const;      // the tiles placed by the last update()
+    uint64_t reservedTexels() const;  // the blocks reserve() holds
     const AtlasRect* find(uint64_t key) const;
 
 private:
@@ -63,12 +76,14 @@ private:
         uint32_t grow = 0, shrink = 0;  // consecutive frames wanting a larger / smaller class
     };
     uint32_t levelOf(uint32_t size) const;  // 0: the whole atlas
-    bool allocate(uint32_t size, AtlasRect& out);
+    bool allocate(uint32_t size, AtlasRect& out, bool last = false);  // last: the block farthest from the origin
     void release(const AtlasRect& r);
+    void resetFree();  // every block free but the reserved ones
 
     uint32_t size_, minTile_, growFrames_, shrinkFrames_;
     std::vector<std::vector<AtlasRect>> free_;  // per level: free blocks
     std::map<uint64_t, Tile> tiles_;
+    std::map<uint64_t, AtlasRect> reserved_;
 };
 
 // The next power of two at or above `v` (v >= 1).
