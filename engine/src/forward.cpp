@@ -295,11 +295,12 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         return makeError(Errc::InvalidArgument, "ForwardRenderer::addPasses: virtual shadow maps mark pages from the main depth, which must "
                                                 "be D32_SFLOAT or D16_UNORM (ForwardRendererInfo::depthFormat)");
     if (virtualMap) {
-        auto planned = planVirtualSun(*frame.virtualShadows, lights[0], lightId(0), setup.shadowView, settings);
+        auto planned = planVirtualSun(*frame.virtualShadows, frame.virtualPoolInAtlas, lights[0], lightId(0), setup.shadowView, settings);
         if (!planned) return penumbra::Unexpected(planned.error());
         virtualOut = *planned;
         out.virtualStats = virtualOut->stats;
         out.virtualResolutionBias = virtualOut->resolutionBias;
+        out.virtualPoolBlock = virtualOut->poolBlock;
     }
     Error failure;
     auto addSet = [&](size_t i, bool dynamicCastersOnly, Subset subset) {
@@ -434,6 +435,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
             lo.inAtlas = true;
             if (lo.plan.rendered) lo.map = so.map;
             for (const AtlasRect& t : so.tiles) lo.atlasTiles += t.size ? 1 : 0;
+            lo.tiles = so.tiles;
         }
         auto built = buildLightList(listEntries, settings, out.proj * out.view, out.origin, view.exposure, view.width, view.height, slot);
         if (!built) {

@@ -79,8 +79,8 @@ struct ForwardRenderer::Impl {
     Result<void> prepare(const ForwardPrepareInfo& info);
     Result<ForwardOutputs> addPasses(RenderGraph& graph, const ForwardFrame& frame);
     // ForwardFrame::virtualShadows: the sun's request this frame (forward_virtual.cpp).
-    Result<const VirtualShadowOutputs*> planVirtualSun(const VirtualShadowInfo& info, const Light& sun, uint64_t id, const ShadowView& view,
-                                                       const ShadowSettings& settings);
+    Result<const VirtualShadowOutputs*> planVirtualSun(const VirtualShadowInfo& info, bool poolInAtlas, const Light& sun, uint64_t id,
+                                                       const ShadowView& view, const ShadowSettings& settings);
     size_t cachedShadowBytes() const;
 
     // The light's shadow: none, a 2D map of several layers (cascades, chosen per pixel), a 2D map

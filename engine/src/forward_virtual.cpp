@@ -5,7 +5,7 @@
 
 namespace penumbra {
 
-Result<const VirtualShadowOutputs*> ForwardRenderer::Impl::planVirtualSun(const VirtualShadowInfo& info, const Light& sun, uint64_t id,
+Result<const VirtualShadowOutputs*> ForwardRenderer::Impl::planVirtualSun(const VirtualShadowInfo& info, bool poolInAtlas, const Light& sun, uint64_t id,
                                                                          const ShadowView& view, const ShadowSettings& settings) {
     // Every caster with its own bounds, so that each page draws only those over it.
     std::vector<ShadowCaster> casters;
@@ -34,6 +34,7 @@ Result<const VirtualShadowOutputs*> ForwardRenderer::Impl::planVirtualSun(const 
     request.casterBounds = bounds;
     request.castersVersion = uploadGeneration_;  // a new scene draws every page
     request.moved = moved;
+    request.poolInAtlas = poolInAtlas;
     return shadowPass_->planVirtual(view, request);
 }
 

@@ -188,7 +188,7 @@ ShadowPass::~ShadowPass() {
     for (VkPipeline pipe : {virtualMark_, virtualMask_}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
     destroyBuffer(ctx_, instanceRing_);
     for (auto& [f, b] : retiredBuffers_) destroyBuffer(ctx_, b);
-    if (atlasView_) vk.vkDestroyImageView(dev, atlasView_, nullptr);
+    for (VkImageView v : {atlasView_, atlasPoolView_}) if (v) vk.vkDestroyImageView(dev, v, nullptr);
     destroyImage(ctx_, atlas_);
     destroyImage(ctx_, staticAtlas_);
     for (auto& [f, p] : pipes_)
@@ -266,8 +266,7 @@ void ShadowPass::beginFrame(uint64_t frameIndex) {
     }
     for (auto it = virtualLights_.begin(); it != virtualLights_.end();) {
         if (it->second.lastFrame + framesInFlight_ < frame_ + 1) {  // lastFrame is the frame planned + 1
-            retiredVirtual_.emplace_back(frame_, std::move(it->second));
-            it = virtualLights_.erase(it);
+            retireVirtual(it++);
         } else {
             ++it;
         }
@@ -671,14 +670,20 @@ void ShadowPass::addPasses(RenderGraph& graph) {
     PENUMBRA_CHECK(frameBegun_, "ShadowPass::addPasses: call beginFrame() and plan() first");
     placeAtlasTiles();
     atlasHandle_ = {};
-    if (atlas_.image) addAtlasPass(graph, atlasEverDrawn_ ? kLeftState : ResourceState{}, false);
+    // The atlas's tiles, then the pages of the virtual pools in it, then everything else.
+    ImageHandle atlas;
+    if (atlas_.image) atlas = addAtlasPass(graph, atlasEverDrawn_ ? kLeftState : ResourceState{});
+    for (VirtualPlanned& p : virtualPlanned_)
+        if (virtualLights_.at(p.id).block.size) atlas = addVirtualPagePass(graph, p, atlas);
+    publishAtlas(atlas);
     for (const Planned& p : planned_) {
         ShadowLightOutputs& out = outputs_[p.output];
         const LightMap& m = maps_.at(out.id);
         const ResourceState undefined{VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE};
         addLightPasses(graph, p, out, m.everRendered ? kLeftState : undefined);
     }
-    for (VirtualPlanned& p : virtualPlanned_) addVirtualPagePass(graph, p);
+    for (VirtualPlanned& p : virtualPlanned_)
+        if (!virtualLights_.at(p.id).block.size) addVirtualPagePass(graph, p, {});
 }
 
 Result<void> ShadowPass::record(VkCommandBuffer cmd, std::span<const ShadowMapState> statesIn) {
@@ -692,12 +697,16 @@ Result<void> ShadowPass::record(VkCommandBuffer cmd, std::span<const ShadowMapSt
     RenderGraph& graph = *recordGraph_;
     graph.reset();
     placeAtlasTiles();
+    ImageHandle atlas;
     if (atlas_.image) {
         ResourceState initial = atlasEverDrawn_ ? kLeftState : ResourceState{};
         for (const ShadowMapState& s : statesIn)
             if (s.id == kAtlasStateId) initial = s.state;
-        addAtlasPass(graph, initial, true);
+        atlas = addAtlasPass(graph, initial);
     }
+    for (VirtualPlanned& p : virtualPlanned_)
+        if (virtualLights_.at(p.id).block.size) atlas = addVirtualPagePass(graph, p, atlas);
+    publishAtlas({});  // the handles belong to record()'s own graph
     for (const Planned& p : planned_) {
         ShadowLightOutputs& out = outputs_[p.output];
         const LightMap& m = maps_.at(out.id);
@@ -709,7 +718,7 @@ Result<void> ShadowPass::record(VkCommandBuffer cmd, std::span<const ShadowMapSt
         out.map = out.moments = {};  // the handles belong to record()'s own graph
     }
     for (VirtualPlanned& p : virtualPlanned_) {
-        addVirtualPagePass(graph, p);
+        if (!virtualLights_.at(p.id).block.size) addVirtualPagePass(graph, p, {});
         virtualOutputs_[p.output].poolMap = {};
     }
     if (auto ok = graph.compile(); !ok) return ok;

@@ -40,8 +40,16 @@ Result<void> ShadowPass::ensureAtlas() {
         destroyImage(ctx_, *image);
         return penumbra::Unexpected(view.error());
     }
+    // Sampled as a sampler2D by the virtual pools it holds (penumbra_virtual.glsl).
+    auto poolView = createImageView(ctx_, image->image, atlasInfo_.format, VK_IMAGE_VIEW_TYPE_2D, 0, 1, 1, "penumbra.shadow.atlas.pools");
+    if (!poolView) {
+        ctx_.vk().vkDestroyImageView(ctx_.device(), *view, nullptr);
+        destroyImage(ctx_, *image);
+        return penumbra::Unexpected(poolView.error());
+    }
     atlas_ = *image;
     atlasView_ = *view;
+    atlasPoolView_ = *poolView;
     atlasLayout_ = std::make_unique<ShadowAtlasLayout>(atlasInfo_.size, atlasInfo_.minTile);
     ++allocations_;
     return {};
@@ -121,7 +129,7 @@ void ShadowPass::placeAtlasTiles() {
         sides[i] = std::clamp(nextPowerOfTwo(std::max(plan.resolution, 1u)), atlasInfo_.minTile, atlasInfo_.size);
         total += faceCount[i] * sides[i] * sides[i];
     }
-    const uint64_t capacity = uint64_t(atlasInfo_.size) * atlasInfo_.size;
+    const uint64_t capacity = uint64_t(atlasInfo_.size) * atlasInfo_.size - atlasLayout_->reservedTexels();  // less the virtual pools
     size_t kept = n;  // lights [0, kept) keep a tile
     while (total > capacity && kept > 0) {
         size_t k = kept;
@@ -238,7 +246,7 @@ std::array<AtlasTileUniforms, 6> ShadowPass::atlasTileUniforms(const ShadowLight
     return t;
 }
 
-void ShadowPass::addAtlasPass(RenderGraph& graph, const ResourceState& initial, bool record) {
+ImageHandle ShadowPass::addAtlasPass(RenderGraph& graph, const ResourceState& initial) {
     ImportedImageDesc d;
     d.image = atlas_.image;
     d.view = atlasView_;
@@ -368,8 +376,12 @@ void ShadowPass::addAtlasPass(RenderGraph& graph, const ResourceState& initial, 
         atlas = pass.map;
         atlasEverDrawn_ = true;
     }
-    atlasHandle_ = record ? ImageHandle{} : atlas;
-    for (const AtlasPlanned& a : atlasPlanned_) outputs_[a.output].map = atlasHandle_;
+    return atlas;
+}
+
+void ShadowPass::publishAtlas(ImageHandle atlas) {
+    atlasHandle_ = atlas;
+    for (const AtlasPlanned& a : atlasPlanned_) outputs_[a.output].map = atlas;
 }
 
 }  // namespace penumbra

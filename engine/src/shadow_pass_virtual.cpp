@@ -68,26 +68,46 @@ void ShadowPass::destroyVirtual(VirtualLight& v) {
     destroyBuffer(ctx_, v.ring);
 }
 
+void ShadowPass::retireVirtual(std::map<uint64_t, VirtualLight>::iterator it) {
+    // The block may take tiles from the next frame on: the graph orders their writes after this
+    // frame's reads of the pool, as for any tile that moves.
+    if (it->second.block.size && atlasLayout_) atlasLayout_->unreserve(it->first);
+    retiredVirtual_.emplace_back(frame_, std::move(it->second));
+    virtualLights_.erase(it);
+}
+
 Result<ShadowPass::VirtualLight*> ShadowPass::virtualLightFor(const VirtualShadowRequest& r, const VirtualShadowInfo& info) {
+    const VkFormat format = r.poolInAtlas ? atlasInfo_.format : r.settings.format;
     if (auto it = virtualLights_.find(r.id); it != virtualLights_.end()) {
-        if (it->second.info == info && it->second.format == r.settings.format) return &it->second;
-        retiredVirtual_.emplace_back(frame_, std::move(it->second));
-        virtualLights_.erase(it);
+        if (it->second.info == info && it->second.format == format && (it->second.block.size != 0) == r.poolInAtlas) return &it->second;
+        retireVirtual(it);
     }
     VirtualLight v;
     v.map = std::make_unique<VirtualShadowMap>(info);  // checks the info
     v.info = info;
-    v.format = r.settings.format;
+    v.format = format;
     const uint32_t side = v.map->poolSide() * info.pageTexels;
-    PENUMBRA_CHECK(side <= ctx_.caps().limits.maxImageDimension2D, "ShadowPass::planVirtual: the pool (" + std::to_string(side) +
-                                                                 " texels a side) is larger than the device's largest image");
-    ImageDesc d;
-    d.format = r.settings.format;
-    d.width = d.height = side;
-    d.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
-    auto pool = createImage(ctx_, d, r.name + ".pool");
-    if (!pool) return penumbra::Unexpected(pool.error());
-    v.pool = *pool;
+    if (r.poolInAtlas) {
+        const uint32_t block = nextPowerOfTwo(side);
+        PENUMBRA_CHECK(block <= atlasInfo_.size / 2, "ShadowPass::planVirtual: a pool in the atlas needs a block of " + std::to_string(block) +
+                                                         "^2, more than half the atlas's side (" + std::to_string(atlasInfo_.size) +
+                                                         "); take fewer pages or a larger ShadowAtlasInfo::size");
+        if (auto ok = ensureAtlas(); !ok) return penumbra::Unexpected(ok.error());
+        v.block = atlasLayout_->reserve(r.id, block);
+        PENUMBRA_CHECK(v.block.size != 0, "ShadowPass::planVirtual: the atlas has no free " + std::to_string(block) +
+                                              "^2 block beside the other virtual pools in it");
+        atlasPlaced_ = false;  // the tiles are placed around it
+    } else {
+        PENUMBRA_CHECK(side <= ctx_.caps().limits.maxImageDimension2D, "ShadowPass::planVirtual: the pool (" + std::to_string(side) +
+                                                                     " texels a side) is larger than the device's largest image");
+        ImageDesc d;
+        d.format = format;
+        d.width = d.height = side;
+        d.usage = VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
+        auto pool = createImage(ctx_, d, r.name + ".pool");
+        if (!pool) return penumbra::Unexpected(pool.error());
+        v.pool = *pool;
+    }
     const size_t pages = size_t(info.levels) * info.pagesPerSide * info.pagesPerSide;
     v.marksBytes = aligned(VkDeviceSize((pages + 31) / 32 * 4));
     v.tableOffset = aligned(sizeof(VirtualShadowUniforms));
@@ -121,14 +141,16 @@ const VirtualShadowOutputs* ShadowPass::findVirtual(uint64_t id) const {
 
 size_t ShadowPass::virtualBytes() const {
     size_t bytes = 0;
-    for (const auto& [id, v] : virtualLights_) bytes += size_t(v.pool.desc.width) * v.pool.desc.height * bytesPerTexel(v.format);
+    for (const auto& [id, v] : virtualLights_)
+        if (v.pool.image) bytes += size_t(v.pool.desc.width) * v.pool.desc.height * bytesPerTexel(v.format);
     return bytes;
 }
 
 Result<const VirtualShadowOutputs*> ShadowPass::planVirtual(const ShadowView& view, const VirtualShadowRequest& r) {
     PENUMBRA_CHECK(frameBegun_, "ShadowPass::planVirtual: call beginFrame() first");
     PENUMBRA_CHECK(r.light.type == LightType::Directional, "ShadowPass::planVirtual: virtual shadow maps are for directional lights");
-    PENUMBRA_CHECK(pipes_.count(r.settings.format) != 0, "ShadowPass::planVirtual: the pool's format is not a depth format this device renders");
+    PENUMBRA_CHECK(r.poolInAtlas || pipes_.count(r.settings.format) != 0,
+                   "ShadowPass::planVirtual: the pool's format is not a depth format this device renders");
     PENUMBRA_CHECK(findVirtual(r.id) == nullptr, "ShadowPass::planVirtual: the same id twice in a frame");
     PENUMBRA_CHECK(r.casterBounds.empty() || r.casterBounds.size() == r.casters.size(),
                    "ShadowPass::planVirtual: casterBounds must be empty or one per caster");
@@ -211,51 +233,62 @@ Result<const VirtualShadowOutputs*> ShadowPass::planVirtual(const ShadowView& vi
     const glm::dvec3 eye = frustum.position;  // the origin of camera-relative space, as for the maps
     const VkDeviceSize base = VkDeviceSize(slot) * v.ringSlot;
     char* ring = static_cast<char*>(v.ring.mapped) + base;
-    const VirtualShadowUniforms u =
+    VirtualShadowUniforms u =
         map.uniforms(eye, std::ldexp(pixelAngle, int(v.resolutionBias)), r.settings.normalOffsetTexels, r.settings.strength);
+    u.pool = glm::uvec4(v.block.x, v.block.y, 0u, 0u);
     std::memcpy(ring, &u, sizeof u);
     map.pageTables(eye, std::span(reinterpret_cast<uint32_t*>(ring + v.tableOffset), size_t(info.levels) * n2));
     out.uniforms = {v.ring.buffer, base, sizeof(VirtualShadowUniforms)};
     out.table = {v.ring.buffer, base + v.tableOffset, VkDeviceSize(info.levels) * n2 * 4};
     p.relFromClip = glm::mat4(glm::inverse(view.clipFromView * view.viewFromWorld * glm::translate(glm::dmat4(1.0), eye)));
     for (uint32_t l = 0; l < info.levels; ++l) p.origins.push_back(map.windowOrigin(l, eye));
-    out.pool = v.pool.image;
-    out.poolView = v.pool.view;
+    out.pool = v.block.size ? atlas_.image : v.pool.image;
+    out.poolView = v.block.size ? atlasPoolView_ : v.pool.view;
+    out.poolBlock = v.block;
     return &out;
 }
 
-void ShadowPass::addVirtualPagePass(RenderGraph& graph, VirtualPlanned& p) {
+ImageHandle ShadowPass::addVirtualPagePass(RenderGraph& graph, VirtualPlanned& p, ImageHandle atlas) {
     VirtualLight& v = virtualLights_.at(p.id);
     VirtualShadowOutputs& out = virtualOutputs_[p.output];
-    ImportedImageDesc d;
-    d.image = v.pool.image;
-    d.view = v.pool.view;
-    d.format = v.format;
-    d.width = d.height = v.pool.desc.width;
-    d.usage = v.pool.desc.usage;
-    d.initial = v.poolEverDrawn ? kLeftState : ResourceState{};
-    d.final = kLeftState;
-    out.poolMap = graph.importImage(p.name + ".pool", d);
-    if (p.draws.empty() && v.poolEverDrawn) return;  // a new pool is cleared even with no page to draw
+    const bool inAtlas = v.block.size != 0;
+    if (inAtlas) {
+        // The atlas pass came first (addPasses()) and cleared a new atlas; only pages the page
+        // table names are read, each cleared before it is drawn.
+        out.poolMap = atlas;
+    } else {
+        ImportedImageDesc d;
+        d.image = v.pool.image;
+        d.view = v.pool.view;
+        d.format = v.format;
+        d.width = d.height = v.pool.desc.width;
+        d.usage = v.pool.desc.usage;
+        d.initial = v.poolEverDrawn ? kLeftState : ResourceState{};
+        d.final = kLeftState;
+        out.poolMap = graph.importImage(p.name + ".pool", d);
+    }
+    if (p.draws.empty() && (v.poolEverDrawn || inAtlas)) return atlas;  // a new pool of its own is cleared even with no page to draw
     struct PageData { ImageHandle pool; };
     auto planned = std::make_shared<VirtualPlanned>(p);
     const uint32_t side = v.map->poolSide(), texels = v.info.pageTexels;
+    const glm::ivec2 corner(v.block.x, v.block.y);
     const auto& pass = graph.addPass<PageData>(
         p.name + ".pages",
         [&](PassBuilder& b, PageData& data) {
             AttachmentOptions o;
-            o.load = v.poolEverDrawn ? LoadOp::Load : LoadOp::Clear;  // the pages kept stay
+            o.load = v.poolEverDrawn || inAtlas ? LoadOp::Load : LoadOp::Clear;  // the pages kept (and the atlas's tiles) stay
             o.clear.depthStencil = {1.0f, 0};
             data.pool = b.writeDepth(out.poolMap, o);
         },
-        [this, planned, side, texels, map = v.map.get()](PassContext& ctx, const PageData&) {
+        [this, planned, side, texels, corner, map = v.map.get()](PassContext& ctx, const PageData&) {
             const VulkanFunctions& vk = ctx.context().vk();
             const VkCommandBuffer cmd = ctx.cmd();
             const ShadowSettings& s = planned->settings;
             vk.vkCmdSetDepthBias(cmd, s.biasConstant, 0.0f, s.biasSlope);
             std::vector<ShadowCaster> subset;
             for (const VirtualPageDraw& page : planned->draws) {
-                const VkRect2D rect{{int32_t((page.physical % side) * texels), int32_t((page.physical / side) * texels)}, {texels, texels}};
+                const VkRect2D rect{{corner.x + int32_t((page.physical % side) * texels), corner.y + int32_t((page.physical / side) * texels)},
+                                    {texels, texels}};
                 const VkViewport viewport{float(rect.offset.x), float(rect.offset.y), float(texels), float(texels), 0.0f, 1.0f};
                 vk.vkCmdSetViewport(cmd, 0, 1, &viewport);
                 vk.vkCmdSetScissor(cmd, 0, 1, &rect);
@@ -278,6 +311,7 @@ void ShadowPass::addVirtualPagePass(RenderGraph& graph, VirtualPlanned& p) {
         });
     out.poolMap = pass.pool;
     v.poolEverDrawn = true;
+    return inAtlas ? pass.pool : atlas;
 }
 
 void ShadowPass::addVirtualMarking(RenderGraph& graph, uint64_t id, ImageHandle depth, bool reversedDepth) {
@@ -353,9 +387,10 @@ ImageHandle ShadowPass::addVirtualMask(RenderGraph& graph, uint64_t id, ImageHan
             t.extraUsage = VK_IMAGE_USAGE_TRANSFER_SRC_BIT;  // a host may read it back
             data.mask = b.write(b.createImage(name + ".mask", t), ImageWrite::Storage, kStageCompute);
         },
-        [this, block = out->uniforms, table = out->table, w = info.width, h = info.height](PassContext& ctx, const MaskData& data) {
+        [this, block = out->uniforms, table = out->table, poolView = out->poolView, w = info.width, h = info.height](PassContext& ctx,
+                                                                                                                  const MaskData& data) {
             const VulkanFunctions& vk = ctx.context().vk();
-            const VkDescriptorImageInfo pool{depthSampler_, ctx.view(data.pool), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
+            const VkDescriptorImageInfo pool{depthSampler_, poolView, VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};  // 2D, also in the atlas
             const VkDescriptorImageInfo pos{depthSampler_, ctx.view(data.positions), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
             const VkDescriptorImageInfo nrm{depthSampler_, ctx.view(data.normals), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
             const VkDescriptorImageInfo mask{VK_NULL_HANDLE, ctx.view(data.mask), VK_IMAGE_LAYOUT_GENERAL};

@@ -13,16 +13,19 @@
 // texels around the eye: a point's window texel is (its light-space x, y plus the level's
 // offset) / the level's texel size. The page table names each window page's physical page in
 // the pool (low 24 bits) and the level it is really of (top 8 bits: a coarser page stands in for
-// a missing one), or 0xffffffff for none (lit). The pool is a square of poolSide^2 pages.
+// a missing one), or 0xffffffff for none (lit). The pool is a square of poolSide^2 pages whose
+// first texel is `pool.xy` of the image bound (its own image: 0, 0; a block of the shadow atlas:
+// the block's corner).
 #ifndef PENUMBRA_VIRTUAL_TYPES
 #define PENUMBRA_VIRTUAL_TYPES
-// C++ mirror: penumbra::VirtualShadowUniforms (std140, 368 bytes).
+// C++ mirror: penumbra::VirtualShadowUniforms (std140, 384 bytes).
 struct PenumbraVirtual {
     mat4 lightFromWorld;  // rotation only: camera-relative world -> light x, y, z
     vec4 levels[16];      // per level: xy offset (m), z 1 / texel (1/m), w texel (m)
     vec4 depth;           // x eye depth 0..1, y 1 / depth range (1/m), z normal offset (texels), w strength
     vec4 select;          // x level 0's reach (m), y pixel angle / texels per pixel, z level 0's texel (m), w levels
     uvec4 dims;           // x pages per side, y texels per page, z pool side (pages), w levels
+    uvec4 pool;           // xy the pool's first texel in the image bound, zw 0
 };
 const uint PENUMBRA_VIRTUAL_NO_PAGE = 0xffffffffu;
 #endif
@@ -75,7 +78,7 @@ float penumbraVirtualTap(sampler2D pool, ivec2 t, uint l, float z) {
         local = tc - ivec2(floor(vec2(tc) / float(pt))) * pt;
     }
     uint side = PENUMBRA_VIRTUAL_DATA.dims.z;
-    ivec2 base = ivec2(int(physical % side), int(physical / side)) * pt;
+    ivec2 base = ivec2(PENUMBRA_VIRTUAL_DATA.pool.xy) + ivec2(int(physical % side), int(physical / side)) * pt;
     return z <= texelFetch(pool, base + local, 0).r ? 1.0 : 0.0;
 }
 

@@ -211,7 +211,7 @@ TEST_F(GlslContract, PenumbraVirtualOffsetsAreVirtualShadowUniforms) {
     using U = penumbra::VirtualShadowUniforms;
     expectOffsets("PenumbraVirtual", {"virtual_mark.comp", "virtual_mask.comp", "lit_shadowvirtual.frag"},
                   {{"lightFromWorld", offsetof(U, lightFromWorld)}, {"levels", offsetof(U, levels)}, {"depth", offsetof(U, depth)},
-                   {"select", offsetof(U, select)}, {"dims", offsetof(U, dims)}});
+                   {"select", offsetof(U, select)}, {"dims", offsetof(U, dims)}, {"pool", offsetof(U, pool)}});
 }
 
 TEST_F(GlslContract, PushConstantsAndTheFilterConstantMatchTheInterface) {

@@ -241,3 +241,83 @@ TEST_F(VirtualShadowGpu, AMovingCasterRedrawsOnlyThePagesItReaches) {
     EXPECT_LE(cmp.metrics.leakFraction, test::Targets{}.leakFraction);
     EXPECT_LT(cmp.metrics.mismatch, 0.001) << "the shadow follows the box";
 }
+
+// The pool as a block of the shadow atlas (VirtualShadowRequest::poolInAtlas): 256 pages of
+// 128^2 in a 2048^2 block of the 4096^2 D32 atlas, beside three spot lights that swing every
+// frame, so that their tiles are cleared and drawn again around pages already drawn. No tile
+// ever meets the block, and the sun's shadow read from it meets the own pool's target against
+// the ray cast at equal memory (half the mismatch of four 1024^2 cascades, 16 MiB; no acne, no
+// leaks) in the main pass and in the G-buffer mask.
+TEST_F(VirtualShadowGpu, APoolInTheAtlasKeepsItsBlockBesideSwingingSpotTiles) {
+    Scene scene = *builtinScene("default");
+    for (Light& l : scene.lights) l.radius = l.angularRadius = 0;
+    ASSERT_EQ(scene.lights[0].type, LightType::Directional);
+    tools::RenderRequest req;
+    req.shadows.cascades = 4;
+    req.shadows.resolution = 1024;  // 16 MiB in D32, as the pool's 256 pages
+    const test::Judged cascades = test::judge(scene, "default_cascades4_1024", req);
+    ASSERT_TRUE(cascades.ok);
+    auto posed = [scene](double t) {
+        Scene s = scene;
+        for (int k = 0; k < 3; ++k) {
+            Light l;
+            l.type = LightType::Spot;
+            const double a = 2.1 * k + 0.4 * t * 60.0;  // 0.4 rad a frame
+            l.position = {1.8 * std::cos(a), 2.6, 1.8 * std::sin(a)};
+            l.direction = glm::normalize(glm::dvec3(0.3 * std::cos(a + 1.0), 0.0, 0.3 * std::sin(a + 1.0)) - l.position);
+            l.intensity = 4.0f;
+            l.range = 5.0f;
+            l.outerConeAngle = float(glm::radians(35.0));
+            l.innerConeAngle = float(glm::radians(25.0));
+            s.lights.push_back(l);
+        }
+        return s;
+    };
+    VirtualShadowInfo info = comparedInfo();
+    info.physicalPages = 256;
+    req = {};
+    req.frames = 8;
+    req.virtualShadows = info;
+    req.virtualPoolInAtlas = true;
+    req.virtualMask = true;
+    req.poseAt = [posed](double t) -> Result<Scene> { return posed(t); };
+    req.moreLights = tools::lightsBeside(posed(0.0), 0);
+    ASSERT_EQ(req.moreLights.size(), 3u);
+    const Scene first = posed(0.0);
+    test::JudgeOptions o;
+    o.truth = &scene;  // the sun's shadow: the spots cast nothing and light only
+    const test::Judged virt = test::judge(first, "default_virtual_in_atlas", req, o);
+    ASSERT_TRUE(virt.ok);
+    const test::Judged mask = judgedMask(virt, scene, req);
+    ASSERT_TRUE(mask.ok);
+    const uint32_t atlasSide = ShadowAtlasInfo{}.size;
+    uint32_t tilesDrawnAfterPages = 0;
+    for (size_t f = 0; f < virt.frame.frameLog.size(); ++f) {
+        const tools::FrameShadowLog& log = virt.frame.frameLog[f];
+        const AtlasRect& b = log.virtualPoolBlock;
+        ASSERT_EQ(b.size, 2048u) << "frame " << f << ": the smallest power-of-two block that holds 16 x 16 pages of 128^2";
+        EXPECT_LE(b.x + b.size, atlasSide);
+        EXPECT_LE(b.y + b.size, atlasSide);
+        for (size_t k = 1; k < log.tiles.size(); ++k) {
+            EXPECT_TRUE(log.inAtlas[k]) << "frame " << f << ": spot " << k << " is a listed light";
+            for (const AtlasRect& t : log.tiles[k]) {
+                if (!t.size) continue;
+                const bool apart = t.x + t.size <= b.x || b.x + b.size <= t.x || t.y + t.size <= b.y || b.y + b.size <= t.y;
+                EXPECT_TRUE(apart) << "frame " << f << ": spot " << k << "'s tile " << t.size << "^2 at (" << t.x << ", " << t.y
+                                   << ") meets the pool's block";
+            }
+        }
+        if (f >= 3) tilesDrawnAfterPages += log.atlas.tilesDrawn;
+    }
+    const VirtualShadowMap::Stats& st = virt.frame.frameLog.back().virtualStats;
+    std::printf("pool in the atlas: mismatches 4 cascades %zu, virtual %zu (its mask %zu); pages requested %u, resident %u, "
+                "unserved %u, bias %u; spot tiles drawn after the first pages %u\n",
+                cascades.cmp.metrics.mismatches, virt.cmp.metrics.mismatches, mask.cmp.metrics.mismatches, st.requested, st.resident,
+                st.unserved, virt.frame.frameLog.back().virtualResolutionBias, tilesDrawnAfterPages);
+    EXPECT_GE(tilesDrawnAfterPages, 5u * 3u) << "the spots' tiles are drawn again while the pages stay";
+    EXPECT_LE(double(virt.cmp.metrics.mismatches), 0.5 * double(cascades.cmp.metrics.mismatches));
+    for (const test::Judged* j : {&virt, &mask}) {
+        EXPECT_EQ(j->cmp.metrics.acne, 0u) << j->name;
+        EXPECT_LE(j->cmp.metrics.leakFraction, test::Targets{}.leakFraction) << j->name;
+    }
+}

@@ -102,6 +102,7 @@ Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(StandaloneDevice& d
     }
     if (request) f->virtualShadows_ = request->virtualShadows;
     f->virtualMask_ = f->virtualShadows_ && aov && request->virtualMask;
+    f->virtualPoolInAtlas_ = f->virtualShadows_ && request->virtualPoolInAtlas;
     if (f->virtualMask_) {
         auto buf = createBuffer(ctx, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::Readback,
                                 "offscreen.virtual_mask.readback");
@@ -178,6 +179,7 @@ FrameShadowLog shadowLogOf(const ForwardOutputs& out, const RenderGraph& graph) 
         log.mapped.push_back(out.lights[k].plan.rendered);
         log.cached.push_back(out.lights[k].cached);
         log.inAtlas.push_back(out.lights[k].inAtlas);
+        log.tiles.push_back(out.lights[k].tiles);
         const std::string prefix = k == 0 ? std::string("shadow.") : "shadow" + std::to_string(k) + ".";
         uint32_t passes = 0;
         if (out.lights[k].inAtlas) {  // its tiles, drawn in the one atlas pass
@@ -260,6 +262,7 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
     frame.listAovLight = listAovLight_;
     frame.virtualShadows = virtualShadows_;
     frame.virtualMask = virtualMask_;
+    frame.virtualPoolInAtlas = virtualPoolInAtlas_;
     auto added = renderer_->addPasses(graph, frame);
     if (!added) return penumbra::Unexpected(added.error());
     const ForwardOutputs& out = *added;
@@ -387,6 +390,7 @@ Result<RenderResult> renderOffscreen(StandaloneDevice& dev, const Scene& scene, 
         log.lightDrawCalls = (*frames)->renderer().lightPassDrawCalls();
         log.virtualStats = out->virtualStats;
         log.virtualResolutionBias = out->virtualResolutionBias;
+        log.virtualPoolBlock = out->virtualPoolBlock;
         result.frameLog.push_back(std::move(log));
         double total = 0;
         for (const PassTiming& t : (*frames)->timings()) {

@@ -57,6 +57,7 @@ struct RenderRequest {
     // (ForwardFrame::virtualShadows).
     std::optional<VirtualShadowInfo> virtualShadows;
     bool virtualMask = false;  // with virtualShadows and aov: read ForwardOutputs::virtualMask back too
+    bool virtualPoolInAtlas = false;  // with virtualShadows: ForwardFrame::virtualPoolInAtlas
 };
 
 // What one frame did with each light's map, lights in shading order (the selected one first).
@@ -67,6 +68,7 @@ struct FrameShadowLog {
     std::vector<bool> mapped;   // the light has a shadow map this frame
     std::vector<bool> cached;   // its map was kept: no light pass
     std::vector<bool> inAtlas;  // its shadow is in the shadow atlas (a listed light)
+    std::vector<std::array<AtlasRect, 6>> tiles;  // a listed light's tiles (LightOutputs::tiles)
     ForwardOutputs::AtlasWork atlas;  // the frame's atlas tiles drawn, static tiles drawn and copied
     double lightMs = 0;         // GPU ms of the frame's light passes (every pass named shadow*), with timing
     uint32_t mainDrawCalls = 0;  // the main pass's draw calls (ForwardRenderer::mainPassDrawCalls)
@@ -74,6 +76,7 @@ struct FrameShadowLog {
     std::vector<uint32_t> lightPasses;  // light passes in the frame's graph for it (faces, cascades; atlas tiles drawn)
     VirtualShadowMap::Stats virtualStats;  // RenderRequest::virtualShadows: the pool's update this frame
     uint32_t virtualResolutionBias = 0;
+    AtlasRect virtualPoolBlock;  // RenderRequest::virtualPoolInAtlas: the pool's block of the atlas
 };
 
 // The per-pixel AOVs as the main pass wrote them, row 0 at the top, RGBA32F each.
@@ -162,7 +165,7 @@ private:
     Image target_{}, aovImages_[2]{};
     Buffer readback_{}, aovReadback_[2]{}, virtualReadback_{};
     std::optional<VirtualShadowInfo> virtualShadows_;
-    bool virtualMask_ = false;
+    bool virtualMask_ = false, virtualPoolInAtlas_ = false;
     uint32_t width_ = 0, height_ = 0;
     bool aov_ = false;
     std::tuple<int, bool, size_t> prepared_{-2, false, 0};  // (filter code, planar, lights) prepared

@@ -21,6 +21,7 @@
 #include <penumbra/shadow_pass.h>
 #include <penumbra/shadows.h>
 
+#include <array>
 #include <memory>
 #include <optional>
 #include <span>
@@ -124,6 +125,10 @@ struct ForwardFrame {
     // G-buffer pass would take it (ShadowPass::addVirtualMask), ForwardOutputs::virtualMask. The
     // AOV targets need VK_IMAGE_USAGE_SAMPLED_BIT then.
     bool virtualMask = false;
+    // With virtualShadows: the pool is a block of the ShadowPass atlas the listed lights' tiles
+    // share (VirtualShadowRequest::poolInAtlas; ForwardPrepareInfo's ShadowAtlasInfo sizes it),
+    // not an image of its own. Its pages need a block at most half the atlas's side.
+    bool virtualPoolInAtlas = false;
 };
 // Lights: any number a frame. The first (ForwardFrame::aovLight) draws the scene with the ambient
 // term; each further light is one more blended draw of only the instances it can reach (its range
@@ -141,6 +146,7 @@ struct LightOutputs {
     // "shadow.atlas" pass when it is not cached.
     bool inAtlas = false;
     uint32_t atlasTiles = 0;
+    std::array<AtlasRect, 6> tiles{};  // its tiles' rectangles in the atlas (texels), by face
 };
 
 struct ForwardOutputs {
@@ -161,6 +167,7 @@ struct ForwardOutputs {
     ImageHandle virtualMask;
     VirtualShadowMap::Stats virtualStats;
     uint32_t virtualResolutionBias = 0;  // VirtualShadowOutputs::resolutionBias
+    AtlasRect virtualPoolBlock;          // ForwardFrame::virtualPoolInAtlas: the pool's block of the atlas
 };
 
 // What prepare() makes pipelines for: every light type and shadow setting a scene will be drawn

@@ -54,7 +54,8 @@
 //
 // Virtual shadow maps (planVirtual(), a directional light; penumbra/virtual_shadow.h): a clipmap
 // of large virtual maps of which only the pages visible pixels read are drawn, into a pool of
-// physical pages (one depth image of VirtualShadowInfo::physicalPages pages, the light's own),
+// physical pages (one depth image of VirtualShadowInfo::physicalPages pages, the light's own, or
+// a block of the shadow atlas: VirtualShadowRequest::poolInAtlas),
 // and kept while nothing in them moves. A frame's shape: planVirtual() reads the pages the
 // frame framesInFlight back marked (its marking has completed once beginFrame() of this frame is
 // called, as the host's frame pacing guarantees), updates the pool and writes the page table and
@@ -209,6 +210,13 @@ struct VirtualShadowRequest {
     // the resident pages they meet are drawn again. A castersVersion change with none given
     // draws every page again.
     std::span<const Bounds> moved;
+    // The pool as a block of the shadow atlas (ShadowAtlasInfo) instead of an image of its own:
+    // the smallest power-of-two square that holds its pages, at most half the atlas's side (a
+    // PENUMBRA_CHECK), reserved from the first frame planned until the light is no longer
+    // planned (tiles placed over it give way once, and are drawn again). The pages are then of
+    // the atlas's format, settings.format is not read, and the atlas's tiles are budgeted in what
+    // the block leaves. A change of it makes a new pool.
+    bool poolInAtlas = false;
     std::string name = "shadow.virtual";
 };
 
@@ -220,9 +228,12 @@ struct VirtualShadowOutputs {
     // requests overflow the pool raises it for the next, one whose requests would fit the pool
     // four times over at one level finer lowers it (pages stay valid either way).
     uint32_t resolutionBias = 0;
-    VkImage pool = VK_NULL_HANDLE;          // the physical pages, left in kLeftState like a map
+    VkImage pool = VK_NULL_HANDLE;          // the physical pages' image (its own, or the atlas), left in kLeftState like a map
     VkImageView poolView = VK_NULL_HANDLE;  // 2D; bind it with depthSampler()
-    ImageHandle poolMap;                    // after addPasses(): the pool in that graph (read it as Sampled)
+    AtlasRect poolBlock;                    // VirtualShadowRequest::poolInAtlas: the pool's block of the atlas, else size 0
+    // After addPasses(): the pool in that graph (read it as Sampled). With the pool in the atlas
+    // it is the atlas's last version, ShadowPass::atlasMap().
+    ImageHandle poolMap;
     VkDescriptorBufferInfo uniforms{};      // the PenumbraVirtual block for the view planned (std140)
     VkDescriptorBufferInfo table{};         // the page table (std430 uint[])
 };
@@ -316,7 +327,7 @@ public:
     // R32_SFLOAT image of that size ("<name>.mask"; 1 where nothing is covered).
     ImageHandle addVirtualMask(RenderGraph& graph, uint64_t id, ImageHandle positions, ImageHandle normals);
     const VirtualShadowOutputs* findVirtual(uint64_t id) const;
-    size_t virtualBytes() const;  // the pools' bytes
+    size_t virtualBytes() const;  // the bytes of the pools that are images of their own (a pool in the atlas is in atlasBytes())
 
     const std::deque<ShadowLightOutputs>& lights() const { return outputs_; }  // this frame's, in plan() order
     const ShadowLightOutputs* find(uint64_t id) const;
@@ -435,10 +446,12 @@ private:
     std::map<std::pair<uint64_t, int>, PlanMemo> planMemo_;
     const ShadowPlan& planCached(uint64_t id, int slot, const Light& light, const ShadowScene& scene, const ShadowView& view,
                                  const ShadowSettings& settings);
-    void addAtlasPass(RenderGraph& graph, const ResourceState& initial, bool record);
+    ImageHandle addAtlasPass(RenderGraph& graph, const ResourceState& initial);
+    void publishAtlas(ImageHandle atlas);  // the atlas lights' map handle and atlasMap()
     ShadowAtlasInfo atlasInfo_{};
     Image atlas_{};
     VkImageView atlasView_ = VK_NULL_HANDLE;
+    VkImageView atlasPoolView_ = VK_NULL_HANDLE;  // 2D: the virtual pools in the atlas read through it
     std::unique_ptr<ShadowAtlasLayout> atlasLayout_;
     std::map<uint64_t, AtlasLight> atlasLights_;
     std::vector<AtlasPlanned> atlasPlanned_;
@@ -454,7 +467,8 @@ private:
         std::unique_ptr<VirtualShadowMap> map;
         VirtualShadowInfo info;
         VkFormat format = VK_FORMAT_UNDEFINED;
-        Image pool{};
+        Image pool{};                        // none when the pool is a block of the atlas
+        AtlasRect block;                     // poolInAtlas: the pool's block of the atlas
         bool poolEverDrawn = false;
         std::vector<Buffer> marks;           // Readback, one a frame slot: a bit a window page
         Buffer ring{};                       // Upload: framesInFlight slots of the block and the page table
@@ -483,7 +497,9 @@ private:
     };
     Result<void> ensureVirtualPipelines();
     Result<VirtualLight*> virtualLightFor(const VirtualShadowRequest& r, const VirtualShadowInfo& info);
-    void addVirtualPagePass(RenderGraph& graph, VirtualPlanned& p);
+    // The pool's pages drawn; returns `atlas` after them (a pool in the atlas draws into it).
+    ImageHandle addVirtualPagePass(RenderGraph& graph, VirtualPlanned& p, ImageHandle atlas);
+    void retireVirtual(std::map<uint64_t, VirtualLight>::iterator it);  // its atlas block given back
     void destroyVirtual(VirtualLight& v);
     std::map<uint64_t, VirtualLight> virtualLights_;
     std::vector<std::pair<uint64_t, VirtualLight>> retiredVirtual_;  // (frame retired, light)

@@ -69,8 +69,9 @@ struct VirtualShadowUniforms {
     glm::vec4 depth{0.0f};   // x the eye's depth 0..1 in the light's range, y 1 / range (1/m), z normal offset (texels), w strength
     glm::vec4 select{0.0f};  // x level 0's reach (m), y pixel angle / texelsPerPixel, z level 0's texel (m), w levels
     glm::uvec4 dims{0u};     // x pages per side, y texels per page, z pool side (pages), w levels
+    glm::uvec4 pool{0u};     // xy the pool's first texel in the image it lives in (0, 0 own; a shadow atlas block's corner)
 };
-static_assert(sizeof(VirtualShadowUniforms) == 368);
+static_assert(sizeof(VirtualShadowUniforms) == 384);
 
 // One page to draw this frame: its light clip matrix (world space, Vulkan clip, depth 0..1) and
 // where it goes in the pool.
