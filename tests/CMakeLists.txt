@@ -225,6 +225,11 @@ penumbra_bad_input(unknown_scene "unknown built-in scene" no_such_scene no_such_
 penumbra_bad_input(nan_option "is not a finite number" --bias-slope default --bias-slope nan)
 penumbra_bad_input(moment_blur "is out of range" --moment-blur default --technique moments --moment-blur 17)
 penumbra_bad_input(virtual_texels "is out of range" --virtual-texels default --technique virtual --virtual-texels 0)
+penumbra_bad_input(virtual_pages "is not a square number" "--virtual-pages 300" default --technique virtual --virtual-pages 300)
+penumbra_bad_input(virtual_pool "is not one of own, atlas" "--virtual-pool 'gpu'" default --technique virtual --virtual-pool gpu)
+penumbra_bad_input(virtual_pool_too_big "more than half the 4096^2 atlas's side (at most 256 pages)" "--virtual-pages 1024"
+                   default --technique virtual --virtual-pool atlas --virtual-pages 1024)
+penumbra_bad_input(virtual_without_technique "is for --technique virtual" --virtual-pool default --virtual-pool atlas)
 penumbra_bad_input(moment_bias_nan "is not a finite number" --moment-bias default --technique moments --moment-bias nan)
 penumbra_bad_input(two_scenes "unexpected argument" "'cube_on_plane'" default cube_on_plane)
 penumbra_bad_input(no_scene "missing SCENE" SCENE)
@@ -501,6 +506,16 @@ penumbra_run_then_check(view.virtual.check "gpu;shadow"
   OUTPUTS ${view_virtual}.png
   CHECK $<TARGET_FILE:penumbra_check_outputs> png ${view_virtual}.png 320 180
   STDOUT_HAS "5 frames at 320x180" "acne 0.0000% (0) leaks 0.0000% (0)")
+# The same with its pool in a block of the shadow atlas (--virtual-pool atlas): the block is
+# the far corner, so the pool's origin in the atlas is read.
+set(view_virtual_atlas ${CMAKE_CURRENT_BINARY_DIR}/out/view_virtual_atlas)
+penumbra_run_then_check(view.virtual_atlas.check "gpu;shadow"
+  RUN $<TARGET_FILE:penumbra-view> default --technique virtual --virtual-pool atlas --width 320 --height 180 --check --validate
+      --out ${view_virtual_atlas}.png
+  OUTPUTS ${view_virtual_atlas}.png
+  CHECK $<TARGET_FILE:penumbra_check_outputs> png ${view_virtual_atlas}.png 320 180
+  STDOUT_HAS "virtual pool: 256 pages in the shadow atlas's 2048^2 block at (2048, 2048)" "frame 3 virtual pages:"
+             "acne 0.0000% (0) leaks 0.0000% (0)")
 # One pose by --time, checked against the ray cast (--check) with its stats.
 penumbra_run_then_check(view.animated.time "gpu;scene"
   RUN $<TARGET_FILE:penumbra-view> animated --time 0.6 --width 320 --height 180 --check --validate

@@ -98,7 +98,7 @@ double asPrinted(float v) {
 
 std::string usage() {
     const ShadowSettings d;
-    char defaults[1024];
+    char defaults[2048];
     std::snprintf(defaults, sizeof defaults,
                   "  --bias-constant C     raster depth bias constant factor (default %g)\n"
                   "  --bias-slope S        raster depth bias slope factor (default %g)\n"
@@ -108,7 +108,12 @@ std::string usage() {
                   "  --moment-bleed C      moments: light bleeding reduction 0..0.9 (default %g)\n"
                   "  --moment-downsample D moments: 1, or 2 for half the map's resolution (default %u)\n"
                   "  --virtual-texels T    virtual (a sun's virtual shadow map): texels across a pixel, 0.25..16 (default 2);\n"
-                  "                        it renders at least 5 frames, as its first pages come two frames later\n",
+                  "                        it renders at least 5 frames, as its first pages come two frames later\n"
+                  "  --virtual-pages N     virtual: pages of 128^2 texels in the pool, a square number 1..65536\n"
+                  "                        (default 1024: 64 MiB in D32; 256 with --virtual-pool atlas)\n"
+                  "  --virtual-pool P      virtual: own (an image of its own, default) | atlas (a block of the\n"
+                  "                        4096^2 shadow atlas the spot and point lights' tiles share, at most 2048^2:\n"
+                  "                        256 pages)\n",
                   double(d.biasConstant), double(d.biasSlope), double(d.normalOffsetTexels), d.momentBlurTexels,
                   double(d.momentBias), double(d.momentBleedReduction), d.momentDownsample);
     return std::string(kUsageHead) + defaults + kUsageTail;
@@ -160,6 +165,18 @@ void printShadowLog(const Scene& scene, const tools::RenderRequest& req, const s
                     scene.lights[order[k]].name.c_str(), renders[k], passes[k], log.size() - renders[k]);
 }
 
+// A sun's virtual shadow map (--technique virtual): each frame's pages, and where the pool is.
+void printVirtualLog(const tools::RenderRequest& req, const std::vector<tools::FrameShadowLog>& log) {
+    for (size_t f = 0; f < log.size(); ++f) {
+        const VirtualShadowMap::Stats& st = log[f].virtualStats;
+        std::printf("frame %zu virtual pages: %u asked, %u cached, %u drawn, %u unserved\n", f, st.requested, st.cached, st.drawn,
+                    st.unserved);
+    }
+    const AtlasRect b = log.empty() ? AtlasRect{} : log.back().virtualPoolBlock;
+    if (b.size) std::printf("virtual pool: %u pages in the shadow atlas's %u^2 block at (%u, %u)\n", req.virtualShadows->physicalPages, b.size, b.x, b.y);
+    else std::printf("virtual pool: %u pages in an image of its own\n", req.virtualShadows->physicalPages);
+}
+
 int fail(int code, const std::string& message) { return tools::fail(kTool, code, message); }
 int fail(const Error& error) { return tools::fail(kTool, error); }
 
@@ -174,7 +191,7 @@ int run(int argc, char** argv) {
                                     "texels-per-pixel", "planar-offset", "planar-opacity", "planar-bias-constant",
                                     "planar-bias-slope", "lightmap-filter", "texel-size", "lightmap-view",
                                     "renderdoc-capture", "tone-map", "time", "animation", "fps", "moment-blur", "moment-bias",
-                                    "moment-bleed", "moment-downsample", "virtual-texels"});
+                                    "moment-bleed", "moment-downsample", "virtual-texels", "virtual-pages", "virtual-pool"});
     if (!args) return fail(2, args.error().message);
     if (args->flag("help")) {
         std::fputs(usage().c_str(), stdout);
@@ -214,8 +231,10 @@ int run(int argc, char** argv) {
     auto momentBias = args->number("moment-bias", defaults.momentBias, 0, 0.1);
     auto momentBleed = args->number("moment-bleed", defaults.momentBleedReduction, 0, 0.9);
     auto virtualTexels = args->number("virtual-texels", 2, 0.25, 16);
+    const std::string virtualPool = args->string("virtual-pool", "own");
+    auto virtualPages = args->integer("virtual-pages", virtualPool == "atlas" ? 256 : 1024, 1, 65536);
     for (const Result<long>* r : {&width, &height, &frames, &res, &light, &camera, &pcfTaps, &poissonTaps, &blockerTaps,
-                                  &filterTaps, &cascades, &momentBlur, &momentDownsample})
+                                  &filterTaps, &cascades, &momentBlur, &momentDownsample, &virtualPages})
         if (!*r) return fail(2, r->error().message);
     for (const Result<double>* r : {&biasC, &biasS, &offset, &radius, &sunAngle, &exposure, &poissonRadius, &lambda,
                                     &distance, &strength, &tpp, &momentBias, &momentBleed, &virtualTexels})
@@ -256,6 +275,8 @@ int run(int argc, char** argv) {
     if (!shadowColor) return fail(shadowColor.error());
     req.shadows.color = glm::vec3(float((*shadowColor)[0]), float((*shadowColor)[1]), float((*shadowColor)[2]));
     const std::string technique = args->string("technique", "pcf");
+    for (const char* o : {"virtual-texels", "virtual-pages", "virtual-pool"})
+        if (args->has(o) && technique != "virtual") return fail(2, std::string("--") + o + " is for --technique virtual");
     if (technique == "none") req.shadows.enabled = false;
     else if (technique == "hard") req.shadows.filter = ShadowFilter::Hard;
     else if (technique == "pcf") req.shadows.filter = ShadowFilter::Bilinear;
@@ -269,7 +290,19 @@ int run(int argc, char** argv) {
         info.levels = 16;
         info.level0Extent = 0.0;
         info.texelsPerPixel = *virtualTexels;
+        const auto poolSide = uint32_t(std::lround(std::sqrt(double(*virtualPages))));
+        if (uint64_t(poolSide) * poolSide != uint64_t(*virtualPages))
+            return fail(2, "--virtual-pages " + std::to_string(*virtualPages) + " is not a square number (the pool is a square of pages)");
+        info.physicalPages = uint32_t(*virtualPages);
+        if (virtualPool != "own" && virtualPool != "atlas") return fail(2, "--virtual-pool '" + virtualPool + "' is not one of own, atlas");
+        const uint32_t atlasSide = ShadowAtlasInfo{}.size;
+        if (virtualPool == "atlas" && nextPowerOfTwo(poolSide * info.pageTexels) > atlasSide / 2)
+            return fail(2, "--virtual-pages " + std::to_string(*virtualPages) + " with --virtual-pool atlas needs a block of " +
+                               std::to_string(nextPowerOfTwo(poolSide * info.pageTexels)) + "^2, more than half the " +
+                               std::to_string(atlasSide) + "^2 atlas's side (at most " +
+                               std::to_string((atlasSide / 2 / info.pageTexels) * (atlasSide / 2 / info.pageTexels)) + " pages)");
         req.virtualShadows = info;
+        req.virtualPoolInAtlas = virtualPool == "atlas";
         if (!args->has("frames")) req.frames = 5;  // the first frame's pages are drawn in its third
         req.timing = req.timing || req.frames > 1;
     } else if (technique == "lightmap") {
@@ -512,6 +545,7 @@ int run(int argc, char** argv) {
         *scene = std::move(*last);
         printShadowLog(*scene, req, frame->frameLog);
     }
+    if (req.virtualShadows) printVirtualLog(req, frame->frameLog);
     if (capture) {
         auto path = capture->finish();
         if (!path) return fail(path.error());
