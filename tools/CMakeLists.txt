@@ -61,7 +61,9 @@ penumbra_compile_shaders(
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_depth.vert ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_compare.vert
           ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_compare.frag ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_main.vert
           ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_main.frag ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_instanced.vert
-          ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_skinned.vert)
+          ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_skinned.vert ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_cascades.vert
+          ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_cascades.frag ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_cube.vert
+          ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_cube.frag)
 add_custom_target(floor_shaders DEPENDS ${floor_spv})
 add_library(penumbra_floors STATIC bench/floors.cpp)
 add_dependencies(penumbra_floors floor_shaders)

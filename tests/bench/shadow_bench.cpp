@@ -392,6 +392,62 @@ int main(int argc, char** argv) {
             scaling += std::to_string(field.triangleCount()) + ",floor " + series + "," + std::to_string(floorMs) + "\n";
         }
     }
+    // 5b. The same frame for the lights of several layers, on the peer-like field (10k when
+    //     quick): the sun's cascades (blend 0, so that each pixel makes one cascade's lookups, as
+    //     the floor does; and the default blend band beside it) and a point light's own cube map
+    //     (lightList off), 2048^2 D16 a layer. The floor draws every layer Penumbra draws and
+    //     picks each pixel's cascade by view depth or its face by major axis (Floors::layersPass).
+    if (!o.momentsOnly && !o.lightOnly) {
+        std::printf("\nframe, several layers (%ux%u, 2048^2 D16)               frame ms  floor ms   ratio  target\n", o.quick ? 320u : 1280u,
+                    o.quick ? 180u : 720u);
+        struct LayersCase { const char* name; LightType type; uint32_t cascades; float blend; size_t filter; };
+        std::vector<LayersCase> layersCases;
+        for (size_t c = 0; c < 3; ++c) {
+            layersCases.push_back({"sun, 2 cascades", LightType::Directional, 2, 0.0f, c});
+            layersCases.push_back({"point, cube", LightType::Point, 1, 0.0f, c});
+        }
+        layersCases.push_back({"sun, 4 cascades", LightType::Directional, 4, 0.0f, 1});
+        layersCases.push_back({"sun, 2 cascades, blend 0.1", LightType::Directional, 2, 0.1f, 1});
+        if (o.quick) layersCases = {layersCases[1], layersCases[2]};  // 2x2 on the cube, hard on the cascades
+        const size_t tris = o.quick ? 10000 : 50000;
+        for (const LayersCase& lc : layersCases) {
+            const FrameCase& c = frameCases[lc.filter];
+            const Scene field = test::casterField(tris, lc.type);
+            tools::RenderRequest req;
+            req.width = o.quick ? 320 : 1280;
+            req.height = o.quick ? 180 : 720;
+            req.frames = o.frames;
+            req.timing = true;
+            req.lightList = false;  // the point light's own cube map
+            req.shadows.resolution = 2048;
+            req.shadows.format = VK_FORMAT_D16_UNORM;
+            req.shadows.filter = c.filter;
+            req.shadows.pcfSize = 3;
+            req.shadows.cache = false;
+            req.shadows.cascades = lc.cascades;
+            req.shadows.cascadeBlend = lc.blend;
+            std::vector<double> frames, floorsMs;
+            for (int round = 0; round < (o.quick ? 1 : 3); ++round) {
+                auto r = tools::renderOffscreen(**dev, field, req);
+                if (!r) {
+                    std::fprintf(stderr, "%s\n", r.error().describe().c_str());
+                    return 1;
+                }
+                frames.push_back(lightPassMs(*r) + r->medianMs["main"]);
+                floorsMs.push_back(floors.layersPass(field, r->shadow, VK_FORMAT_D16_UNORM, r->proj * r->view, r->view, field.lights[0],
+                                                     c.taps, c.linear, req.width, req.height, o.frames));
+            }
+            const double frame = medianOf(frames), floorMs = medianOf(floorsMs);
+            char name[96];
+            std::snprintf(name, sizeof name, "%zu tris, %s, %s", field.triangleCount(), lc.name, c.name);
+            std::printf("%-58s %8.2f  %8.2f  %5.2fx  %4.1fx %s\n", name, frame, floorMs, frame / floorMs, c.target,
+                        frame / floorMs <= c.target ? "met" : "not met");
+            check(positive(frame) && positive(floorMs), std::string(name) + ": frame " + std::to_string(frame) + " ms, floor " +
+                                                            std::to_string(floorMs) + " ms");
+            csv += std::string("frame,") + name + "," + std::to_string(frame) + "," + std::to_string(floorMs) + "," +
+                   std::to_string(frame / floorMs) + ",target " + std::to_string(c.target) + "\n";
+        }
+    }
     if (!o.csv.empty()) std::ofstream(o.csv) << csv;
     if (!o.scalingCsv.empty()) std::ofstream(o.scalingCsv) << scaling;
     bench::checkValidation("penumbra_bench_shadow", **dev);

@@ -10,6 +10,10 @@
 #include "spv/bare_skinned_vert.h"
 #include "spv/bare_main_frag.h"
 #include "spv/bare_main_vert.h"
+#include "spv/bare_cascades_frag.h"
+#include "spv/bare_cascades_vert.h"
+#include "spv/bare_cube_frag.h"
+#include "spv/bare_cube_vert.h"
 
 #include <cstring>
 
@@ -168,6 +172,11 @@ Floors::Floors(StandaloneDevice& d) : dev(d) {
     for (VkFormat f : {VK_FORMAT_D32_SFLOAT, VK_FORMAT_D16_UNORM})
         framePipes[f] = {pipeline(ctx, depthLayout, dv, VK_NULL_HANDLE, VK_FORMAT_UNDEFINED, f, 24),
                          pipeline(ctx, mainLayout, mv, mf, VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_D32_SFLOAT, 24)};
+    VkShaderModule kv = module(ctx, bare_cascades_vert_spv), kf = module(ctx, bare_cascades_frag_spv),
+                   uv = module(ctx, bare_cube_vert_spv), uf = module(ctx, bare_cube_frag_spv);
+    cascadesPipe = pipeline(ctx, mainLayout, kv, kf, VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_D32_SFLOAT, 24);
+    cubePipe = pipeline(ctx, mainLayout, uv, uf, VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_D32_SFLOAT, 24);
+    for (VkShaderModule m : {kv, kf, uv, uf}) vk.vkDestroyShaderModule(ctx.device(), m, nullptr);
     // The draw floor's instanced pipeline: positions per vertex, a clip-from-object matrix per instance.
     VkShaderModule iv = module(ctx, bare_instanced_vert_spv), sv = module(ctx, bare_skinned_vert_spv);
     {
@@ -216,7 +225,8 @@ Floors::Floors(StandaloneDevice& d) : dev(d) {
 Floors::~Floors() {
     const Context& ctx = dev.context();
     const VulkanFunctions& vk = ctx.vk();
-    for (VkPipeline p : {depth, compare, instancedPipe, skinnedPipe, skinPlainPipe}) vk.vkDestroyPipeline(ctx.device(), p, nullptr);
+    for (VkPipeline p : {depth, compare, instancedPipe, skinnedPipe, skinPlainPipe, cascadesPipe, cubePipe})
+        vk.vkDestroyPipeline(ctx.device(), p, nullptr);
     for (auto& [f, p] : framePipes)
         for (VkPipeline q : {p.first, p.second}) vk.vkDestroyPipeline(ctx.device(), q, nullptr);
     for (VkPipelineLayout l : {depthLayout, compareLayout, mainLayout, skinLayout}) vk.vkDestroyPipelineLayout(ctx.device(), l, nullptr);
@@ -311,11 +321,9 @@ double Floors::comparePass(uint32_t taps, uint32_t w, uint32_t h, uint32_t frame
 
 
 
-double Floors::framePass(const Scene& scene, const ShadowPlan& plan, VkFormat format, const glm::dmat4& clipFromWorld,
-                         const glm::dvec3& lightPosition, uint32_t taps, bool linear, uint32_t w, uint32_t h, uint32_t frames) {
-    const Context& ctx = dev.context();
-    if (!framePipes.count(format) || plan.layers != 1) return -1;
-    // The triangles in world space, each vertex its position and normal.
+namespace {
+// The triangles in world space, each vertex its position and normal.
+std::vector<glm::vec3> worldTriangles(const Scene& scene) {
     std::vector<glm::vec3> world;
     for (const MeshInstance& inst : scene.instances) {
         const Mesh& m = scene.meshes[inst.mesh];
@@ -325,6 +333,15 @@ double Floors::framePass(const Scene& scene, const ShadowPlan& plan, VkFormat fo
             world.push_back(glm::vec3(glm::normalize(normalFrom * glm::dvec3(m.normals[i]))));
         }
     }
+    return world;
+}
+}  // namespace
+
+double Floors::framePass(const Scene& scene, const ShadowPlan& plan, VkFormat format, const glm::dmat4& clipFromWorld,
+                         const glm::dvec3& lightPosition, uint32_t taps, bool linear, uint32_t w, uint32_t h, uint32_t frames) {
+    const Context& ctx = dev.context();
+    if (!framePipes.count(format) || plan.layers != 1) return -1;
+    const std::vector<glm::vec3> world = worldTriangles(scene);
     struct Block {
         glm::mat4 clip, light;
         glm::vec4 lightPosition, params;
@@ -383,6 +400,94 @@ double Floors::framePass(const Scene& scene, const ShadowPlan& plan, VkFormat fo
         double t = 0;
         for (const PassTiming& pt : g.readTimings())
             if (pt.pass == "bare.frame.depth" || pt.pass == "bare.frame.main") t += pt.ms;
+        totals.push_back(t);
+    }
+    destroyBuffer(ctx, vb);
+    destroyBuffer(ctx, *ubo);
+    return median(totals);
+}
+
+double Floors::layersPass(const Scene& scene, const ShadowPlan& plan, VkFormat format, const glm::dmat4& clipFromWorld,
+                          const glm::dmat4& viewFromWorld, const Light& light, uint32_t taps, bool linear, uint32_t w, uint32_t h,
+                          uint32_t frames) {
+    const Context& ctx = dev.context();
+    const bool cube = light.type == LightType::Point;
+    if (!framePipes.count(format) || (cube ? plan.layers != 6 : plan.layers < 1 || plan.layers > 4)) return -1;
+    const std::vector<glm::vec3> world = worldTriangles(scene);
+    struct Block {
+        glm::mat4 clip, light[6];
+        glm::vec4 light4, params, splits, depthRow;
+    } block{};
+    block.clip = glm::mat4(clipFromWorld);
+    for (uint32_t l = 0; l < plan.layers; ++l) block.light[l] = glm::mat4(plan.clipFromWorld[l]);
+    block.light4 = cube ? glm::vec4(glm::vec3(light.position), 1.0f) : glm::vec4(glm::vec3(-glm::normalize(light.direction)), 0.0f);
+    block.params = glm::vec4(float(taps), 1.0f / float(plan.resolution), float(plan.layers), 0.0f);
+    for (uint32_t l = 0; l < 4; ++l) block.splits[int(l)] = float(plan.splits[l]);
+    // View depth: -z in view space, the third row of viewFromWorld negated.
+    block.depthRow = glm::vec4(glm::dvec4(-viewFromWorld[0][2], -viewFromWorld[1][2], -viewFromWorld[2][2], -viewFromWorld[3][2]));
+    Buffer vb = uploadVertices(dev, world, "bench.bare.layers.vertices");
+    auto ubo = createBuffer(ctx, sizeof block, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryUsage::Upload, "bench.bare.layers.block");
+    if (!ubo) return -1;
+    std::memcpy(ubo->mapped, &block, sizeof block);
+    const uint32_t count = uint32_t(world.size() / 2);
+    const VkPipeline depthPipe = framePipes.at(format).first, mainPipe = cube ? cubePipe : cascadesPipe;
+    GraphOptions go;
+    go.timing = true;
+    RenderGraph g(&ctx, go);
+    std::vector<double> totals;
+    for (uint32_t f = 0; f < frames; ++f) {
+        g.reset();
+        struct M { ImageHandle m; };
+        ImageHandle map;
+        for (uint32_t layer = 0; layer < plan.layers; ++layer) {
+            // Every layer cleared; the faces the plan culls are not drawn (no pixel reads them).
+            const bool drawn = !cube || (plan.faceMask >> layer) & 1u;
+            const auto& d = g.addPass<M>("bare.layers.depth",
+                [&](PassBuilder& b, M& m) {
+                    if (!map.valid()) map = b.createImage("bare.layers.map", {format, plan.resolution, plan.resolution, plan.layers});
+                    AttachmentOptions a;
+                    a.clear.depthStencil = {1.0f, 0};
+                    a.baseLayer = layer;
+                    m.m = b.writeDepth(map, a);
+                },
+                [&, drawn, lightClip = block.light[layer]](PassContext& pc, const M&) {
+                    if (drawn) drawDepth(pc, depthPipe, depthLayout, vb.buffer, count, lightClip);
+                });
+            map = d.m;
+        }
+        g.addPass<M>("bare.layers.main",
+            [&](PassBuilder& b, M& m) {
+                m.m = b.read(map, ImageRead::CompareSampled, kStageFragment);
+                b.writeColor(b.createImage("bare.layers.out", {VK_FORMAT_R8G8B8A8_UNORM, w, h}));
+                AttachmentOptions a;
+                a.clear.depthStencil = {1.0f, 0};
+                a.store = false;
+                b.writeDepth(b.createImage("bare.layers.depthbuffer", {VK_FORMAT_D32_SFLOAT, w, h}), a);
+                b.sideEffect();
+            },
+            [&, linearCompare = linear](PassContext& pc, const M& m) {
+                const VulkanFunctions& vk = pc.context().vk();
+                viewport(pc);
+                vk.vkCmdBindPipeline(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, mainPipe);
+                const VkDescriptorImageInfo ii{linearCompare ? sampler : nearestSampler, pc.view(m.m), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
+                const VkDescriptorBufferInfo bi{ubo->buffer, 0, sizeof block};
+                VkWriteDescriptorSet wr[2]{{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
+                wr[0].descriptorCount = wr[1].descriptorCount = 1;
+                wr[0].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+                wr[0].pImageInfo = &ii;
+                wr[1].dstBinding = 1;
+                wr[1].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+                wr[1].pBufferInfo = &bi;
+                vk.vkCmdPushDescriptorSetKHR(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, mainLayout, 0, 2, wr);
+                const VkDeviceSize zero = 0;
+                vk.vkCmdBindVertexBuffers(pc.cmd(), 0, 1, &vb.buffer, &zero);
+                vk.vkCmdDraw(pc.cmd(), count, 1, 0, 0);
+            });
+        (void)g.compile();
+        (void)dev.submitAndWait([&](VkCommandBuffer cmd) { (void)g.execute(cmd); });
+        double t = 0;
+        for (const PassTiming& pt : g.readTimings())
+            if (pt.pass == "bare.layers.depth" || pt.pass == "bare.layers.main") t += pt.ms;
         totals.push_back(t);
     }
     destroyBuffer(ctx, vb);

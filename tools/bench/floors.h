@@ -30,6 +30,16 @@ public:
     double framePass(const Scene& scene, const ShadowPlan& plan, VkFormat format, const glm::dmat4& clipFromWorld,
                      const glm::dvec3& lightPosition, uint32_t taps, bool linear, uint32_t width, uint32_t height, uint32_t frames);
 
+    // The frame floor for a light of several layers: a sun's cascades (`plan.layers` 1..4, each
+    // pixel in the cascade whose far end, plan.splits, is the first beyond its view depth, from
+    // per-vertex coordinates of every cascade; Lambert toward the sun) or a point light's cube
+    // (each pixel in the face of its direction's major axis, projected per pixel; Lambert toward
+    // the light). The bare depth pass draws every layer of plan.faceMask into a 2D-array map of
+    // `format`; `viewFromWorld` gives the view depth. Otherwise as framePass().
+    double layersPass(const Scene& scene, const ShadowPlan& plan, VkFormat format, const glm::dmat4& clipFromWorld,
+                      const glm::dmat4& viewFromWorld, const Light& light, uint32_t taps, bool linear, uint32_t width, uint32_t height,
+                      uint32_t frames);
+
     // The draw floor (how copies of one mesh reach the GPU): a depth-only pass into a width x
     // height D32 target drawing `mesh` once per matrix of `worldFromObject` through
     // `clipFromWorld`: `instanced` one vkCmdDrawIndexed of them all, the matrices from an
@@ -59,6 +69,7 @@ private:
     VkPipeline depth = VK_NULL_HANDLE, compare = VK_NULL_HANDLE;
     VkSampler sampler = VK_NULL_HANDLE, nearestSampler = VK_NULL_HANDLE;
     std::map<VkFormat, std::pair<VkPipeline, VkPipeline>> framePipes;  // depth (stride 24), main, per map format
+    VkPipeline cascadesPipe = VK_NULL_HANDLE, cubePipe = VK_NULL_HANDLE;  // layersPass()'s main passes
 };
 
 }  // namespace penumbra::tools

@@ -76,7 +76,8 @@ private:
         uint32_t grow = 0, shrink = 0;  // consecutive frames wanting a larger / smaller class
     };
     uint32_t levelOf(uint32_t size) const;  // 0: the whole atlas
-    bool allocate(uint32_t size, AtlasRect& out, bool last = false);  // last: the block farthest from the origin
+    // The lowest free block that holds `size`; `last`: the highest, at its far corner.
+    bool allocate(uint32_t size, AtlasRect& out, bool last = false);
     void release(const AtlasRect& r);
     void resetFree();  // every block free but the reserved ones
 

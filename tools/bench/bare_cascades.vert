@@ -1,0 +1,22 @@
+#version 460
+// The frame floor's main pass for a sun's cascades: world-space positions and normals, the
+// camera's clip position and each cascade's light clip coordinates per vertex. Nothing else.
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+layout(set = 0, binding = 1) uniform U {
+    mat4 clipFromWorld;
+    mat4 lightClipFromWorld[6];
+    vec4 light;     // xyz the direction toward a sun, or a point light's position
+    vec4 params;    // x taps, y texel, z layers
+    vec4 splits;    // cascades: view depth at the far end of each
+    vec4 depthRow;  // view depth = dot(depthRow.xyz, p) + depthRow.w
+} u;
+layout(location = 0) out vec4 lightClip[4];
+layout(location = 4) out vec3 worldNormal;
+layout(location = 5) out vec3 worldPosition;
+void main() {
+    gl_Position = u.clipFromWorld * vec4(position, 1.0);
+    for (int c = 0; c < 4; ++c) lightClip[c] = u.lightClipFromWorld[c] * vec4(position, 1.0);
+    worldNormal = normal;
+    worldPosition = position;
+}
