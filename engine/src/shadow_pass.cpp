@@ -156,18 +156,26 @@ Result<void> ShadowPass::createPipelines(VkFormat format) {
         d.layout = layout_;
         d.depth = format;
         d.depthBias = true;
-        d.depthClamp = ctx_.caps().depthClamp;  // pancaking: casters in front of the near plane still cast
-        d.dynamicStride = true;                 // the host's vertex layout
-        for (const bool run : {false, true}) {
-            d.instanced = run;  // each copy's transform in its run (draw())
-            d.vert = run ? runVert : vert;
-            d.frag = VK_NULL_HANDLE;
-            d.attributes = d.uvOnly = false;  // positions only
-            (run ? pipes.opaqueRun : pipes.opaque) = take(createPipeline(ctx_, d, "penumbra.depth." + f + (run ? ".run" : "")), err);
-            d.vert = run ? maskedRunVert : maskedVert;
-            d.frag = maskedFrag;
-            d.attributes = d.uvOnly = true;
-            (run ? pipes.maskedRun : pipes.masked) = take(createPipeline(ctx_, d, "penumbra.depth.masked." + f + (run ? ".run" : "")), err);
+        d.dynamicStride = true;  // the host's vertex layout
+        // With clamp (pancaking: casters in front of the near plane still cast) where the device
+        // clamps, and without.
+        for (const bool clamp : {false, true}) {
+            if (clamp && !ctx_.caps().depthClamp) continue;
+            d.depthClamp = clamp;
+            DepthPipelineSet& set = pipes.set[clamp];
+            const std::string c = clamp ? ".clamp" : "";
+            for (const bool run : {false, true}) {
+                d.instanced = run;  // each copy's transform in its run (draw())
+                d.vert = run ? runVert : vert;
+                d.frag = VK_NULL_HANDLE;
+                d.attributes = d.uvOnly = false;  // positions only
+                (run ? set.opaqueRun : set.opaque) = take(createPipeline(ctx_, d, "penumbra.depth." + f + c + (run ? ".run" : "")), err);
+                d.vert = run ? maskedRunVert : maskedVert;
+                d.frag = maskedFrag;
+                d.attributes = d.uvOnly = true;
+                (run ? set.maskedRun : set.masked) =
+                    take(createPipeline(ctx_, d, "penumbra.depth.masked." + f + c + (run ? ".run" : "")), err);
+            }
         }
     }
     for (VkShaderModule m : {vert, maskedVert, runVert, maskedRunVert, maskedFrag})
@@ -192,7 +200,8 @@ ShadowPass::~ShadowPass() {
     destroyImage(ctx_, atlas_);
     destroyImage(ctx_, staticAtlas_);
     for (auto& [f, p] : pipes_)
-        for (VkPipeline pipe : {p.opaque, p.masked, p.opaqueRun, p.maskedRun}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
+        for (const DepthPipelineSet& s : p.set)
+            for (VkPipeline pipe : {s.opaque, s.masked, s.opaqueRun, s.maskedRun}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
     for (auto& [r, p] : momentPipes_)
         for (VkPipeline pipe : {p.rows, p.columns}) if (pipe) vk.vkDestroyPipeline(dev, pipe, nullptr);
     for (VkPipelineLayout l : {layout_, momentLayout_, virtualLayout_}) if (l) vk.vkDestroyPipelineLayout(dev, l, nullptr);
@@ -479,10 +488,10 @@ ShadowPass::InstanceData ShadowPass::writeInstances(std::span<const ShadowCaster
     return d;
 }
 
-void ShadowPass::draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat format, std::span<const ShadowCaster> casters,
-                      const InstanceData& instances) const {
+void ShadowPass::draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat format, bool depthClamp,
+                      std::span<const ShadowCaster> casters, const InstanceData& instances) const {
     const VulkanFunctions& vk = ctx_.vk();
-    const auto& pipes = pipes_.at(format);
+    const DepthPipelineSet& pipes = pipes_.at(format).set[depthClamp && ctx_.caps().depthClamp];
     vk.vkCmdSetCullMode(cmd, VK_CULL_MODE_NONE);  // both faces cast: open meshes and thin walls stay opaque
     vk.vkCmdSetFrontFace(cmd, VK_FRONT_FACE_COUNTER_CLOCKWISE);
     const VkDeviceSize instanceStride = sizeof(glm::mat4);
@@ -562,11 +571,12 @@ void ShadowPass::addLightPasses(RenderGraph& graph, const Planned& p, ShadowLigh
                     att.layerCount = 1;
                     data.map = b.writeDepth(map, att);
                 },
-                [this, settings = p.settings, casters, instances, lightClip = plan.clipFromWorld[layer]](PassContext& ctx, const ShadowData&) {
+                [this, settings = p.settings, casters, instances, lightClip = plan.clipFromWorld[layer],
+                 clamp = plan.depthClamp](PassContext& ctx, const ShadowData&) {
                     const VulkanFunctions& vk = ctx.context().vk();
                     setFullViewport(vk, ctx.cmd(), ctx.renderArea());
                     vk.vkCmdSetDepthBias(ctx.cmd(), settings.biasConstant, 0.0f, settings.biasSlope);
-                    draw(ctx.cmd(), lightClip, settings.format, *casters, instances);
+                    draw(ctx.cmd(), lightClip, settings.format, clamp, *casters, instances);
                 });
             map = pass.map;
         }

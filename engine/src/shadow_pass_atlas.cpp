@@ -263,6 +263,7 @@ ImageHandle ShadowPass::addAtlasPass(RenderGraph& graph, const ResourceState& in
         AtlasRect rect;
         glm::dmat4 lightClip;
         ShadowSettings settings;
+        bool depthClamp = false;  // ShadowPlan::depthClamp
         std::shared_ptr<std::vector<ShadowCaster>> casters;
         InstanceData instances;
         bool clear = true;  // else drawn over the static tile copied in
@@ -289,9 +290,10 @@ ImageHandle ShadowPass::addAtlasPass(RenderGraph& graph, const ResourceState& in
             const AtlasRect& r = out.tiles[layer];
             if (!r.size) continue;
             const glm::dmat4& clip = out.plan.clipFromWorld[layer];
-            if (staticOnly) statics.push_back({r, clip, a.settings, staticOnly, staticInstances});
+            const bool clamp = out.plan.depthClamp;
+            if (staticOnly) statics.push_back({r, clip, a.settings, clamp, staticOnly, staticInstances});
             if (!overlay) {
-                draws.push_back({r, clip, a.settings, every, everyInstances});
+                draws.push_back({r, clip, a.settings, clamp, every, everyInstances});
                 continue;
             }
             VkImageCopy c{};
@@ -299,7 +301,7 @@ ImageHandle ShadowPass::addAtlasPass(RenderGraph& graph, const ResourceState& in
             c.srcOffset = c.dstOffset = {int32_t(r.x), int32_t(r.y), 0};
             c.extent = {r.size, r.size, 1};
             copies.push_back(c);
-            draws.push_back({r, clip, a.settings, dynamic, dynamicInstances, false});
+            draws.push_back({r, clip, a.settings, clamp, dynamic, dynamicInstances, false});
         }
     }
     atlasTilesDrawn_ = uint32_t(draws.size());
@@ -320,7 +322,7 @@ ImageHandle ShadowPass::addAtlasPass(RenderGraph& graph, const ResourceState& in
             vk.vkCmdSetViewport(ctx.cmd(), 0, 1, &viewport);
             vk.vkCmdSetScissor(ctx.cmd(), 0, 1, &rect);
             vk.vkCmdSetDepthBias(ctx.cmd(), t.settings.biasConstant, 0.0f, t.settings.biasSlope);
-            draw(ctx.cmd(), t.lightClip, atlasInfo_.format, *t.casters, t.instances);
+            draw(ctx.cmd(), t.lightClip, atlasInfo_.format, t.depthClamp, *t.casters, t.instances);
         }
     };
     struct AtlasData { ImageHandle map; };

@@ -280,7 +280,7 @@ ImageHandle ShadowPass::addVirtualPagePass(RenderGraph& graph, VirtualPlanned& p
             o.clear.depthStencil = {1.0f, 0};
             data.pool = b.writeDepth(out.poolMap, o);
         },
-        [this, planned, side, texels, corner, map = v.map.get()](PassContext& ctx, const PageData&) {
+        [this, planned, side, texels, corner, format = v.format, map = v.map.get()](PassContext& ctx, const PageData&) {
             const VulkanFunctions& vk = ctx.context().vk();
             const VkCommandBuffer cmd = ctx.cmd();
             const ShadowSettings& s = planned->settings;
@@ -306,7 +306,8 @@ ImageHandle ShadowPass::addVirtualPagePass(RenderGraph& graph, VirtualPlanned& p
                     }
                     casters = subset;
                 }
-                draw(cmd, page.clipFromWorld, planned->settings.format, casters, InstanceData{});
+                // Clamped: the depth range is the scene's bounds', grown only when they leave it.
+                draw(cmd, page.clipFromWorld, format, true, casters, InstanceData{});
             }
         });
     out.poolMap = pass.pool;

@@ -236,6 +236,7 @@ void planDirectional(ShadowPlan& plan, const Light& light, const ShadowScene& sc
     for (const glm::dvec3& c : corners(scene.receivers)) zFar = std::min(zFar, (lightView * glm::dvec4(c, 1.0)).z);
     const double depth = std::max(zNear - zFar, 1e-9);
     zNear += depth * 1e-3;  // a margin so the nearest caster is not at exactly depth 0
+    plan.depthClamp = false;  // every caster of the scene's bounds lies behind the near plane
     zFar -= depth * 1e-3;
 
     glm::dvec2 boxLo(1e300), boxHi(-1e300);  // the receivers' light-space rectangle (static)
@@ -353,6 +354,19 @@ void planLocal(ShadowPlan& plan, const Light& light, const ShadowScene& scene, c
     const double near = std::max(distanceToBox(light.position, scene.casters) * 0.5, far * nearFraction);
     plan.nearPlane = near;
     plan.farPlane = far;
+    // Depth clamp only where a caster may lie in front of the near plane: a spot's depth is
+    // along its axis (the least over the casters' box corners, exact for a box), a cube face's is
+    // at least the distance over sqrt(3) (its pyramid's corner direction).
+    if (plan.depthClamp && !scene.casters.empty()) {
+        double nearest = 1e300;
+        if (light.type == LightType::Spot)
+            for (const glm::dvec3& c : corners(scene.casters)) nearest = std::min(nearest, glm::dot(c - light.position, dir));
+        else
+            nearest = distanceToBox(light.position, scene.casters) / std::sqrt(3.0);
+        plan.depthClamp = nearest < near;
+    } else {
+        plan.depthClamp = false;
+    }
     const uint32_t res = boundByScreen(s.resolution, screenCoverage(visible, view), s.texelsPerPixel);
     plan.resolution = res;
     if (light.type == LightType::Spot) {

@@ -111,29 +111,37 @@ int main(int argc, char** argv) {
         req.shadows.resolution = c.res;
         req.shadows.cache = false;
         req.shadows.cascades = 1;
-        // Three rounds, the three in turn (Penumbra, one draw per instance, the bare pass), medians:
-        // on a shared machine a single round of small maps moves by a factor of two.
+        // Five rounds (one when quick) of the three (Penumbra, one draw per instance, the bare
+        // pass), each round starting with the next of them so that none is always first after a
+        // cell's setup; medians of the rounds: on a shared machine a single round of small maps
+        // moves by a factor of two. The plan the bare pass draws comes from one untimed frame.
         std::vector<double> oursMs, bareMs, splitMs;
-        ShadowPlan plan;
-        for (int round = 0; round < 3; ++round) {
-            req.mergeStaticCasters = true;
+        tools::RenderRequest once = req;
+        once.frames = 1;
+        auto planned = tools::renderOffscreen(**dev, scene, once);
+        if (!planned) {
+            std::fprintf(stderr, "%s\n", planned.error().describe().c_str());
+            return 1;
+        }
+        const ShadowPlan plan = planned->shadow;
+        auto penumbraMs = [&](bool merged) -> double {
+            req.mergeStaticCasters = merged;  // off: one draw per instance (ForwardRendererInfo::mergeStaticCasters)
             auto r = tools::renderOffscreen(**dev, scene, req);
             if (!r) {
                 std::fprintf(stderr, "%s\n", r.error().describe().c_str());
-                return 1;
+                return -1;
             }
-            // The same light pass with one draw per instance (ForwardRendererInfo::mergeStaticCasters off).
-            req.mergeStaticCasters = false;
-            auto perDraw = tools::renderOffscreen(**dev, scene, req);
-            if (!perDraw) {
-                std::fprintf(stderr, "%s\n", perDraw.error().describe().c_str());
-                return 1;
+            return lightPassMs(*r);
+        };
+        const int rounds = o.quick ? 1 : 5;
+        for (int round = 0; round < rounds; ++round)
+            for (int k = 0; k < 3; ++k) {
+                switch ((round + k) % 3) {
+                    case 0: oursMs.push_back(penumbraMs(true)); break;
+                    case 1: splitMs.push_back(penumbraMs(false)); break;
+                    default: bareMs.push_back(floors.depthPass(scene, plan, o.frames)); break;
+                }
             }
-            plan = r->shadow;
-            oursMs.push_back(lightPassMs(*r));
-            splitMs.push_back(lightPassMs(*perDraw));
-            bareMs.push_back(floors.depthPass(scene, plan, o.frames));
-        }
         const double ours = medianOf(oursMs), bare = medianOf(bareMs), split = medianOf(splitMs);
         char name[96];
         std::snprintf(name, sizeof name, "%s %u^2 %zu tris", lightTypeName(c.type), c.res, scene.triangleCount());

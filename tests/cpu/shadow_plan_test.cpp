@@ -463,3 +463,67 @@ TEST(ShadowPlan, CubeFacesWithNoReceiverInViewGetNoPass) {
         EXPECT_EQ(planShadow(s.lights[0], sceneOf(s), cam, W, H, settings, true).faceMask, 0x3fu) << "the knob off keeps all six";
     }
 }
+
+// The light pass clamps depth only where a caster may lie in front of the near plane
+// (ShadowPlan::depthClamp). Sound: for random spot and point lights around random caster boxes,
+// a plan without clamp has no point of the box (a 9^3 grid through it) inside a layer's pyramid
+// and nearer than its near plane (clip z < 0 with |x|, |y| <= w). Useful: a spot above its casters,
+// a sun, and a device that cannot clamp plan none.
+TEST(ShadowPlan, DepthClampOnlyWhereACasterMayLieInFrontOfTheNearPlane) {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    size_t withoutClamp = 0, withClamp = 0;
+    for (int k = 0; k < 300; ++k) {
+        Light l;
+        l.type = k % 2 ? LightType::Spot : LightType::Point;
+        l.position = {3 * u(rng), 2 + 2 * u(rng), 3 * u(rng)};
+        l.direction = glm::normalize(glm::dvec3(0.5 * u(rng), -1.0, 0.5 * u(rng)));
+        l.outerConeAngle = float(0.3 + 0.6 * (u(rng) + 1.0));  // up to 1.5 rad
+        l.innerConeAngle = l.outerConeAngle * 0.8f;
+        ShadowScene ss;
+        const glm::dvec3 c(2 * u(rng), 0.5 + u(rng), 2 * u(rng)), half(0.2 + std::abs(u(rng)), 0.2 + std::abs(u(rng)), 0.2 + std::abs(u(rng)));
+        ss.casters.add(c - half);
+        ss.casters.add(c + half);
+        ss.receivers = ss.casters;
+        ss.receivers.add(glm::dvec3(-6, -0.1, -6));
+        ss.receivers.add(glm::dvec3(6, 0.0, 6));
+        Camera cam;
+        cam.position = {0, 8, 9};
+        cam.target = {0, 0, 0};
+        const ShadowPlan plan = planShadow(l, ss, cam, 320, 180, ShadowSettings{}, true);
+        if (!plan.rendered) continue;
+        (plan.depthClamp ? withClamp : withoutClamp) += 1;
+        if (plan.depthClamp) continue;
+        for (uint32_t layer = 0; layer < plan.layers; ++layer)
+            for (int i = 0; i < 729; ++i) {
+                const glm::dvec3 t(double(i % 9) / 8, double(i / 9 % 9) / 8, double(i / 81) / 8);
+                const glm::dvec3 p = ss.casters.min + t * (ss.casters.max - ss.casters.min);
+                const glm::dvec4 clip = plan.clipFromWorld[layer] * glm::dvec4(p, 1.0);
+                const bool inside = clip.w > 0 && std::abs(clip.x) <= clip.w && std::abs(clip.y) <= clip.w;
+                EXPECT_FALSE(inside && clip.z < 0) << "light " << k << " layer " << layer << ": a caster point in front of the near plane, unclamped";
+            }
+    }
+    std::printf("%zu plans without depth clamp, %zu with\n", withoutClamp, withClamp);
+    EXPECT_GT(withoutClamp, 50u);
+    EXPECT_GT(withClamp, 10u);
+    Light down;  // the bench's caster field: a wide spot 6 m above a 20 m field of casters up to 0.7 m
+    down.type = LightType::Spot;
+    down.position = {0.5, 6.0, 0.3};
+    down.direction = {0, -1, 0};
+    down.outerConeAngle = 1.1f;
+    ShadowScene field;
+    field.casters.add(glm::dvec3(-10, 0, -10));
+    field.casters.add(glm::dvec3(10, 0.7, 10));
+    field.receivers = field.casters;
+    Camera above;
+    above.position = {14, 11, 14};
+    above.target = {0, 0, 0};
+    EXPECT_FALSE(planShadow(down, field, above, 640, 360, ShadowSettings{}, true).depthClamp) << "a spot above its casters";
+    Scene sun = *builtinScene("default");
+    EXPECT_FALSE(planShadow(sun.lights[0], sceneOf(sun), sun.cameras[0], 640, 360, ShadowSettings{}, true).depthClamp) << "a sun";
+    Scene room = *builtinScene("pointroom");
+    const ShadowPlan inRoom = planShadow(room.lights[0], sceneOf(room), room.cameras[0], 640, 360, ShadowSettings{}, true);
+    EXPECT_TRUE(inRoom.depthClamp) << "a point light inside its casters' bounds";
+    EXPECT_FALSE(planShadow(room.lights[0], sceneOf(room), room.cameras[0], 640, 360, ShadowSettings{}, false).depthClamp)
+        << "a device that cannot clamp";
+}

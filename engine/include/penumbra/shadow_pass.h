@@ -359,7 +359,7 @@ private:
         VkDeviceSize offset = 0;  // this frame's slot
         uint32_t first = 0;       // the list's first instance in the slot
     };
-    void draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat format, std::span<const ShadowCaster> casters,
+    void draw(VkCommandBuffer cmd, const glm::dmat4& lightClip, VkFormat format, bool depthClamp, std::span<const ShadowCaster> casters,
               const InstanceData& instances) const;
     static bool sameCopy(const ShadowCaster& a, const ShadowCaster& b);
     // The frame's instance buffer: room for `count` more transforms (plan() reserves), and a
@@ -516,8 +516,14 @@ private:
     VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     // Per map format: opaque and alpha-masked casters, each drawn alone or as an instanced run.
-    struct DepthPipelines {
+    struct DepthPipelineSet {
         VkPipeline opaque = VK_NULL_HANDLE, masked = VK_NULL_HANDLE, opaqueRun = VK_NULL_HANDLE, maskedRun = VK_NULL_HANDLE;
+    };
+    // [0] without depth clamp, [1] with it (made only where the device clamps): a map whose
+    // plan has no caster in front of its near plane (ShadowPlan::depthClamp false) draws
+    // without, which lavapipe rasterises 5-10% faster.
+    struct DepthPipelines {
+        DepthPipelineSet set[2];
     };
     std::map<VkFormat, DepthPipelines> pipes_;
     // The moment pass (ShadowFilter::Moments): rows from the map, columns into the moments.

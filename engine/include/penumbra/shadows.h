@@ -133,7 +133,11 @@ struct ShadowPlan {
     std::array<double, 6> texelWorld{};         // ortho: world size of a texel; perspective: at distance 1
     std::array<double, 6> depthRange{};         // ortho: far - near of each layer (world units)
     double nearPlane = 0, farPlane = 0;         // perspective (spot, point)
-    bool depthClamp = false;                    // casters in front of the near plane are clamped to it
+    // The light pass clamps depth (casters in front of the near plane are drawn at it): only a
+    // spot or point light some of whose casters' bounds (ShadowScene::casters) lie nearer than
+    // the near plane, and only where the device clamps; a directional map's depth range holds
+    // every caster. Casters outside ShadowScene::casters are not provided for.
+    bool depthClamp = false;
     // Point: bit f set when cube face f (+X, -X, +Y, -Y, +Z, -Z) gets its light pass
     // (ShadowSettings::cullCubeFaces); the other layers are never sampled. Others: every layer.
     uint32_t faceMask = 0x3f;
