@@ -28,6 +28,7 @@
 #include "floors.h"
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -359,6 +360,29 @@ int main(int argc, char** argv) {
                                     {"box 3x3", ShadowFilter::Box, 9, false, 1.5}};
     const std::vector<size_t> fields = o.momentsOnly || o.lightOnly ? std::vector<size_t>{} : o.quick ? std::vector<size_t>{10000}
                                                                                      : std::vector<size_t>{10000, 50000, 1000000};
+    // Rounds of Penumbra then the floor, each the median of its frames; the medians of the
+    // rounds (a shared machine's slow spell lands on both sides), printed in a column of
+    // `width`, checked and added to the CSV. Returns {frame, floor} ms, or {-1, -1} on an error.
+    auto frameAgainstFloor = [&](const Scene& field, const tools::RenderRequest& req, const FrameCase& c, const std::string& name,
+                                 int width, const std::function<double(const tools::RenderResult&)>& floorOf) -> std::pair<double, double> {
+        std::vector<double> frames, floorsMs;
+        for (int round = 0; round < (o.quick ? 1 : 3); ++round) {
+            auto r = tools::renderOffscreen(**dev, field, req);
+            if (!r) {
+                std::fprintf(stderr, "%s\n", r.error().describe().c_str());
+                return {-1, -1};
+            }
+            frames.push_back(lightPassMs(*r) + r->medianMs["main"]);
+            floorsMs.push_back(floorOf(*r));
+        }
+        const double frame = medianOf(frames), floorMs = medianOf(floorsMs);
+        std::printf("%-*s %8.2f  %8.2f  %5.2fx  %4.1fx %s\n", width, name.c_str(), frame, floorMs, frame / floorMs, c.target,
+                    frame / floorMs <= c.target ? "met" : "not met");
+        check(positive(frame) && positive(floorMs), name + ": frame " + std::to_string(frame) + " ms, floor " + std::to_string(floorMs) + " ms");
+        csv += "frame," + name + "," + std::to_string(frame) + "," + std::to_string(floorMs) + "," + std::to_string(frame / floorMs) +
+               ",target " + std::to_string(c.target) + "\n";
+        return {frame, floorMs};
+    };
     for (size_t tris : fields) {
         const Scene field = test::casterField(tris, LightType::Spot);
         for (const FrameCase& c : frameCases) {
@@ -372,28 +396,13 @@ int main(int argc, char** argv) {
             req.shadows.filter = c.filter;
             req.shadows.pcfSize = 3;
             req.shadows.cache = false;
-            // Rounds of Penumbra then the floor, each the median of its frames; the medians of the
-            // rounds: a shared machine's slow spell lands on both sides.
-            std::vector<double> frames, floorsMs;
-            for (int round = 0; round < (o.quick ? 1 : 3); ++round) {
-                auto r = tools::renderOffscreen(**dev, field, req);
-                if (!r) {
-                    std::fprintf(stderr, "%s\n", r.error().describe().c_str());
-                    return 1;
-                }
-                frames.push_back(lightPassMs(*r) + r->medianMs["main"]);
-                floorsMs.push_back(floors.framePass(field, r->shadow, VK_FORMAT_D16_UNORM, r->proj * r->view, field.lights[0].position,
-                                                    c.taps, c.linear, req.width, req.height, o.frames));
-            }
-            const double frame = medianOf(frames), floorMs = medianOf(floorsMs);
             char name[96];
             std::snprintf(name, sizeof name, "%zu tris, %s", field.triangleCount(), c.name);
-            std::printf("%-36s %8.2f  %8.2f  %5.2fx  %4.1fx %s\n", name, frame, floorMs, frame / floorMs, c.target,
-                        frame / floorMs <= c.target ? "met" : "not met");
-            check(positive(frame) && positive(floorMs), std::string(name) + ": frame " + std::to_string(frame) + " ms, floor " +
-                                                            std::to_string(floorMs) + " ms");
-            csv += std::string("frame,") + name + "," + std::to_string(frame) + "," + std::to_string(floorMs) + "," +
-                   std::to_string(frame / floorMs) + ",target " + std::to_string(c.target) + "\n";
+            const auto [frame, floorMs] = frameAgainstFloor(field, req, c, name, 36, [&](const tools::RenderResult& r) {
+                return floors.framePass(field, r.shadow, VK_FORMAT_D16_UNORM, r.proj * r.view, field.lights[0].position, c.taps, c.linear,
+                                        req.width, req.height, o.frames);
+            });
+            if (frame < 0) return 1;
             std::string series = c.name;  // short enough for the plot's legend
             if (const size_t cut = series.find(" ("); cut != std::string::npos) series.resize(cut);
             scaling += std::to_string(field.triangleCount()) + ",Penumbra " + series + "," + std::to_string(frame) + "\n";
@@ -434,26 +443,13 @@ int main(int argc, char** argv) {
             req.shadows.cache = false;
             req.shadows.cascades = lc.cascades;
             req.shadows.cascadeBlend = lc.blend;
-            std::vector<double> frames, floorsMs;
-            for (int round = 0; round < (o.quick ? 1 : 3); ++round) {
-                auto r = tools::renderOffscreen(**dev, field, req);
-                if (!r) {
-                    std::fprintf(stderr, "%s\n", r.error().describe().c_str());
-                    return 1;
-                }
-                frames.push_back(lightPassMs(*r) + r->medianMs["main"]);
-                floorsMs.push_back(floors.layersPass(field, r->shadow, VK_FORMAT_D16_UNORM, r->proj * r->view, r->view, field.lights[0],
-                                                     c.taps, c.linear, req.width, req.height, o.frames));
-            }
-            const double frame = medianOf(frames), floorMs = medianOf(floorsMs);
             char name[96];
             std::snprintf(name, sizeof name, "%zu tris, %s, %s", field.triangleCount(), lc.name, c.name);
-            std::printf("%-58s %8.2f  %8.2f  %5.2fx  %4.1fx %s\n", name, frame, floorMs, frame / floorMs, c.target,
-                        frame / floorMs <= c.target ? "met" : "not met");
-            check(positive(frame) && positive(floorMs), std::string(name) + ": frame " + std::to_string(frame) + " ms, floor " +
-                                                            std::to_string(floorMs) + " ms");
-            csv += std::string("frame,") + name + "," + std::to_string(frame) + "," + std::to_string(floorMs) + "," +
-                   std::to_string(frame / floorMs) + ",target " + std::to_string(c.target) + "\n";
+            const auto [frame, floorMs] = frameAgainstFloor(field, req, c, name, 58, [&](const tools::RenderResult& r) {
+                return floors.layersPass(field, r.shadow, VK_FORMAT_D16_UNORM, r.proj * r.view, r.view, field.lights[0], c.taps, c.linear,
+                                         req.width, req.height, o.frames);
+            });
+            if (frame < 0) return 1;
         }
     }
     if (!o.csv.empty()) std::ofstream(o.csv) << csv;

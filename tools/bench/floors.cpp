@@ -335,6 +335,51 @@ std::vector<glm::vec3> worldTriangles(const Scene& scene) {
     }
     return world;
 }
+
+// The frame floors' main pass: `count` interleaved vertices of `vb` drawn with `pipe`, the map
+// (compare-sampled through `sampler`) at binding 0 and `ubo` at 1, into a colour and a depth
+// target of w x h. Returns nothing: its time is read by the pass's name.
+void addMainPass(RenderGraph& g, const char* name, ImageHandle map, uint32_t w, uint32_t h, VkPipeline pipe, VkPipelineLayout layout,
+                 VkSampler sampler, VkBuffer ubo, VkDeviceSize uboSize, VkBuffer vb, uint32_t count) {
+    struct M { ImageHandle m; };
+    g.addPass<M>(name,
+        [&](PassBuilder& b, M& m) {
+            m.m = b.read(map, ImageRead::CompareSampled, kStageFragment);
+            b.writeColor(b.createImage(std::string(name) + ".out", {VK_FORMAT_R8G8B8A8_UNORM, w, h}));
+            AttachmentOptions a;
+            a.clear.depthStencil = {1.0f, 0};
+            a.store = false;
+            b.writeDepth(b.createImage(std::string(name) + ".depth", {VK_FORMAT_D32_SFLOAT, w, h}), a);
+            b.sideEffect();
+        },
+        [=](PassContext& pc, const M& m) {
+            const VulkanFunctions& vk = pc.context().vk();
+            viewport(pc);
+            vk.vkCmdBindPipeline(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, pipe);
+            const VkDescriptorImageInfo ii{sampler, pc.view(m.m), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
+            const VkDescriptorBufferInfo bi{ubo, 0, uboSize};
+            VkWriteDescriptorSet wr[2]{{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
+            wr[0].descriptorCount = wr[1].descriptorCount = 1;
+            wr[0].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+            wr[0].pImageInfo = &ii;
+            wr[1].dstBinding = 1;
+            wr[1].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+            wr[1].pBufferInfo = &bi;
+            vk.vkCmdPushDescriptorSetKHR(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, layout, 0, 2, wr);
+            const VkDeviceSize zero = 0;
+            vk.vkCmdBindVertexBuffers(pc.cmd(), 0, 1, &vb, &zero);
+            vk.vkCmdDraw(pc.cmd(), count, 1, 0, 0);
+        });
+}
+// Runs the graph once and returns the GPU ms of the passes named `a` or `b`.
+double executeTimed(StandaloneDevice& dev, RenderGraph& g, const char* a, const char* b) {
+    (void)g.compile();
+    (void)dev.submitAndWait([&](VkCommandBuffer cmd) { (void)g.execute(cmd); });
+    double t = 0;
+    for (const PassTiming& pt : g.readTimings())
+        if (pt.pass == a || pt.pass == b) t += pt.ms;
+    return t;
+}
 }  // namespace
 
 double Floors::framePass(const Scene& scene, const ShadowPlan& plan, VkFormat format, const glm::dmat4& clipFromWorld,
@@ -367,40 +412,9 @@ double Floors::framePass(const Scene& scene, const ShadowPlan& plan, VkFormat fo
                 m.m = b.writeDepth(b.createImage("bare.frame.map", {format, plan.resolution, plan.resolution}), a);
             },
             [&, lightClip = block.light](PassContext& pc, const M&) { drawDepth(pc, depthPipe, depthLayout, vb.buffer, count, lightClip); });
-        g.addPass<M>("bare.frame.main",
-            [&](PassBuilder& b, M& m) {
-                m.m = b.read(d.m, ImageRead::CompareSampled, kStageFragment);
-                b.writeColor(b.createImage("bare.frame.out", {VK_FORMAT_R8G8B8A8_UNORM, w, h}));
-                AttachmentOptions a;
-                a.clear.depthStencil = {1.0f, 0};
-                a.store = false;
-                b.writeDepth(b.createImage("bare.frame.depth", {VK_FORMAT_D32_SFLOAT, w, h}), a);
-                b.sideEffect();
-            },
-            [&, linearCompare = linear](PassContext& pc, const M& m) {
-                const VulkanFunctions& vk = pc.context().vk();
-                viewport(pc);
-                vk.vkCmdBindPipeline(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, mainPipe);
-                const VkDescriptorImageInfo ii{linearCompare ? sampler : nearestSampler, pc.view(m.m), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
-                const VkDescriptorBufferInfo bi{ubo->buffer, 0, sizeof block};
-                VkWriteDescriptorSet wr[2]{{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
-                wr[0].descriptorCount = wr[1].descriptorCount = 1;
-                wr[0].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-                wr[0].pImageInfo = &ii;
-                wr[1].dstBinding = 1;
-                wr[1].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-                wr[1].pBufferInfo = &bi;
-                vk.vkCmdPushDescriptorSetKHR(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, mainLayout, 0, 2, wr);
-                const VkDeviceSize zero = 0;
-                vk.vkCmdBindVertexBuffers(pc.cmd(), 0, 1, &vb.buffer, &zero);
-                vk.vkCmdDraw(pc.cmd(), count, 1, 0, 0);
-            });
-        (void)g.compile();
-        (void)dev.submitAndWait([&](VkCommandBuffer cmd) { (void)g.execute(cmd); });
-        double t = 0;
-        for (const PassTiming& pt : g.readTimings())
-            if (pt.pass == "bare.frame.depth" || pt.pass == "bare.frame.main") t += pt.ms;
-        totals.push_back(t);
+        addMainPass(g, "bare.frame.main", d.m, w, h, mainPipe, mainLayout, linear ? sampler : nearestSampler, ubo->buffer, sizeof block,
+                    vb.buffer, count);
+        totals.push_back(executeTimed(dev, g, "bare.frame.depth", "bare.frame.main"));
     }
     destroyBuffer(ctx, vb);
     destroyBuffer(ctx, *ubo);
@@ -455,40 +469,9 @@ double Floors::layersPass(const Scene& scene, const ShadowPlan& plan, VkFormat f
                 });
             map = d.m;
         }
-        g.addPass<M>("bare.layers.main",
-            [&](PassBuilder& b, M& m) {
-                m.m = b.read(map, ImageRead::CompareSampled, kStageFragment);
-                b.writeColor(b.createImage("bare.layers.out", {VK_FORMAT_R8G8B8A8_UNORM, w, h}));
-                AttachmentOptions a;
-                a.clear.depthStencil = {1.0f, 0};
-                a.store = false;
-                b.writeDepth(b.createImage("bare.layers.depthbuffer", {VK_FORMAT_D32_SFLOAT, w, h}), a);
-                b.sideEffect();
-            },
-            [&, linearCompare = linear](PassContext& pc, const M& m) {
-                const VulkanFunctions& vk = pc.context().vk();
-                viewport(pc);
-                vk.vkCmdBindPipeline(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, mainPipe);
-                const VkDescriptorImageInfo ii{linearCompare ? sampler : nearestSampler, pc.view(m.m), VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL};
-                const VkDescriptorBufferInfo bi{ubo->buffer, 0, sizeof block};
-                VkWriteDescriptorSet wr[2]{{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
-                wr[0].descriptorCount = wr[1].descriptorCount = 1;
-                wr[0].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-                wr[0].pImageInfo = &ii;
-                wr[1].dstBinding = 1;
-                wr[1].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-                wr[1].pBufferInfo = &bi;
-                vk.vkCmdPushDescriptorSetKHR(pc.cmd(), VK_PIPELINE_BIND_POINT_GRAPHICS, mainLayout, 0, 2, wr);
-                const VkDeviceSize zero = 0;
-                vk.vkCmdBindVertexBuffers(pc.cmd(), 0, 1, &vb.buffer, &zero);
-                vk.vkCmdDraw(pc.cmd(), count, 1, 0, 0);
-            });
-        (void)g.compile();
-        (void)dev.submitAndWait([&](VkCommandBuffer cmd) { (void)g.execute(cmd); });
-        double t = 0;
-        for (const PassTiming& pt : g.readTimings())
-            if (pt.pass == "bare.layers.depth" || pt.pass == "bare.layers.main") t += pt.ms;
-        totals.push_back(t);
+        addMainPass(g, "bare.layers.main", map, w, h, mainPipe, mainLayout, linear ? sampler : nearestSampler, ubo->buffer,
+                    sizeof block, vb.buffer, count);
+        totals.push_back(executeTimed(dev, g, "bare.layers.depth", "bare.layers.main"));
     }
     destroyBuffer(ctx, vb);
     destroyBuffer(ctx, *ubo);
