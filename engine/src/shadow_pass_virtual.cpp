@@ -113,6 +113,7 @@ Result<ShadowPass::VirtualLight*> ShadowPass::virtualLightFor(const VirtualShado
     v.tableOffset = aligned(sizeof(VirtualShadowUniforms));
     v.ringSlot = aligned(v.tableOffset + VkDeviceSize(pages) * 4);
     auto fail = [&](const Error& e) {
+        if (v.block.size) atlasLayout_->unreserve(r.id);  // the block goes back with the light
         destroyVirtual(v);
         return penumbra::Unexpected(e);
     };

@@ -79,7 +79,7 @@
 // dropped the graph) is forgotten with discardFrame(). Caller
 // mistakes are PENUMBRA_CHECKs: an unknown format, a caster without buffers, plan() before
 // beginFrame(), the same id twice in a frame, a virtual map's marking of a depth buffer that is
-// not D32_SFLOAT or D16_UNORM.
+// not D32_SFLOAT or D16_UNORM, a virtual pool in the atlas that does not fit there.
 #pragma once
 
 #include <penumbra/context.h>
@@ -211,11 +211,11 @@ struct VirtualShadowRequest {
     // draws every page again.
     std::span<const Bounds> moved;
     // The pool as a block of the shadow atlas (ShadowAtlasInfo) instead of an image of its own:
-    // the smallest power-of-two square that holds its pages, at most half the atlas's side (a
-    // PENUMBRA_CHECK), reserved from the first frame planned until the light is no longer
-    // planned (tiles placed over it give way once, and are drawn again). The pages are then of
-    // the atlas's format, settings.format is not read, and the atlas's tiles are budgeted in what
-    // the block leaves. A change of it makes a new pool.
+    // the smallest power-of-two square that holds its pages, at most half the atlas's side and
+    // free beside the other pools in it (PENUMBRA_CHECKs), reserved from the first frame planned
+    // until the light is no longer planned (tiles placed over it give way once, and are drawn
+    // again). The pages are then of the atlas's format, settings.format is not read, and the
+    // atlas's tiles are budgeted in what the block leaves. A change of it makes a new pool.
     bool poolInAtlas = false;
     std::string name = "shadow.virtual";
 };
