@@ -230,6 +230,7 @@ penumbra_bad_input(virtual_pool "is not one of own, atlas" "--virtual-pool 'gpu'
 penumbra_bad_input(virtual_pool_too_big "more than half the 4096^2 atlas's side (at most 256 pages)" "--virtual-pages 1024"
                    default --technique virtual --virtual-pool atlas --virtual-pages 1024)
 penumbra_bad_input(virtual_without_technique "is for --technique virtual" --virtual-pool default --virtual-pool atlas)
+penumbra_bad_input(virtual_not_a_sun "is a point light (pick a sun with --light)" "light 0 of pointroom" pointroom --technique virtual)
 penumbra_bad_input(moment_bias_nan "is not a finite number" --moment-bias default --technique moments --moment-bias nan)
 penumbra_bad_input(two_scenes "unexpected argument" "'cube_on_plane'" default cube_on_plane)
 penumbra_bad_input(no_scene "missing SCENE" SCENE)

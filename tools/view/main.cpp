@@ -407,6 +407,10 @@ int run(int argc, char** argv) {
     if (req.camera >= scene->cameras.size())
         return fail(2, "--camera " + std::to_string(req.camera) + " is out of range: " + sceneName + " has " +
                            std::to_string(scene->cameras.size()) + " camera(s)");
+    // A virtual shadow map is the first light's, for a sun only (ForwardFrame::virtualShadows).
+    if (req.virtualShadows && scene->lights[req.light].type != LightType::Directional)
+        return fail(2, "--technique virtual shadows a directional light, and light " + std::to_string(req.light) + " of " + sceneName +
+                           " is a " + lightTypeName(scene->lights[req.light].type) + " light (pick a sun with --light)");
     // Planar shadows need receivers. When the scene marks none (no penumbra_receiver extra, no
     // --ground), the planar meshes its casters stand on (penumbra/planar_receivers.h); when there
     // are none either, a warning: the frame would show no planar shadow.
