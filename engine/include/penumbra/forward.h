@@ -127,7 +127,8 @@ struct ForwardFrame {
     bool virtualMask = false;
     // With virtualShadows: the pool is a block of the ShadowPass atlas the listed lights' tiles
     // share (VirtualShadowRequest::poolInAtlas; ForwardPrepareInfo's ShadowAtlasInfo sizes it),
-    // not an image of its own. Its pages need a block at most half the atlas's side.
+    // not an image of its own. Its pages need a block at most half the atlas's side (a
+    // PENUMBRA_CHECK: 256 pages of 128^2 in the default 4096^2 atlas).
     bool virtualPoolInAtlas = false;
 };
 // Lights: any number a frame. The first (ForwardFrame::aovLight) draws the scene with the ambient
