@@ -14,7 +14,10 @@
 //   - each light's shadow error against the ray cast (a sample of up to 8 lights per count, each
 //     selected in turn): as a listed light read from its atlas tile beside all the others, and
 //     alone in the scene with the single-light defaults (its own 2048^2 map).
-// Run: build/bin/penumbra_bench_lights [--quick] [--frames N] [--csv FILE] [--cache-csv FILE] [--accuracy-csv FILE]
+// Run: build/bin/penumbra_bench_lights [--quick] [--frames N] [--counts N,N,...] [--frames-only] [--csv FILE]
+//      [--cache-csv FILE] [--accuracy-csv FILE]
+// --counts replaces the light counts (1 first: the ratios are to the one-light frame); --frames-only
+// stops after the first table (for A/B runs of two builds).
 // It asserts what it measures (exit 1, each failure on stderr): every time positive and finite,
 // every light with a map or a reason, and (not with --quick) 128 lights costing more main-pass time
 // than one.
@@ -91,6 +94,8 @@ double screenFraction(const Light& l, const glm::dmat4& clipFromWorld) {
 int main(int argc, char** argv) {
     bool quick = false;
     uint32_t frames = 7;
+    bool framesOnly = false;
+    std::vector<size_t> counts;
     std::string csvPath, cacheCsvPath, accuracyCsvPath;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -99,8 +104,24 @@ int main(int argc, char** argv) {
         else if (a == "--csv" && i + 1 < argc) csvPath = argv[++i];
         else if (a == "--cache-csv" && i + 1 < argc) cacheCsvPath = argv[++i];
         else if (a == "--accuracy-csv" && i + 1 < argc) accuracyCsvPath = argv[++i];
+        else if (a == "--frames-only") framesOnly = true;
+        else if (a == "--counts" && i + 1 < argc) {
+            const std::string list = argv[++i];
+            for (size_t at = 0; at <= list.size();) {
+                const size_t comma = std::min(list.find(',', at), list.size());
+                const std::string item = list.substr(at, comma - at);
+                char* end = nullptr;
+                const unsigned long v = std::strtoul(item.c_str(), &end, 10);
+                if (item.empty() || *end != '\0' || v < 1 || v > 4096 || (counts.empty() && v != 1)) {
+                    std::fprintf(stderr, "penumbra_bench_lights: --counts %s: want light counts 1..4096 separated by commas, the first 1\n", list.c_str());
+                    return 2;
+                }
+                counts.push_back(size_t(v));
+                at = comma + 1;
+            }
+        }
         else {
-            std::fprintf(stderr, "usage: penumbra_bench_lights [--quick] [--frames N] [--csv FILE] [--cache-csv FILE] [--accuracy-csv FILE]\n");
+            std::fprintf(stderr, "usage: penumbra_bench_lights [--quick] [--frames N] [--counts N,N,...] [--frames-only] [--csv FILE] [--cache-csv FILE] [--accuracy-csv FILE]\n");
             return 2;
         }
     }
@@ -115,7 +136,7 @@ int main(int argc, char** argv) {
     std::printf("lights  path        maps  frame ms  main ms  per light  x 1 light  uncached light ms  shadow MiB  cpu ms\n");
     // Columns docs/plot_tradeoffs.py reads as scaling rows (lights, series, frame_ms, main_ms, light_ms).
     std::string csv = "lights,series,maps,frame_ms,main_ms,main_ms_per_added_light,frame_ratio,light_ms,shadow_bytes,cpu_ms\n";
-    const std::vector<size_t> counts = quick ? std::vector<size_t>{1, 8} : std::vector<size_t>{1, 8, 32, 128};
+    if (counts.empty()) counts = quick ? std::vector<size_t>{1, 8} : std::vector<size_t>{1, 8, 32, 128};
     {  // warm-up: the first frames of a process pay for lazy driver work
         tools::RenderRequest warm;
         warm.width = W;
@@ -179,12 +200,16 @@ int main(int argc, char** argv) {
     // one (about ten times here). Not in --quick, where 8 lights at 320x180 are within the noise of
     // a shared machine running the other tests beside it.
     for (const Mode& mode : modes) {
-        if (quick) continue;
+        if (quick || counts.back() < 32) continue;
         check(mode.lastMain > mode.oneMain, std::string(mode.name) + ": the main pass with " + std::to_string(counts.back()) + " lights (" +
                                                 std::to_string(mode.lastMain) + " ms) is not costlier than with one (" +
                                                 std::to_string(mode.oneMain) + " ms)");
     }
     if (!csvPath.empty()) std::ofstream(csvPath) << csv;
+    if (framesOnly) {
+        bench::checkValidation("penumbra_bench_lights", **dev);
+        return bench::failures() ? 1 : 0;
+    }
 
     // One sphere moving: the light pass with and without the static cache, in alternating order.
     std::printf("\none sphere moving every frame (cached frames, median of %u)\n", frames);
