@@ -1,8 +1,8 @@
 // The light list: every added spot and point light of a frame in one main-pass draw per object
 // (lit_clustered.frag). Built on the CPU each frame: each light's screen rectangle (the box
 // around its range, projected) bounds the 8 x 8 pixel tiles it may light, a bit per light in
-// each tile, the lights in four classes (shadowed or not, spot or point) that the shader loops
-// over apart; the lights' shadows are tiles of the ShadowPass atlas.
+// each tile, and a bit per light in each draw whose bounds it reaches; the lights' shadows are
+// tiles of the ShadowPass atlas.
 #include "forward_internal.h"
 
 #include <penumbra/shader_interface.h>
@@ -65,17 +65,14 @@ Result<ForwardRenderer::Impl::ListedLights> ForwardRenderer::Impl::buildLightLis
     out.hardCompare = settings.filter == ShadowFilter::Hard;
     out.draws.assign(draws_.size(), false);
     const uint32_t tilesX = (width + kTilePixels - 1) / kTilePixels, tilesY = (height + kTilePixels - 1) / kTilePixels;
-    // Each light to its class (lit_clustered.frag.glsl): shadowed spots, unshadowed spots,
-    // shadowed points, unshadowed points; the lights of a class are contiguous.
-    std::vector<ListedLight> byClass[4];
-    std::vector<VkRect2D> rectsByClass[4];
-    std::vector<glm::dvec3> sphereCentre[4];  // the range sphere (radius 0: infinite)
-    std::vector<double> sphereRadius[4];
-    std::vector<std::vector<bool>> drawsReached[4];  // per light: which draws it reaches
+    std::vector<ListedLight> lights;
+    std::vector<VkRect2D> rects;
+    std::vector<glm::dvec3> sphereCentre;  // the range sphere (radius 0: infinite)
+    std::vector<double> sphereRadius;
+    std::vector<std::vector<bool>> drawsReached;  // per light: which draws it reaches
     std::vector<AtlasTileUniforms> tiles;
     int32_t x0 = int32_t(width), y0 = int32_t(height), x1 = 0, y1 = 0;
-    int aovClass = -1;
-    size_t aovIndex = 0;  // in its class
+    uint32_t aovLight = 0;  // the AOV light's index in `lights` plus one (0: none)
     for (const ListEntry& e : entries) {
         const Light& l = *e.light;
         const VkRect2D r = lightScissor(l, clipFromWorld, width, height);
@@ -107,85 +104,70 @@ Result<ForwardRenderer::Impl::ListedLights> ForwardRenderer::Impl::buildLightLis
             tiles.insert(tiles.end(), t.begin(), t.begin() + (point ? 6 : 1));
             out.atlas = e.shadow->map;
         }
-        const size_t c = (point ? 2 : 0) + (shadowed ? 0 : 1);
-        if (e.aov) {
-            aovClass = int(c);
-            aovIndex = byClass[c].size();
-        }
-        byClass[c].push_back(g);
-        rectsByClass[c].push_back(r);
-        sphereCentre[c].push_back(l.position);
-        drawsReached[c].push_back(std::move(reached));
-        sphereRadius[c].push_back(l.range > 0 ? double(l.range) : 0.0);
+        if (e.aov) aovLight = uint32_t(lights.size()) + 1;
+        lights.push_back(g);
+        rects.push_back(r);
+        sphereCentre.push_back(l.position);
+        drawsReached.push_back(std::move(reached));
+        sphereRadius.push_back(l.range > 0 ? double(l.range) : 0.0);
         x0 = std::min(x0, r.offset.x);
         y0 = std::min(y0, r.offset.y);
         x1 = std::max(x1, r.offset.x + int32_t(r.extent.width));
         y1 = std::max(y1, r.offset.y + int32_t(r.extent.height));
     }
-    std::vector<ListedLight> lights;
-    uint32_t first[4]{};
-    size_t most = 0;
-    for (size_t c = 0; c < 4; ++c) {
-        first[c] = uint32_t(lights.size());
-        lights.insert(lights.end(), byClass[c].begin(), byClass[c].end());
-        most = std::max(most, byClass[c].size());
-    }
     if (lights.empty()) return out;
     out.any = true;
     out.scissor = {{x0, y0}, {uint32_t(x1 - x0), uint32_t(y1 - y0)}};
-    // Per tile and class, a bit per light whose rectangle covers the tile.
-    const size_t tileCount = size_t(tilesX) * tilesY, words = (most + 31) / 32;
+    // Per tile, a bit per light that may light some pixel of it.
+    const size_t tileCount = size_t(tilesX) * tilesY, words = (lights.size() + 31) / 32;
     // Then per draw, the same words for the lights that reach it (the shader ands them in).
-    const size_t drawBase = tileCount * 4 * words;
-    std::vector<uint32_t> data(drawBase + draws_.size() * 4 * words, 0);
-    for (size_t c = 0; c < 4; ++c)
-        for (size_t li = 0; li < drawsReached[c].size(); ++li)
-            for (size_t k = 0; k < draws_.size(); ++k)
-                if (drawsReached[c][li][k]) data[drawBase + (k * 4 + c) * words + li / 32] |= 1u << (li % 32);
+    const size_t drawBase = tileCount * words;
+    std::vector<uint32_t> data(drawBase + draws_.size() * words, 0);
+    for (size_t li = 0; li < drawsReached.size(); ++li)
+        for (size_t k = 0; k < draws_.size(); ++k)
+            if (drawsReached[li][k]) data[drawBase + k * words + li / 32] |= 1u << (li % 32);
     // Consecutive draws with the same words may share an instanced draw (drawMain).
     out.sameWords.assign(draws_.size(), false);
     for (size_t k = 1; k < draws_.size(); ++k)
-        out.sameWords[k] = std::equal(data.begin() + std::ptrdiff_t(drawBase + k * 4 * words),
-                                      data.begin() + std::ptrdiff_t(drawBase + (k + 1) * 4 * words),
-                                      data.begin() + std::ptrdiff_t(drawBase + (k - 1) * 4 * words));
+        out.sameWords[k] = std::equal(data.begin() + std::ptrdiff_t(drawBase + k * words), data.begin() + std::ptrdiff_t(drawBase + (k + 1) * words),
+                                      data.begin() + std::ptrdiff_t(drawBase + (k - 1) * words));
     // A tile takes a light when the light's range sphere meets each of the tile's four side
     // planes' inner half-spaces (the planes through the eye and the tile's edges, from the
     // clip-space rows: x / w = ndc is the plane (row0 - ndc row3) . p = 0). Where the sphere
     // reaches behind the eye (w <= 0) every tile of its rectangle takes it.
     const glm::dmat4 m = glm::transpose(clipFromWorld);  // m[i]: row i
     auto sideOf = [&](const glm::dvec4& plane, const glm::dvec3& c) { return glm::dot(plane, glm::dvec4(c, 1.0)) / glm::length(glm::dvec3(plane)); };
-    for (size_t c = 0; c < 4; ++c)
-        for (uint32_t li = 0; li < rectsByClass[c].size(); ++li) {
-            const VkRect2D& r = rectsByClass[c][li];
-            const uint32_t tx0 = uint32_t(r.offset.x) / kTilePixels, ty0 = uint32_t(r.offset.y) / kTilePixels;
-            const uint32_t tx1 = (uint32_t(r.offset.x) + r.extent.width - 1) / kTilePixels;
-            const uint32_t ty1 = (uint32_t(r.offset.y) + r.extent.height - 1) / kTilePixels;
-            const glm::dvec3 centre = sphereCentre[c][li];
-            const double radius = sphereRadius[c][li];
-            const bool fine = radius > 0 && sideOf(m[3], centre) > radius;  // wholly in front of the eye
-            // Per tile column edge k (pixel x = k * tile): the sphere's signed distances past it.
-            std::vector<uint8_t> colIn(tx1 - tx0 + 1, 1), rowIn(ty1 - ty0 + 1, 1);
-            if (fine) {
-                for (uint32_t tx = tx0; tx <= tx1; ++tx) {
-                    const double left = 2.0 * double(tx * kTilePixels) / width - 1.0, right = 2.0 * double((tx + 1) * kTilePixels) / width - 1.0;
-                    // Inside the column: x/w >= left and x/w <= right (w > 0 over the sphere).
-                    colIn[tx - tx0] = sideOf(m[0] - left * m[3], centre) >= -radius && sideOf(right * m[3] - m[0], centre) >= -radius;
-                }
-                for (uint32_t ty = ty0; ty <= ty1; ++ty) {
-                    const double top = 2.0 * double(ty * kTilePixels) / height - 1.0, bottom = 2.0 * double((ty + 1) * kTilePixels) / height - 1.0;
-                    rowIn[ty - ty0] = sideOf(m[1] - top * m[3], centre) >= -radius && sideOf(bottom * m[3] - m[1], centre) >= -radius;
-                }
+    for (uint32_t li = 0; li < rects.size(); ++li) {
+        const VkRect2D& r = rects[li];
+        const uint32_t tx0 = uint32_t(r.offset.x) / kTilePixels, ty0 = uint32_t(r.offset.y) / kTilePixels;
+        const uint32_t tx1 = (uint32_t(r.offset.x) + r.extent.width - 1) / kTilePixels;
+        const uint32_t ty1 = (uint32_t(r.offset.y) + r.extent.height - 1) / kTilePixels;
+        const glm::dvec3 centre = sphereCentre[li];
+        const double radius = sphereRadius[li];
+        const bool fine = radius > 0 && sideOf(m[3], centre) > radius;  // wholly in front of the eye
+        // Per tile column edge k (pixel x = k * tile): the sphere's signed distances past it.
+        std::vector<uint8_t> colIn(tx1 - tx0 + 1, 1), rowIn(ty1 - ty0 + 1, 1);
+        if (fine) {
+            for (uint32_t tx = tx0; tx <= tx1; ++tx) {
+                const double left = 2.0 * double(tx * kTilePixels) / width - 1.0, right = 2.0 * double((tx + 1) * kTilePixels) / width - 1.0;
+                // Inside the column: x/w >= left and x/w <= right (w > 0 over the sphere).
+                colIn[tx - tx0] = sideOf(m[0] - left * m[3], centre) >= -radius && sideOf(right * m[3] - m[0], centre) >= -radius;
             }
-            for (uint32_t ty = ty0; ty <= ty1; ++ty)
-                for (uint32_t tx = tx0; tx <= tx1; ++tx)
-                    if (colIn[tx - tx0] && rowIn[ty - ty0]) data[((size_t(ty) * tilesX + tx) * 4 + c) * words + li / 32] |= 1u << (li % 32);
+            for (uint32_t ty = ty0; ty <= ty1; ++ty) {
+                const double top = 2.0 * double(ty * kTilePixels) / height - 1.0, bottom = 2.0 * double((ty + 1) * kTilePixels) / height - 1.0;
+                rowIn[ty - ty0] = sideOf(m[1] - top * m[3], centre) >= -radius && sideOf(bottom * m[3] - m[1], centre) >= -radius;
+            }
         }
+        for (uint32_t ty = ty0; ty <= ty1; ++ty)
+            for (uint32_t tx = tx0; tx <= tx1; ++tx)
+                if (colIn[tx - tx0] && rowIn[ty - ty0]) data[(size_t(ty) * tilesX + tx) * words + li / 32] |= 1u << (li % 32);
+    }
     if (tiles.empty()) tiles.push_back({});  // a buffer range may not be empty
     // Three ranges of one ring slot, each at the device's storage offset alignment.
     const VkDeviceSize align = std::max<VkDeviceSize>(ctx_.caps().limits.minStorageBufferOffsetAlignment, 16);
     auto up = [&](VkDeviceSize v) { return (v + align - 1) / align * align; };
     const VkDeviceSize lightBytes = lights.size() * sizeof(ListedLight), tileBytes = tiles.size() * sizeof(AtlasTileUniforms);
-    const VkDeviceSize gridBytes = 48 + data.size() * sizeof(uint32_t);
+    const VkDeviceSize gridBytes = 32 + data.size() * sizeof(uint32_t);
     const VkDeviceSize total = up(lightBytes) + up(tileBytes) + up(gridBytes);
     lightList_.stride = uint32_t(align);
     if (auto ok = reserve(lightList_, size_t(total / align), "penumbra.forward.light_list", VK_BUFFER_USAGE_STORAGE_BUFFER_BIT); !ok)
@@ -194,8 +176,7 @@ Result<ForwardRenderer::Impl::ListedLights> ForwardRenderer::Impl::buildLightLis
     char* mapped = static_cast<char*>(lightList_.buffer.mapped) + base;
     std::memcpy(mapped, lights.data(), lightBytes);
     std::memcpy(mapped + up(lightBytes), tiles.data(), tileBytes);
-    const uint32_t grid[12] = {tilesX, kTilePixels, uint32_t(words), uint32_t(lights.size()), first[0], first[1], first[2], first[3],
-                               uint32_t(drawBase), aovClass >= 0 ? first[aovClass] + uint32_t(aovIndex) + 1 : 0u, 0, 0};
+    const uint32_t grid[8] = {tilesX, kTilePixels, uint32_t(words), uint32_t(lights.size()), uint32_t(drawBase), aovLight, 0, 0};
     std::memcpy(mapped + up(lightBytes) + up(tileBytes), grid, sizeof grid);
     std::memcpy(mapped + up(lightBytes) + up(tileBytes) + sizeof grid, data.data(), data.size() * sizeof(uint32_t));
     out.lights = {lightList_.buffer.buffer, base, lightBytes};

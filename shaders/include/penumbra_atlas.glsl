@@ -18,6 +18,14 @@
 #error "define PENUMBRA_ATLAS_TILES to the PenumbraAtlasTile array before including penumbra_atlas.glsl"
 #endif
 
+// The compare of depth `z` at `uv` (0..1 across the tile) in the tile at `rect`: the 2x2
+// footprint clamped half a texel inside the tile.
+float penumbraAtlasCompare(sampler2DArrayShadow atlas, vec4 rect, vec2 uv, float z) {
+    vec2 texel = 1.0 / vec2(textureSize(atlas, 0).xy);
+    vec2 a = clamp(rect.xy + uv * rect.zw, rect.xy + 0.5 * texel, rect.xy + rect.zw - 0.5 * texel);
+    return texture(atlas, vec4(a, 0.0, max(z, 0.0)));
+}
+
 // The light clip coordinates `cs` looked up in tile `tile`: 1 outside the tile's frustum.
 float penumbraAtlasLookup(sampler2DArrayShadow atlas, int tile, vec4 cs) {
     vec4 rect = PENUMBRA_ATLAS_TILES[tile].rect;
@@ -25,9 +33,7 @@ float penumbraAtlasLookup(sampler2DArrayShadow atlas, int tile, vec4 cs) {
     vec3 ndc = cs.xyz / cs.w;
     vec2 uv = ndc.xy * 0.5 + 0.5;
     if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) || ndc.z > 1.0) return 1.0;
-    vec2 texel = 1.0 / vec2(textureSize(atlas, 0).xy);
-    vec2 a = clamp(rect.xy + uv * rect.zw, rect.xy + 0.5 * texel, rect.xy + rect.zw - 0.5 * texel);
-    return texture(atlas, vec4(a, 0.0, max(ndc.z, 0.0)));
+    return penumbraAtlasCompare(atlas, rect, uv, ndc.z);
 }
 
 // A spot light's shadow at wsPos. `offset`: the receiver's normal offset, a world vector (the
@@ -45,13 +51,12 @@ int penumbraCubeFace(vec3 v) {
     return v.z >= 0.0 ? 4 : 5;
 }
 
-// The atlas lookup of a light-to-point vector `v` in the cube face it selects, from that face's
-// tile rectangle `rect` (PenumbraAtlasTile.rect of tile first + penumbraCubeFace(v)) and the
-// light's near and far planes, with no matrix: Vulkan's cube-face selection (sc, tc, ma) gives
-// the face's uv, as a cube sampler would read the face ShadowPass drew, and the stored depth is
-// the face projection's f (m - n) / ((f - n) m) at m = |ma|. `resolution`: the tile's side.
-float penumbraAtlasCube(sampler2DArrayShadow atlas, vec4 rect, vec3 v, float nearPlane, float farPlane, float resolution) {
-    if (rect.z <= 0.0) return 1.0;
+// A light-to-point vector `v`'s coordinates in the cube face it selects, with no matrix:
+// Vulkan's cube-face selection (sc, tc, ma) gives the face's uv, as a cube sampler would read the
+// face ShadowPass drew, and `z` is the depth the face projection stores at m = |ma| moved half a
+// texel nearer (penumbraCubeCompareDepth), f (m - n) / ((f - n) m), from the light's near and
+// far planes. `resolution`: the face tile's side.
+void penumbraCubeFaceCoordinates(vec3 v, float nearPlane, float farPlane, float resolution, out vec2 uv, out float z) {
     vec3 a = abs(v);
     float sc, tc, ma;
     if (a.x >= a.y && a.x >= a.z) {
@@ -67,13 +72,21 @@ float penumbraAtlasCube(sampler2DArrayShadow atlas, vec4 rect, vec3 v, float nea
         sc = v.z >= 0.0 ? v.x : -v.x;
         tc = -v.y;
     }
-    vec2 uv = 0.5 * vec2(sc, tc) / ma + 0.5;
-    float m = ma * (1.0 - 1.0 / resolution);  // half a texel nearer (penumbraCubeCompareDepth)
-    float z = farPlane * (m - nearPlane) / ((farPlane - nearPlane) * m);
+    uv = 0.5 * vec2(sc, tc) / ma + 0.5;
+    float m = ma * (1.0 - 1.0 / resolution);
+    z = farPlane * (m - nearPlane) / ((farPlane - nearPlane) * m);
+}
+
+// The atlas lookup of a light-to-point vector `v` in the cube face it selects, from that face's
+// tile rectangle `rect` (PenumbraAtlasTile.rect of tile first + penumbraCubeFace(v)) and the
+// light's near and far planes (penumbraCubeFaceCoordinates). `resolution`: the tile's side.
+float penumbraAtlasCube(sampler2DArrayShadow atlas, vec4 rect, vec3 v, float nearPlane, float farPlane, float resolution) {
+    if (rect.z <= 0.0) return 1.0;
+    vec2 uv;
+    float z;
+    penumbraCubeFaceCoordinates(v, nearPlane, farPlane, resolution, uv, z);
     if (z > 1.0) return 1.0;
-    vec2 texel = 1.0 / vec2(textureSize(atlas, 0).xy);
-    vec2 at = clamp(rect.xy + uv * rect.zw, rect.xy + 0.5 * texel, rect.xy + rect.zw - 0.5 * texel);
-    return texture(atlas, vec4(at, 0.0, max(z, 0.0)));
+    return penumbraAtlasCompare(atlas, rect, uv, z);
 }
 
 // A point light's shadow at wsPos, from the tile of the face its direction selects. `offset` as
