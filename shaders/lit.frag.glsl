@@ -67,6 +67,7 @@ const bool litLightMapped = (litFeatures & PENUMBRA_FEATURE_LIGHT_MAPPED) != 0;
 const bool litOneLayer = (litFeatures & PENUMBRA_FEATURE_ONE_LAYER) != 0;
 const bool litEmissive = (litFeatures & PENUMBRA_FEATURE_EMISSIVE) != 0;
 const bool litEmissiveTextured = (litFeatures & PENUMBRA_FEATURE_EMISSIVE_TEXTURED) != 0;
+const bool litCascadeDither = (litFeatures & PENUMBRA_FEATURE_CASCADE_DITHER) != 0;
 const int litAlphaMode = (litFeatures >> PENUMBRA_FEATURE_ALPHA_SHIFT) & 3;
 
 #if defined(PENUMBRA_SHADOW_2D)
@@ -109,10 +110,15 @@ void main() {
         } else {
             float blend;
             int c = penumbraCascade(wsPosition, blend);
+            if (litCascadeDither) {
+                // In the band, the next cascade with probability `blend`: the blend's mean, one lookup.
+                c = blend > penumbraNoise(gl_FragCoord.xy) ? min(c + 1, 3) : c;
+                blend = 0.0;
+            }
             visibility = penumbraLayer2DFromClip(shadowMap, shadowDepth, shadowMoments,
                                                  litPick(lsClip, c) + side * litPick(lsClipOffset, c), wsPosition, nOffset, c,
                                                  gl_FragCoord.xy);
-            if (blend > 0.0) {
+            if (!litCascadeDither && blend > 0.0) {
                 int d = min(c + 1, 3);
                 visibility = mix(visibility,
                                  penumbraLayer2DFromClip(shadowMap, shadowDepth, shadowMoments,

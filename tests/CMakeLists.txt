@@ -224,6 +224,8 @@ penumbra_bad_input(technique "is not available" "--technique 'raytraced'" defaul
 penumbra_bad_input(unknown_scene "unknown built-in scene" no_such_scene no_such_scene)
 penumbra_bad_input(nan_option "is not a finite number" --bias-slope default --bias-slope nan)
 penumbra_bad_input(moment_blur "is out of range" --moment-blur default --technique moments --moment-blur 17)
+penumbra_bad_input(cascade_blend "is out of range" --cascade-blend default --cascade-blend 0.7)
+penumbra_bad_input(cascade_blend_nan "is not a finite number" --cascade-blend default --cascade-blend nan)
 penumbra_bad_input(virtual_texels "is out of range" --virtual-texels default --technique virtual --virtual-texels 0)
 penumbra_bad_input(virtual_pages "is not a square number" "--virtual-pages 300" default --technique virtual --virtual-pages 300)
 penumbra_bad_input(virtual_pool "is not one of own, atlas" "--virtual-pool 'gpu'" default --technique virtual --virtual-pool gpu)

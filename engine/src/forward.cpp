@@ -158,7 +158,7 @@ Result<void> ForwardRenderer::Impl::prepare(const ForwardPrepareInfo& info) {
     if (additive && ctx_.caps().subgroupFragmentArithmetic)
         if (auto ok = ensureMainPipelines(Clustered, -1, true); !ok) return penumbra::Unexpected(ok.error());
     for (const ShadowSettings& s : info.shadows) {
-        const int code = shaderFilterCode(s.filter, s.shaderBilinear, true);
+        const int code = mainShadowCode(s);
         for (LightType type : info.lightTypes)
             for (Variant v : shadowVariants(type, s))
                 if (auto ok = ensureMainPipelines(v, code, additive); !ok) return penumbra::Unexpected(ok.error());
@@ -283,7 +283,7 @@ Result<ForwardOutputs> ForwardRenderer::Impl::addPasses(RenderGraph& graph, cons
         VkRect2D scissor{};  // and the pixels outside its range
     };
     std::vector<DrawSet> sets;
-    const int filterCode = shaderFilterCode(settings.filter, settings.shaderBilinear, true);
+    const int filterCode = mainShadowCode(settings);
     shadowPass_->beginFrame(frame_);
     std::vector<bool> reported(lights.size(), false);
     std::vector<ListEntry> listEntries;

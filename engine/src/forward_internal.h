@@ -49,6 +49,12 @@ bool reaches(const Light& light, const Bounds& b);
 // around its range, the whole view for a sun or an infinite range, 0 x 0 when off screen.
 VkRect2D lightScissor(const Light& light, const glm::dmat4& clipFromWorld, uint32_t width, uint32_t height);
 
+// A main pipeline's shadow code (MainKey::filter): the filter's shaderFilterCode, plus
+// kCascadeDitherCode when a sun's cascades dither their blend band (ShadowSettings::cascadeDither;
+// only the cascaded variant keeps the bit, forward_pipelines.cpp).
+constexpr int kCascadeDitherCode = 1 << 8;
+int mainShadowCode(const ShadowSettings& s);
+
 }  // namespace penumbra::forward
 
 namespace penumbra {

@@ -34,8 +34,22 @@ std::vector<ForwardRenderer::Impl::Variant> ForwardRenderer::Impl::shadowVariant
     return {Shadow2D, Shadow2DOneLayer};
 }
 
+int forward::mainShadowCode(const ShadowSettings& s) {
+    return shaderFilterCode(s.filter, s.shaderBilinear, true) | (s.cascadeDither && s.cascadeBlend > 0.0f ? kCascadeDitherCode : 0);
+}
+
+namespace {
+// The shadow code a variant's pipelines are keyed by: none without a map of its own, the dither
+// only where cascades blend.
+int variantShadowCode(ForwardRenderer::Impl::Variant variant, int code) {
+    using Impl = ForwardRenderer::Impl;
+    if (variant == Impl::Unshadowed || variant == Impl::Clustered || variant == Impl::ShadowVirtual) return -1;
+    return variant == Impl::Shadow2D ? code : code & ~kCascadeDitherCode;
+}
+}  // namespace
+
 Result<void> ForwardRenderer::Impl::ensureMainPipelines(Variant variant, int filterCode, bool additive) {
-    if (variant == Unshadowed || variant == Clustered || variant == ShadowVirtual) filterCode = -1;
+    filterCode = variantShadowCode(variant, filterCode);
     using Id = forward::Shader;
     const Id fragIds[2][VariantCount] = {
         {Id::LitFrag, Id::LitShadow2dFrag, Id::LitShadow2dFrag, Id::LitShadowCubeFrag, Id::LitClusteredFrag, Id::LitShadowVirtualFrag},
@@ -72,14 +86,16 @@ Result<VkPipeline> ForwardRenderer::Impl::createMainPipeline(const MainKey& key,
     d.color = mainColorFormat();
     d.depth = info_.depthFormat;
     d.reversedDepth = info_.reversedDepth;
-    d.filterSpec = key.filter;
-    d.featuresSpec = int(key.features | (key.variant == Shadow2DOneLayer ? PENUMBRA_FEATURE_ONE_LAYER : 0u));
+    const bool dither = key.filter >= 0 && (key.filter & kCascadeDitherCode) != 0;
+    d.filterSpec = key.filter < 0 ? -1 : key.filter & ~kCascadeDitherCode;
+    d.featuresSpec = int(key.features | (key.variant == Shadow2DOneLayer ? PENUMBRA_FEATURE_ONE_LAYER : 0u) |
+                         (dither ? PENUMBRA_FEATURE_CASCADE_DITHER : 0u));
     d.blend = blend;
     d.additive = key.additive;
     d.addsAovVisibility = key.variant == Clustered && key.additive && !blend && aovBlend_;
     d.instanced = true;  // the transforms come per instance (drawMain)
     const std::string name = std::string("penumbra.forward") + variantNames[key.variant] + (info_.aov ? ".aov" : "") +
-                             (key.filter >= 0 ? ".f" + std::to_string(key.filter) : std::string()) + ".m" +
+                             (key.filter >= 0 ? ".f" + std::to_string(d.filterSpec) : std::string()) + (dither ? ".dither" : "") + ".m" +
                              std::to_string(key.features) + (key.additive ? ".added" : "") + (blend ? ".blend" : "");
     return createPipeline(ctx_, d, name);
 }
@@ -103,7 +119,7 @@ void ForwardRenderer::Impl::findFeatureSets() {
 
 Result<std::vector<VkPipeline>> ForwardRenderer::Impl::mainPipelinesFor(Variant variant, int filterCode, bool additive, Subset subset,
                                                                         bool planarMasks, bool lightMaps) const {
-    if (variant == Unshadowed || variant == Clustered || variant == ShadowVirtual) filterCode = -1;
+    filterCode = variantShadowCode(variant, filterCode);
     std::vector<VkPipeline> pipes(draws_.size(), VK_NULL_HANDLE);
     for (size_t k = 0; k < draws_.size(); ++k) {
         const DrawItem& d = draws_[k];

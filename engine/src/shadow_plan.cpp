@@ -510,6 +510,8 @@ ShadowPlan planShadow(const Light& light, const ShadowScene& scene, const Shadow
     const uint32_t viewWidth = view.width, viewHeight = view.height;
     PENUMBRA_CHECK(s.resolution >= 16 && s.resolution <= 16384, "ShadowSettings::resolution must be in 16..16384");
     PENUMBRA_CHECK(s.cascades <= 4, "ShadowSettings::cascades must be 0..4");
+    PENUMBRA_CHECK(s.cascadeLambda >= 0.0f && s.cascadeLambda <= 1.0f, "ShadowSettings::cascadeLambda must be in 0..1");
+    PENUMBRA_CHECK(s.cascadeBlend >= 0.0f && s.cascadeBlend <= 0.5f, "ShadowSettings::cascadeBlend must be in 0..0.5");
     PENUMBRA_CHECK(s.pcfSize == 3 || s.pcfSize == 5 || s.pcfSize == 7, "ShadowSettings::pcfSize must be 3, 5 or 7");
     PENUMBRA_CHECK(s.poissonTaps >= 4 && s.poissonTaps <= 64, "ShadowSettings::poissonTaps must be in 4..64");
     PENUMBRA_CHECK(s.pcssBlockerTaps >= 4 && s.pcssBlockerTaps <= 64 && s.pcssFilterTaps >= 4 && s.pcssFilterTaps <= 64,

@@ -14,7 +14,7 @@
 //      a sun whose angular radius makes the penumbra 9 texels of the map wide, the moments blurred
 //      over 9 texels; the error against the ray-cast area light, the light leaking, the cost.
 // Run: build/bin/penumbra_bench_shadow [--quick] [--frames N] [--csv FILE] [--frame-only] [--moments-only]
-//      [--light-only] [--scaling-csv FILE]
+//      [--light-only] [--layers-only] [--scaling-csv FILE]
 // It also asserts what it measures (exit 1, each failure on stderr): every time positive and
 // finite, a 7x7 box filter costlier than a hard compare, Penumbra's defaults with no acne and at
 // most 0.05% leaks against the reference's own view, planar shadows within 0.2% mismatch.
@@ -45,6 +45,7 @@ struct Options {
     bool frameOnly = false;  // section 5 alone
     bool momentsOnly = false;  // section 6 alone
     bool lightOnly = false;    // section 1 alone
+    bool layersOnly = false;   // section 5b alone (the frame floor with cascades and a cube)
     std::string scalingCsv;  // section 5 as triangles,series,frame_ms rows (docs/plot_tradeoffs.py)
     uint32_t frames = 7;
     std::string csv;
@@ -72,10 +73,11 @@ int main(int argc, char** argv) {
         else if (a == "--frame-only") o.frameOnly = true;
         else if (a == "--moments-only") o.momentsOnly = true;
         else if (a == "--light-only") o.lightOnly = true;
+        else if (a == "--layers-only") o.layersOnly = o.frameOnly = true;
         else if (a == "--scaling-csv" && i + 1 < argc) o.scalingCsv = argv[++i];
         else {
             std::fprintf(stderr, "usage: penumbra_bench_shadow [--quick] [--frames N] [--csv FILE] [--frame-only] [--moments-only] "
-                                 "[--light-only] [--scaling-csv FILE]\n");
+                                 "[--light-only] [--layers-only] [--scaling-csv FILE]\n");
             return 2;
         }
     }
@@ -350,7 +352,7 @@ int main(int argc, char** argv) {
     //    light, a 2048^2 D16 map, 1280x720; hard, 2x2 and 3x3. The floor is the bare depth pass
     //    plus a bare main pass drawing the same triangles with a Lambert term, the light clip
     //    coordinates per vertex and the same compare lookups (tools/bench/floors.cpp).
-    if (!o.momentsOnly && !o.lightOnly)
+    if (!o.momentsOnly && !o.lightOnly && !o.layersOnly)
         std::printf("\nframe (%ux%u, spot, 2048^2 D16)      frame ms  floor ms   ratio  target\n", o.quick ? 320u : 1280u,
                     o.quick ? 180u : 720u);
     std::string scaling = "triangles,series,frame_ms\n";
@@ -358,7 +360,7 @@ int main(int argc, char** argv) {
     const FrameCase frameCases[] = {{"hard", ShadowFilter::Hard, 1, false, 1.3},
                                     {"pcf 2x2 (sampler)", ShadowFilter::Bilinear, 1, true, 1.3},
                                     {"box 3x3", ShadowFilter::Box, 9, false, 1.5}};
-    const std::vector<size_t> fields = o.momentsOnly || o.lightOnly ? std::vector<size_t>{} : o.quick ? std::vector<size_t>{10000}
+    const std::vector<size_t> fields = o.momentsOnly || o.lightOnly || o.layersOnly ? std::vector<size_t>{} : o.quick ? std::vector<size_t>{10000}
                                                                                      : std::vector<size_t>{10000, 50000, 1000000};
     // Rounds of Penumbra then the floor, each the median of its frames; the medians of the
     // rounds (a shared machine's slow spell lands on both sides), printed in a column of
@@ -417,7 +419,7 @@ int main(int argc, char** argv) {
     if (!o.momentsOnly && !o.lightOnly) {
         std::printf("\nframe, several layers (%ux%u, 2048^2 D16)               frame ms  floor ms   ratio  target\n", o.quick ? 320u : 1280u,
                     o.quick ? 180u : 720u);
-        struct LayersCase { const char* name; LightType type; uint32_t cascades; float blend; size_t filter; };
+        struct LayersCase { const char* name; LightType type; uint32_t cascades; float blend; size_t filter; bool dither = false; };
         std::vector<LayersCase> layersCases;
         for (size_t c = 0; c < 3; ++c) {
             layersCases.push_back({"sun, 2 cascades", LightType::Directional, 2, 0.0f, c});
@@ -425,6 +427,7 @@ int main(int argc, char** argv) {
         }
         layersCases.push_back({"sun, 4 cascades", LightType::Directional, 4, 0.0f, 1});
         layersCases.push_back({"sun, 2 cascades, blend 0.1", LightType::Directional, 2, 0.1f, 1});
+        layersCases.push_back({"sun, 2 cascades, blend 0.1 dithered", LightType::Directional, 2, 0.1f, 1, true});
         if (o.quick) layersCases = {layersCases[1], layersCases[2]};  // 2x2 on the cube, hard on the cascades
         const size_t tris = o.quick ? 10000 : 50000;
         for (const LayersCase& lc : layersCases) {
@@ -443,6 +446,7 @@ int main(int argc, char** argv) {
             req.shadows.cache = false;
             req.shadows.cascades = lc.cascades;
             req.shadows.cascadeBlend = lc.blend;
+            req.shadows.cascadeDither = lc.dither;
             char name[96];
             std::snprintf(name, sizeof name, "%zu tris, %s, %s", field.triangleCount(), lc.name, c.name);
             const auto [frame, floorMs] = frameAgainstFloor(field, req, c, name, 58, [&](const tools::RenderResult& r) {

@@ -70,6 +70,38 @@ TEST_F(ShadowReference, CubeFacesOutOfViewGetNoPass) {
     }
 }
 
+// The cascade blend band dithered (ShadowSettings::cascadeDither): each pixel in the band reads
+// one cascade, the next with the blend's weight. On the deep view (a sun over boxes from 2 m to
+// 500 m, 1280x720, four cascades, a band of 0.3 of each) every target holds as at the defaults,
+// and the band is in play: the test counts, from the reference's own view depths and the plan's
+// splits, the judged pixels inside a band and the exact shadow among them.
+TEST_F(ShadowReference, ADitheredCascadeBandMeetsEveryTarget) {
+    tools::RenderRequest req;
+    req.shadows.cascades = 4;
+    req.shadows.cascadeBlend = 0.3f;
+    req.shadows.cascadeDither = true;
+    const test::Judged j = test::judge(test::deepView(), "deep_view_dithered_band", req);
+    ASSERT_TRUE(j.ok);
+    expectTargets(j);
+    const ShadowPlan& plan = j.frame.shadow;
+    ASSERT_EQ(plan.layers, 4u) << plan.reason;
+    size_t inBand = 0, shadowedInBand = 0;
+    for (size_t i = 0; i < j.cmp.surfaces.size(); ++i) {
+        if (!j.cmp.surfaces[i].hit() || j.cmp.exact[i] < 0) continue;
+        const double depth = j.cmp.surfaces[i].depth;
+        for (uint32_t c = 0; c + 1 < plan.layers; ++c) {
+            const double start = c == 0 ? 0.0 : plan.splits[c - 1];
+            if (depth > plan.splits[c] - (plan.splits[c] - start) * 0.3 && depth <= plan.splits[c]) {
+                ++inBand;
+                shadowedInBand += j.cmp.exact[i] < 0.5f;
+            }
+        }
+    }
+    std::printf("  deep_view, dithered band: %zu judged pixels in a band, %zu of them exactly shadowed\n", inBand, shadowedInBand);
+    EXPECT_GT(inBand, 10000u);
+    EXPECT_GT(shadowedInBand, 500u);
+}
+
 // The cube-map rooms with D16 maps: the format whose rounding left acne along every corner where
 // the walls meet (63 pixels in the seam room, 24 in the point room at 1280x720) before the cube
 // lookup compared half a texel nearer the light along the face axis (penumbra_shadow.glsl,

@@ -239,8 +239,8 @@ Result<ForwardOutputs> FrameRenderer::record(VkCommandBuffer cmd, const FrameVie
     lights.insert(lights.end(), moreLights.begin(), moreLights.end());
     // The pipelines this frame's settings need, made before its recording (once per change of
     // settings: the window changes filters between frames).
-    const std::tuple<int, bool, size_t> wanted{shaderFilterCode(shadows.filter, shadows.shaderBilinear, true), planar.enabled,
-                                                lights.size()};
+    const std::tuple<int, bool, bool, size_t> wanted{shaderFilterCode(shadows.filter, shadows.shaderBilinear, true),
+                                                      shadows.cascadeDither, planar.enabled, lights.size()};
     if (wanted != prepared_) {
         ForwardPrepareInfo prepare;
         prepare.shadows = {shadows};

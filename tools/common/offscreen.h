@@ -168,7 +168,7 @@ private:
     bool virtualMask_ = false, virtualPoolInAtlas_ = false;
     uint32_t width_ = 0, height_ = 0;
     bool aov_ = false;
-    std::tuple<int, bool, size_t> prepared_{-2, false, 0};  // (filter code, planar, lights) prepared
+    std::tuple<int, bool, bool, size_t> prepared_{-2, false, false, 0};  // (filter code, cascade dither, planar, lights) prepared
     bool lightList_ = true, listAovLight_ = false;
     Scene uploaded_;  // the scene as the renderer holds it (for uploadScene's moves)
     bool lastMoved_ = false;

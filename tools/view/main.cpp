@@ -51,6 +51,8 @@ constexpr const char* kUsageHead =
     "  --pcss-blocker-taps N --pcss-filter-taps N   PCSS taps, 4..64 (16, 32)\n"
     "  --cascades K          directional cascades 1..4 (default: from the depth range)\n"
     "  --cascade-lambda L    practical split weight 0..1 (default 0.75)\n"
+    "  --cascade-blend B     fraction of each cascade blended into the next, 0..0.5 (default 0.1);\n"
+    "                        --cascade-dither dithers the band (one lookup a pixel, noise in the band)\n"
     "  --shadow-distance D   directional shadow distance, metres (default: the far plane)\n"
     "  --shadow-strength S   0..1 (default 1); --shadow-color R,G,B (default 0,0,0)\n"
     "  --shader-bilinear     2x2 PCF in the shader instead of the comparison sampler\n"
@@ -182,12 +184,12 @@ int fail(const Error& error) { return tools::fail(kTool, error); }
 
 int run(int argc, char** argv) {
     auto args = tools::Args::parse(argc, argv, {"validate", "help", "ground", "window", "shader-bilinear", "no-cache", "check", "planar-no-lift",
-                                    "single-light"},
+                                    "single-light", "cascade-dither"},
                                    {"out", "aov", "stats", "width", "height", "technique", "shadow-res", "shadow-format",
                                     "bias-constant", "bias-slope", "normal-offset", "light", "camera", "light-radius",
                                     "sun-angle", "exposure", "frames", "graph-dot", "screenshot", "pcf-taps",
                                     "poisson-taps", "poisson-radius", "pcss-blocker-taps", "pcss-filter-taps", "cascades",
-                                    "cascade-lambda", "shadow-distance", "shadow-strength", "shadow-color",
+                                    "cascade-lambda", "cascade-blend", "shadow-distance", "shadow-strength", "shadow-color",
                                     "texels-per-pixel", "planar-offset", "planar-opacity", "planar-bias-constant",
                                     "planar-bias-slope", "lightmap-filter", "texel-size", "lightmap-view",
                                     "renderdoc-capture", "tone-map", "time", "animation", "fps", "moment-blur", "moment-bias",
@@ -223,6 +225,7 @@ int run(int argc, char** argv) {
     auto cascades = args->integer("cascades", 0, 1, 4);
     auto poissonRadius = args->number("poisson-radius", defaults.poissonRadiusTexels, 0.1, 64);
     auto lambda = args->number("cascade-lambda", defaults.cascadeLambda, 0, 1);
+    auto cascadeBlend = args->number("cascade-blend", defaults.cascadeBlend, 0, 0.5);
     auto distance = args->number("shadow-distance", 0, 1e-6, 1e9);
     auto strength = args->number("shadow-strength", 1, 0, 1);
     auto tpp = args->number("texels-per-pixel", 0, 0, 64);
@@ -236,7 +239,7 @@ int run(int argc, char** argv) {
     for (const Result<long>* r : {&width, &height, &frames, &res, &light, &camera, &pcfTaps, &poissonTaps, &blockerTaps,
                                   &filterTaps, &cascades, &momentBlur, &momentDownsample, &virtualPages})
         if (!*r) return fail(2, r->error().message);
-    for (const Result<double>* r : {&biasC, &biasS, &offset, &radius, &sunAngle, &exposure, &poissonRadius, &lambda,
+    for (const Result<double>* r : {&biasC, &biasS, &offset, &radius, &sunAngle, &exposure, &poissonRadius, &lambda, &cascadeBlend,
                                     &distance, &strength, &tpp, &momentBias, &momentBleed, &virtualTexels})
         if (!*r) return fail(2, r->error().message);
     if (*pcfTaps % 2 == 0) return fail(2, "--pcf-taps " + std::to_string(*pcfTaps) + " must be 3, 5 or 7");
@@ -262,6 +265,8 @@ int run(int argc, char** argv) {
     req.shadows.pcssFilterTaps = uint32_t(*filterTaps);
     req.shadows.cascades = args->has("cascades") ? uint32_t(*cascades) : 0;
     req.shadows.cascadeLambda = float(*lambda);
+    req.shadows.cascadeBlend = float(*cascadeBlend);
+    req.shadows.cascadeDither = args->flag("cascade-dither");
     req.shadows.maxDistance = float(*distance);
     req.shadows.strength = float(*strength);
     req.shadows.texelsPerPixel = float(*tpp);
@@ -601,6 +606,8 @@ int run(int argc, char** argv) {
                         {"moment_bleed_reduction", double(req.shadows.momentBleedReduction)},
                         {"cascades", int64_t(frame->shadow.type == LightType::Directional ? frame->shadow.layers : 0)},
                         {"cascade_lambda", double(req.shadows.cascadeLambda)},
+                        {"cascade_blend", double(req.shadows.cascadeBlend)},
+                        {"cascade_dither", req.shadows.cascadeDither},
                         {"shader_bilinear", req.shadows.shaderBilinear},
                         {"cache", req.shadows.cache},
                         {"strength", double(req.shadows.strength)},

@@ -87,6 +87,7 @@
 #define PENUMBRA_FEATURE_ALPHA_SHIFT 4
 #define PENUMBRA_FEATURE_EMISSIVE 64      // adds its emission (first light's pass only)
 #define PENUMBRA_FEATURE_EMISSIVE_TEXTURED 128  // the emission is multiplied by the emissive texture
+#define PENUMBRA_FEATURE_CASCADE_DITHER 256  // the cascade blend band dithered: one lookup (ShadowSettings::cascadeDither; the light's)
 
 // Vertex streams of every Penumbra mesh pipeline: binding 0 holds positions only (all the light
 // pass reads), binding 1 the shading attributes.

@@ -63,8 +63,12 @@ struct ShadowSettings {
     float momentBias = 3e-7f;         // Moments: pull toward a safe moment vector, 0..0.1 (more: steadier, leaks more light)
     float momentBleedReduction = 0.0f;  // Moments: visibility below it is cut to 0 (light bleeding), 0..0.9
     uint32_t cascades = 0;            // directional: 0 chooses 1..4 from the view's depth range
-    float cascadeLambda = 0.75f;      // practical split: 0 uniform, 1 logarithmic
-    float cascadeBlend = 0.1f;        // fraction of each cascade blended into the next
+    float cascadeLambda = 0.75f;      // practical split: 0 uniform, 1 logarithmic (0..1)
+    float cascadeBlend = 0.1f;        // fraction of each cascade blended into the next, 0..0.5
+    // The blend band dithered: each pixel in it reads one cascade, the next with probability the
+    // blend weight (interleaved gradient noise on the pixel), so one lookup instead of two, at the
+    // price of noise in the band (docs/shadow-maps.md, "Cascades").
+    bool cascadeDither = false;
     float maxDistance = 0.0f;         // directional: shadow distance from the camera, 0 = far plane
     float texelsPerPixel = 0.0f;      // > 0: bound the resolution by the light's screen coverage
     bool cache = true;                // keep maps whose light, casters and frustum are unchanged
