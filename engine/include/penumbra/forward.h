@@ -172,7 +172,9 @@ struct ForwardOutputs {
 };
 
 // What prepare() makes pipelines for: every light type and shadow setting a scene will be drawn
-// with (upload() prepares the scene's own light types with the default settings).
+// with (upload() prepares the scene's own light types with the default settings). Of a
+// ShadowSettings, the filter, shaderBilinear and cascadeDither choose pipelines; a frame whose
+// settings differ there from every prepared one fails addPasses() with InvalidArgument.
 struct ForwardPrepareInfo {
     std::vector<LightType> lightTypes{LightType::Directional, LightType::Spot, LightType::Point};
     std::vector<ShadowSettings> shadows{ShadowSettings{}};
