@@ -667,13 +667,15 @@ void RenderGraph::Impl::planBarriers(CompiledGraph& out) const {
         if (!node.imported) continue;
         const Track& t = tracks[r];
         const ResourceState& fin = node.image ? node.importedImage.final : node.importedBuffer.final;
-        const bool layoutChange = node.image && t.layout != fin.layout;
+        // A final layout of UNDEFINED asks for no transition (a barrier may not target UNDEFINED).
+        const VkImageLayout finalLayout = fin.layout == VK_IMAGE_LAYOUT_UNDEFINED ? t.layout : fin.layout;
+        const bool layoutChange = node.image && t.layout != finalLayout;
         const bool hazard = t.touched && (t.writeStages | t.readStages) && fin.stages;
         if (!layoutChange && !hazard) continue;
         const VkPipelineStageFlags2 src = t.writeStages | t.readStages;
         if (node.image)
             last.images.push_back({r, src ? src : VK_PIPELINE_STAGE_2_NONE, fin.stages, t.writeAccess,
-                                   fin.access, t.layout, fin.layout});
+                                   fin.access, t.layout, finalLayout});
         else
             last.buffers.push_back({r, src, fin.stages, t.writeAccess, fin.access});
     }

@@ -525,3 +525,29 @@ TEST(GraphCompile, LayerWritesKeepTheOtherLayersAndTheirPasses) {
     EXPECT_EQ(g.order(), (std::vector<uint32_t>{0, 1, 2, 3, 4, 5, 6}));
     for (PassId f : faces) EXPECT_FALSE(g.culled(f));
 }
+
+// An import whose final layout is UNDEFINED (ResourceState's default: the host does not care
+// what it holds afterwards) gets no final transition, since a barrier may not target UNDEFINED;
+// with final stages it still gets the execution dependency, in the layout the last pass used.
+TEST(GraphCompile, AnUndefinedFinalLayoutLeavesTheImageWhereTheLastPassUsedIt) {
+    for (const bool ordered : {false, true}) {
+        RenderGraph g(nullptr);
+        ImportedImageDesc d = hostTarget(VK_IMAGE_LAYOUT_UNDEFINED);
+        if (ordered) d.final = {VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT};
+        const ImageHandle target = g.importImage("target", d);
+        addShadowFrame(g, target);
+        ASSERT_TRUE(g.compile());
+        for (const BarrierBatch& b : g.barriers())
+            for (const ImageBarrier& ib : b.images) EXPECT_NE(ib.newLayout, VK_IMAGE_LAYOUT_UNDEFINED) << "a barrier to UNDEFINED";
+        const auto& last = g.barriers().back();
+        if (!ordered) {
+            EXPECT_NE(last.beforePass, kInvalidIndex) << "a final batch for an import that asked for nothing";
+            continue;
+        }
+        ASSERT_EQ(last.beforePass, kInvalidIndex);
+        ASSERT_EQ(last.images.size(), 1u);
+        EXPECT_EQ(last.images[0], (ImageBarrier{0, kColorOut, VK_PIPELINE_STAGE_2_TRANSFER_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
+                                                VK_ACCESS_2_TRANSFER_READ_BIT, VK_IMAGE_LAYOUT_ATTACHMENT_OPTIMAL,
+                                                VK_IMAGE_LAYOUT_ATTACHMENT_OPTIMAL}));
+    }
+}

@@ -109,7 +109,10 @@ struct TransientBufferDesc {
 // The synchronization state of an imported resource: where the host leaves it and where the
 // graph must leave it. For buffers the layout is ignored.
 struct ResourceState {
-    VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;  // UNDEFINED on input: contents discarded
+    // UNDEFINED on input: contents discarded. UNDEFINED as an import's final state: the graph
+    // leaves the image in the layout its last pass used and its contents are not to be relied
+    // on (the host transitions it from UNDEFINED); stages and access still order that last use.
+    VkImageLayout layout = VK_IMAGE_LAYOUT_UNDEFINED;
     VkPipelineStageFlags2 stages = VK_PIPELINE_STAGE_2_NONE;
     VkAccessFlags2 access = VK_ACCESS_2_NONE;
 };
