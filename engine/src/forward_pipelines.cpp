@@ -129,8 +129,13 @@ Result<std::vector<VkPipeline>> ForwardRenderer::Impl::mainPipelinesFor(Variant 
         if (!pipes[k]) {
             static const char* const names[VariantCount] = {"unshadowed", "2D shadow map", "one-layer 2D shadow map", "cube shadow map",
                                                             "light list", "virtual shadow map"};
-            return makeError(Errc::InvalidArgument, std::string("the ") + names[variant] + " pipelines" +
-                                                        (additive ? " (added light)" : "") + " of features " + std::to_string(features));
+            const bool dither = filterCode >= 0 && (filterCode & kCascadeDitherCode) != 0;
+            return makeError(Errc::InvalidArgument,
+                             std::string("the ") + names[variant] + " pipelines" + (additive ? " (added light)" : "") + " of features " +
+                                 std::to_string(features) +
+                                 (filterCode >= 0 ? " and filter " + std::to_string(filterCode & ~kCascadeDitherCode) : std::string()) +
+                                 (dither ? " with the dithered cascade band" : "") +
+                                 " were not prepared (ForwardRenderer::prepare with these ShadowSettings)");
         }
     }
     return pipes;

@@ -658,3 +658,59 @@ TEST_F(ShadowBehaviour, SeveralLightsInOneFrameEachKeepTheirCachedMap) {
     std::printf("three lights, one frame each: %zu cached bytes, kept over 4 frames\n", firstBytes);
     pass->reset();
 }
+
+// The dithered cascade band is its own main pipeline: a frame asking for it before prepare() made
+// it fails addPasses() with InvalidArgument naming the band (not a frame drawn with the smooth
+// band's pipeline), and the same frame records once prepare() has had the settings.
+TEST_F(ShadowBehaviour, ADitheredCascadeBandNeedsItsPipelinePrepared) {
+    const Context& ctx = test::device().context();
+    const Scene scene = *builtinScene("default");
+    auto renderer = ForwardRenderer::create(ctx, {VK_FORMAT_R8G8B8A8_UNORM, VK_FORMAT_D32_SFLOAT, 2, false});
+    ASSERT_TRUE(renderer) << renderer.error().describe();
+    Result<void> up;
+    ASSERT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) { up = (*renderer)->upload(cmd, scene); }));
+    ASSERT_TRUE(up) << up.error().describe();
+    (*renderer)->releaseUploads();
+    ShadowSettings settings;
+    settings.cascades = 2;
+    settings.cascadeDither = true;
+    auto target = createImage(ctx, {VK_FORMAT_R8G8B8A8_UNORM, 160, 90, 1, 1, false, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT}, "test.target");
+    ASSERT_TRUE(target);
+    for (const bool prepared : {false, true}) {
+        if (prepared) {
+            ForwardPrepareInfo prepare;
+            prepare.shadows = {settings};
+            ASSERT_TRUE((*renderer)->prepare(prepare));
+        }
+        RenderGraph g(&ctx);
+        ImportedImageDesc d;
+        d.image = target->image;
+        d.view = target->view;
+        d.format = VK_FORMAT_R8G8B8A8_UNORM;
+        d.width = 160;
+        d.height = 90;
+        d.usage = target->desc.usage;
+        ForwardFrame frame;
+        frame.color = g.importImage("target", d);
+        frame.view.camera = scene.cameras[0];
+        frame.view.width = 160;
+        frame.view.height = 90;
+        frame.lights = std::span(&scene.lights[0], 1);
+        frame.shadows = settings;
+        auto added = (*renderer)->addPasses(g, frame);
+        if (!prepared) {
+            ASSERT_FALSE(added) << "a dithered band drawn without its pipeline";
+            EXPECT_EQ(added.error().code, Errc::InvalidArgument);
+            EXPECT_NE(added.error().message.find("dithered cascade band"), std::string::npos) << added.error().message;
+            continue;  // addPasses() discarded the frame itself
+        }
+        ASSERT_TRUE(added) << added.error().describe();
+        ASSERT_EQ(added->lights[0].plan.layers, 2u) << added->lights[0].plan.reason;
+        ASSERT_TRUE(g.compile());
+        Result<void> executed;
+        ASSERT_TRUE(test::device().submitAndWait([&](VkCommandBuffer cmd) { executed = g.execute(cmd); }));
+        EXPECT_TRUE(executed) << executed.error().describe();
+    }
+    renderer->reset();
+    destroyImage(ctx, *target);
+}
