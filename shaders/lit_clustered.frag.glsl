@@ -91,10 +91,10 @@ vec3 listedLight(uint li, vec3 n, vec3 ng, vec3 nOffset, inout float aovV) {
     float m = max(abs(v.x), max(abs(v.y), abs(v.z)));
     v += nOffset * (sh.z * m);
     int f = penumbraCubeFace(v);
-    vec4 rect = f == 0 ? PENUMBRA_ATLAS_TILES[t0].rect : f == 1 ? PENUMBRA_ATLAS_TILES[min(t0 + 1, last)].rect
+    vec4 spotRect = PENUMBRA_ATLAS_TILES[t0].rect;
+    vec4 rect = f == 0 ? spotRect : f == 1 ? PENUMBRA_ATLAS_TILES[min(t0 + 1, last)].rect
               : f == 2 ? PENUMBRA_ATLAS_TILES[min(t0 + 2, last)].rect : f == 3 ? PENUMBRA_ATLAS_TILES[min(t0 + 3, last)].rect
               : f == 4 ? PENUMBRA_ATLAS_TILES[min(t0 + 4, last)].rect : PENUMBRA_ATLAS_TILES[min(t0 + 5, last)].rect;
-    vec4 spotRect = PENUMBRA_ATLAS_TILES[t0].rect;
     vec2 uv;
     float z;
     bool inside;
@@ -103,10 +103,7 @@ vec3 listedLight(uint li, vec3 n, vec3 ng, vec3 nOffset, inout float aovV) {
         inside = z <= 1.0;
     } else {
         rect = spotRect;
-        vec3 ndc = spotClip.xyz / spotClip.w;
-        uv = ndc.xy * 0.5 + 0.5;
-        z = ndc.z;
-        inside = spotClip.w > 0.0 && all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0))) && z <= 1.0;
+        inside = penumbraClipToTile(spotClip, uv, z);
     }
     float visibility = penumbraAtlasCompare(shadowAtlas, rect, uv, z);
     bool shadowed = sc.w >= 0.0;

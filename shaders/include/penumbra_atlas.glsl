@@ -26,14 +26,22 @@ float penumbraAtlasCompare(sampler2DArrayShadow atlas, vec4 rect, vec2 uv, float
     return texture(atlas, vec4(a, 0.0, max(z, 0.0)));
 }
 
+// Light clip coordinates `cs` as a tile's uv (0..1 across it) and depth: false outside the
+// tile's frustum (behind the light, beside the tile or beyond its far plane).
+bool penumbraClipToTile(vec4 cs, out vec2 uv, out float z) {
+    vec3 ndc = cs.xyz / cs.w;
+    uv = ndc.xy * 0.5 + 0.5;
+    z = ndc.z;
+    return cs.w > 0.0 && all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0))) && z <= 1.0;
+}
+
 // The light clip coordinates `cs` looked up in tile `tile`: 1 outside the tile's frustum.
 float penumbraAtlasLookup(sampler2DArrayShadow atlas, int tile, vec4 cs) {
     vec4 rect = PENUMBRA_ATLAS_TILES[tile].rect;
-    if (cs.w <= 0.0 || rect.z <= 0.0) return 1.0;
-    vec3 ndc = cs.xyz / cs.w;
-    vec2 uv = ndc.xy * 0.5 + 0.5;
-    if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) || ndc.z > 1.0) return 1.0;
-    return penumbraAtlasCompare(atlas, rect, uv, ndc.z);
+    vec2 uv;
+    float z;
+    if (rect.z <= 0.0 || !penumbraClipToTile(cs, uv, z)) return 1.0;
+    return penumbraAtlasCompare(atlas, rect, uv, z);
 }
 
 // A spot light's shadow at wsPos. `offset`: the receiver's normal offset, a world vector (the

@@ -91,7 +91,7 @@ TEST_F(ShadowReference, ADitheredCascadeBandMeetsEveryTarget) {
         const double depth = j.cmp.surfaces[i].depth;
         for (uint32_t c = 0; c + 1 < plan.layers; ++c) {
             const double start = c == 0 ? 0.0 : plan.splits[c - 1];
-            if (depth > plan.splits[c] - (plan.splits[c] - start) * 0.3 && depth <= plan.splits[c]) {
+            if (depth > plan.splits[c] - (plan.splits[c] - start) * double(req.shadows.cascadeBlend) && depth <= plan.splits[c]) {
                 ++inBand;
                 shadowedInBand += j.cmp.exact[i] < 0.5f;
             }
